@@ -1,0 +1,339 @@
+"""The one module of ltlreact that imports Spot.
+
+Everything Spot does for ltlreact goes through the functions here: parsing
+(with the paper's symbols), name checks, Boolean and fragment tests,
+satisfiability and equivalence, translation to a :class:`~ltlreact.logic.buchi.Buchi`
+under a time and memory limit, and checking an ultimately periodic word.
+
+References: A. Duret-Lutz et al., "From Spot 2.0 to Spot 2.10: What's new?",
+CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
+"""
+
+from __future__ import annotations
+
+import functools
+import multiprocessing as mp
+import re
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from ltlreact.errors import FormulaSyntaxError, SpotMissing, TranslationLimit
+from ltlreact.logic.buchi import Buchi, BuchiEdge, Cube, Guard
+
+__all__ = [
+    "spot_version",
+    "require_spot",
+    "normalize_symbols",
+    "parse",
+    "atoms",
+    "is_boolean",
+    "misread_name",
+    "quote",
+    "is_satisfiable",
+    "are_equivalent",
+    "match_fragment",
+    "translate",
+    "word_satisfies",
+    "formula_size",
+]
+
+try:  # pragma: no cover - exercised by the environment, not by a test
+    import spot  # isort: skip  (spot must come first: it sets up buddy)
+    import buddy  # isort: skip
+
+    _SPOT_ERROR: Exception | None = None
+except Exception as exc:  # noqa: BLE001 - any failure to import means "missing"
+    spot = None
+    buddy = None
+    _SPOT_ERROR = exc
+
+#: Paper / Unicode symbols accepted in formulas, mapped to Spot's syntax.
+_SYMBOLS = {
+    "□": " G ", "◻": " G ", "◇": " F ", "⋄": " F ", "◊": " F ", "○": " X ", "◯": " X ",
+    "∧": " & ", "∨": " | ", "¬": " ! ", "⇒": " -> ", "→": " -> ", "⇔": " <-> ",
+    "↔": " <-> ", "⊤": " true ", "⊥": " false ",
+}
+_SYMBOL_RE = re.compile("|".join(map(re.escape, _SYMBOLS)))
+
+#: Formulas whose syntax tree is larger than this are translated in a child
+#: process that can be stopped at the time limit; smaller ones in-process.
+SUBPROCESS_SIZE = 40
+
+
+def spot_version() -> str | None:
+    """Return Spot's version string, or None when Spot is not installed."""
+    return spot.version() if spot is not None else None
+
+
+def require_spot() -> None:
+    """Raise :class:`SpotMissing` unless Spot's bindings import."""
+    if spot is None:
+        raise SpotMissing(f"Spot's Python bindings are not installed ({_SPOT_ERROR})")
+
+
+def normalize_symbols(text: str) -> str:
+    """Return ``text`` with the paper's symbols replaced by Spot's.
+
+    >>> normalize_symbols("□(b ⇒ ◇ p)")
+    ' G (b  ->   F  p)'
+    """
+    return _SYMBOL_RE.sub(lambda m: _SYMBOLS[m.group(0)], text)
+
+
+def _parse(text: str) -> Any:
+    require_spot()
+    norm = normalize_symbols(text)
+    pf = spot.parse_infix_psl(norm)
+    if pf.errors:
+        loc, msg = pf.errors[0]
+        col = loc.begin.column
+        raise FormulaSyntaxError(
+            f"formula {text!r} does not parse: {msg} (at character {col})",
+            hint="use Spot's syntax (G F X U W & | ! ->) or the paper's symbols; "
+                 "quote names that start with F, G or X")
+    return pf.f
+
+
+@functools.lru_cache(maxsize=4096)
+def parse(text: str) -> str:
+    """Return ``text`` parsed and printed in Spot's syntax (a canonical string).
+
+    >>> parse("□ (b -> ◇ p)")
+    'G(b -> Fp)'
+    """
+    return str(_parse(text).to_str())
+
+
+def formula_size(text: str) -> int:
+    """Return the number of nodes of the syntax tree of ``text``."""
+    return int(spot.length(_parse(text)))
+
+
+@functools.lru_cache(maxsize=4096)
+def atoms(text: str) -> frozenset[str]:
+    """Return the atomic propositions of ``text``.
+
+    >>> sorted(atoms("G(a -> F(b W !a))"))
+    ['a', 'b']
+    """
+    return frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(_parse(text)))
+
+
+def is_boolean(text: str) -> bool:
+    """Return whether ``text`` has no temporal operator.
+
+    >>> is_boolean("a & !b"), is_boolean("F a")
+    (True, False)
+    """
+    return bool(_parse(text).is_boolean())
+
+
+def misread_name(name: str) -> bool:
+    """Return whether Spot would not read ``name`` alone as that atomic proposition.
+
+    >>> misread_name("Goal"), misread_name("Fire"), misread_name("goal")
+    (True, True, False)
+    """
+    require_spot()
+    pf = spot.parse_infix_psl(name)
+    if pf.errors:
+        return True
+    f = pf.f
+    return not (f.kind() == spot.op_ap and str(f.ap_name()) == name)
+
+
+def quote(name: str) -> str:
+    """Return ``name`` quoted for Spot when it needs quoting."""
+    return f'"{name}"' if misread_name(name) else name
+
+
+@functools.lru_cache(maxsize=1024)
+def is_satisfiable(text: str) -> bool:
+    """Return whether some infinite word satisfies ``text``.
+
+    >>> is_satisfiable("F a & G !a"), is_satisfiable("GF a")
+    (False, True)
+    """
+    return not spot.translate(_parse(text), "low").is_empty()
+
+
+def are_equivalent(a: str, b: str) -> bool:
+    """Return whether formulas ``a`` and ``b`` are equivalent.
+
+    >>> are_equivalent("G(a -> F(b W !a))", "FG a -> FG b")
+    True
+    """
+    return bool(spot.are_equivalent(_parse(a), _parse(b)))
+
+
+def match_fragment(text: str) -> tuple[str, str] | None:
+    """Return ``(psi, phi)`` if ``text`` is ``G(psi -> F(phi W !psi))``, else None.
+
+    Matches up to Spot's parsing normalisation (``G(!psi | F(...))`` too).
+
+    >>> match_fragment("G((b1 & b2) -> F((F p1 & F p2) W !(b1 & b2)))")
+    ('b1 & b2', 'Fp1 & Fp2')
+    >>> match_fragment("G(b -> F p)") is None
+    True
+    """
+    f = _parse(text)
+    if f.kind() != spot.op_G:
+        return None
+    body = f[0]
+    if body.kind() == spot.op_Implies:
+        psi, rhs = body[0], body[1]
+        candidates = [(psi, rhs)]
+    elif body.kind() == spot.op_Or and body.size() == 2:
+        candidates = [(spot.formula.Not(body[i]), body[1 - i]) for i in (0, 1)]
+    else:
+        return None
+    for psi, rhs in candidates:
+        if not psi.is_boolean() or rhs.kind() != spot.op_F:
+            continue
+        w = rhs[0]
+        if w.kind() != spot.op_W:
+            continue
+        phi, release = w[0], w[1]
+        if release.is_boolean() and spot.are_equivalent(release, spot.formula.Not(psi)):
+            return str(psi.to_str()), str(phi.to_str())
+    return None
+
+
+def _cubes(cond: Any, varname: dict[int, str]) -> Guard:
+    isop = spot.minato_isop(cond)
+    cubes: list[Cube] = []
+    c = isop.next()
+    while c != buddy.bddfalse:
+        pos: list[str] = []
+        neg: list[str] = []
+        x = c
+        while x != buddy.bddtrue:
+            v = buddy.bdd_var(x)
+            if buddy.bdd_high(x) == buddy.bddfalse:
+                neg.append(varname[v])
+                x = buddy.bdd_low(x)
+            else:
+                pos.append(varname[v])
+                x = buddy.bdd_high(x)
+        cubes.append((frozenset(pos), frozenset(neg)))
+        c = isop.next()
+    return tuple(cubes)
+
+
+def _translate_now(text: str, max_states: int) -> Buchi:
+    f = _parse(text)
+    aut = spot.translate(f, "Buchi", "small", "high")
+    if aut.num_states() > max_states:
+        raise TranslationLimit(
+            f"the Büchi automaton of {text!r} has {aut.num_states()} states, over the "
+            f"limit of {max_states}")
+    d = aut.get_dict()
+    varname = {d.varnum(ap): str(ap.ap_name()) for ap in aut.ap()}
+    edges: list[list[BuchiEdge]] = [[] for _ in range(aut.num_states())]
+    for e in aut.edges():
+        if e.cond == buddy.bddfalse:
+            continue
+        acc = bool(e.acc) if not aut.prop_state_acc().is_true() else bool(
+            aut.state_is_accepting(e.src))
+        edges[e.src].append(BuchiEdge(dst=int(e.dst), guard=_cubes(e.cond, varname),
+                                      accepting=acc))
+    aps = frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
+    return Buchi(formula=str(f.to_str()), aps=aps, init=int(aut.get_init_state_number()),
+                 edges=tuple(tuple(es) for es in edges))
+
+
+def _child(conn: Any, text: str, max_states: int, memory_bytes: int) -> None:  # pragma: no cover
+    import resource
+
+    try:
+        resource.setrlimit(resource.RLIMIT_AS, (memory_bytes, memory_bytes))
+    except (ValueError, OSError):
+        pass
+    try:
+        conn.send(("ok", _translate_now(text, max_states)))
+    except MemoryError:
+        conn.send(("memory", None))
+    except TranslationLimit as exc:
+        conn.send(("limit", exc.message))
+    except BaseException as exc:  # noqa: BLE001 - report anything to the parent
+        conn.send(("error", repr(exc)))
+    finally:
+        conn.close()
+
+
+@functools.lru_cache(maxsize=256)
+def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_000,
+              memory_mb: int = 4096) -> Buchi:
+    """Return a Büchi automaton of ``text`` (Spot's ltl2tgba, degeneralised).
+
+    Large formulas are translated in a child process that is stopped after
+    ``timeout`` seconds or ``memory_mb`` MiB, raising :class:`TranslationLimit`.
+    Results are cached, since re-planning asks for the same formulas again.
+
+    >>> b = translate("GF a")
+    >>> b.num_states, sorted(b.aps)
+    (1, ['a'])
+    """
+    require_spot()
+    norm = parse(text)
+    if timeout is None or formula_size(norm) <= SUBPROCESS_SIZE:
+        return _translate_now(norm, max_states)
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(child, norm, max_states, memory_mb << 20),
+                       daemon=True)
+    proc.start()
+    child.close()
+    try:
+        if not parent.poll(timeout):
+            raise TranslationLimit(
+                f"Spot's translation of {norm!r} did not finish within {timeout:g} s",
+                hint="split the query into smaller ones, or raise --translate-timeout")
+        try:
+            status, payload = parent.recv()
+        except EOFError:
+            status, payload = "memory", None
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join()
+        parent.close()
+    if status == "ok":
+        return payload  # type: ignore[no-any-return]
+    if status == "memory":
+        raise TranslationLimit(f"Spot's translation of {norm!r} ran past {memory_mb} MiB")
+    if status == "limit":
+        raise TranslationLimit(str(payload))
+    raise RuntimeError(f"Spot's translation of {norm!r} failed: {payload}")
+
+
+def _letter(true_aps: Iterable[str], universe: Sequence[str]) -> str:
+    true = set(true_aps)
+    if not universe:
+        return "1"
+    return " & ".join(f'"{a}"' if a in true else f'!"{a}"' for a in universe)
+
+
+def word_satisfies(text: str, prefix: Sequence[Iterable[str]],
+                   loop: Sequence[Iterable[str]]) -> bool:
+    """Return whether the word ``prefix . loop^omega`` satisfies ``text``.
+
+    Every letter is given as the set of true propositions and is fully valued
+    over the formula's atoms (a partial letter would mean "some completion").
+
+    >>> word_satisfies("GF a & GF b", [], [{"a"}, {"b"}])
+    True
+    >>> word_satisfies("FG a", [{"a"}], [{"a"}, set()])
+    False
+    """
+    require_spot()
+    if not loop:
+        raise ValueError("the loop of a lasso word must not be empty")
+    f = _parse(text)
+    universe = sorted(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
+    pre = "; ".join(_letter(x, universe) for x in prefix)
+    cyc = "; ".join(_letter(x, universe) for x in loop)
+    word_text = f"{pre}; cycle{{{cyc}}}" if pre else f"cycle{{{cyc}}}"
+    neg = spot.translate(spot.formula.Not(f))
+    word = spot.parse_word(word_text, neg.get_dict())
+    return not bool(neg.intersects(word.as_automaton()))
