@@ -1,0 +1,1 @@
+"""The ``ltlreact`` command line: a thin layer over the library API."""

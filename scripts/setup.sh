@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Install ltlreact and everything it needs into ./.venv (idempotent).
+# Spot: if `import spot` already works for python3 (e.g. Spot built from source
+# with --enable-python), the venv sees the system site-packages and spottl is
+# not installed; otherwise the prebuilt `spottl` wheel is installed.
+# Spin (the model checker behind `ltlreact prove`) comes from Debian's packages.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  if "$PY" -c "import spot" >/dev/null 2>&1; then
+    echo "setup: using the Spot already installed for $PY"
+    "$PY" -m venv --system-site-packages .venv
+  else
+    "$PY" -m venv .venv
+  fi
+fi
+.venv/bin/python -m pip install -q --upgrade pip >/dev/null
+if .venv/bin/python -c "import spot" >/dev/null 2>&1; then
+  .venv/bin/python -m pip install -q -e ".[dev]"
+else
+  .venv/bin/python -m pip install -q -e ".[dev,spot]"
+fi
+if ! command -v spin >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing spin (Debian package) for ltlreact prove"
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq spin) >/dev/null 2>&1 \
+      || echo "setup: could not install spin; 'ltlreact prove' will report its Promela check as skipped" >&2
+  else
+    echo "setup: spin not found; install it (apt-get install spin) for 'ltlreact prove'" >&2
+  fi
+fi
+.venv/bin/python -c "import spot, ltlreact; print('setup: ltlreact', ltlreact.__version__, 'with Spot', spot.version())"
