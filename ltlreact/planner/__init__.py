@@ -1,0 +1,155 @@
+"""Optimal prefix-suffix planning for a group of robots (Singh & Saha, Sec. III-A3).
+
+:func:`plan` returns a minimum-cost lasso ``prefix . suffix^omega`` of the
+robots' joint transition system whose word satisfies an LTL formula
+(normally the reduced spec ``Phi_redc`` of a group). Two engines sit behind
+it: ``exact`` (:mod:`ltlreact.planner.exact`, the reference) and ``fast``
+(:mod:`ltlreact.planner.fast`, the default). Semantics, objective and limits:
+docs/planning.md.
+
+>>> from ltlreact.ts import RobotTS
+>>> line = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 4] for x in range(4)}
+>>> r1 = RobotTS.build("r1", line, start=(0, 0), stay_cost=0,
+...                    labels={(1, 0): {"a"}, (3, 0): {"b"}})
+>>> p = plan([r1], "FG(F a & F b)", engine="exact")
+>>> p.cost_prefix, p.cost_suffix, p.suffix["r1"]
+(1, 4, ((1, 0), (2, 0), (3, 0), (2, 0)))
+>>> feasible([r1], "F a & G !b")
+True
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import time
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
+from ltlreact.logic.buchi import Buchi
+from ltlreact.planner.cache import DEFAULT_CACHE, PlannerCache
+from ltlreact.planner.model import (
+    DEFAULT_LIMITS,
+    DEFAULT_OBJECTIVE,
+    ENGINES,
+    Limits,
+    Objective,
+    Plan,
+    PlanStats,
+)
+from ltlreact.planner.product import Product, needed_robots
+from ltlreact.ts import RobotTS
+
+__all__ = ["ENGINES", "Limits", "Objective", "Plan", "PlanStats", "PlannerCache",
+           "engine_available", "feasible", "plan"]
+
+
+class _Engine(Protocol):
+    def __call__(self, robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective,
+                 limits: Limits, cache: PlannerCache, deadline: float | None) -> Plan: ...
+
+
+def engine_available(name: str) -> bool:
+    """Return whether engine ``name`` can be used."""
+    if name == "exact":
+        return True
+    if name == "fast":
+        return importlib.util.find_spec("ltlreact.planner.fast") is not None
+    return False
+
+
+def _engine(name: str) -> _Engine:
+    if name not in ENGINES:
+        raise LtlreactError(f"engine={name!r} is unknown",
+                            hint=f"use one of {', '.join(ENGINES)}")
+    if not engine_available(name):
+        raise LtlreactError(f"the {name!r} engine is not available in this installation",
+                            hint="use engine='exact'")
+    mod = importlib.import_module(f"ltlreact.planner.{name}")
+    solve: _Engine = mod.solve
+    return solve
+
+
+def _check_robots(robots: Sequence[RobotTS]) -> tuple[RobotTS, ...]:
+    out = tuple(robots)
+    for r in out:
+        if not isinstance(r, RobotTS):
+            raise LtlreactError(f"robots holds {r!r}, not a RobotTS",
+                                hint="build robots with RobotTS.build or "
+                                     "ltlreact.workspace.transition_systems")
+    names = [r.name for r in out]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise LtlreactError(f"robots {dup} are given more than once",
+                            hint="pass each robot of the group once")
+    return out
+
+
+def _complete(p: Plan, robots: tuple[RobotTS, ...], *, engine: str, time_s: float,
+              extra: dict[str, Any]) -> Plan:
+    """Return ``p`` over all ``robots``: those it lacks stay at their start."""
+    prefix = {r.name: (p.prefix[r.name] if r.name in p.prefix else ()) for r in robots}
+    suffix = {r.name: (p.suffix[r.name] if r.name in p.suffix else (r.start,)) for r in robots}
+    stats = dict(p.stats)
+    stats.update(extra)
+    return Plan.build(robots=[r.name for r in robots], prefix=prefix, suffix=suffix,
+                      cost_prefix=p.cost_prefix, cost_suffix=p.cost_suffix,
+                      objective=p.objective, engine=engine, optimal=p.optimal, gap=p.gap,
+                      time_s=time_s, stats=stats, beta=p.beta)
+
+
+def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
+         objective: Objective = DEFAULT_OBJECTIVE, limits: Limits = DEFAULT_LIMITS,
+         cache: PlannerCache | None = None) -> Plan:
+    """Return a minimum-cost lasso of ``robots`` whose word satisfies ``formula``.
+
+    Robots without a proposition of ``formula`` stay at their start (prefix
+    ``()``, suffix ``(start,)``, no cost). Raise :class:`~ltlreact.errors.NoPlan`
+    if no lasso exists (the message says why) and
+    :class:`~ltlreact.errors.PlannerLimit` when a bound stops the search
+    (``.best`` is the best plan so far, with its gap, or None).
+    """
+    t0 = time.monotonic()
+    group = _check_robots(robots)
+    if not isinstance(objective, Objective) or not isinstance(limits, Limits):
+        raise LtlreactError("objective and limits must be Objective and Limits instances",
+                            hint="pass Objective(...) and Limits(...)")
+    solve = _engine(engine)
+    cache = DEFAULT_CACHE if cache is None else cache
+    buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
+    t_translate = time.monotonic() - t0
+    deadline = None if limits.time_limit_s is None else t0 + limits.time_limit_s
+    needed = needed_robots(group, buchi.aps)
+    if not needed:  # nothing to move: the exact engine settles the empty product at once
+        solve, engine = _engine("exact"), "exact"
+    extra = {"translate_s": t_translate, "formula": buchi.formula}
+    try:
+        got = solve(needed, buchi, objective=objective, limits=limits, cache=cache,
+                    deadline=deadline)
+    except PlannerLimit as exc:
+        if isinstance(exc.best, Plan):
+            best = _complete(exc.best, group, engine=engine, time_s=time.monotonic() - t0,
+                             extra=extra)
+            raise PlannerLimit(exc.message, best=best, hint=exc.hint) from None
+        raise
+    except NoPlan as exc:
+        raise NoPlan(f"no plan for {buchi.formula!r}: {exc.message}", queries=exc.queries,
+                     hint=exc.hint) from None
+    return _complete(got, group, engine=engine, time_s=time.monotonic() - t0, extra=extra)
+
+
+def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAULT_LIMITS,
+             cache: PlannerCache | None = None) -> bool:
+    """Return whether some lasso of ``robots`` satisfies ``formula`` (product non-emptiness).
+
+    Raise :class:`~ltlreact.errors.PlannerLimit` when a bound stops the check.
+    """
+    from ltlreact.planner.exact import nonempty
+
+    group = _check_robots(robots)
+    cache = DEFAULT_CACHE if cache is None else cache
+    buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
+    deadline = None if limits.time_limit_s is None else time.monotonic() + limits.time_limit_s
+    return nonempty(Product(needed_robots(group, buchi.aps), buchi), limits=limits,
+                    deadline=deadline)
