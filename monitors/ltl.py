@@ -1,0 +1,353 @@
+"""LTL formulas as plain immutable trees: parsing, printing, Boolean evaluation.
+
+The parser reads Spot's infix syntax (the operator precedence and the compact
+forms ``Fp1``/``GFa`` of Spot 2.13's lexer) and the paper's symbols
+``□ ◇ ○ ∧ ∨ ¬ ⇒``; :func:`to_spot` prints a fully parenthesised formula with
+every atomic proposition quoted, so Spot reads back exactly the same tree.
+
+Precedence, lowest first: ``-> <->`` (right associative), ``xor``, ``|``,
+``&``, ``U W R M`` (right associative), then the prefix operators ``! X F G``.
+
+>>> f = parse("□(b ⇒ ◇ p) & Fq")
+>>> str(f)
+'(G(b -> F p) & F q)'
+>>> sorted(f.atoms())
+['b', 'p', 'q']
+>>> to_spot(parse("a U b U c"))
+'("a" U ("b" U "c"))'
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+
+from monitors.errors import FormulaError
+
+__all__ = [
+    "Formula",
+    "TRUE",
+    "FALSE",
+    "ap",
+    "neg",
+    "conj",
+    "disj",
+    "implies",
+    "parse",
+    "to_spot",
+    "eval_boolean",
+    "UNARY",
+    "BINARY",
+]
+
+#: Prefix temporal/Boolean operators.
+UNARY = ("not", "X", "F", "G")
+#: Binary operators (``and``/``or`` are n-ary).
+BINARY = ("U", "W", "R", "M", "implies", "equiv", "xor")
+
+_SYMBOLS = {
+    "□": " G ", "◻": " G ", "◇": " F ", "⋄": " F ", "◊": " F ", "○": " X ", "◯": " X ",
+    "∧": " & ", "∨": " | ", "¬": " ! ", "⇒": " -> ", "→": " -> ", "⇔": " <-> ",
+    "↔": " <-> ", "⊤": " true ", "⊥": " false ",
+}
+
+
+@dataclass(frozen=True)
+class Formula:
+    """One node of an LTL formula: ``op`` with ``args`` (``name`` for ``ap``)."""
+
+    op: str
+    args: tuple[Formula, ...] = ()
+    name: str = ""
+
+    def atoms(self) -> frozenset[str]:
+        """Return the atomic propositions of the formula."""
+        if self.op == "ap":
+            return frozenset((self.name,))
+        out: frozenset[str] = frozenset()
+        for a in self.args:
+            out |= a.atoms()
+        return out
+
+    def is_boolean(self) -> bool:
+        """Return whether the formula has no temporal operator."""
+        if self.op in ("X", "F", "G", "U", "W", "R", "M"):
+            return False
+        return all(a.is_boolean() for a in self.args)
+
+    def has_next(self) -> bool:
+        """Return whether ``X`` occurs in the formula."""
+        return self.op == "X" or any(a.has_next() for a in self.args)
+
+    def subformulas(self) -> Iterator[Formula]:
+        """Yield every subformula once, children before parents."""
+        seen: set[Formula] = set()
+
+        def walk(f: Formula) -> Iterator[Formula]:
+            for a in f.args:
+                yield from walk(a)
+            if f not in seen:
+                seen.add(f)
+                yield f
+
+        yield from walk(self)
+
+    def __str__(self) -> str:
+        return _show(self, lambda n: n)
+
+
+TRUE = Formula("true")
+FALSE = Formula("false")
+
+
+def ap(name: str) -> Formula:
+    """Return the atomic proposition ``name``."""
+    return Formula("ap", (), name)
+
+
+def neg(f: Formula) -> Formula:
+    """Return ``!f``."""
+    return Formula("not", (f,))
+
+
+def conj(*fs: Formula) -> Formula:
+    """Return the conjunction of ``fs`` (``true`` when empty)."""
+    if not fs:
+        return TRUE
+    return fs[0] if len(fs) == 1 else Formula("and", tuple(fs))
+
+
+def disj(*fs: Formula) -> Formula:
+    """Return the disjunction of ``fs`` (``false`` when empty)."""
+    if not fs:
+        return FALSE
+    return fs[0] if len(fs) == 1 else Formula("or", tuple(fs))
+
+
+def implies(a: Formula, b: Formula) -> Formula:
+    """Return ``a -> b``."""
+    return Formula("implies", (a, b))
+
+
+_INFIX = {"and": "&", "or": "|", "implies": "->", "equiv": "<->", "xor": "xor",
+          "U": "U", "W": "W", "R": "R", "M": "M"}
+_PREFIX = {"not": "!", "X": "X ", "F": "F ", "G": "G "}
+
+
+def _show(f: Formula, name: Callable[[str], str]) -> str:
+    if f.op == "ap":
+        return name(f.name)
+    if f.op in ("true", "false"):
+        return f.op
+    if f.op in _PREFIX:
+        inner = _show(f.args[0], name)
+        sym = _PREFIX[f.op]
+        if f.args[0].op in _PREFIX or f.args[0].op in ("ap", "true", "false") or \
+                inner.startswith("("):
+            return f"{sym.strip()}{inner}" if sym == "!" or inner.startswith("(") \
+                else f"{sym}{inner}"
+        return f"{sym.strip()}({inner})"
+    sep = f" {_INFIX[f.op]} "
+    return "(" + sep.join(_show(a, name) for a in f.args) + ")"
+
+
+def to_spot(f: Formula) -> str:
+    """Return ``f`` in Spot's syntax, fully parenthesised, every atom quoted.
+
+    >>> to_spot(parse("G(a -> F(b W !a))"))
+    'G("a" -> F("b" W !"a"))'
+    """
+    return _show(f, lambda n: f'"{n}"')
+
+
+# --------------------------------------------------------------------- parser
+
+_TOKEN = re.compile(r"""
+    (?P<ws>\s+)
+  | (?P<quoted>"[^"]*")
+  | (?P<ident>[A-Za-z_][A-Za-z0-9_.]*)
+  | (?P<num>[01](?![A-Za-z0-9_]))
+  | (?P<op><->|<=>|->|=>|&&|\|\||[!~&|^()]|\[\]|<>)
+""", re.VERBOSE)
+
+_KEYWORDS = {"true": "true", "false": "false", "U": "U", "W": "W", "R": "R", "M": "M",
+             "V": "R", "xor": "xor", "X": "X", "F": "F", "G": "G"}
+
+
+def _tokens(text: str, source: str) -> list[tuple[str, str, int]]:
+    for sym, rep in _SYMBOLS.items():
+        text = text.replace(sym, rep)
+    out: list[tuple[str, str, int]] = []
+    pos = 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            raise FormulaError(
+                f"formula {source!r}: unexpected character {text[pos]!r} at {pos + 1}",
+                hint="use Spot's syntax (G F X U W R M & | ! -> <->) or the paper's symbols")
+        kind = m.lastgroup or ""
+        value = m.group(0)
+        if kind == "quoted":
+            out.append(("ap", value[1:-1], pos))
+        elif kind == "num":
+            out.append(("true" if value == "1" else "false", value, pos))
+        elif kind == "ident":
+            out.extend(_split_ident(value, pos))
+        elif kind == "op":
+            norm = {"<=>": "<->", "=>": "->", "&&": "&", "||": "|", "~": "!", "^": "xor",
+                    "[]": "G", "<>": "F"}.get(value, value)
+            out.append((norm, value, pos))
+        pos = m.end()
+    return out
+
+
+def _split_ident(word: str, pos: int) -> list[tuple[str, str, int]]:
+    """Split an identifier as Spot's lexer does (``GFa`` is ``G F a``)."""
+    if word in _KEYWORDS:
+        return [(_KEYWORDS[word], word, pos)]
+    i = 0
+    while i < len(word) and word[i] in "FGX":
+        i += 1
+    if 0 < i < len(word) and (word[i].isalpha() or word[i] == "_"):
+        rest = word[i:]
+        head = [(c, c, pos + j) for j, c in enumerate(word[:i])]
+        if rest in ("true", "false"):
+            return head + [(rest, rest, pos + i)]
+        return head + [("ap", rest, pos + i)]
+    return [("ap", word, pos)]
+
+
+class _Parser:
+    def __init__(self, text: str) -> None:
+        self.source = text
+        self.toks = _tokens(text, text)
+        self.i = 0
+
+    def peek(self) -> str | None:
+        return self.toks[self.i][0] if self.i < len(self.toks) else None
+
+    def fail(self, what: str) -> FormulaError:
+        where = self.toks[self.i][2] + 1 if self.i < len(self.toks) else len(self.source) + 1
+        return FormulaError(f"formula {self.source!r}: {what} at character {where}",
+                            hint="check the parentheses and operators; names that start "
+                                 "with F, G or X must be quoted")
+
+    def take(self, kind: str) -> None:
+        if self.peek() != kind:
+            raise self.fail(f"expected {kind!r}")
+        self.i += 1
+
+    def parse(self) -> Formula:
+        if not self.toks:
+            raise self.fail("empty formula")
+        f = self.implication()
+        if self.i != len(self.toks):
+            raise self.fail(f"unexpected {self.toks[self.i][1]!r}")
+        return f
+
+    def implication(self) -> Formula:
+        left = self.xor()
+        k = self.peek()
+        if k in ("->", "<->"):
+            self.i += 1
+            right = self.implication()
+            return Formula("implies" if k == "->" else "equiv", (left, right))
+        return left
+
+    def xor(self) -> Formula:
+        left = self.disjunction()
+        while self.peek() == "xor":
+            self.i += 1
+            left = Formula("xor", (left, self.disjunction()))
+        return left
+
+    def disjunction(self) -> Formula:
+        parts = [self.conjunction()]
+        while self.peek() == "|":
+            self.i += 1
+            parts.append(self.conjunction())
+        return disj(*parts)
+
+    def conjunction(self) -> Formula:
+        parts = [self.binary_temporal()]
+        while self.peek() == "&":
+            self.i += 1
+            parts.append(self.binary_temporal())
+        return conj(*parts)
+
+    def binary_temporal(self) -> Formula:
+        left = self.unary()
+        k = self.peek()
+        if k in ("U", "W", "R", "M"):
+            self.i += 1
+            return Formula(k, (left, self.binary_temporal()))
+        return left
+
+    def unary(self) -> Formula:
+        k = self.peek()
+        if k == "!":
+            self.i += 1
+            return neg(self.unary())
+        if k in ("X", "F", "G"):
+            self.i += 1
+            return Formula(k, (self.unary(),))
+        if k == "(":
+            self.i += 1
+            f = self.implication()
+            self.take(")")
+            return f
+        if k == "ap":
+            name = self.toks[self.i][1]
+            self.i += 1
+            return ap(name)
+        if k in ("true", "false"):
+            self.i += 1
+            return TRUE if k == "true" else FALSE
+        raise self.fail("expected a formula" if k is None else
+                        f"unexpected {self.toks[self.i][1]!r}")
+
+
+def parse(text: str) -> Formula:
+    """Return the formula written ``text``; raise :class:`FormulaError` if it does not parse.
+
+    >>> str(parse("GFa -> Fp1 W !b"))
+    '(G F a -> (F p1 W !b))'
+    >>> parse("a &")
+    Traceback (most recent call last):
+    ...
+    monitors.errors.FormulaError: formula 'a &': expected a formula at character 4
+      hint: check the parentheses and operators; names that start with F, G or X must be quoted
+    """
+    if not isinstance(text, str):
+        raise FormulaError(f"formula {text!r} is not a string")
+    return _Parser(text).parse()
+
+
+def eval_boolean(f: Formula, value: Mapping[str, bool]) -> bool:
+    """Return the truth of the Boolean formula ``f`` under ``value``.
+
+    >>> eval_boolean(parse("(b1 & b2) | !i"), {"b1": True, "b2": False, "i": True})
+    False
+    """
+    op = f.op
+    if op == "ap":
+        return bool(value[f.name])
+    if op == "true":
+        return True
+    if op == "false":
+        return False
+    if op == "not":
+        return not eval_boolean(f.args[0], value)
+    if op == "and":
+        return all(eval_boolean(a, value) for a in f.args)
+    if op == "or":
+        return any(eval_boolean(a, value) for a in f.args)
+    a, b = (eval_boolean(x, value) for x in f.args)
+    if op == "implies":
+        return (not a) or b
+    if op == "equiv":
+        return a == b
+    if op == "xor":
+        return a != b
+    raise FormulaError(f"formula {f} is not Boolean")

@@ -1,0 +1,522 @@
+"""The monitor's own, minimal reading of a spec file (docs/spec-format.md).
+
+Independent of ``ltlreact.spec``: the YAML is read with ``yaml.safe_load`` and
+only what monitoring needs is taken: the workspace (grid or graph), the robots
+(start, motion, layer), the propositions (cells or ``near_sensor``, robots),
+the sensors (initial value, location), the queries (``when``/``then``, a whole
+``formula``, or one ``phi``) and the ``environment`` model. Anything else is
+ignored. Assumptions where the format is silent: a grid robot without
+``motion`` moves in the 4-neighbourhood (2-D) or the 6-neighbourhood (3-D).
+
+>>> spec = Spec.from_text('''
+... workspace: {grid: {size: [3, 1]}}
+... robots: {r1: {start: [0, 0]}}
+... propositions: {p: {cells: [[2, 0]], robots: [r1]}}
+... sensors: {b: true}
+... queries: [{name: q1, when: b, then: F p}]
+... ''')
+>>> spec.queries[0].name, str(spec.queries[0].phi), sorted(spec.neighbours((1, 0), 4))
+('q1', 'F p', [(0, 0), (2, 0)])
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Union
+
+import yaml
+
+from monitors.errors import FormulaError, MalformedSpec
+from monitors.ltl import Formula, conj, eval_boolean, neg, parse
+
+__all__ = ["Cell", "Spec", "Robot", "Proposition", "Sensor", "Query", "ResponseStep",
+           "EnvRule", "load_spec", "split_fragment"]
+
+Cell = Union[tuple[int, ...], str]
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+_MOTIONS = {2: (4, 8), 3: (6, 26)}
+MAX_BYTES = 1 << 20
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot: start cell, motion (neighbourhood size or ``graph``), layer."""
+
+    name: str
+    start: Cell
+    motion: int | str
+    layer: str
+
+
+@dataclass(frozen=True)
+class Proposition:
+    """A proposition: its fixed cells, or the sensor it follows, and its robots."""
+
+    name: str
+    cells: frozenset[Cell]
+    near_sensor: str | None
+    robots: frozenset[str]
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """A sensor: initial value, and initial location when it reports one."""
+
+    name: str
+    initial: bool
+    has_location: bool
+    location: Cell | None
+
+
+@dataclass(frozen=True)
+class Query:
+    """A query ``G(psi -> F(phi W !psi))``."""
+
+    name: str
+    psi: Formula
+    phi: Formula
+
+    @property
+    def formula(self) -> Formula:
+        """Return the whole query as one formula."""
+        weak = Formula("W", (self.phi, neg(self.psi)))
+        return Formula("G", (Formula("implies", (self.psi, Formula("F", (weak,)))),))
+
+
+@dataclass(frozen=True)
+class ResponseStep:
+    """One step of a response: some robot of ``robots`` makes ``prop`` true ``stay`` steps."""
+
+    prop: str
+    robots: frozenset[str]
+    stay: int
+
+
+@dataclass(frozen=True)
+class EnvRule:
+    """How one sensor may change: its normal value, response, and location moves."""
+
+    sensor: str
+    normal: bool
+    response: tuple[ResponseStep, ...]
+    entries: frozenset[Cell] | None
+    moves: int | str | None
+
+
+@dataclass(frozen=True, eq=False)
+class Spec:
+    """What the monitor reads from a spec file; immutable and validated."""
+
+    path: str
+    sha256: str
+    kind: str  # "grid" or "graph"
+    size: tuple[int, ...]
+    obstacles: frozenset[Cell]
+    adjacency: Mapping[Cell, frozenset[Cell]]  # graph: successors
+    undirected: Mapping[Cell, frozenset[Cell]]  # graph: neighbours either way
+    robots: Mapping[str, Robot]
+    propositions: Mapping[str, Proposition]
+    sensors: Mapping[str, Sensor]
+    queries: tuple[Query, ...]
+    environment: Mapping[str, EnvRule]
+
+    @classmethod
+    def from_text(cls, text: str, path: str = "<spec>") -> Spec:
+        """Return the spec written ``text``."""
+        return _build(text.encode(), path)
+
+    @property
+    def phi(self) -> Formula:
+        """Return Phi, the conjunction of all queries."""
+        return conj(*(q.formula for q in self.queries))
+
+    def is_cell(self, cell: Cell) -> bool:
+        """Return whether ``cell`` is a cell of the workspace (obstacles included)."""
+        if self.kind == "graph":
+            return isinstance(cell, str) and cell in self.adjacency
+        return (isinstance(cell, tuple) and len(cell) == len(self.size)
+                and all(0 <= c < s for c, s in zip(cell, self.size)))
+
+    def is_free(self, cell: Cell) -> bool:
+        """Return whether ``cell`` is in the workspace and not an obstacle."""
+        return self.is_cell(cell) and cell not in self.obstacles
+
+    def neighbours(self, cell: Cell, motion: int | str) -> frozenset[Cell]:
+        """Return the free cells one move of ``motion`` away from ``cell`` (not ``cell``)."""
+        if self.kind == "graph":
+            return self.adjacency.get(cell, frozenset())
+        if not isinstance(cell, tuple):
+            return frozenset()
+        out = set()
+        for d in itertools.product((-1, 0, 1), repeat=len(cell)):
+            manhattan = sum(map(abs, d))
+            if manhattan == 0 or (motion in (4, 6) and manhattan != 1):
+                continue
+            c = tuple(a + b for a, b in zip(cell, d))
+            if self.is_free(c):
+                out.add(c)
+        return frozenset(out)
+
+    def near(self, cell: Cell) -> frozenset[Cell]:
+        """Return the free cells adjacent to ``cell`` (the cells of a ``near_sensor``)."""
+        if self.kind == "graph":
+            return self.undirected.get(cell, frozenset())
+        return self.neighbours(cell, 4 if len(self.size) == 2 else 6)
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read the spec file at ``path``; raise :class:`MalformedSpec` on any defect."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise MalformedSpec(f"cannot read the spec: {exc.strerror}", file=str(path),
+                            hint="check the path given with --spec") from None
+    if len(data) > MAX_BYTES:
+        raise MalformedSpec("the spec is larger than 1 MiB", file=str(path))
+    return _build(data, str(path))
+
+
+class _Reader:
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, key: str, message: str, hint: str | None = None) -> MalformedSpec:
+        return MalformedSpec(message, file=self.path, path=key, hint=hint)
+
+    def mapping(self, value: Any, key: str) -> Mapping[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(key, f"expected a mapping, got {type(value).__name__}")
+        return value
+
+    def name(self, value: Any, key: str) -> str:
+        if not isinstance(value, str) or not _NAME.match(value):
+            raise self.fail(key, f"{value!r} is not a name ([A-Za-z_][A-Za-z0-9_]*)")
+        return value
+
+    def integer(self, value: Any, key: str, minimum: int = 0) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            raise self.fail(key, f"expected an integer >= {minimum}, got {value!r}")
+        return value
+
+    def boolean(self, value: Any, key: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(key, f"expected true or false, got {value!r}")
+        return value
+
+    def formula(self, value: Any, key: str) -> Formula:
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        if not isinstance(value, str):
+            raise self.fail(key, f"expected a formula string, got {value!r}")
+        try:
+            return parse(value)
+        except FormulaError as exc:
+            raise FormulaError(exc.message, file=self.path, path=key, hint=exc.hint) from None
+
+
+def _build(data: bytes, path: str) -> Spec:
+    r = _Reader(path)
+    try:
+        raw = yaml.safe_load(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise MalformedSpec("the spec is not UTF-8 text", file=path) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        raise MalformedSpec(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
+                            line=line) from None
+    top = r.mapping(raw, "(top level)")
+    for key in ("workspace", "robots", "propositions"):
+        if key not in top:
+            raise r.fail(key, f"missing required key {key!r}")
+    ws = r.mapping(top["workspace"], "workspace")
+    kind, size, obstacles, adjacency, undirected = _workspace(r, ws)
+    spec_holder: dict[str, Any] = dict(path=path, sha256=hashlib.sha256(data).hexdigest(),
+                                       kind=kind, size=size, obstacles=obstacles,
+                                       adjacency=adjacency, undirected=undirected)
+    probe = Spec(robots={}, propositions={}, sensors={}, queries=(), environment={},
+                 **spec_holder)
+
+    def cell(value: Any, key: str) -> Cell:
+        if kind == "graph":
+            if not isinstance(value, str) or value not in adjacency:
+                raise r.fail(key, f"{value!r} is not a node of the graph")
+            return value
+        if (not isinstance(value, list) or len(value) != len(size)
+                or any(isinstance(c, bool) or not isinstance(c, int) for c in value)):
+            raise r.fail(key, f"expected a cell of {len(size)} integers, got {value!r}")
+        c = tuple(value)
+        if not probe.is_cell(c):
+            raise r.fail(key, f"cell {value!r} is outside the {size} grid")
+        return c
+
+    sensors: dict[str, Sensor] = {}
+    for s, v in r.mapping(top.get("sensors", {}) or {}, "sensors").items():
+        key = f"sensors.{s}"
+        r.name(s, key)
+        if isinstance(v, dict):
+            init = r.boolean(v.get("initial", False), f"{key}.initial")
+            has = "location" in v
+            loc = cell(v["location"], f"{key}.location") if v.get("location") is not None \
+                else None
+            sensors[s] = Sensor(s, init, has, loc)
+        else:
+            sensors[s] = Sensor(s, r.boolean(v, key), False, None)
+
+    props: dict[str, Proposition] = {}
+    robots_raw = r.mapping(top["robots"], "robots")
+    for p, v in r.mapping(top["propositions"], "propositions").items():
+        key = f"propositions.{p}"
+        r.name(p, key)
+        v = r.mapping(v, key)
+        rs = v.get("robots")
+        if not isinstance(rs, list) or not rs:
+            raise r.fail(f"{key}.robots", "expected a non-empty list of robot names")
+        for i, x in enumerate(rs):
+            if x not in robots_raw:
+                raise r.fail(f"{key}.robots[{i}]", f"unknown robot {x!r}")
+        near = v.get("near_sensor")
+        if near is not None:
+            if near not in sensors or not sensors[near].has_location:
+                raise r.fail(f"{key}.near_sensor",
+                             f"{near!r} is not a sensor with a location")
+            cells: frozenset[Cell] = frozenset()
+        else:
+            cs = v.get("cells")
+            if not isinstance(cs, list) or not cs:
+                raise r.fail(f"{key}.cells", "expected a non-empty list of cells")
+            cells = frozenset(cell(c, f"{key}.cells[{i}]") for i, c in enumerate(cs))
+        props[p] = Proposition(p, cells, near, frozenset(rs))
+
+    robots: dict[str, Robot] = {}
+    for name, v in robots_raw.items():
+        key = f"robots.{name}"
+        r.name(name, key)
+        v = r.mapping(v, key)
+        start = v.get("start")
+        if start is None:
+            raise r.fail(f"{key}.start", "missing required key 'start'")
+        if isinstance(start, str) and kind != "graph" or (kind == "graph" and start in props):
+            if start not in props or len(props[start].cells) != 1:
+                raise r.fail(f"{key}.start", f"{start!r} is not a proposition with one cell")
+            (st,) = props[start].cells
+        else:
+            st = cell(start, f"{key}.start")
+        if kind == "graph":
+            motion: int | str = "graph"
+            if v.get("motion", "graph") != "graph":
+                raise r.fail(f"{key}.motion", "a graph workspace has motion 'graph' only")
+        else:
+            allowed = _MOTIONS[len(size)]
+            motion = v.get("motion", allowed[0])
+            if motion not in allowed:
+                raise r.fail(f"{key}.motion", f"motion {motion!r} is not one of {allowed}")
+        layer = v.get("layer", "ground")
+        if not isinstance(layer, str):
+            raise r.fail(f"{key}.layer", f"expected a layer name, got {layer!r}")
+        robots[name] = Robot(name, st, motion, layer)
+
+    queries = _queries(r, top)
+    allowed_atoms = set(sensors) | set(props)
+    for i, q in enumerate(queries):
+        for a in q.psi.atoms():
+            if a not in sensors:
+                raise r.fail(f"queries[{i}].when", f"{a!r} in psi is not a sensor",
+                             hint="psi is a Boolean condition on sensors only")
+        for a in q.phi.atoms():
+            if a not in allowed_atoms:
+                raise r.fail(f"queries[{i}].then", f"{a!r} is not a proposition or sensor")
+
+    env: dict[str, EnvRule] = {}
+    for s, v in r.mapping(top.get("environment", {}) or {}, "environment").items():
+        key = f"environment.{s}"
+        if s not in sensors:
+            raise r.fail(key, f"{s!r} is not a sensor")
+        v = r.mapping(v, key)
+        normal = r.boolean(v.get("normal"), f"{key}.normal")
+        steps = []
+        resp = v.get("response", [])
+        if not isinstance(resp, list):
+            raise r.fail(f"{key}.response", "expected a list of response steps")
+        for i, st_raw in enumerate(resp):
+            k2 = f"{key}.response[{i}]"
+            st_map = r.mapping(st_raw, k2)
+            prop = st_map.get("prop")
+            if prop not in props:
+                raise r.fail(f"{k2}.prop", f"{prop!r} is not a proposition")
+            rs2 = st_map.get("robots", sorted(props[prop].robots))
+            if not isinstance(rs2, list) or any(x not in robots for x in rs2):
+                raise r.fail(f"{k2}.robots", f"expected a list of robots, got {rs2!r}")
+            steps.append(ResponseStep(prop, frozenset(rs2),
+                                      r.integer(st_map.get("stay", 1), f"{k2}.stay", 1)))
+        entries: frozenset[Cell] | None = None
+        moves: int | str | None = None
+        if v.get("location") is not None:
+            loc = r.mapping(v["location"], f"{key}.location")
+            if loc.get("entries") is not None:
+                es = loc["entries"]
+                if not isinstance(es, list):
+                    raise r.fail(f"{key}.location.entries", "expected a list of cells")
+                entries = frozenset(cell(c, f"{key}.location.entries[{i}]")
+                                    for i, c in enumerate(es))
+            if loc.get("moves") is not None:
+                moves = "graph" if kind == "graph" else loc["moves"]
+                if kind != "graph" and moves not in _MOTIONS[len(size)]:
+                    raise r.fail(f"{key}.location.moves", f"moves {moves!r} is not one of "
+                                 f"{_MOTIONS[len(size)]}")
+        env[s] = EnvRule(s, normal, tuple(steps), entries, moves)
+
+    return Spec(robots=MappingProxyType(robots), propositions=MappingProxyType(props),
+                sensors=MappingProxyType(sensors), queries=tuple(queries),
+                environment=MappingProxyType(env), **spec_holder)
+
+
+def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
+        str, tuple[int, ...], frozenset[Cell], Mapping[Cell, frozenset[Cell]],
+        Mapping[Cell, frozenset[Cell]]]:
+    if "grid" in ws:
+        g = r.mapping(ws["grid"], "workspace.grid")
+        size_raw = g.get("size")
+        if not isinstance(size_raw, list) or len(size_raw) not in (2, 3):
+            raise r.fail("workspace.grid.size", f"expected [X, Y] or [X, Y, Z], got {size_raw!r}")
+        size = tuple(r.integer(x, f"workspace.grid.size[{i}]", 1) for i, x in enumerate(size_raw))
+        obstacles: set[Cell] = set()
+        for i, c in enumerate(g.get("obstacles", []) or []):
+            if not isinstance(c, list) or len(c) != len(size) or any(
+                    isinstance(x, bool) or not isinstance(x, int) for x in c):
+                raise r.fail(f"workspace.grid.obstacles[{i}]", f"expected a cell, got {c!r}")
+            obstacles.add(tuple(c))
+        if g.get("map") is not None:
+            text = g["map"]
+            lines = text.splitlines() if isinstance(text, str) else None
+            if lines is None or len(size) != 2 or len(lines) != size[1] or any(
+                    len(line) != size[0] for line in lines):
+                raise r.fail("workspace.grid.map", f"expected {size[1]} lines of "
+                             f"{size[0]} characters (2-D grids only)")
+            for row, line in enumerate(lines):
+                y = size[1] - 1 - row
+                for x, ch in enumerate(line):
+                    if ch == "#":
+                        obstacles.add((x, y))
+                    elif ch not in ". ":
+                        raise r.fail("workspace.grid.map", f"unknown character {ch!r} at "
+                                     f"line {row + 1}", hint="use '#' or '.'")
+        return "grid", size, frozenset(obstacles), MappingProxyType({}), MappingProxyType({})
+    if "graph" in ws:
+        g = r.mapping(ws["graph"], "workspace.graph")
+        nodes = g.get("nodes")
+        if not isinstance(nodes, list) or not all(isinstance(x, str) for x in nodes):
+            raise r.fail("workspace.graph.nodes", "expected a list of node names")
+        directed = g.get("directed", False)
+        succ: dict[Cell, set[Cell]] = {x: set() for x in nodes}
+        und: dict[Cell, set[Cell]] = {x: set() for x in nodes}
+        for i, e in enumerate(g.get("edges", []) or []):
+            if not isinstance(e, list) or len(e) not in (2, 3) or e[0] not in succ or \
+                    e[1] not in succ:
+                raise r.fail(f"workspace.graph.edges[{i}]", f"expected [u, v, cost] of nodes, "
+                             f"got {e!r}")
+            succ[e[0]].add(e[1])
+            und[e[0]].add(e[1])
+            und[e[1]].add(e[0])
+            if not directed:
+                succ[e[1]].add(e[0])
+        for x in nodes:
+            succ[x].discard(x)
+            und[x].discard(x)
+        return ("graph", (), frozenset(),
+                MappingProxyType({k: frozenset(v) for k, v in succ.items()}),
+                MappingProxyType({k: frozenset(v) for k, v in und.items()}))
+    raise r.fail("workspace", "expected 'grid' or 'graph'")
+
+
+def split_fragment(f: Formula) -> tuple[Formula, Formula] | None:
+    """Return ``(psi, phi)`` when ``f`` is ``G(psi -> F(phi W !psi))``, else None.
+
+    ``G(!psi | F(...))`` matches too; the release condition must be equivalent
+    to ``!psi`` (checked by truth table; psi is Boolean).
+
+    >>> psi, phi = split_fragment(parse("G(!b3 -> F((F p10) W b3))"))
+    >>> str(psi), str(phi)
+    ('!b3', 'F p10')
+    """
+    if f.op != "G":
+        return None
+    body = f.args[0]
+    cands: list[tuple[Formula, Formula]] = []
+    if body.op == "implies":
+        cands.append((body.args[0], body.args[1]))
+    elif body.op == "or" and len(body.args) == 2:
+        for i in (0, 1):
+            cands.append((neg(body.args[i]), body.args[1 - i]))
+    for psi, rhs in cands:
+        if not psi.is_boolean() or rhs.op != "F" or rhs.args[0].op != "W":
+            continue
+        phi, rel = rhs.args[0].args
+        if rel.is_boolean() and _bool_equivalent(rel, neg(psi)):
+            if psi.op == "not" and psi.args[0].op == "not":
+                psi = psi.args[0].args[0]
+            return psi, phi
+    return None
+
+
+def _bool_equivalent(a: Formula, b: Formula) -> bool:
+    names = sorted(a.atoms() | b.atoms())
+    if len(names) > 16:
+        return a == b
+    for bits in itertools.product((False, True), repeat=len(names)):
+        v = dict(zip(names, bits))
+        if eval_boolean(a, v) != eval_boolean(b, v):
+            return False
+    return True
+
+
+def _queries(r: _Reader, top: Mapping[str, Any]) -> list[Query]:
+    if ("queries" in top) == ("phi" in top):
+        raise r.fail("queries", "give exactly one of 'queries' and 'phi'")
+    out: list[Query] = []
+    if "phi" in top:
+        f = r.formula(top["phi"], "phi")
+        parts = f.args if f.op == "and" else (f,)
+        for i, part in enumerate(parts, 1):
+            m = split_fragment(part)
+            if m is None:
+                raise FormulaError(f"conjunct {i} of phi, {part}, is not G(psi -> F(phi W !psi))",
+                                   file=r.path, path="phi")
+            out.append(Query(f"phi{i}", m[0], m[1]))
+        return out
+    qs = top["queries"]
+    if not isinstance(qs, list) or not qs:
+        raise r.fail("queries", "expected a non-empty list of queries")
+    seen: set[str] = set()
+    for i, q in enumerate(qs):
+        key = f"queries[{i}]"
+        q = r.mapping(q, key)
+        name = r.name(q.get("name", f"phi{i + 1}"), f"{key}.name")
+        if name in seen:
+            raise r.fail(f"{key}.name", f"duplicate query name {name!r}")
+        seen.add(name)
+        if "formula" in q:
+            f = r.formula(q["formula"], f"{key}.formula")
+            m = split_fragment(f)
+            if m is None:
+                raise FormulaError(f"{f} is not G(psi -> F(phi W !psi))", file=r.path,
+                                   path=f"{key}.formula",
+                                   hint="give 'when' (psi) and 'then' (phi) instead")
+            out.append(Query(name, m[0], m[1]))
+        else:
+            if "when" not in q or "then" not in q:
+                raise r.fail(key, "a query needs 'when' and 'then', or 'formula'")
+            psi = r.formula(q["when"], f"{key}.when")
+            if not psi.is_boolean():
+                raise FormulaError(f"when: {psi} is not Boolean", file=r.path,
+                                   path=f"{key}.when")
+            out.append(Query(name, psi, r.formula(q["then"], f"{key}.then")))
+    return out

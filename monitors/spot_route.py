@@ -1,0 +1,187 @@
+"""Route (a): the verdict of Spot on a lasso word, every letter a full valuation.
+
+The word of the trace is checked against the automaton of the negated formula
+(``aut(!f)`` intersects the word's one-run automaton iff the word violates
+``f``). Every letter is the conjunction, over all atoms of ``f``, of the atom
+or its negation: a letter that leaves an atom open would make Spot answer
+"some completion of the letter satisfies", which is not the trace's verdict.
+
+Before the check the lasso is shortened only in ways that keep its verdict for
+the formula checked (:func:`compress`):
+
+1. the loop is replaced by its primitive root (``(uu)^omega = u^omega``) and
+   prefix letters equal to the loop's last letter are rotated into the loop
+   (``x a (y a)^omega = x (a y)^omega``): the infinite word is unchanged, so
+   the verdict of every LTL formula is;
+2. only when Spot proves the formula stutter-invariant
+   (``spot.is_stutter_invariant``; every ``X``-free formula is), maximal
+   blocks of repeated letters are collapsed to one letter. The collapsed word
+   is stutter-equivalent to the original, and a stutter-invariant formula
+   cannot tell stutter-equivalent words apart. A formula with ``X`` that Spot
+   does not prove stutter-invariant is checked on the uncompressed lasso.
+
+References: Spot 2.13 (``twa_word``, ``is_stutter_invariant``); Peled &
+Wilke, "Stutter-invariant temporal properties are expressible without the
+next-time operator", IPL 63(5), 1997.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monitors.errors import MonitorError
+from monitors.lasso import Word
+from monitors.ltl import Formula, to_spot
+
+__all__ = ["available", "spot_version", "compress", "satisfies", "is_valid",
+           "is_unsatisfiable"]
+
+try:  # pragma: no cover - exercised by the environment
+    import spot  # isort: skip
+    import buddy  # isort: skip
+
+    _SPOT_ERROR: Exception | None = None
+except Exception as exc:  # noqa: BLE001 - any failure to import means "missing"
+    spot = None
+    buddy = None
+    _SPOT_ERROR = exc
+
+
+def available() -> bool:
+    """Return whether Spot's Python bindings import."""
+    return spot is not None
+
+
+def spot_version() -> str | None:
+    """Return Spot's version, or None without Spot."""
+    return str(spot.version()) if spot is not None else None
+
+
+def _require() -> None:
+    if spot is None:
+        raise MonitorError(f"Spot's Python bindings are not installed ({_SPOT_ERROR})",
+                           hint="install spottl, or run with --route own")
+
+
+@functools.lru_cache(maxsize=256)
+def _formula(text: str) -> Any:
+    _require()
+    return spot.formula(text)
+
+
+@functools.lru_cache(maxsize=256)
+def _negated_automaton(text: str) -> Any:
+    return spot.translate(spot.formula.Not(_formula(text)), "Buchi", "state-based", "small")
+
+
+@functools.lru_cache(maxsize=256)
+def _stutter_invariant(text: str) -> bool:
+    f = _formula(text)
+    return bool(f.is_syntactic_stutter_invariant() or spot.is_stutter_invariant(f))
+
+
+def _primitive_period(seq: Sequence[int]) -> int:
+    """Return the least ``p`` dividing ``len(seq)`` with ``seq`` made of copies of ``seq[:p]``."""
+    n = len(seq)
+    fail = [0] * n  # Knuth-Morris-Pratt failure function
+    j = 0
+    for i in range(1, n):
+        while j and seq[i] != seq[j]:
+            j = fail[j - 1]
+        if seq[i] == seq[j]:
+            j += 1
+        fail[i] = j
+    p = n - fail[-1]
+    return p if n % p == 0 else n
+
+
+def _destutter(seq: NDArray[np.int64]) -> NDArray[np.int64]:
+    if len(seq) == 0:
+        return seq
+    keep = np.ones(len(seq), dtype=np.bool_)
+    keep[1:] = seq[1:] != seq[:-1]
+    return seq[keep]
+
+
+def compress(ids: NDArray[np.int64], loop_start: int, *,
+             stutter: bool) -> tuple[list[int], list[int]]:
+    """Return ``(prefix, loop)`` letter ids of a shorter lasso with the same verdict.
+
+    ``stutter`` allows collapsing repeated letters (only for stutter-invariant
+    formulas).
+
+    >>> compress(np.array([0, 1, 2, 1, 2]), 1, stutter=False)
+    ([0], [1, 2])
+    >>> compress(np.array([0, 1, 2, 1, 2]), 3, stutter=False)
+    ([0], [1, 2])
+    >>> compress(np.array([0, 0, 1, 1, 0]), 2, stutter=True)
+    ([], [0, 1])
+    """
+    prefix = ids[:loop_start]
+    loop = ids[loop_start:]
+    if stutter:
+        prefix, loop = _destutter(prefix), _destutter(loop)
+        if len(loop) > 1 and loop[0] == loop[-1]:
+            loop = loop[:-1]  # (a y a)^omega and a (y a)^omega are stutter-equivalent
+    pre = [int(x) for x in prefix]
+    lp = [int(x) for x in loop]
+    lp = lp[: _primitive_period(lp)]
+    while pre and pre[-1] == lp[-1]:
+        pre.pop()
+        lp = [lp[-1]] + lp[:-1]
+    if stutter:
+        while len(pre) > 0 and pre[-1] == lp[0]:
+            pre.pop()
+    return pre, lp
+
+
+def satisfies(f: Formula, word: Word) -> bool:
+    """Return Spot's verdict: whether the lasso ``word`` satisfies ``f``."""
+    _require()
+    if word.loop_start is None:
+        raise MonitorError("Spot's route needs a lasso word")
+    text = to_spot(f)
+    aut = _negated_automaton(text)
+    atoms = sorted(f.atoms())
+    if atoms:
+        matrix = np.stack([word.atom(a) for a in atoms], axis=1)
+        letters, inverse = np.unique(matrix, axis=0, return_inverse=True)
+        ids = np.asarray(inverse, dtype=np.int64).reshape(-1)
+    else:
+        letters = np.zeros((1, 0), dtype=np.bool_)
+        ids = np.zeros(word.n, dtype=np.int64)
+    prefix, loop = compress(ids, word.loop_start, stutter=_stutter_invariant(text))
+    bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
+    cache: dict[int, Any] = {}
+
+    def letter(i: int) -> Any:
+        b = cache.get(i)
+        if b is None:
+            b = buddy.bddtrue
+            for v, on in zip(bvars, letters[i]):
+                b = b & (v if on else -v)
+            cache[i] = b
+        return b
+
+    w = spot.twa_word(aut.get_dict())
+    for i in prefix:
+        w.prefix.append(letter(i))
+    for i in loop:
+        w.cycle.append(letter(i))
+    return not bool(aut.intersects(w.as_automaton()))
+
+
+def is_valid(f: Formula) -> bool:
+    """Return whether every infinite word satisfies ``f``."""
+    return bool(_negated_automaton(to_spot(f)).is_empty())
+
+
+def is_unsatisfiable(f: Formula) -> bool:
+    """Return whether no infinite word satisfies ``f``."""
+    _require()
+    return bool(spot.translate(_formula(to_spot(f))).is_empty())
