@@ -96,7 +96,8 @@ def _complete(p: Plan, robots: tuple[RobotTS, ...], *, engine: str, time_s: floa
     return Plan.build(robots=[r.name for r in robots], prefix=prefix, suffix=suffix,
                       cost_prefix=p.cost_prefix, cost_suffix=p.cost_suffix,
                       objective=p.objective, engine=engine, optimal=p.optimal, gap=p.gap,
-                      time_s=time_s, stats=stats, beta=p.beta)
+                      time_s=time_s, stats=stats, beta=p.beta,
+                      idle=tuple(p.idle) + tuple(r.name for r in robots if r.name not in p.prefix))
 
 
 def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",

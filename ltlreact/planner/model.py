@@ -147,6 +147,10 @@ def _path(robot: str, what: str, nodes: Iterable[Node]) -> tuple[Node, ...]:
 class Plan:
     """A lasso plan of a group of robots; see the module docstring for its shape.
 
+    Robots in ``idle`` (those the formula does not need) only stay where they
+    are: prefix ``()``, suffix ``(start,)``, and their stays are not counted in
+    the costs. The other robots share one prefix length and one suffix length.
+
     ``gap`` is the plan's objective value minus a proven lower bound on the
     optimum (0.0 when ``optimal``). ``stats`` maps counter names to values
     (those of :class:`PlanStats`, and engine-specific ones).
@@ -164,6 +168,7 @@ class Plan:
     time_s: float = 0.0
     stats: Mapping[str, int | float | str] = field(default_factory=lambda: MappingProxyType({}))
     beta: float = 1.0
+    idle: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         robots = tuple(self.robots)
@@ -175,19 +180,25 @@ class Plan:
                 f"not {sorted(robots)}", hint="give one prefix and one suffix per robot")
         pre = {r: _path(r, "prefix", self.prefix[r]) for r in robots}
         suf = {r: _path(r, "suffix", self.suffix[r]) for r in robots}
-        k = max((len(p) for p in pre.values()), default=0)
-        n = max((len(s) for s in suf.values()), default=1)
+        idle = tuple(self.idle)
+        if not set(idle) <= set(robots):
+            raise _bad("Plan.idle", idle, "names of robots of the plan")
+        busy = [r for r in robots if r not in idle]
+        k = max((len(pre[r]) for r in busy), default=0)
+        n = max((len(suf[r]) for r in busy), default=1)
         for r in robots:
-            idle = not pre[r] and len(suf[r]) == 1
             if not suf[r]:
                 raise LtlreactError(f"plan: the suffix of robot {r} is empty",
                                     hint="a suffix holds at least one state")
-            if not idle and (len(pre[r]) != k or len(suf[r]) != n):
+            if r in idle and (pre[r] or len(suf[r]) != 1):
+                raise LtlreactError(f"plan: idle robot {r} does not just stay",
+                                    hint="an idle robot has prefix () and suffix (start,)")
+            if r not in idle and (len(pre[r]) != k or len(suf[r]) != n):
                 raise LtlreactError(
                     f"plan: robot {r} has a prefix of {len(pre[r])} and a suffix of "
                     f"{len(suf[r])} states, the others {k} and {n}",
                     hint="all robots take one action per time step; a robot that only "
-                         "stays has prefix () and suffix (start,)")
+                         "stays is idle: prefix (), suffix (start,)")
         for name in ("cost_prefix", "cost_suffix"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -202,6 +213,7 @@ class Plan:
             raise LtlreactError(f"plan: optimal with a gap of {self.gap}",
                                 hint="an optimal plan has gap 0")
         object.__setattr__(self, "robots", robots)
+        object.__setattr__(self, "idle", idle)
         object.__setattr__(self, "prefix", MappingProxyType(pre))
         object.__setattr__(self, "suffix", MappingProxyType(suf))
         object.__setattr__(self, "gap", float(self.gap))
@@ -212,30 +224,24 @@ class Plan:
               suffix: Mapping[str, Iterable[Node]], cost_prefix: int, cost_suffix: int,
               objective: str, engine: str, optimal: bool = True, gap: float = 0.0,
               time_s: float = 0.0, stats: Mapping[str, Any] | PlanStats | None = None,
-              beta: float = 1.0) -> Plan:
+              beta: float = 1.0, idle: Iterable[str] = ()) -> Plan:
         """Return a validated plan from plain iterables."""
         st = stats.as_mapping() if isinstance(stats, PlanStats) else (stats or {})
         return cls(robots=tuple(robots), prefix={r: tuple(p) for r, p in prefix.items()},
                    suffix={r: tuple(s) for r, s in suffix.items()}, cost_prefix=int(cost_prefix),
                    cost_suffix=int(cost_suffix), objective=objective, engine=engine,
-                   optimal=optimal, gap=gap, time_s=float(time_s), stats=st, beta=float(beta))
+                   optimal=optimal, gap=gap, time_s=float(time_s), stats=st, beta=float(beta),
+                   idle=tuple(idle))
 
     @property
     def prefix_length(self) -> int:
         """Return the number of joint states of the prefix (k)."""
-        return max((len(p) for p in self.prefix.values()), default=0)
+        return max((len(self.prefix[r]) for r in self.robots if r not in self.idle), default=0)
 
     @property
     def suffix_length(self) -> int:
         """Return the number of joint states of the suffix cycle (L)."""
-        return max((len(s) for s in self.suffix.values()), default=1)
-
-    @property
-    def idle(self) -> tuple[str, ...]:
-        """Return the robots that only stay (prefix ``()``, suffix ``(start,)``)."""
-        if self.prefix_length == 0 and self.suffix_length == 1:
-            return ()
-        return tuple(r for r in self.robots if not self.prefix[r] and len(self.suffix[r]) == 1)
+        return max((len(self.suffix[r]) for r in self.robots if r not in self.idle), default=1)
 
     def path_of(self, robot: str) -> tuple[tuple[Node, ...], tuple[Node, ...]]:
         """Return ``(prefix, suffix)`` of ``robot`` padded to the joint lengths."""
@@ -275,5 +281,6 @@ class Plan:
             "optimal": self.optimal,
             "gap": self.gap,
             "time_s": self.time_s,
+            "idle": list(self.idle),
             "stats": dict(self.stats),
         }
