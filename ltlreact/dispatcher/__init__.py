@@ -1,0 +1,10 @@
+"""The dispatcher: collision-free, timed execution of the manager's plans.
+
+See :mod:`ltlreact.dispatcher.core` and docs/closed-loop.md.
+"""
+
+from __future__ import annotations
+
+from ltlreact.dispatcher.core import Dispatcher, GroupTrack
+
+__all__ = ["Dispatcher", "GroupTrack"]
