@@ -1,0 +1,9 @@
+# The environment trace of Example III.2 and Sec. IV-A: an intruder is seen at
+# step 47 and lost at step 72; r3's battery runs low at step 78. The cells
+# where the intruder is seen are reconstructed (Fig. 4 is not available): it
+# comes in through the open corner (0, 10).
+events:
+  - {step: 47, set: {intrusion: true}, location: {intrusion: [0, 9]}}
+  - {step: 60, location: {intrusion: [0, 8]}}
+  - {step: 72, set: {intrusion: false}, location: {intrusion: null}}
+  - {step: 78, set: {b3: false}}

@@ -1,0 +1,175 @@
+"""Cells, obstacles and neighbourhoods of a workspace (paper, Sec. II-A1).
+
+The checker (reachability) and :mod:`ltlreact.workspace` (transition systems)
+share these definitions. Motion ``4``/``8`` moves in the plane of the cell
+(in a 3-D grid: within the start's ``z`` layer, as the paper's ground robots
+ignore ``z``), ``6``/``26`` moves in 3-D; diagonal moves are allowed next to
+obstacles. A text ``map``'s first line is the top row ``y = Y-1``.
+
+>>> ws = Workspace.model_validate({"grid": {"size": [3, 2], "map": "..#\\n..."}})
+>>> sorted(obstacles(ws))
+[(2, 1)]
+>>> sorted(neighbours(ws, (0, 0), 4))
+[(0, 1), (1, 0)]
+>>> len(neighbours(ws, (1, 0), 8))
+4
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import deque
+from collections.abc import Iterable
+from typing import Literal
+
+from ltlreact.spec.model import Workspace
+
+__all__ = [
+    "Motion",
+    "offsets",
+    "obstacles",
+    "map_obstacles",
+    "is_cell",
+    "free_cells",
+    "neighbours",
+    "edges_of",
+    "adjacent",
+    "reachable",
+]
+
+Motion = Literal[4, 8, 6, 26, "graph"]
+Node = tuple[int, ...] | str
+
+
+def offsets(motion: int, dims: int) -> tuple[tuple[int, ...], ...]:
+    """Return the move offsets of ``motion`` in a grid with ``dims`` dimensions.
+
+    >>> len(offsets(4, 2)), len(offsets(8, 2)), len(offsets(6, 3)), len(offsets(26, 3))
+    (4, 8, 6, 26)
+    >>> offsets(4, 3)[0]
+    (-1, 0, 0)
+    """
+    plane = 2 if motion in (4, 8) else 3
+    full = motion in (8, 26)
+    out = []
+    for d in itertools.product((-1, 0, 1), repeat=plane):
+        n = sum(1 for x in d if x)
+        if n == 0 or (not full and n != 1):
+            continue
+        out.append(tuple(d) + (0,) * (dims - plane))
+    return tuple(out)
+
+
+def map_obstacles(text: str, size: tuple[int, ...]) -> frozenset[tuple[int, int]]:
+    """Return the ``#`` cells of a text map (first line is the top row).
+
+    Shape is not checked here (the checker does it); extra lines are ignored.
+    """
+    rows = text.splitlines()
+    height = size[1]
+    out = set()
+    for i, row in enumerate(rows[:height]):
+        y = height - 1 - i
+        for x, ch in enumerate(row[: size[0]]):
+            if ch == "#":
+                out.add((x, y))
+    return frozenset(out)
+
+
+def obstacles(ws: Workspace) -> frozenset[tuple[int, ...]]:
+    """Return the blocked cells of a grid workspace (empty for a graph)."""
+    if ws.grid is None:
+        return frozenset()
+    blocked: set[tuple[int, ...]] = {c for c in ws.grid.obstacles if isinstance(c, tuple)}
+    if ws.grid.map is not None and len(ws.grid.size) == 2:
+        blocked |= map_obstacles(ws.grid.map, ws.grid.size)
+    return frozenset(blocked)
+
+
+def is_cell(ws: Workspace, cell: object) -> bool:
+    """Return whether ``cell`` names a cell of the workspace (obstacle or not)."""
+    if ws.graph is not None:
+        return isinstance(cell, str) and cell in ws.graph.nodes
+    if ws.grid is None or not isinstance(cell, tuple):
+        return False
+    size = ws.grid.size
+    return len(cell) == len(size) and all(0 <= c < n for c, n in zip(cell, size))
+
+
+def free_cells(ws: Workspace) -> tuple[Node, ...]:
+    """Return every obstacle-free cell (graph: every node), in a stable order."""
+    if ws.graph is not None:
+        return tuple(dict.fromkeys(ws.graph.nodes))
+    if ws.grid is None:
+        return ()
+    blocked = obstacles(ws)
+    ranges = [range(n) for n in ws.grid.size]
+    return tuple(c for c in itertools.product(*ranges) if c not in blocked)
+
+
+def edges_of(ws: Workspace) -> dict[str, list[tuple[str, int]]]:
+    """Return the roadmap's adjacency ``{u: [(v, cost), ...]}`` (both ways unless directed)."""
+    if ws.graph is None:
+        return {}
+    adj: dict[str, list[tuple[str, int]]] = {n: [] for n in ws.graph.nodes}
+    for u, v, c in ws.graph.edges:
+        if u not in adj or v not in adj or u == v:
+            continue
+        adj[u].append((v, c))
+        if not ws.graph.directed:
+            adj[v].append((u, c))
+    return adj
+
+
+def neighbours(ws: Workspace, cell: Node, motion: Motion,
+               blocked: frozenset[tuple[int, ...]] | None = None) -> list[Node]:
+    """Return the free cells one move of ``motion`` away from ``cell``."""
+    if ws.graph is not None:
+        return [v for v, _ in edges_of(ws).get(str(cell), [])]
+    if ws.grid is None or not isinstance(cell, tuple) or motion == "graph":
+        return []
+    blocked = obstacles(ws) if blocked is None else blocked
+    size = ws.grid.size
+    out: list[Node] = []
+    for off in offsets(motion, len(size)):
+        nxt = tuple(a + b for a, b in zip(cell, off))
+        if all(0 <= c < n for c, n in zip(nxt, size)) and nxt not in blocked:
+            out.append(nxt)
+    return out
+
+
+def adjacent(ws: Workspace, cell: Node) -> list[Node]:
+    """Return the free cells next to ``cell`` (4-neighbourhood in 2-D, 6 in 3-D, graph neighbours).
+
+    Used for ``near_sensor`` propositions (the paper's ``follow``).
+    """
+    if ws.graph is not None:
+        adj = edges_of(ws)
+        if not isinstance(cell, str):
+            return []
+        out = [v for v, _ in adj.get(cell, [])]
+        out += [u for u, vs in adj.items() if any(v == cell for v, _ in vs) and u not in out]
+        return [n for n in dict.fromkeys(out) if n != cell]
+    if ws.grid is None:
+        return []
+    return neighbours(ws, cell, 4 if len(ws.grid.size) == 2 else 6)
+
+
+def reachable(ws: Workspace, start: Node, motion: Motion) -> frozenset[Node]:
+    """Return the cells a robot with ``motion`` can reach from ``start`` (breadth-first)."""
+    blocked = obstacles(ws)
+    adj = edges_of(ws) if ws.graph is not None else None
+    seen = {start}
+    todo = deque([start])
+    while todo:
+        c = todo.popleft()
+        nxt: Iterable[Node]
+        if adj is not None:
+            nxt = (v for v, _ in adj.get(str(c), []))
+        else:
+            nxt = neighbours(ws, c, motion, blocked)
+        for n in nxt:
+            if n not in seen:
+                seen.add(n)
+                todo.append(n)
+    return frozenset(seen)
