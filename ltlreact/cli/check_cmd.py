@@ -1,0 +1,70 @@
+"""``ltlreact check FILE... [--json]``: validate spec files (issue 2).
+
+Exit 0 when every file is valid, 1 when some spec is invalid, 2 for a usage
+error (no such file, a directory, an unreadable file). Valid output lists the
+groups of the paper's creategroup and their queries. With ``--json`` one JSON
+object is printed per run: for a single file the file's object
+``{file, valid, errors, groups, group_robots, notes}``; for several files
+``{"valid": <all valid>, "files": [<one object per file>]}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ltlreact.spec import CheckResult, check_file
+
+__all__ = ["HELP", "add_arguments", "run"]
+
+HELP = "check spec files: fragment, names, cells, reachability, satisfiability; print the groups"
+
+#: Run ``ltlreact check`` with no FILE on the bundled example.
+DEFAULT_SPEC = Path("examples/surveillance/spec.yaml")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``check``."""
+    parser.add_argument("files", nargs="*", metavar="FILE", type=Path,
+                        help=f"spec files (default: {DEFAULT_SPEC})")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object (see docs/spec-format.md)")
+    parser.add_argument("--no-product", action="store_true",
+                        help="skip the product-emptiness check (needs the planner)")
+
+
+def _text(r: CheckResult) -> str:
+    if not r.valid:
+        lines = [f"{r.file}: INVALID ({len(r.errors)} error{'s' * (len(r.errors) != 1)})"]
+        lines += [f"  {e}".replace("\n", "\n  ") for e in r.errors]
+        return "\n".join(lines)
+    n = sum(len(g) for g in r.groups)
+    lines = [f"{r.file}: valid, {n} quer{'ies' if n != 1 else 'y'} in {len(r.groups)} "
+             f"group{'s' * (len(r.groups) != 1)}"]
+    for k, (qs, robots) in enumerate(zip(r.groups, r.group_robots, strict=True), 1):
+        lines.append(f"  group {k}: {{{', '.join(qs)}}}  robots: {{{', '.join(robots)}}}")
+    lines += [f"  note: {x}" for x in r.notes]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check the files; print text or JSON; return the exit code."""
+    files: list[Path] = list(args.files) or [DEFAULT_SPEC]
+    for f in files:
+        if not f.exists():
+            print(f"ltlreact check: no such file: {f}", file=sys.stderr)
+            return 2
+        if not f.is_file():
+            print(f"ltlreact check: not a file: {f}", file=sys.stderr)
+            return 2
+    results = [check_file(f, product=not args.no_product) for f in files]
+    valid = all(r.valid for r in results)
+    if args.json:
+        obj = (results[0].to_json() if len(results) == 1 else
+               {"valid": valid, "files": [r.to_json() for r in results]})
+        print(json.dumps(obj, indent=2))
+    else:
+        print("\n".join(_text(r) for r in results))
+    return 0 if valid else 1
