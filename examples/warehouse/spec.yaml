@@ -11,8 +11,8 @@
 #
 # READINGS of the paper (stated, not silent):
 # - Table II's alternation patterns are read with an inner next:
-#   p1 -> X(!p1 U sd1) (the table prints a box, which would make the query
-#   unsatisfiable together with F p1).
+#   p1 -> X(!p1 U sd1) (the table prints a box: p1 -> G(!p1 U sd1) needs sd1
+#   in the very step p1 holds, impossible as their cells differ).
 # - The paper gives Pi^3 = {p1, p2, p3, a} yet reports Sigma_1 = {r1} and
 #   Sigma_9 = {r3}; that holds only if the UAV's propositions are its own. So the
 #   UAV's visits are the separate propositions p1_air, p2_air, p3_air (over
