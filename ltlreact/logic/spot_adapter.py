@@ -35,6 +35,7 @@ __all__ = [
     "translate",
     "word_satisfies",
     "formula_size",
+    "evaluate_boolean",
 ]
 
 try:  # pragma: no cover - exercised by the environment, not by a test
@@ -337,3 +338,108 @@ def word_satisfies(text: str, prefix: Sequence[Iterable[str]],
     neg = spot.translate(spot.formula.Not(f))
     word = spot.parse_word(word_text, neg.get_dict())
     return not bool(neg.intersects(word.as_automaton()))
+
+
+def evaluate_boolean(text: str, true_atoms: Iterable[str]) -> bool:
+    """Return the truth value of the Boolean formula ``text`` when exactly ``true_atoms`` hold.
+
+    >>> evaluate_boolean("(b1 & b2) | ((b1 | b2) & !intrusion)", {"b1"})
+    True
+    >>> evaluate_boolean("b1 -> intrusion", {"b1"})
+    False
+    """
+    f = _parse(text)
+    if not f.is_boolean():
+        raise ValueError(f"{text!r} is not a Boolean formula (it has temporal operators)")
+    true = frozenset(true_atoms)
+
+    def ev(g: Any) -> bool:
+        k = g.kind()
+        if k == spot.op_ap:
+            return str(g.ap_name()) in true
+        if k == spot.op_tt:
+            return True
+        if k == spot.op_ff:
+            return False
+        kids = [ev(c) for c in g]
+        if k == spot.op_Not:
+            return not kids[0]
+        if k == spot.op_And:
+            return all(kids)
+        if k == spot.op_Or:
+            return any(kids)
+        if k == spot.op_Implies:
+            return (not kids[0]) or kids[1]
+        if k == spot.op_Equiv:
+            return kids[0] == kids[1]
+        if k == spot.op_Xor:
+            return kids[0] != kids[1]
+        raise ValueError(f"unexpected operator in Boolean formula {text!r}: {g}")
+
+    return ev(f)
+
+
+def gf_conjuncts(text: str) -> tuple[frozenset[str], ...] | None:
+    """Return ``(D_1, .., D_k)`` if ``text`` is equivalent to ``GF(|D_1) & .. & GF(|D_k)``.
+
+    Each ``D_j`` is a set of atomic propositions (a positive disjunction);
+    ``()`` means ``true``. Return None for any other formula. The candidate
+    is read off Spot's simplified formula and then checked equivalent to
+    ``text`` by Spot, so a non-None answer is always exact.
+
+    >>> sorted(sorted(d) for d in gf_conjuncts("FG(F a & F b) & G F (c | d)"))
+    [['a'], ['b'], ['c', 'd']]
+    >>> gf_conjuncts("GF a & G !b") is None
+    True
+    """
+    require_spot()
+    f = _parse(text)
+    simp = spot.tl_simplifier(spot.tl_simplifier_options(True, True, True)).simplify(f)
+
+    def disj(g: Any) -> frozenset[str] | None:
+        if g.kind() == spot.op_ap:
+            return frozenset({str(g.ap_name())})
+        if g.kind() == spot.op_Or:
+            out: set[str] = set()
+            for x in g:
+                if x.kind() != spot.op_ap:
+                    return None
+                out.add(str(x.ap_name()))
+            return frozenset(out)
+        return None
+
+    def conj(g: Any) -> list[frozenset[str]] | None:
+        if g.kind() == spot.op_tt:
+            return []
+        if g.kind() == spot.op_And:
+            out: list[frozenset[str]] = []
+            for x in g:
+                got = conj(x)
+                if got is None:
+                    return None
+                out.extend(got)
+            return out
+        if g.kind() == spot.op_G and g[0].kind() == spot.op_F:
+            d = disj(g[0][0])
+            return None if d is None else [d]
+        if g.kind() == spot.op_G and g[0].kind() == spot.op_And:
+            out = []
+            for x in g[0]:
+                if x.kind() != spot.op_F:
+                    return None
+                d = disj(x[0])
+                if d is None:
+                    return None
+                out.append(d)
+            return out
+        return None
+
+    got = conj(simp)
+    if got is None:
+        return None
+    uniq = tuple(sorted(set(got), key=lambda d: sorted(d)))
+    cand = " & ".join(
+        "G F (" + " | ".join(quote(a) for a in sorted(d)) + ")" for d in uniq) or "true"
+    if not spot.are_equivalent(f, _parse(cand)):
+        return None
+    return uniq
