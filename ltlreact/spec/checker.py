@@ -28,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import importlib
 import importlib.util
+import itertools
 import types
 import typing
 from collections.abc import Callable, Iterable, Mapping
@@ -294,20 +295,20 @@ def _workspace(ctx: _Ctx, f: SpecFile, lim: Limits) -> bool:
                     f"{lim.max_graph_edges})", "use a smaller roadmap")
             return False
         seen: set[str] = set()
-        for i, n in enumerate(gr.nodes):
-            if n in seen:
-                ctx.err(("workspace", "graph", "nodes", i), f"duplicate node {n!r}",
+        for i, node in enumerate(gr.nodes):
+            if node in seen:
+                ctx.err(("workspace", "graph", "nodes", i), f"duplicate node {node!r}",
                         "list every node once")
                 ok = False
-            seen.add(n)
-        for i, (u, v, c) in enumerate(gr.edges):
+            seen.add(node)
+        for i, (u, v, cost) in enumerate(gr.edges):
             for j, x in ((0, u), (1, v)):
                 if x not in seen:
                     ctx.err(("workspace", "graph", "edges", i, j), f"unknown node {x!r}",
                             "list it under nodes first")
                     ok = False
-            if c < 1:
-                ctx.err(("workspace", "graph", "edges", i, 2), f"edge cost {c} is not positive",
+            if cost < 1:
+                ctx.err(("workspace", "graph", "edges", i, 2), f"edge cost {cost} is not positive",
                         "edge costs are integers >= 1 (the paper's w: E -> N>0)")
                 ok = False
             if u == v:
@@ -694,40 +695,71 @@ def _planner_feasible() -> Callable[..., bool] | None:
     return fn if callable(fn) else None
 
 
+def _candidate_locations(spec: Spec, phi: str) -> list[dict[str, Any]]:
+    """Return sensor locations to check a phi with ``near_sensor`` propositions at.
+
+    For each sensor bound to a proposition of ``phi``: its environment
+    ``entries`` (where the target may appear) or else its spec location; at
+    most 16 combinations.
+    """
+    per: list[list[tuple[str, Any]]] = []
+    for a in sorted(sa.atoms(phi)):
+        s = spec.propositions[a].near_sensor
+        if s is None or any(x[0][0] == s for x in per if x):
+            continue
+        env = spec.environment.get(s)
+        if env is not None and env.location is not None:
+            per.append([(s, c) for c in env.location.entries])
+        else:
+            per.append([(s, spec.sensors[s].location)])
+    return [dict(combo) for combo in itertools.islice(itertools.product(*per), 16)]
+
+
 def product_check(spec: Spec, queries: Iterable[tuple[Query, Path_]],
                   ctx: _Ctx | None = None) -> list[str]:
     """Check that each query's phi has an infinite run on the robots that can serve it.
 
     Uses ``ltlreact.planner.feasible(robots, formula)`` on ``F G phi`` (what
-    the manager plans for while psi holds). Return notes about checks that
-    were skipped; record an error in ``ctx`` for every infeasible query.
-    TODO(integrator): once ``ltlreact.planner.feasible`` lands with its final
-    signature, confirm the call below and drop the skip note.
+    the manager plans for while psi holds, Sec. III-A2) for the robots of
+    ``Sigma_i``. A phi with ``near_sensor`` propositions is checked with the
+    sensor at each of its environment entry cells (or its spec location).
+    Return notes about checks that were skipped or not concluded; record an
+    error in ``ctx`` for every infeasible query.
     """
     feasible = _planner_feasible()
     if feasible is None:
+        # TODO(integrator): ltlreact.planner.feasible(robots, formula) -> bool is
+        # what this check calls; it is skipped while the planner is absent.
         return ["product-emptiness check skipped: ltlreact.planner.feasible is not available"]
     from ltlreact.grouping import sigma
     from ltlreact.workspace import transition_systems
 
     notes: list[str] = []
-    ts = transition_systems(spec)
     sig = sigma(spec)
+    cache: dict[tuple[tuple[str, Any], ...], dict[str, Any]] = {}
     for q, path in queries:
-        if any(spec.propositions[a].near_sensor is not None for a in sa.atoms(q.phi)):
-            notes.append(f"{q.name}: product check skipped (phi uses a sensor-bound "
-                         "proposition whose cells move)")
-            continue
-        robots = [ts[r] for r in spec.robots if r in sig[q.name]]
-        try:
-            ok = bool(feasible(robots, f"F G ({q.phi})"))
-        except LtlreactError as exc:
-            notes.append(f"{q.name}: product check not concluded: {exc.message}")
-            continue
-        if not ok and ctx is not None:
-            ctx.err(path, f"phi of {q.name} is satisfiable, but no infinite run of the robots "
-                    f"that can serve it ({', '.join(sorted(sig[q.name]))}) satisfies it",
-                    "check the cells, motions and robots of its propositions")
+        robots_of = [r for r in spec.robots if r in sig[q.name]]
+        if not robots_of:
+            continue  # phi names no proposition: satisfiable as LTL means trivially served
+        for locs in _candidate_locations(spec, q.phi):
+            key = tuple(sorted(locs.items()))
+            if key not in cache:
+                cache[key] = transition_systems(spec, locs)
+            ts = cache[key]
+            try:
+                ok = bool(feasible([ts[r] for r in robots_of], f"F G ({q.phi})"))
+            except LtlreactError as exc:
+                notes.append(f"{q.name}: product check not concluded: {exc.message}")
+                break
+            if not ok:
+                if ctx is not None:
+                    at = "".join(f" with {s} at {_short(c)}" for s, c in locs.items())
+                    ctx.err(path, f"phi of {q.name} is satisfiable, but no infinite run of "
+                            f"the robots that can serve it ({', '.join(robots_of)}) "
+                            f"satisfies it{at}",
+                            "check the cells, obstacles and motions of its propositions, "
+                            "and which robots serve them")
+                break
     return notes
 
 
