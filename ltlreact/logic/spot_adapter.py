@@ -86,10 +86,15 @@ def _parse(text: str) -> Any:
     norm = normalize_symbols(text)
     pf = spot.parse_infix_psl(norm)
     if pf.errors:
-        loc, msg = pf.errors[0]
-        col = loc.begin.column
+        # the bindings do not expose pf.errors as a list: let spot.formula format them
+        try:
+            spot.formula(norm)
+            msg = "syntax error"
+        except SyntaxError as exc:
+            lines = [x for x in str(exc).splitlines() if x.strip()]
+            msg = lines[-1] if lines else "syntax error"
         raise FormulaSyntaxError(
-            f"formula {text!r} does not parse: {msg} (at character {col})",
+            f"formula {text!r} does not parse: {msg}",
             hint="use Spot's syntax (G F X U W & | ! ->) or the paper's symbols; "
                  "quote names that start with F, G or X")
     return pf.f
