@@ -76,6 +76,10 @@ class Locations:
                         path=format_path(path) or None)
 
 
+_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in
+                  ("null", "bool", "int", "float", "str", "map", "seq"))
+
+
 def _mark(node: yaml.Node) -> tuple[int, int]:
     return node.start_mark.line + 1, node.start_mark.column + 1
 
@@ -99,6 +103,9 @@ class _Builder:
                              "YAML nodes", "remove anchors/aliases that multiply content, or "
                              "split the spec")
         self.locs.values.setdefault(path, _mark(node))
+        if node.tag not in _TAGS:
+            raise self.error(node, path, f"bad YAML value: the tag {node.tag!r} is not allowed",
+                             "use plain YAML: numbers, strings, true/false, lists, mappings")
         if isinstance(node, yaml.MappingNode):
             out: dict[str, Any] = {}
             for knode, vnode in node.value:
