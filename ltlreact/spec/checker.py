@@ -858,15 +858,21 @@ def _read(path: Path, lim: Limits) -> tuple[str, bytes]:
                         hint="save it as UTF-8", location=where) from None
 
 
-def load_spec(path: str | Path, *, limits: Limits | None = None) -> Spec:
-    """Return the checked spec of ``path``; raise :class:`SpecErrors` with every located error."""
+def load_spec(path: str | Path, *, limits: Limits | None = None, product: bool = False) -> Spec:
+    """Return the checked spec of ``path``; raise :class:`SpecErrors` with every located error.
+
+    Every check of ``ltlreact check`` runs except, unless ``product`` is set,
+    the product-emptiness check, which explores the robots' product with
+    each query's automaton and is left to ``check_file`` / ``ltlreact check``.
+    """
     lim = limits or Limits()
     p = Path(path)
     try:
         text, data = _read(p, lim)
     except SpecError as exc:
         raise SpecErrors([exc]) from None
-    spec, errors, _ = check_text(text, file=str(p), limits=lim, sha256=_digest(data))
+    spec, errors, _ = check_text(text, file=str(p), limits=lim, sha256=_digest(data),
+                                 product=product)
     if spec is None:
         raise SpecErrors(errors)
     return spec
