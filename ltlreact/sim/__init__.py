@@ -1,0 +1,32 @@
+"""The simulated closed loop: vehicles, sensors, environment, run loop, lasso, run directory.
+
+Public API (docs/closed-loop.md):
+
+- :func:`simulate` ``(spec, events, *, policy, seed, steps, engine, workers,
+  plan_latency, ...) -> RunResult``: ``spec`` is a checked
+  :class:`~ltlreact.spec.model.Spec` (or a
+  :class:`~ltlreact.manager.problem.Problem`); ``events`` the events of an
+  event file, or ``"random"``.
+- :meth:`RunResult.write` ``(dir)``: ``trace.jsonl`` (the monitor's format,
+  docs/trace-format.md), ``planning.jsonl``, ``events.jsonl``,
+  ``summary.json``.
+- :func:`problem_from_spec`, :class:`Environment`, :class:`RandomSchedule`.
+"""
+
+from __future__ import annotations
+
+from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
+from ltlreact.sim.loop import RunResult, default_engine, simulate, write_atomic
+from ltlreact.sim.problem import problem_from_spec
+
+__all__ = [
+    "Environment",
+    "RandomSchedule",
+    "RunResult",
+    "TimedEvent",
+    "as_timed_events",
+    "default_engine",
+    "problem_from_spec",
+    "simulate",
+    "write_atomic",
+]

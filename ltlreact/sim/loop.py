@@ -1,0 +1,266 @@
+"""The closed loop: sensors, manager, dispatcher and vehicles, in discrete time.
+
+One time step ``t`` (docs/closed-loop.md, "The timing model"):
+
+1. sensors whose response completed at ``t - 1`` return to normal; the
+   events of step ``t`` are applied (from an event file or a seeded
+   :class:`~ltlreact.sim.environment.RandomSchedule`);
+2. the manager runs Algorithm 1 for every group (plans due at ``t`` are
+   applied, flags updated, re-planning requested);
+3. step ``t`` of the trace is recorded (every sensor value and location,
+   every robot's cell);
+4. the pending responses read the robots' cells of step ``t``;
+5. the dispatcher moves every robot one action (its next plan state, or a
+   wait), collision-free: the cells of step ``t + 1``.
+
+After the last event the loop is deterministic and finite-state; from then
+on the whole state (environment, manager flags and pending plans, dispatcher
+plans, cursors and waits, robot cells) is hashed at the start of every step,
+and the first repetition closes the trace with ``{"type": "lasso",
+"loop_start": j}``. A run that does not repeat within ``steps`` ends with a
+finite trace.
+
+>>> from ltlreact.spec import load_spec
+>>> res = simulate(load_spec("examples/surveillance/spec.yaml"), [], steps=400)
+>>> res.loop_start is not None, res.summary()["plans"] >= 2
+(True, True)
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import platform
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ltlreact.dispatcher import Dispatcher
+from ltlreact.errors import LtlreactError
+from ltlreact.manager import Manager
+from ltlreact.manager.problem import Problem
+from ltlreact.manager.workers import InProcessPlanner, PlanFunction, WorkerPool
+from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
+from ltlreact.ts import Node
+
+__all__ = ["RunResult", "simulate", "default_engine", "write_atomic", "TRACE_FORMAT"]
+
+TRACE_FORMAT = "ltlreact-trace"
+
+
+def default_engine() -> str:
+    """Return ``fast`` when the fast planner engine is installed, else ``exact``."""
+    return "fast" if importlib.util.find_spec("ltlreact.planner.fast") else "exact"
+
+
+def _cell(c: Node | None) -> Any:
+    return list(c) if isinstance(c, tuple) else c
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _jsonl(records: Iterable[Mapping[str, Any]]) -> str:
+    return "".join(json.dumps(r, default=_cell) + "\n" for r in records)
+
+
+@dataclass
+class RunResult:
+    """Everything one closed-loop run produced; :meth:`write` makes the run directory."""
+
+    problem: Problem
+    policy: str
+    seed: int | None
+    steps: int
+    plan_latency: int
+    engine: str
+    header: dict[str, Any]
+    trace: list[dict[str, Any]]
+    loop_start: int | None
+    planning: list[dict[str, Any]]
+    events: list[dict[str, Any]]
+    wall_s: float
+    last_event_step: int
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def trace_lines(self) -> list[dict[str, Any]]:
+        """Return the trace records: header, steps, and the lasso record if any."""
+        out = [self.header, *self.trace]
+        if self.loop_start is not None:
+            out.append({"type": "lasso", "loop_start": self.loop_start})
+        return out
+
+    def response_times(self) -> dict[str, list[int]]:
+        """Return, per sensor, the steps from each change to its response's completion."""
+        out: dict[str, list[int]] = {}
+        for e in self.events:
+            if e.get("type") == "response-complete":
+                out.setdefault(e["sensor"], []).append(int(e["response_steps"]))
+        return out
+
+    def summary(self) -> dict[str, Any]:
+        """Return the run's summary (what ``summary.json`` holds)."""
+        made = [p for p in self.planning if p.get("outcome") not in ("idle", "worker-lost")]
+        times = [p["planning_s"] for p in made if "planning_s" in p and not p.get("cached")]
+        kinds: dict[str, int] = {}
+        for e in self.events:
+            kinds[e["type"]] = kinds.get(e["type"], 0) + 1
+        return {
+            "spec": self.problem.source, "spec_sha256": self.problem.sha256,
+            "name": self.problem.name, "policy": self.policy, "seed": self.seed,
+            "engine": self.engine, "plan_latency": self.plan_latency,
+            "steps_limit": self.steps, "steps": len(self.trace), "loop_start": self.loop_start,
+            "lasso": self.loop_start is not None, "last_event_step": self.last_event_step,
+            "plans": len(made),
+            "plans_failed": sum(1 for p in made if p.get("outcome") != "planned"),
+            "plans_cached": sum(1 for p in made if p.get("cached")),
+            "planning_s": {"total": round(sum(times), 6),
+                           "max": round(max(times), 6) if times else 0.0,
+                           "mean": round(sum(times) / len(times), 6) if times else 0.0},
+            "response_steps": self.response_times(),
+            "event_kinds": kinds,
+            "worker_losses": sum(1 for p in self.planning if p.get("outcome") == "worker-lost"),
+            "wall_s": round(self.wall_s, 6),
+            "steps_per_s": round(len(self.trace) / self.wall_s, 2) if self.wall_s > 0 else None,
+            "python": platform.python_version(), **self.extra,
+        }
+
+    def write(self, directory: str | Path) -> Path:
+        """Write ``trace.jsonl``, ``planning.jsonl``, ``events.jsonl``, ``summary.json``."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        write_atomic(d / "trace.jsonl", _jsonl(self.trace_lines()))
+        write_atomic(d / "planning.jsonl", _jsonl(self.planning))
+        write_atomic(d / "events.jsonl", _jsonl(self.events))
+        write_atomic(d / "summary.json", json.dumps(self.summary(), indent=2,
+                                                    default=_cell) + "\n")
+        return d
+
+
+def _problem(spec: Any) -> Problem:
+    if isinstance(spec, Problem):
+        return spec
+    from ltlreact.sim.problem import problem_from_spec
+    return problem_from_spec(spec)
+
+
+def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | None = 0,
+             steps: int = 1000, engine: str | None = None, workers: int = 0,
+             plan_latency: int = 1, plan_fn: PlanFunction | None = None, limits: Any = None,
+             cache: dict[tuple[Any, ...], Any] | None = None, random_rate: float = 0.01,
+             random_last: int | None = None,
+             progress: Callable[[int, int], None] | None = None,
+             deadlock_after: int = 8, kill_worker_at: int | None = None) -> RunResult:
+    """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
+
+    ``events``: event models / dicts / :class:`TimedEvent` (an event file's
+    content), or ``"random"`` for a seeded :class:`RandomSchedule` (rate
+    ``random_rate`` per sensor and step, up to step ``random_last``, default
+    ``steps // 2``). ``workers=0`` plans in-process (with ``cache``, a dict
+    shared between runs if given); ``workers >= 1`` plans in that many worker
+    processes. ``kill_worker_at`` kills the first worker at that step (fault
+    injection).
+    """
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise LtlreactError(f"steps={steps!r} is invalid", hint="pass an integer >= 1")
+    problem = _problem(spec)
+    engine = engine or default_engine()
+    schedule: RandomSchedule | None = None
+    timed: tuple[TimedEvent, ...] = ()
+    if isinstance(events, str):
+        if events != "random":
+            raise LtlreactError(f"events={events!r} is invalid",
+                                hint="pass event records or 'random'")
+        last = steps // 2 if random_last is None else random_last
+        schedule = RandomSchedule(problem, seed=0 if seed is None else seed, last=last,
+                                  rate=random_rate)
+        last_event = last
+    else:
+        timed = as_timed_events(events or ())
+        last_event = timed[-1].step if timed else 0
+    by_step: dict[int, list[TimedEvent]] = {}
+    for ev in timed:
+        by_step.setdefault(ev.step, []).append(ev)
+
+    dispatcher = Dispatcher(problem.robots, {g.name: g.robots for g in problem.groups},
+                            deadlock_after=deadlock_after)
+    backend: Any
+    if workers > 0:
+        backend = WorkerPool(problem, plan_fn, workers=workers,
+                             groups=[g.name for g in problem.groups], limits=limits)
+    else:
+        backend = InProcessPlanner(problem, plan_fn, limits=limits, cache=cache)
+    manager = Manager(problem, dispatcher, backend, policy=policy, plan_latency=plan_latency,
+                      engine=engine)
+    env = Environment(problem)
+    sensors = list(problem.sensors)
+    header = {"type": "header", "format": TRACE_FORMAT, "version": 1,
+              "spec": problem.source or problem.name, "spec_sha256": problem.sha256 or "",
+              "robots": list(problem.robots), "sensors": sensors,
+              "policy": policy, "seed": seed, "plan_latency": plan_latency, "engine": engine}
+    trace: list[dict[str, Any]] = []
+    seen: dict[Any, int] = {}
+    loop_start: int | None = None
+    t0 = time.perf_counter()
+    n_disp_log = 0
+    try:
+        for t in range(steps):
+            if t > last_event:
+                key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot())
+                j = seen.get(key)
+                if j is not None:
+                    loop_start = j
+                    break
+                seen[key] = t
+            env.begin(t)
+            for ev in by_step.get(t, ()):
+                env.apply(t, ev)
+            if schedule is not None:
+                drawn = schedule.draw(t, env)
+                if drawn is not None:
+                    env.apply(t, drawn, origin="random")
+            if kill_worker_at is not None and t == kill_worker_at and isinstance(backend,
+                                                                                  WorkerPool):
+                _kill(backend)
+            manager.step(t, env.values, env.locations)
+            cells = dispatcher.cells
+            trace.append({"type": "step", "t": t, "sensors": {s: env.values[s] for s in sensors},
+                          "locations": {s: _cell(v) for s, v in env.locations.items()},
+                          "robots": {r: _cell(c) for r, c in cells.items()}})
+            env.respond(t, cells)
+            dispatcher.step()
+            if len(dispatcher.log) > n_disp_log:
+                for rec in dispatcher.log[n_disp_log:]:
+                    env.log.append({"step": t, **rec})
+                n_disp_log = len(dispatcher.log)
+            if progress is not None:
+                progress(t + 1, steps)
+    finally:
+        backend.close()
+    wall = time.perf_counter() - t0
+    return RunResult(problem=problem, policy=policy, seed=seed, steps=steps,
+                     plan_latency=plan_latency, engine=engine, header=header, trace=trace,
+                     loop_start=loop_start, planning=manager.planning_log, events=env.log,
+                     wall_s=wall, last_event_step=last_event)
+
+
+def _kill(pool: WorkerPool) -> None:
+    import signal
+    pid = pool.pids[0]
+    if pid is not None:
+        os.kill(pid, signal.SIGKILL)
