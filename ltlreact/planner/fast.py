@@ -43,8 +43,8 @@ __all__ = ["solve", "METHODS", "SMALL_PRODUCT"]
 ENGINE = "fast"
 #: The methods of the portfolio, in the order they are tried.
 METHODS = ("gf-cover", "product")
-#: Products up to this many (joint state, Büchi state) pairs go to the product search.
-SMALL_PRODUCT = 20_000
+#: Products up to this many (joint state, Büchi state) pairs skip gf-cover (0: never skip).
+SMALL_PRODUCT = 0
 
 
 def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
