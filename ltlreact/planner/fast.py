@@ -25,6 +25,7 @@ checked preconditions make it exact, reported as ``Plan.stats["method"]``:
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 
@@ -54,6 +55,11 @@ def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
     return size
 
 
+@functools.lru_cache(maxsize=1024)
+def _gf_conjuncts(formula: str) -> tuple[frozenset[str], ...] | None:
+    return spot_adapter.gf_conjuncts(formula)
+
+
 def _cost(ts: RobotTS, a: Node, b: Node) -> int:
     for v, c in ts.successors(a):
         if v == b:
@@ -74,8 +80,8 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
     tried: list[str] = []
     force = "product" not in methods
     if "gf-cover" in methods and objective.kind == "suffix-then-prefix" and (
-            force or _product_size(robots, buchi) > SMALL_PRODUCT):
-        conj = spot_adapter.gf_conjuncts(buchi.formula)
+            force or SMALL_PRODUCT == 0 or _product_size(robots, buchi) > SMALL_PRODUCT):
+        conj = _gf_conjuncts(buchi.formula)
         if conj is not None:
             try:
                 return _gf_plan(robots, conj, objective, t0)

@@ -33,7 +33,7 @@ A. Björklund et al., "Set partitioning via inclusion-exclusion", 2009.
 
 from __future__ import annotations
 
-from collections import deque
+from collections import OrderedDict, deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -71,27 +71,22 @@ class _Robot:
 
     def __init__(self, ts: RobotTS, conj: Sequence[frozenset[str]]) -> None:
         self.ts = ts
-        self.nodes = list(ts.moves)
-        self.index = {n: i for i, n in enumerate(self.nodes)}
-        costs = {c for succ in ts.moves.values() for _, c in succ}
-        if len(costs) > 1 or 0 in costs:
-            raise NotApplicable("non-uniform or zero move costs")
-        self.mu = costs.pop() if costs else 1
+        g = _graph(ts)
+        self.g = g
+        self.nodes = g.nodes
+        self.index = g.index
+        self.mu = g.mu
         if ts.stay_cost not in (0, self.mu):
             raise NotApplicable("stay cost neither 0 nor the move cost")
-        self.adj: list[list[int]] = [[self.index[v] for v, _ in ts.moves[n]] for n in self.nodes]
-        for u, vs in enumerate(self.adj):
-            for v in vs:
-                if u not in self.adj[v]:
-                    raise NotApplicable("directed moves")
+        self.adj = g.adj
         self.start = self.index[ts.start]
-        self.ds, self.ps = _bfs(self.adj, self.start)
+        self.ds, self.ps = g.bfs(self.start)
         keys: list[int] = []
         masks: list[int] = []
-        for i, n in enumerate(self.nodes):
+        for n, lab in ts.labels.items():
+            i = self.index[n]
             if self.ds[i] < 0:
                 continue
-            lab = ts.label(n)
             m = 0
             for j, d in enumerate(conj):
                 if lab & d:
@@ -106,7 +101,7 @@ class _Robot:
         self.rows: list[np.ndarray] = []
         self.par: list[list[int]] = []
         for key in keys:
-            dk, pk = _bfs(self.adj, key)
+            dk, pk = g.bfs(key)
             self.rows.append(np.asarray(dk, dtype=np.int64))
             self.par.append(pk)
         n = len(keys)
@@ -144,6 +139,53 @@ class _Robot:
         while back[-1] != self.start:
             back.append(self.ps[back[-1]])
         return back[::-1]
+
+
+class _Graph:
+    """A robot's move structure as integer adjacency lists, with memoised BFS trees."""
+
+    def __init__(self, ts: RobotTS) -> None:
+        self.moves = ts.moves  # kept alive so that its id is not reused
+        self.nodes = list(ts.moves)
+        self.index = {n: i for i, n in enumerate(self.nodes)}
+        costs = {c for succ in ts.moves.values() for _, c in succ}
+        if len(costs) > 1 or 0 in costs:
+            raise NotApplicable("non-uniform or zero move costs")
+        self.mu = costs.pop() if costs else 1
+        self.adj: list[list[int]] = [[self.index[v] for v, _ in ts.moves[n]] for n in self.nodes]
+        nbrs = [set(vs) for vs in self.adj]
+        for u, vs in enumerate(self.adj):
+            for v in vs:
+                if u not in nbrs[v]:
+                    raise NotApplicable("directed moves")
+        self._bfs: dict[int, tuple[list[int], list[int]]] = {}
+
+    def bfs(self, src: int) -> tuple[list[int], list[int]]:
+        """Return distances (-1: unreachable) and BFS parents from ``src``, memoised."""
+        got = self._bfs.get(src)
+        if got is None:
+            if len(self._bfs) > 4096:
+                self._bfs.clear()
+            got = self._bfs[src] = _bfs(self.adj, src)
+        return got
+
+
+#: Bounded memo of move structures (RobotTS.with_start copies share theirs).
+_GRAPHS: OrderedDict[int, _Graph] = OrderedDict()
+_MAX_GRAPHS = 64
+
+
+def _graph(ts: RobotTS) -> _Graph:
+    key = id(ts.moves)
+    got = _GRAPHS.get(key)
+    if got is not None and got.moves is ts.moves:
+        _GRAPHS.move_to_end(key)
+        return got
+    got = _Graph(ts)
+    _GRAPHS[key] = got
+    while len(_GRAPHS) > _MAX_GRAPHS:
+        _GRAPHS.popitem(last=False)
+    return got
 
 
 def _bfs(adj: list[list[int]], src: int) -> tuple[list[int], list[int]]:
