@@ -333,5 +333,8 @@ def json_schema() -> dict[str, Any]:
     """
     schema = SpecFile.model_json_schema()
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    # a sensor may be written as its initial value alone
+    schema["properties"]["sensors"]["additionalProperties"] = {
+        "anyOf": [{"type": "boolean"}, {"$ref": "#/$defs/Sensor"}]}
     json.dumps(schema)  # always serialisable
     return schema
