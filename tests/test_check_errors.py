@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from spec_helpers import BASE, check_text_file, only_error, pos, where
 
 from ltlreact.errors import FormulaSyntaxError, NotInFragment, SpecError
 from ltlreact.spec import Limits, check_file
-from spec_helpers import BASE, check_text_file, only_error, pos, where
 
 
 def test_base_spec_is_valid(tmp_path: Path) -> None:

@@ -39,7 +39,8 @@ def test_groups_partition_and_stable_order(tmp_path: Path) -> None:
     # q3 shares no robot with q1/q2 and comes last; q0 uses no proposition
     text = BASE.replace("  - {name: q2", '  - {name: q0, when: "t", then: "true"}\n  - {name: q2')
     text += '  - {name: q3, when: "t", then: "GF h"}\n'
-    text = text.replace("b: {cells: [[4, 0]], robots: [r1, r2]}", "b: {cells: [[4, 0]], robots: [r1]}")
+    text = text.replace("b: {cells: [[4, 0]], robots: [r1, r2]}",
+                        "b: {cells: [[4, 0]], robots: [r1]}")
     r = check_text_file(tmp_path, text)
     assert r.valid, [str(e) for e in r.errors]
     assert r.groups == (("q1",), ("q0",), ("q2", "q3"))
