@@ -69,7 +69,7 @@ def proposition_cells(spec: Spec, locations: Locations | None = None
             out[name] = frozenset(p.cells or ())
             continue
         at = sensor_at.get(p.near_sensor)
-        if at is None or not geo.is_cell(spec.workspace, at):
+        if not isinstance(at, (tuple, str)) or not geo.is_cell(spec.workspace, at):
             out[name] = frozenset()
         else:
             out[name] = frozenset(geo.adjacent(spec.workspace, at))

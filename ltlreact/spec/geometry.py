@@ -93,7 +93,7 @@ def is_cell(ws: Workspace, cell: object) -> bool:
     if ws.grid is None or not isinstance(cell, tuple):
         return False
     size = ws.grid.size
-    return len(cell) == len(size) and all(0 <= c < n for c, n in zip(cell, size))
+    return len(cell) == len(size) and all(0 <= c < n for c, n in zip(cell, size, strict=True))
 
 
 def free_cells(ws: Workspace) -> tuple[Node, ...]:
@@ -132,8 +132,8 @@ def neighbours(ws: Workspace, cell: Node, motion: Motion,
     size = ws.grid.size
     out: list[Node] = []
     for off in offsets(motion, len(size)):
-        nxt = tuple(a + b for a, b in zip(cell, off))
-        if all(0 <= c < n for c, n in zip(nxt, size)) and nxt not in blocked:
+        nxt = tuple(a + b for a, b in zip(cell, off, strict=False))
+        if all(0 <= c < n for c, n in zip(nxt, size, strict=False)) and nxt not in blocked:
             out.append(nxt)
     return out
 
