@@ -225,11 +225,24 @@ def _step(run: SpinRun, workdir: Path, cache: dict[tuple[str, ...], Path]) -> St
 
 
 def check_protocol(*, events: int = 2, policies: Iterable[str] = POLICIES, quick: bool = False,
-                   mutations: Iterable[str] = (), swap_claims: bool = False) -> CheckResult:
-    """Model-check Algorithm 1 under both policies; mutation tests pass ``mutations``/``swap_claims``."""
+                   mutations: Iterable[str] = (), swap_claims: bool = False,
+                   only: Iterable[str] | None = None) -> CheckResult:
+    """Model-check Algorithm 1 under both policies.
+
+    ``quick`` uses one event and group 0 only; ``only`` keeps the runs of those
+    names. The mutation tests pass ``mutations`` (flag updates to drop) and
+    ``swap_claims`` (check each policy's promise against the other policy).
+    """
     start = time.perf_counter()
     runs = plan_runs(events=1 if quick else events, policies=policies, quick=quick,
                      mutations=mutations, swap_claims=swap_claims)
+    if only is not None:
+        keep = set(only)
+        unknown = keep - {r.name for r in runs}
+        if unknown:
+            raise ValueError(f"no runs named {sorted(unknown)}; runs: "
+                             f"{', '.join(r.name for r in runs)}")
+        runs = tuple(r for r in runs if r.name in keep)
     steps: list[Step] = []
     version = spin_version()
     steps.append(Step("spin", PASS if version else FAIL,
