@@ -184,15 +184,15 @@ def evaluate_fixpoint(f: Formula, word: Word) -> dict[Formula, list[bool]]:
         elif op == "not":
             r = [not x for x in args[0]]
         elif op == "and":
-            r = [all(c) for c in zip(*args)]
+            r = [all(c) for c in zip(*args, strict=False)]
         elif op == "or":
-            r = [any(c) for c in zip(*args)]
+            r = [any(c) for c in zip(*args, strict=False)]
         elif op == "implies":
-            r = [(not x) or y for x, y in zip(*args)]
+            r = [(not x) or y for x, y in zip(*args, strict=False)]
         elif op == "equiv":
-            r = [x == y for x, y in zip(*args)]
+            r = [x == y for x, y in zip(*args, strict=False)]
         elif op == "xor":
-            r = [x != y for x, y in zip(*args)]
+            r = [x != y for x, y in zip(*args, strict=False)]
         elif op == "X":
             r = [args[0][s] if (s := word.successor(i)) is not None else False
                  for i in range(n)]
@@ -205,7 +205,7 @@ def evaluate_fixpoint(f: Formula, word: Word) -> dict[Formula, list[bool]]:
                 hold, stop, least = args[0], args[1], op == "U"
             else:  # R, M: b W/U (a & b)
                 hold = args[1]
-                stop = [x and y for x, y in zip(*args)]
+                stop = [x and y for x, y in zip(*args, strict=False)]
                 least = op == "M"
             r = _fixpoint(n, k, hold, stop, least)
         val[g] = r

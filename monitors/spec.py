@@ -142,7 +142,7 @@ class Spec:
         if self.kind == "graph":
             return isinstance(cell, str) and cell in self.adjacency
         return (isinstance(cell, tuple) and len(cell) == len(self.size)
-                and all(0 <= c < s for c, s in zip(cell, self.size)))
+                and all(0 <= c < s for c, s in zip(cell, self.size, strict=False)))
 
     def is_free(self, cell: Cell) -> bool:
         """Return whether ``cell`` is in the workspace and not an obstacle."""
@@ -159,7 +159,7 @@ class Spec:
             manhattan = sum(map(abs, d))
             if manhattan == 0 or (motion in (4, 6) and manhattan != 1):
                 continue
-            c = tuple(a + b for a, b in zip(cell, d))
+            c = tuple(a + b for a, b in zip(cell, d, strict=False))
             if self.is_free(c):
                 out.add(c)
         return frozenset(out)
@@ -258,18 +258,21 @@ def _build(data: bytes, path: str) -> Spec:
             raise r.fail(key, f"cell {value!r} is outside the {size} grid")
         return c
 
+    env_raw = top.get("environment") or {}
+    env_located = {s for s, v in env_raw.items() if isinstance(v, dict)
+                   and v.get("location") is not None} if isinstance(env_raw, dict) else set()
     sensors: dict[str, Sensor] = {}
     for s, v in r.mapping(top.get("sensors", {}) or {}, "sensors").items():
         key = f"sensors.{s}"
         r.name(s, key)
         if isinstance(v, dict):
             init = r.boolean(v.get("initial", False), f"{key}.initial")
-            has = "location" in v
+            has = "location" in v or s in env_located
             loc = cell(v["location"], f"{key}.location") if v.get("location") is not None \
                 else None
             sensors[s] = Sensor(s, init, has, loc)
         else:
-            sensors[s] = Sensor(s, r.boolean(v, key), False, None)
+            sensors[s] = Sensor(s, r.boolean(v, key), s in env_located, None)
 
     props: dict[str, Proposition] = {}
     robots_raw = r.mapping(top["robots"], "robots")
@@ -472,7 +475,7 @@ def _bool_equivalent(a: Formula, b: Formula) -> bool:
     if len(names) > 16:
         return a == b
     for bits in itertools.product((False, True), repeat=len(names)):
-        v = dict(zip(names, bits))
+        v = dict(zip(names, bits, strict=False))
         if eval_boolean(a, v) != eval_boolean(b, v):
             return False
     return True

@@ -75,14 +75,23 @@ def _formula(text: str) -> Any:
 
 
 @functools.lru_cache(maxsize=256)
-def _negated_automaton(text: str) -> Any:
-    return spot.translate(spot.formula.Not(_formula(text)), "Buchi", "state-based", "small")
+def _negated_automaton(f: Formula) -> Any:
+    """Return a Büchi automaton of ``!f``; for a conjunction, the union of its conjuncts'."""
+    if f.op == "and":
+        parts = [_negated_automaton(g) for g in f.args]
+        aut = parts[0]
+        for other in parts[1:]:
+            aut = spot.sum(aut, other)
+        return aut
+    return spot.translate(spot.formula.Not(_formula(to_spot(f))), "Buchi", "low")
 
 
 @functools.lru_cache(maxsize=256)
 def _stutter_invariant(text: str) -> bool:
     f = _formula(text)
-    return bool(f.is_syntactic_stutter_invariant() or spot.is_stutter_invariant(f))
+    if f.is_syntactic_stutter_invariant():
+        return True
+    return bool(spot.is_stutter_invariant(f))
 
 
 def _primitive_period(seq: Sequence[int]) -> int:
@@ -146,7 +155,7 @@ def satisfies(f: Formula, word: Word) -> bool:
     if word.loop_start is None:
         raise MonitorError("Spot's route needs a lasso word")
     text = to_spot(f)
-    aut = _negated_automaton(text)
+    aut = _negated_automaton(f)
     atoms = sorted(f.atoms())
     if atoms:
         matrix = np.stack([word.atom(a) for a in atoms], axis=1)
@@ -163,7 +172,7 @@ def satisfies(f: Formula, word: Word) -> bool:
         b = cache.get(i)
         if b is None:
             b = buddy.bddtrue
-            for v, on in zip(bvars, letters[i]):
+            for v, on in zip(bvars, letters[i], strict=False):
                 b = b & (v if on else -v)
             cache[i] = b
         return b
@@ -178,7 +187,7 @@ def satisfies(f: Formula, word: Word) -> bool:
 
 def is_valid(f: Formula) -> bool:
     """Return whether every infinite word satisfies ``f``."""
-    return bool(_negated_automaton(to_spot(f)).is_empty())
+    return bool(_negated_automaton(f).is_empty())
 
 
 def is_unsatisfiable(f: Formula) -> bool:

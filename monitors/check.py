@@ -1,0 +1,263 @@
+"""Check a trace against a spec: verdicts by two routes, safety, response times.
+
+On a lasso trace every query ``Phi_i`` and ``Phi`` itself get an exact
+verdict from route (b), :mod:`monitors.lasso`, and from route (a),
+:mod:`monitors.spot_route`; the two must agree, or
+:class:`~monitors.errors.RouteDisagreement` is raised with the formula and the
+trace. On a finite trace the verdict is the three-valued (LTL3) one: Phi is
+prefix-independent (``G(psi -> F(phi W !psi))`` is ``FG psi -> FG phi``), so
+a finite prefix decides it only when Phi is valid (satisfied) or
+unsatisfiable (violated); otherwise it is ``inconclusive``.
+
+The response time of an activation (``psi_i`` true at ``t``, false at ``t-1``
+or ``t = 0``) is the least ``j - t``, ``j >= t``, with ``phi_i W !psi_i``
+holding at ``j``; on a finite trace it uses the finite-trace semantics of
+:mod:`monitors.lasso`, so there it reads "answered within the recorded steps".
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monitors import spot_route
+from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
+from monitors.labels import label_word
+from monitors.lasso import Word, evaluate, next_true
+from monitors.ltl import Formula, to_spot
+from monitors.safety import Violation, check_safety
+from monitors.spec import Query, Spec, load_spec
+from monitors.trace import Trace, read_trace
+
+__all__ = ["ROUTES", "QueryResult", "Report", "check", "check_files", "explain"]
+
+#: ``both`` (default): Spot and the own evaluator, which must agree.
+ROUTES = ("both", "spot", "own")
+_MAX_LISTED = 50
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """The verdict of one query, its activations and response times."""
+
+    name: str
+    formula: str
+    verdict: str
+    activations: int
+    response: Mapping[str, Any]
+    explanation: str | None = None
+    loop_environment: tuple[Mapping[str, bool], ...] = ()
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the result as JSON-ready data."""
+        return {"verdict": self.verdict, "formula": self.formula,
+                "activations": self.activations, "response": dict(self.response),
+                "explanation": self.explanation,
+                "loop_environment": [dict(v) for v in self.loop_environment]}
+
+
+@dataclass(frozen=True)
+class Report:
+    """Everything the monitor found on one trace."""
+
+    trace: str
+    spec: str
+    steps: int
+    loop_start: int | None
+    verdict: str
+    routes: tuple[str, ...]
+    queries: tuple[QueryResult, ...]
+    safety: tuple[Violation, ...]
+    warnings: tuple[str, ...] = field(default=())
+
+    @property
+    def exit_code(self) -> int:
+        """Return 1 when Phi is violated or a safety monitor fired, else 0."""
+        return 1 if self.verdict == "violated" or self.safety else 0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the report as JSON-ready data (the ``--json`` output)."""
+        return {"verdict": self.verdict, "trace": self.trace, "spec": self.spec,
+                "steps": self.steps, "loop_start": self.loop_start,
+                "routes": list(self.routes),
+                "queries": {q.name: q.as_dict() for q in self.queries},
+                "safety": [v.as_dict() for v in self.safety],
+                "safety_ok": not self.safety, "warnings": list(self.warnings)}
+
+
+def check_files(trace_path: str | Path, spec_path: str | Path, *, route: str = "both",
+                hash_check: bool = True) -> Report:
+    """Read the spec and the trace files and :func:`check` them."""
+    spec = load_spec(spec_path)
+    trace = read_trace(trace_path, spec)
+    warnings = []
+    if trace.header["spec_sha256"].lower() != spec.sha256:
+        msg = (f"the trace was written for a spec with sha256 {trace.header['spec_sha256']}, "
+               f"but {spec_path} has sha256 {spec.sha256}")
+        if hash_check:
+            raise MalformedTrace(msg, file=str(trace_path), line=1,
+                                 hint="check the trace against the spec it was made with, "
+                                      "or pass --no-hash-check")
+        warnings.append(msg)
+    return check(spec, trace, route=route, warnings=tuple(warnings))
+
+
+def check(spec: Spec, trace: Trace, *, route: str = "both",
+          warnings: tuple[str, ...] = ()) -> Report:
+    """Return the report of ``trace`` against ``spec``."""
+    if route not in ROUTES:
+        raise MonitorError(f"unknown route {route!r}", hint=f"use one of {', '.join(ROUTES)}")
+    word = label_word(spec, trace)
+    lasso = trace.loop_start is not None
+    routes: tuple[str, ...] = ("own",)
+    use_spot = route in ("both", "spot") or not lasso
+    if use_spot and not spot_route.available():
+        if route != "both" and lasso:
+            spot_route.satisfies(spec.phi, word)  # raises the "Spot missing" error
+        use_spot = False
+        warnings = warnings + ("Spot is not installed: verdicts from the own evaluator only",)
+    if lasso:
+        routes = {"both": ("spot", "own"), "spot": ("spot",), "own": ("own",)}[route]
+        if not use_spot:
+            routes = ("own",)
+    values = evaluate(spec.phi, word)
+    results = []
+    for q in spec.queries:
+        f = q.formula
+        if lasso:
+            verdict = _lasso_verdict(f, word, values, routes, trace)
+        else:
+            verdict = _ltl3(f, use_spot)
+        results.append(_query_result(q, verdict, word, values, trace))
+    if lasso:
+        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace)
+        mine = all(r.verdict == "satisfied" for r in results)
+        if (phi_verdict == "satisfied") != mine:
+            raise RouteDisagreement(
+                f"the verdict of Phi ({phi_verdict}) is not the conjunction of the query "
+                f"verdicts; formula {to_spot(spec.phi)}", file=trace.path)
+    else:
+        vs = {r.verdict for r in results}
+        phi_verdict = ("violated" if "violated" in vs else
+                       "inconclusive" if "inconclusive" in vs else "satisfied")
+    return Report(trace=trace.path, spec=spec.path, steps=trace.n, loop_start=trace.loop_start,
+                  verdict=phi_verdict, routes=routes, queries=tuple(results),
+                  safety=tuple(check_safety(spec, trace)), warnings=warnings)
+
+
+def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.bool_]],
+                   routes: tuple[str, ...], trace: Trace) -> str:
+    own = bool(values[f][0])
+    if "spot" in routes:
+        theirs = spot_route.satisfies(f, word)
+        if "own" in routes and theirs != own:
+            raise RouteDisagreement(
+                f"Spot says the trace {'satisfies' if theirs else 'violates'} "
+                f"{to_spot(f)}, the own evaluator says it "
+                f"{'satisfies' if own else 'violates'} it (trace {trace.path}, "
+                f"{trace.n} steps, loop from step {trace.loop_start})", file=trace.path)
+        own = theirs
+    return "satisfied" if own else "violated"
+
+
+def _ltl3(f: Formula, use_spot: bool) -> str:
+    if use_spot:
+        if spot_route.is_valid(f):
+            return "satisfied"
+        if spot_route.is_unsatisfiable(f):
+            return "violated"
+    return "inconclusive"
+
+
+def _query_result(q: Query, verdict: str, word: Word,
+                  values: Mapping[Formula, NDArray[np.bool_]], trace: Trace) -> QueryResult:
+    psi = values[q.psi]
+    weak = q.formula.args[0].args[1].args[0]  # phi W !psi
+    act = psi.copy()
+    act[1:] &= ~psi[:-1]
+    starts = np.nonzero(act)[0]
+    w = values[weak]
+    if word.loop_start is not None:
+        w = np.concatenate((w, w[word.loop_start:]))
+    nxt = next_true(w)[: word.n]
+    times = nxt[starts] - starts
+    answered = nxt[starts] < len(w)
+    ans = times[answered].tolist()
+    response: dict[str, Any] = {
+        "count": int(len(starts)), "answered": len(ans),
+        "min": min(ans) if ans else None,
+        "median": statistics.median(ans) if ans else None,
+        "max": max(ans) if ans else None,
+        "unanswered": [int(t) for t in starts[~answered][:_MAX_LISTED]],
+        "unanswered_count": int((~answered).sum()),
+    }
+    explanation = None
+    env: tuple[Mapping[str, bool], ...] = ()
+    if verdict == "violated" and word.loop_start is not None:
+        k = word.loop_start
+        sensor_rows = np.unique(trace.sensor_values[k:], axis=0)
+        env = tuple({s: bool(v) for s, v in zip(trace.sensors, row, strict=False)} for row in sensor_rows)
+        phi_vals = values[q.phi]
+        bad = int(np.nonzero(~phi_vals[k:])[0][0]) + k
+        explanation = (f"{q.psi} holds at every step of the loop (steps {k}..{word.n - 1}), "
+                       f"but {q.phi} fails at step {bad}: {explain(q.phi, bad, word, values)}")
+    return QueryResult(q.name, to_spot(q.formula), verdict, int(len(starts)), response,
+                       explanation, env)
+
+
+def _order(word: Word, i: int) -> list[int]:
+    """Return the positions from ``i`` on, each loop position once."""
+    out, seen, p = [], set(), i
+    while p is not None and p not in seen:
+        seen.add(p)
+        out.append(p)
+        p = word.successor(p)
+    return out
+
+
+def explain(f: Formula, i: int, word: Word, values: Mapping[Formula, NDArray[np.bool_]]) -> str:
+    """Return why ``f`` is false at position ``i``, in words."""
+    if bool(values[f][i]):
+        return f"{f} holds at step {i}"
+    k = word.loop_start
+    loop = f"in the loop (steps {k}..{word.n - 1})" if k is not None and i >= k else \
+        f"from step {i} on"
+    op = f.op
+    if op == "ap":
+        return f"{f.name} is false at step {i}"
+    if op == "not" and f.args[0].op == "ap":
+        return f"{f.args[0].name} is true at step {i}"
+    if op == "false":
+        return "false never holds"
+    if op == "and":
+        bad = next(a for a in f.args if not values[a][i])
+        return explain(bad, i, word, values)
+    if op == "or":
+        return "; and ".join(explain(a, i, word, values) for a in f.args)
+    if op == "X":
+        s = word.successor(i)
+        return f"there is no step after {i}" if s is None else \
+            explain(f.args[0], s, word, values)
+    if op == "F":
+        a = f.args[0]
+        if a.op == "ap":
+            return f"{a.name} is never visited {loop}"
+        return f"{a} never holds {loop}"
+    if op in ("G", "W"):
+        a = f.args[0]
+        j = next(p for p in _order(word, i) if not values[a][p])
+        return explain(a, j, word, values)
+    if op == "U":
+        a, b = f.args
+        path = _order(word, i)
+        if not any(values[b][p] for p in path):
+            return f"{b} never holds {loop}"
+        j = next(p for p in path if not values[a][p])
+        return f"{explain(a, j, word, values)} before {b} holds"
+    return f"{f} is false at step {i}"

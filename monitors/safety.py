@@ -1,0 +1,232 @@
+"""Safety monitors, exact on finite traces: motion, collisions, environment model.
+
+Each check returns :class:`Violation` records (step, robots or sensor, what
+happened). Transitions are the steps ``t -> t+1`` and, on a lasso, the
+closing edge ``n-1 -> k``, checked like any other.
+
+- motion: every robot starts at its spec start, occupies a free cell of the
+  workspace at every step, and moves by one allowed action (stay, or a move of
+  its neighbourhood / a graph edge);
+- collisions (per layer): no two robots on one cell at one step, no two robots
+  swapping cells across one edge;
+- environment (docs/spec-format.md ``environment``): a sensor away from
+  ``normal`` returns to ``normal`` at step ``j`` only if its ``response``
+  steps were completed, in order, within the steps from the change to ``j``
+  (each response step: at each of ``stay`` consecutive steps some robot of
+  its ``robots`` makes ``prop`` true); a location moves only to itself or a
+  cell of ``location.moves``, appears (null -> cell) only at an entry.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from monitors.labels import robot_prop
+from monitors.lasso import next_true
+from monitors.spec import Cell, Spec
+from monitors.trace import Trace
+
+__all__ = ["Violation", "check_safety", "check_motion", "check_collisions",
+           "check_environment"]
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One safety violation at ``step`` (the step reached by the faulty transition)."""
+
+    kind: str
+    step: int
+    message: str
+    robots: tuple[str, ...] = ()
+    sensor: str | None = None
+
+    def as_dict(self) -> dict[str, object]:
+        """Return the violation as JSON-ready data."""
+        return {"kind": self.kind, "step": self.step, "robots": list(self.robots),
+                "sensor": self.sensor, "message": self.message}
+
+
+def _transitions(trace: Trace) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Return ``(src, dst)`` step indices of every transition of the trace."""
+    src = np.arange(trace.n - 1, dtype=np.int64)
+    dst = src + 1
+    if trace.loop_start is not None:
+        src = np.append(src, trace.n - 1)
+        dst = np.append(dst, trace.loop_start)
+    return src, dst
+
+
+def _show(cell: Cell) -> str:
+    return cell if isinstance(cell, str) else "[" + ", ".join(map(str, cell)) + "]"
+
+
+def check_motion(spec: Spec, trace: Trace) -> list[Violation]:
+    """Return start, cell and move violations."""
+    out: list[Violation] = []
+    src, dst = _transitions(trace)
+    free = [spec.is_free(c) for c in trace.cells]
+    for j, r in enumerate(trace.robots):
+        robot = spec.robots[r]
+        col = trace.robot_cells[:, j]
+        c0 = trace.cells[int(col[0])]
+        if c0 != robot.start:
+            out.append(Violation("start", 0, f"{r} starts at {_show(c0)}, not at its start "
+                                 f"{_show(robot.start)}", (r,)))
+        bad = np.nonzero(~np.array(free, dtype=np.bool_)[col])[0]
+        for t in bad.tolist():
+            c = trace.cells[int(col[t])]
+            why = "an obstacle" if spec.is_cell(c) else "outside the workspace"
+            out.append(Violation("cell", t, f"{r} is at {_show(c)}, {why}", (r,)))
+        a, b = col[src], col[dst]
+        pair = a.astype(np.int64) * len(trace.cells) + b
+        uniq, first = np.unique(pair, return_index=True)
+        illegal = set()
+        for key in uniq.tolist():
+            ca, cb = divmod(key, len(trace.cells))
+            u, v = trace.cells[ca], trace.cells[cb]
+            if u != v and free[ca] and free[cb] and v not in spec.neighbours(u, robot.motion):
+                illegal.add(key)
+        if illegal:
+            for i in np.nonzero(np.isin(pair, list(illegal)))[0].tolist():
+                u, v = trace.cells[int(a[i])], trace.cells[int(b[i])]
+                out.append(Violation(
+                    "move", int(dst[i]), f"{r} moves {_show(u)} -> {_show(v)} between steps "
+                    f"{int(src[i])} and {int(dst[i])}, not an action of motion {robot.motion}",
+                    (r,)))
+    return out
+
+
+def check_collisions(spec: Spec, trace: Trace) -> list[Violation]:
+    """Return same-cell and swap collisions of robots of one layer."""
+    out: list[Violation] = []
+    src, dst = _transitions(trace)
+    rc = trace.robot_cells
+    for (i, r1), (j, r2) in itertools.combinations(enumerate(trace.robots), 2):
+        if spec.robots[r1].layer != spec.robots[r2].layer:
+            continue
+        for t in np.nonzero(rc[:, i] == rc[:, j])[0].tolist():
+            out.append(Violation("collision", t, f"{r1} and {r2} are both on "
+                                 f"{_show(trace.cells[int(rc[t, i])])}", (r1, r2)))
+        swap = (rc[src, i] == rc[dst, j]) & (rc[src, j] == rc[dst, i]) & \
+            (rc[src, i] != rc[src, j])
+        for k in np.nonzero(swap)[0].tolist():
+            s, d = int(src[k]), int(dst[k])
+            out.append(Violation(
+                "swap", d, f"{r1} and {r2} swap {_show(trace.cells[int(rc[s, i])])} <-> "
+                f"{_show(trace.cells[int(rc[s, j])])} between steps {s} and {d}", (r1, r2)))
+    out.sort(key=lambda v: v.step)
+    return out
+
+
+def _unroll(trace: Trace, arr: NDArray[np.generic]) -> NDArray[np.generic]:
+    if trace.loop_start is None:
+        return arr
+    return np.concatenate((arr, arr[trace.loop_start:]))
+
+
+def _step(trace: Trace, pos: int) -> int:
+    return pos if pos < trace.n else trace.loop_start + pos - trace.n  # type: ignore[operator]
+
+
+def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
+    """Return violations of the spec's environment model."""
+    out: list[Violation] = []
+    seen: set[tuple[str, int, str]] = set()
+
+    def add(v: Violation) -> None:
+        key = (v.kind, v.step, v.sensor or "")
+        if key not in seen:
+            seen.add(key)
+            out.append(v)
+
+    for s, rule in spec.environment.items():
+        si = trace.sensors.index(s)
+        raw = trace.sensor_values[:, si]
+        init = spec.sensors[s].initial
+        if bool(raw[0]) != init:
+            add(Violation("environment", 0, f"sensor {s} starts {str(bool(raw[0])).lower()}, "
+                          f"but the spec's initial value is {str(init).lower()}", sensor=s))
+        vals = _unroll(trace, raw)
+        m = len(vals)
+        off = vals != rule.normal
+        windows = []
+        for st in rule.response:
+            ok = np.zeros(trace.n, dtype=np.bool_)
+            for r in st.robots:
+                ok |= robot_prop(spec, trace, st.prop, r)
+            ok = _unroll(trace, ok)
+            csum = np.concatenate(([0], np.cumsum(ok, dtype=np.int64)))
+            win = np.zeros(m, dtype=np.bool_)
+            if st.stay <= m:
+                win[: m - st.stay + 1] = (csum[st.stay:] - csum[: m - st.stay + 1]) == st.stay
+            windows.append((st, next_true(win)))
+        starts = np.nonzero(off & ~np.concatenate(([False], off[:-1])))[0]
+        ends = np.nonzero(off & ~np.concatenate((off[1:], [False])))[0]
+        # an off-interval [a, b] that returns to normal at b + 1 < m
+        for a, b in zip(starts.tolist(), ends.tolist(), strict=False):
+            ret = b + 1
+            if ret >= m:
+                continue
+            pos = a
+            done = True
+            missing = None
+            for st, nxt in windows:
+                w = int(nxt[pos]) if pos < m else m
+                if w >= m or w + st.stay - 1 > ret:
+                    done, missing = False, st
+                    break
+                pos = w + st.stay
+            if not done and missing is not None:
+                add(Violation(
+                    "environment", _step(trace, ret),
+                    f"sensor {s} returns to {str(rule.normal).lower()} at step "
+                    f"{_step(trace, ret)}, but its response was not completed since it "
+                    f"changed at step {_step(trace, a)}: missing {missing.prop} (stay "
+                    f"{missing.stay}) by {', '.join(sorted(missing.robots))}", sensor=s))
+        if rule.moves is not None or rule.entries is not None:
+            li = trace.located.index(s) if s in trace.located else None
+            if li is None:
+                continue
+            loc = _unroll(trace, trace.locations[:, li])
+            for p in (np.nonzero(loc[1:] != loc[:-1])[0] + 1).tolist():
+                a_id, b_id = int(loc[p - 1]), int(loc[p])
+                if a_id == b_id or b_id < 0:
+                    continue
+                target = trace.cells[b_id]
+                if a_id < 0:
+                    if rule.entries is not None and target not in rule.entries:
+                        add(Violation("location", _step(trace, p), f"sensor {s} appears at "
+                                      f"{_show(target)}, which is not an entry", sensor=s))
+                    continue
+                if rule.moves is not None:
+                    here = trace.cells[a_id]
+                    if target not in _reach(spec, here, rule.moves):
+                        add(Violation("location", _step(trace, p), f"location of {s} jumps "
+                                      f"{_show(here)} -> {_show(target)}, farther than moves "
+                                      f"{rule.moves}", sensor=s))
+    out.sort(key=lambda v: v.step)
+    return out
+
+
+def _reach(spec: Spec, cell: Cell, moves: int | str) -> frozenset[Cell]:
+    if spec.kind == "graph" or not isinstance(cell, tuple):
+        return spec.undirected.get(cell, frozenset())
+    out = set()
+    for d in itertools.product((-1, 0, 1), repeat=len(cell)):
+        if any(d) and (moves not in (4, 6) or sum(map(abs, d)) == 1):
+            c = tuple(a + b for a, b in zip(cell, d, strict=False))
+            if spec.is_cell(c):
+                out.add(c)
+    return frozenset(out)
+
+
+def check_safety(spec: Spec, trace: Trace) -> list[Violation]:
+    """Return every safety violation of ``trace``, ordered by step."""
+    out = check_motion(spec, trace) + check_collisions(spec, trace) + \
+        check_environment(spec, trace)
+    out.sort(key=lambda v: (v.step, v.kind))
+    return out
