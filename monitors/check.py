@@ -202,7 +202,8 @@ def _query_result(q: Query, verdict: str, word: Word,
     if verdict == "violated" and word.loop_start is not None:
         k = word.loop_start
         sensor_rows = np.unique(trace.sensor_values[k:], axis=0)
-        env = tuple({s: bool(v) for s, v in zip(trace.sensors, row, strict=False)} for row in sensor_rows)
+        env = tuple({s: bool(v) for s, v in zip(trace.sensors, row, strict=True)}
+                    for row in sensor_rows)
         phi_vals = values[q.phi]
         bad = int(np.nonzero(~phi_vals[k:])[0][0]) + k
         explanation = (f"{q.psi} holds at every step of the loop (steps {k}..{word.n - 1}), "
@@ -213,7 +214,9 @@ def _query_result(q: Query, verdict: str, word: Word,
 
 def _order(word: Word, i: int) -> list[int]:
     """Return the positions from ``i`` on, each loop position once."""
-    out, seen, p = [], set(), i
+    out: list[int] = []
+    seen: set[int] = set()
+    p: int | None = i
     while p is not None and p not in seen:
         seen.add(p)
         out.append(p)

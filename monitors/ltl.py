@@ -5,7 +5,7 @@ forms ``Fp1``/``GFa`` of Spot 2.13's lexer) and the paper's symbols
 ``□ ◇ ○ ∧ ∨ ¬ ⇒``; :func:`to_spot` prints a fully parenthesised formula with
 every atomic proposition quoted, so Spot reads back exactly the same tree.
 
-Precedence, lowest first: ``-> <->`` (right associative), ``xor``, ``|``,
+Precedence, lowest first: ``-> <->`` (right associative), ``|``, ``xor``,
 ``&``, ``U W R M`` (right associative), then the prefix operators ``! X F G``.
 
 >>> f = parse("□(b ⇒ ◇ p) & Fq")
@@ -247,7 +247,7 @@ class _Parser:
         return f
 
     def implication(self) -> Formula:
-        left = self.xor()
+        left = self.disjunction()
         k = self.peek()
         if k in ("->", "<->"):
             self.i += 1
@@ -255,19 +255,19 @@ class _Parser:
             return Formula("implies" if k == "->" else "equiv", (left, right))
         return left
 
-    def xor(self) -> Formula:
-        left = self.disjunction()
-        while self.peek() == "xor":
-            self.i += 1
-            left = Formula("xor", (left, self.disjunction()))
-        return left
-
     def disjunction(self) -> Formula:
-        parts = [self.conjunction()]
+        parts = [self.xor()]
         while self.peek() == "|":
             self.i += 1
-            parts.append(self.conjunction())
+            parts.append(self.xor())
         return disj(*parts)
+
+    def xor(self) -> Formula:
+        left = self.conjunction()
+        while self.peek() == "xor":
+            self.i += 1
+            left = Formula("xor", (left, self.conjunction()))
+        return left
 
     def conjunction(self) -> Formula:
         parts = [self.binary_temporal()]

@@ -158,7 +158,7 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
             ok = np.zeros(trace.n, dtype=np.bool_)
             for r in st.robots:
                 ok |= robot_prop(spec, trace, st.prop, r)
-            ok = _unroll(trace, ok)
+            ok = np.asarray(_unroll(trace, ok), dtype=np.bool_)
             csum = np.concatenate(([0], np.cumsum(ok, dtype=np.int64)))
             win = np.zeros(m, dtype=np.bool_)
             if st.stay <= m:

@@ -38,7 +38,7 @@ from monitors.ltl import Formula, conj, eval_boolean, neg, parse
 __all__ = ["Cell", "Spec", "Robot", "Proposition", "Sensor", "Query", "ResponseStep",
            "EnvRule", "load_spec", "split_fragment"]
 
-Cell = Union[tuple[int, ...], str]
+Cell = Union[tuple[int, ...], str]  # noqa: UP007 - a runtime alias on Python 3.10
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _MOTIONS = {2: (4, 8), 3: (6, 26)}
@@ -363,15 +363,15 @@ def _build(data: bytes, path: str) -> Spec:
         entries: frozenset[Cell] | None = None
         moves: int | str | None = None
         if v.get("location") is not None:
-            loc = r.mapping(v["location"], f"{key}.location")
-            if loc.get("entries") is not None:
-                es = loc["entries"]
+            lrule = r.mapping(v["location"], f"{key}.location")
+            if lrule.get("entries") is not None:
+                es = lrule["entries"]
                 if not isinstance(es, list):
                     raise r.fail(f"{key}.location.entries", "expected a list of cells")
                 entries = frozenset(cell(c, f"{key}.location.entries[{i}]")
                                     for i, c in enumerate(es))
-            if loc.get("moves") is not None:
-                moves = "graph" if kind == "graph" else loc["moves"]
+            if lrule.get("moves") is not None:
+                moves = "graph" if kind == "graph" else lrule["moves"]
                 if kind != "graph" and moves not in _MOTIONS[len(size)]:
                     raise r.fail(f"{key}.location.moves", f"moves {moves!r} is not one of "
                                  f"{_MOTIONS[len(size)]}")
