@@ -85,6 +85,10 @@ class GroupState:
     located: frozenset[str] = field(default_factory=frozenset)
 
 
+def _jsonable(c: Node) -> Any:
+    return list(c) if isinstance(c, tuple) else c
+
+
 class Manager:
     """Algorithm 1 for every group; one :meth:`step` per time step."""
 
@@ -193,6 +197,9 @@ class Manager:
             record.update(cost_prefix=out.cost_prefix, cost_suffix=out.cost_suffix,
                           prefix_length=len(out.joint_prefix),
                           suffix_length=len(out.joint_suffix), optimal=out.optimal)
+            # the plan's joint states, for the report's trajectory figures (docs/report.md)
+            record.update(prefix=[[_jsonable(c) for c in js] for js in out.joint_prefix],
+                          suffix=[[_jsonable(c) for c in js] for js in out.joint_suffix])
             self.dispatcher.load(g.name, out.robots, out.joint_prefix, out.joint_suffix)
             gs.phase, gs.plan_key, gs.locs_used = "executing", request.key, request.locations
         else:
