@@ -140,11 +140,11 @@ class Dispatcher:
         """Move every robot one step (or keep it), collision-free; return the new cells."""
         want: dict[str, Node] = dict(self.cells)
         moving: set[str] = set()
-        for g, tr in self.tracks.items():
+        for _g, tr in self.tracks.items():
             if tr is None or tr.stays:
                 continue
             nxt = tr.seq[tr.next_index]
-            for r, c in zip(tr.robots, nxt):
+            for r, c in zip(tr.robots, nxt, strict=False):
                 if r not in tr.arrived and c != self.cells[r]:
                     want[r] = c
                     moving.add(r)
@@ -220,7 +220,7 @@ class Dispatcher:
             if tr is None or tr.stays:
                 continue
             nxt = tr.seq[tr.next_index]
-            arrived = frozenset(r for r, c in zip(tr.robots, nxt) if want[r] == c)
+            arrived = frozenset(r for r, c in zip(tr.robots, nxt, strict=False) if want[r] == c)
             progressed = arrived != tr.arrived
             if len(arrived) == len(tr.robots):
                 if tr.next_index <= tr.index:

@@ -7,8 +7,10 @@ closure keeps that cheap. The grammar is Spot's Boolean syntax as
 ``1``/``0``/``true``/``false``, parentheses).
 
 >>> f = compile_condition("(b1 & b2) | (!intrusion & (b1 | b2))")
->>> f({"b1": True, "b2": False, "intrusion": False}), f({"b1": True, "b2": False, "intrusion": True})
-(True, False)
+>>> f({"b1": True, "b2": False, "intrusion": False})
+True
+>>> f({"b1": True, "b2": False, "intrusion": True})
+False
 >>> sorted(condition_names("b1 -> !(b2 xor b3)"))
 ['b1', 'b2', 'b3']
 """

@@ -66,7 +66,7 @@ def compute_spec_for_planning(queries: tuple[QueryDef, ...], status: tuple[bool,
     >>> compute_spec_for_planning((q1, q2), (False, False))
     'true'
     """
-    parts = [f"F G ({q.phi})" for q, on in zip(queries, status) if on]
+    parts = [f"F G ({q.phi})" for q, on in zip(queries, status, strict=False) if on]
     return " & ".join(parts) if parts else "true"
 
 
@@ -115,7 +115,8 @@ class Manager:
 
     # -- Algorithm 1 -----------------------------------------------------------------------
     def _near_sensors(self, gs: GroupState) -> frozenset[str]:
-        props = set().union(*(q.props for q, on in zip(gs.group.queries, gs.status) if on))
+        on = zip(gs.group.queries, gs.status, strict=False)
+        props = set().union(*(q.props for q, active in on if active))
         return frozenset(s for p in props
                          if (s := self.problem.props[p].near_sensor) is not None)
 
@@ -155,7 +156,7 @@ class Manager:
     def _replan(self, gs: GroupState, t: int, locations: Mapping[str, Node | None]) -> None:
         g = gs.group
         gs.replan = False
-        active = [q.name for q, on in zip(g.queries, gs.status) if on]
+        active = [q.name for q, on in zip(g.queries, gs.status, strict=False) if on]
         formula = compute_spec_for_planning(g.queries, gs.status)
         if not active:
             self.dispatcher.hold(g.name, idle=True)
@@ -185,7 +186,7 @@ class Manager:
         g = gs.group
         record: dict[str, Any] = {
             "step": t, "requested": t - self.plan_latency, "group": g.name,
-            "active": [q.name for q, on in zip(g.queries, gs.status) if on],
+            "active": [q.name for q, on in zip(g.queries, gs.status, strict=False) if on],
             "phi_redc": request.formula, "robots": list(request.robots),
             "starts": [list(s) if isinstance(s, tuple) else s for s in request.starts],
             "locations": {s: (list(v) if isinstance(v, tuple) else v)

@@ -111,7 +111,8 @@ class Problem:
             for p in q.props:
                 if p not in self.props:
                     raise LtlreactError(f"query {q.name} reads proposition {p!r}, "
-                                        "which is not defined", hint="declare it under propositions")
+                                        "which is not defined",
+                                        hint="declare it under propositions")
         for s, rule in self.environment.items():
             if s not in self.sensors:
                 raise LtlreactError(f"environment names sensor {s!r}, which is not a sensor",
@@ -144,7 +145,7 @@ class Problem:
         return any(cells[r] in where for r in robots if r in cells)
 
     def robot_at(self, robot: str, start: Node, locations: Mapping[str, Node | None]) -> RobotTS:
-        """Return ``robot``'s system started at ``start`` with the current ``near_sensor`` labels."""
+        """Return ``robot``'s system from ``start``, ``near_sensor`` labels at ``locations``."""
         ts = self.robots[robot]
         moving = [p for p in self.props.values() if p.near_sensor and robot in p.robots]
         if not moving:

@@ -89,7 +89,7 @@ def solve(problem: Problem, request: PlanRequest, plan_fn: PlanFunction,
     """Plan ``request`` now and return its outcome (planner errors become outcomes)."""
     locs = dict(request.locations)
     robots: list[RobotTS] = [problem.robot_at(r, s, locs)
-                             for r, s in zip(request.robots, request.starts)]
+                             for r, s in zip(request.robots, request.starts, strict=False)]
     t0 = time.perf_counter()
     try:
         kwargs: dict[str, Any] = {"engine": request.engine}

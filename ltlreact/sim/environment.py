@@ -64,6 +64,16 @@ def as_timed_events(events: Any) -> tuple[TimedEvent, ...]:
     return tuple(sorted(out, key=lambda e: e.step))
 
 
+def _show(c: Node | None) -> str:
+    return str(list(c)) if isinstance(c, tuple) else str(c)
+
+
+def _diagonal(a: Node, b: Node, moves: int) -> bool:
+    if moves not in (8, 26) or not isinstance(a, tuple) or not isinstance(b, tuple):
+        return False
+    return max(abs(x - y) for x, y in zip(a, b, strict=False)) <= 1
+
+
 class Environment:
     """The sensor values, locations and response progress of one run."""
 
@@ -112,11 +122,24 @@ class Environment:
                                                    f"complete (step {j + 1} of "
                                                    f"{len(rule.response)} pending)"})
                 self.resets = tuple(x for x in self.resets if x != s)
+        changed = {s for s, v in event.set}
         for s, loc in event.location:
             if s not in self.locations:
                 raise LtlreactError(f"event at step {t} gives a location to sensor {s!r}, "
                                     "which has none", hint="give locations to located sensors")
+            rule = self.problem.environment.get(s)
+            before = self.locations[s]
             self.locations[s] = loc
+            if rule is None or not rule.entries or loc is None:
+                continue
+            if s in changed or before is None:
+                if loc not in rule.entries:
+                    broken.append({"sensor": s, "why": f"appears at {_show(loc)}, which is not "
+                                                       "an entry"})
+            elif rule.moves and loc != before and loc not in self.problem.neighbours.get(
+                    before, ()) and not _diagonal(before, loc, rule.moves):
+                broken.append({"sensor": s, "why": f"moves from {_show(before)} to "
+                                                   f"{_show(loc)}, more than one move"})
         self.log.append(rec)
         for b in broken:
             self.log.append({"step": t, "type": "assumption-broken", **b})

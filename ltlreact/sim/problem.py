@@ -34,7 +34,7 @@ def problem_from_spec(spec: Spec) -> Problem:
     neighbours: dict[Node, tuple[Node, ...]] = {}
     if any(p.near_sensor for p in props.values()):
         ws = spec.workspace
-        cells: list[Node] = list(geo.free_cells(ws)) + list(geo.obstacles(ws))
+        cells: list[tuple[int, ...] | str] = [*geo.free_cells(ws), *geo.obstacles(ws)]  # type: ignore[list-item]
         for c in cells:
             neighbours[c] = tuple(geo.adjacent(ws, c))
     queries = {q.name: QueryDef.build(q.name, q.psi, q.phi,

@@ -1,0 +1,147 @@
+"""``ltlreact run``: the main job: check, simulate the bundled events, monitor, summarise.
+
+With no SPEC it runs examples/surveillance/spec.yaml. The outputs go to
+``--out`` (default ``runs/<spec name>-<YYYYmmdd-HHMMSS>/``): the run
+directory of ``simulate`` plus ``monitor.json`` (the independent monitor's
+report). The job is a list of stages (:data:`STAGES`), each a function of
+the shared :class:`Job`; a later stage (e.g. writing a report) is added by
+appending one function there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ltlreact.cli.simulate_cmd import add_loop_arguments, load_inputs, simulate_args
+from ltlreact.errors import LtlreactError
+
+__all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC"]
+
+HELP = "check a spec, simulate its bundled events, monitor the trace and summarise"
+
+#: The spec ``ltlreact run`` uses without an argument.
+DEFAULT_SPEC = "examples/surveillance/spec.yaml"
+
+
+@dataclass
+class Job:
+    """What the stages of ``run`` share."""
+
+    args: argparse.Namespace
+    spec_path: Path
+    out: Path
+    spec: Any = None
+    result: Any = None
+    report: Any = None
+    lines: list[str] = field(default_factory=list)
+    exit_code: int = 0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``run``'s arguments to ``parser``."""
+    parser.add_argument("spec", metavar="SPEC", nargs="?", default=None,
+                        help=f"spec file (default {DEFAULT_SPEC})")
+    parser.add_argument("--out", default=None,
+                        help="output directory (default runs/<spec name>-<timestamp>/)")
+    parser.add_argument("--events", default=None,
+                        help="event file or random[:RATE] instead of the bundled one")
+    parser.add_argument("--route", choices=("both", "spot", "own"), default="both",
+                        help="the monitor's verdict route (default both; they must agree)")
+    add_loop_arguments(parser)
+
+
+def _default_spec() -> Path:
+    here = Path(DEFAULT_SPEC)
+    if here.exists():
+        return here
+    repo = Path(__file__).resolve().parents[2] / DEFAULT_SPEC
+    if repo.exists():
+        return repo
+    raise LtlreactError(f"the default spec {DEFAULT_SPEC} is not here",
+                        hint="pass a SPEC, or run from the repository's root")
+
+
+def stage_check(job: Job) -> None:
+    """Check the spec (every located error, or the groups)."""
+    from ltlreact.spec import check_file
+
+    res = check_file(job.spec_path)
+    if not res.valid:
+        for e in res.errors:
+            job.lines.append(str(e))
+        raise LtlreactError(f"{job.spec_path} is not a valid spec ({len(res.errors)} errors)",
+                            hint=f"run `ltlreact check {job.spec_path}` for details")
+    groups = "; ".join("{" + ", ".join(g) + "}" for g in res.groups)
+    job.lines.append(f"spec {job.spec_path}: valid; groups {groups}")
+
+
+def stage_simulate(job: Job) -> None:
+    """Simulate the spec's bundled events (or --events) and write the run directory."""
+    spec, events, rate = load_inputs(str(job.spec_path), job.args.events)
+    job.spec = spec
+    job.result = simulate_args(job.args, spec, events, rate)
+    job.result.write(job.out)
+    s = job.result.summary()
+    end = (f"lasso from step {s['loop_start']}" if s["lasso"] else "finite (no repetition)")
+    job.lines.append(f"simulated {s['steps']} steps ({end}), policy {s['policy']}, "
+                     f"{s['plans']} plans ({s['plans_failed']} failed, {s['plans_cached']} "
+                     f"cached), planning {s['planning_s']['total']:.3f} s total, "
+                     f"max {s['planning_s']['max']:.3f} s")
+    kinds = s["event_kinds"]
+    notes = [f"{kinds[k]} {k}" for k in ("assumption-broken", "deadlock") if kinds.get(k)]
+    if s["worker_losses"]:
+        notes.append(f"{s['worker_losses']} planner worker(s) lost and restarted")
+    if notes:
+        job.lines.append("  note: " + ", ".join(notes) + " (see events.jsonl / planning.jsonl)")
+
+
+def stage_monitor(job: Job) -> None:
+    """Check the trace with the independent monitor; write ``monitor.json``."""
+    # the submodule, not the package: an editable install made before monitors/__init__.py
+    # existed sees ``monitors`` as a namespace package
+    from ltlreact.sim import write_atomic
+    from monitors.check import check_files
+
+    report = check_files(job.out / "trace.jsonl", job.spec_path,
+                                  route=job.args.route)
+    job.report = report
+    write_atomic(job.out / "monitor.json", json.dumps(report.as_dict(), indent=2) + "\n")
+    job.lines.append(f"monitor: Phi {report.verdict.upper()} "
+                     f"[routes: {', '.join(report.routes)}]; safety "
+                     + ("ok" if not report.safety else f"{len(report.safety)} violation(s)"))
+    for q in report.queries:
+        r = q.response
+        resp = (f"response steps min {r['min']} median {r['median']} max {r['max']}"
+                if r.get("answered") else "no answered activation")
+        job.lines.append(f"  {q.name}: {q.verdict} ({q.activations} activations, {resp})")
+    job.exit_code = max(job.exit_code, report.exit_code)
+
+
+#: The stages of ``ltlreact run``, in order; each takes the :class:`Job`.
+STAGES: list[Callable[[Job], None]] = [stage_check, stage_simulate, stage_monitor]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run every stage; print the summary and where the outputs went."""
+    spec_path = Path(args.spec) if args.spec else _default_spec()
+    if args.out:
+        out = Path(args.out)
+    else:
+        stem = spec_path.parent.name if spec_path.stem == "spec" else spec_path.stem
+        out = Path("runs") / f"{stem}-{time.strftime('%Y%m%d-%H%M%S')}"
+    job = Job(args=args, spec_path=spec_path, out=out)
+    try:
+        for stage in STAGES:
+            stage(job)
+    finally:
+        print("\n".join(job.lines))
+        job.lines.clear()
+    print(f"outputs: {out}/ (trace.jsonl, planning.jsonl, events.jsonl, summary.json, "
+          "monitor.json)")
+    return job.exit_code

@@ -1,0 +1,114 @@
+"""``ltlreact simulate``: run the closed loop on a spec and write the run directory.
+
+``--events`` takes an event file, or ``random`` / ``random:RATE`` for a
+seeded random schedule that respects the environment assumption (RATE: the
+probability per step that a sensor at its normal value changes, default
+0.01; events stop at ``--random-last``, default half of ``--steps``).
+Without ``--events`` the spec's bundled event file (its ``events:`` key) is
+used, or no events at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from ltlreact.errors import LtlreactError
+from ltlreact.manager import POLICIES
+
+__all__ = ["HELP", "add_arguments", "run", "add_loop_arguments", "load_inputs", "simulate_args",
+           "progress_line"]
+
+HELP = "simulate the closed loop (manager, dispatcher, robots, sensors) and write a trace"
+
+
+def add_loop_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options shared by ``simulate`` and ``run``."""
+    parser.add_argument("--policy", choices=POLICIES, default="wait",
+                        help="re-planning policy: wait (the paper's: re-plan once the suffix "
+                             "loop is done) or preempt (re-plan at once); default wait")
+    parser.add_argument("--seed", type=int, default=0, help="seed of a random schedule "
+                        "(default 0)")
+    parser.add_argument("--steps", type=int, default=2000,
+                        help="horizon: stop after this many steps without a lasso "
+                             "(default 2000)")
+    parser.add_argument("--engine", choices=("exact", "fast"), default=None,
+                        help="planner engine (default fast when installed)")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="planner worker processes (0: plan in-process; default 2)")
+    parser.add_argument("--latency", type=int, default=1, dest="plan_latency",
+                        help="steps from a planning request to its plan's use (default 1)")
+    parser.add_argument("--random-last", type=int, default=None,
+                        help="last step of a random schedule (default steps // 2)")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``simulate``'s arguments to ``parser``."""
+    parser.add_argument("spec", metavar="SPEC", help="spec file (docs/spec-format.md)")
+    parser.add_argument("--events", default=None,
+                        help="event file, or random / random:RATE (default: the spec's "
+                             "bundled event file)")
+    parser.add_argument("--out", required=True, help="run directory to write")
+    add_loop_arguments(parser)
+
+
+def load_inputs(spec_path: str, events: str | None) -> tuple[Any, Any, float | None]:
+    """Return ``(spec, events, random rate)`` for the command line's SPEC and --events."""
+    from ltlreact.spec import load_events, load_spec
+
+    spec = load_spec(spec_path)
+    rate: float | None = None
+    if events is not None and (events == "random" or events.startswith("random:")):
+        try:
+            rate = float(events.split(":", 1)[1]) if ":" in events else 0.01
+        except ValueError:
+            raise LtlreactError(f"--events {events}: RATE is not a number",
+                                hint="write random or random:0.02") from None
+        return spec, "random", rate
+    path = Path(events) if events is not None else spec.events_path
+    if path is None:
+        return spec, (), None
+    return spec, load_events(path, spec), None
+
+
+def progress_line(label: str) -> Any:
+    """Return a progress callback that redraws one line on stderr when it is a TTY."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int) -> None:
+        if done % 100 == 0 or done == total:
+            print(f"\r{label}: step {done}/{total}", end="", file=sys.stderr, flush=True)
+    return show
+
+
+def simulate_args(args: argparse.Namespace, spec: Any, events: Any, rate: float | None) -> Any:
+    """Run :func:`ltlreact.sim.simulate` with the command line's options."""
+    from ltlreact.sim import simulate
+
+    if args.workers < 0:
+        raise LtlreactError(f"--workers {args.workers} is invalid", hint="pass 0 or more")
+    show = progress_line("simulate")
+    result = simulate(spec, events, policy=args.policy, seed=args.seed, steps=args.steps,
+                      engine=args.engine, workers=args.workers, plan_latency=args.plan_latency,
+                      random_rate=rate if rate is not None else 0.01,
+                      random_last=args.random_last, progress=show)
+    if show is not None:
+        print(file=sys.stderr)
+    return result
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate and write the run directory; return 0."""
+    spec, events, rate = load_inputs(args.spec, args.events)
+    result = simulate_args(args, spec, events, rate)
+    out = result.write(args.out)
+    s = result.summary()
+    end = (f"lasso from step {s['loop_start']}" if s["lasso"]
+           else "no repetition within the horizon (finite trace)")
+    print(f"{s['steps']} steps ({end}), {s['plans']} plans ({s['plans_failed']} failed), "
+          f"policy {s['policy']}")
+    print(f"wrote {out / 'trace.jsonl'}, planning.jsonl, events.jsonl, summary.json")
+    return 0
