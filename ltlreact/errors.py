@@ -20,6 +20,7 @@ __all__ = [
     "TranslationLimit",
     "NoPlan",
     "PlannerLimit",
+    "ReportInputError",
 ]
 
 
@@ -148,3 +149,13 @@ class PlannerLimit(LtlreactError):
                  hint: str | None = None) -> None:
         super().__init__(message, hint=hint)
         self.best = best
+
+
+class ReportInputError(LtlreactError):
+    """A run, fuzz or benchmark directory given to ``ltlreact report`` cannot be read.
+
+    Fix: pass a directory written by ``ltlreact run``/``simulate`` (trace.jsonl,
+    summary.json, ...), ``ltlreact fuzz`` or a benchmark; see docs/report.md.
+    """
+
+    exit_code = 2
