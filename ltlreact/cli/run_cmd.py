@@ -3,9 +3,11 @@
 With no SPEC it runs examples/surveillance/spec.yaml. The outputs go to
 ``--out`` (default ``runs/<spec name>-<YYYYmmdd-HHMMSS>/``): the run
 directory of ``simulate`` plus ``monitor.json`` (the independent monitor's
-report). The job is a list of stages (:data:`STAGES`), each a function of
-the shared :class:`Job`; a later stage (e.g. writing a report) is added by
-appending one function there.
+report). Exit code 1 when Phi is violated or the monitor finds a robot-side
+safety violation (motion, collision, ...); findings about the events breaking
+the environment assumption are printed but do not fail. The job is a list
+of stages (:data:`STAGES`), each a function of the shared :class:`Job`; a
+later stage (e.g. writing a report) is added by appending one function there.
 """
 
 from __future__ import annotations
@@ -21,9 +23,13 @@ from typing import Any
 from ltlreact.cli.simulate_cmd import add_loop_arguments, load_inputs, simulate_args
 from ltlreact.errors import LtlreactError
 
-__all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC"]
+__all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC", "ENVIRONMENT_KINDS"]
 
 HELP = "check a spec, simulate its bundled events, monitor the trace and summarise"
+
+#: Monitor findings about the environment (the events), not about the robots: reported,
+#: but they do not make ``run`` fail.
+ENVIRONMENT_KINDS = frozenset({"environment", "location"})
 
 #: The spec ``ltlreact run`` uses without an argument.
 DEFAULT_SPEC = "examples/surveillance/spec.yaml"
@@ -112,15 +118,25 @@ def stage_monitor(job: Job) -> None:
                                   route=job.args.route)
     job.report = report
     write_atomic(job.out / "monitor.json", json.dumps(report.as_dict(), indent=2) + "\n")
+    robot_side = [v for v in report.safety if v.kind not in ENVIRONMENT_KINDS]
+    env_side = [v for v in report.safety if v.kind in ENVIRONMENT_KINDS]
     job.lines.append(f"monitor: Phi {report.verdict.upper()} "
-                     f"[routes: {', '.join(report.routes)}]; safety "
-                     + ("ok" if not report.safety else f"{len(report.safety)} violation(s)"))
+                     f"[routes: {', '.join(report.routes)}]; robot safety "
+                     + ("ok" if not robot_side else f"{len(robot_side)} violation(s)"))
+    for v in robot_side[:10]:
+        job.lines.append(f"  step {v.step}: {v.kind}: {v.message}")
+    if env_side:
+        job.lines.append(f"  the events break the environment assumption {len(env_side)} "
+                         "time(s) (Theorem III.3 does not cover such steps):")
+        for v in env_side[:5]:
+            job.lines.append(f"    step {v.step}: {v.message}")
     for q in report.queries:
         r = q.response
         resp = (f"response steps min {r['min']} median {r['median']} max {r['max']}"
                 if r.get("answered") else "no answered activation")
         job.lines.append(f"  {q.name}: {q.verdict} ({q.activations} activations, {resp})")
-    job.exit_code = max(job.exit_code, report.exit_code)
+    failed = report.verdict == "violated" or bool(robot_side)
+    job.exit_code = max(job.exit_code, 1 if failed else 0)
 
 
 #: The stages of ``ltlreact run``, in order; each takes the :class:`Job`.

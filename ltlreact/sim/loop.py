@@ -165,7 +165,8 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
              cache: dict[tuple[Any, ...], Any] | None = None, random_rate: float = 0.01,
              random_last: int | None = None,
              progress: Callable[[int, int], None] | None = None,
-             deadlock_after: int = 8, kill_worker_at: int | None = None) -> RunResult:
+             deadlock_after: int = 8, kill_worker_at: int | None = None,
+             detect_lasso: bool = True) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
@@ -174,7 +175,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     ``steps // 2``). ``workers=0`` plans in-process (with ``cache``, a dict
     shared between runs if given); ``workers >= 1`` plans in that many worker
     processes. ``kill_worker_at`` kills the first worker at that step (fault
-    injection).
+    injection). ``detect_lasso=False`` runs all ``steps`` (to test lassos).
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise LtlreactError(f"steps={steps!r} is invalid", hint="pass an integer >= 1")
@@ -220,7 +221,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     n_disp_log = 0
     try:
         for t in range(steps):
-            if t > last_event:
+            if detect_lasso and t > last_event:
                 key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot())
                 j = seen.get(key)
                 if j is not None:
