@@ -1,0 +1,119 @@
+"""The dispatcher: collision-free execution of plans, layers, group synchrony, deadlocks."""
+
+from __future__ import annotations
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ltlreact.dispatcher import Dispatcher
+from ltlreact.ts import RobotTS
+
+
+def grid(w: int, h: int) -> dict:
+    cells = [(x, y) for x in range(w) for y in range(h)]
+    return {c: [((c[0] + dx, c[1] + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                if (c[0] + dx, c[1] + dy) in cells] for c in cells}
+
+
+def robot(name: str, start: tuple[int, int], layer: str = "ground", w: int = 4, h: int = 1
+          ) -> RobotTS:
+    return RobotTS.build(name, grid(w, h), start=start, stay_cost=0, labels={}, layer=layer)
+
+
+def test_swap_between_groups_is_refused() -> None:
+    d = Dispatcher({"a": robot("a", (0, 0)), "b": robot("b", (1, 0))},
+                   {"g1": ("a",), "g2": ("b",)})
+    d.load("g1", ("a",), (), (((0, 0),), ((1, 0),)))
+    d.load("g2", ("b",), (), (((1, 0),), ((0, 0),)))
+    before = dict(d.cells)
+    after = d.step()
+    assert not (after["a"] == before["b"] and after["b"] == before["a"])
+
+
+def test_robots_of_different_layers_share_cells() -> None:
+    d = Dispatcher({"a": robot("a", (0, 0)), "u": robot("u", (2, 0), layer="air")},
+                   {"g1": ("a",), "g2": ("u",)})
+    d.load("g1", ("a",), (), (((0, 0),), ((1, 0),)))
+    d.load("g2", ("u",), (), (((2, 0),), ((1, 0),)))
+    after = d.step()
+    assert after == {"a": (1, 0), "u": (1, 0)}
+
+
+def test_group_waits_as_a_whole_for_another_group() -> None:
+    # g1 = {a, b}: a is blocked by c (group g2, higher priority), so b waits too
+    d = Dispatcher({"a": robot("a", (0, 0), w=5), "b": robot("b", (4, 0), w=5),
+                    "c": robot("c", (2, 0), w=5)}, {"g2": ("c",), "g1": ("a", "b")})
+    d.hold("g2")  # c holds position (waiting for a plan): it never steps aside
+    d.load("g1", ("a", "b"), (), (((0, 0), (4, 0)), ((1, 0), (3, 0)), ((2, 0), (3, 0))))
+    assert d.step() == {"a": (1, 0), "b": (3, 0), "c": (2, 0)}
+    assert d.step() == {"a": (1, 0), "b": (3, 0), "c": (2, 0)}
+    assert d.position("g1") == (1, 0)
+
+
+def test_idle_robot_steps_aside() -> None:
+    d = Dispatcher({"a": robot("a", (0, 0), w=3, h=2), "c": robot("c", (1, 0), w=3, h=2)},
+                   {"g1": ("a",), "g2": ("c",)})
+    d.hold("g2", idle=True)
+    d.load("g1", ("a",), (), (((0, 0),), ((1, 0),)))
+    after = d.step()
+    assert after["a"] == (1, 0) and after["c"] != (1, 0)
+    assert any(rec["type"] == "sidestep" for rec in d.log)
+
+
+def test_deadlock_is_detected_and_logged() -> None:
+    d = Dispatcher({"a": robot("a", (0, 0)), "c": robot("c", (1, 0))},
+                   {"g1": ("a",), "g2": ("c",)}, deadlock_after=3)
+    d.hold("g2")  # holds (planning), not idle: cannot step aside
+    d.load("g1", ("a",), (), (((0, 0),), ((1, 0),)))
+    for _ in range(5):
+        d.step()
+    dead = [rec for rec in d.log if rec["type"] == "deadlock"]
+    assert len(dead) == 1 and dead[0]["group"] == "g1" and dead[0]["blocked_by"] == ["c"]
+
+
+def test_free_at_the_end_of_each_suffix_loop() -> None:
+    d = Dispatcher({"a": robot("a", (0, 0))}, {"g1": ("a",)})
+    d.load("g1", ("a",), (((0, 0),),), (((1, 0),), ((2, 0),)))
+    frees = []
+    for _ in range(6):
+        frees.append(d.free("g1"))
+        d.step()
+    # at (0,0) prefix; (1,0); (2,0) loop end; (1,0); (2,0) loop end; (1,0)
+    assert frees == [False, False, True, False, True, False]
+
+
+@given(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 2)), min_size=6, max_size=6,
+                unique=True),
+       st.lists(st.lists(st.sampled_from(((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0))),
+                         min_size=1, max_size=6), min_size=3, max_size=3),
+       st.booleans())
+def test_random_plans_never_collide(starts, moves, shared_group) -> None:
+    names = ["a", "b", "c"]
+    robots = {n: robot(n, s, w=4, h=3) for n, s in zip(names, starts[:3], strict=True)}
+    groups = {"g": tuple(names)} if shared_group else {n: (n,) for n in names}
+    d = Dispatcher(robots, groups)
+    paths = {}
+    for n, ms in zip(names, moves, strict=True):
+        path = [robots[n].start]
+        for dx, dy in ms:
+            nxt = (path[-1][0] + dx, path[-1][1] + dy)
+            path.append(nxt if nxt in robots[n].moves else path[-1])
+        paths[n] = path + path[-2:0:-1]  # back again: the loop closes with legal moves
+    if shared_group:
+        k = max(len(p) for p in paths.values())
+        padded = {n: p + [p[0]] * (k - len(p)) for n, p in paths.items()}
+        joint = [tuple(padded[n][i] for n in names) for i in range(k)]
+        d.load("g", tuple(names), (), joint)
+    else:
+        for n in names:
+            d.load(n, (n,), (), [(c,) for c in paths[n]])
+    for _ in range(20):
+        before = dict(d.cells)
+        after = d.step()
+        assert len(set(after.values())) == len(after), "vertex collision"
+        for x in names:
+            assert after[x] == before[x] or after[x] in dict(robots[x].moves[before[x]])
+            for y in names:
+                if x < y:
+                    assert not (after[x] == before[y] and after[y] == before[x]
+                                and after[x] != before[x]), "swap"
