@@ -197,7 +197,11 @@ class Manager:
         if out.kind == "ok":
             record.update(cost_prefix=out.cost_prefix, cost_suffix=out.cost_suffix,
                           prefix_length=len(out.joint_prefix),
-                          suffix_length=len(out.joint_suffix), optimal=out.optimal)
+                          suffix_length=len(out.joint_suffix), optimal=out.optimal,
+                          plan={"prefix": {r: [js[i] for js in out.joint_prefix]
+                                           for i, r in enumerate(out.robots)},
+                                "suffix": {r: [js[i] for js in out.joint_suffix]
+                                           for i, r in enumerate(out.robots)}})
             # the plan's joint states, for the report's trajectory figures (docs/report.md)
             record.update(prefix=[[_jsonable(c) for c in js] for js in out.joint_prefix],
                           suffix=[[_jsonable(c) for c in js] for js in out.joint_suffix])
