@@ -1,0 +1,162 @@
+"""The closed loop end to end: case studies, the paper's narrative, lassos, environment."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from ltlreact.sim import problem_from_spec, simulate
+from ltlreact.spec import load_events, load_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+SURV = ROOT / "examples" / "surveillance" / "spec.yaml"
+WARE = ROOT / "examples" / "warehouse" / "spec.yaml"
+ENV_KINDS = {"environment", "location"}
+
+
+@pytest.fixture(scope="module")
+def cache() -> dict:
+    return {}
+
+
+def monitor(res, spec_path: Path, route: str):
+    from monitors.check import check
+    from monitors.spec import load_spec as mload
+    from monitors.trace import parse_trace
+    mspec = mload(spec_path)
+    lines = [json.dumps(r, default=list) for r in res.trace_lines()]
+    return check(mspec, parse_trace(lines, mspec), route=route)
+
+
+@pytest.mark.parametrize("policy", ["wait", "preempt"])
+@pytest.mark.parametrize("path,route", [(SURV, "both"), (WARE, "own")])
+def test_case_studies_satisfy_phi(path, route, policy, cache, tmp_path) -> None:
+    spec = load_spec(path)
+    res = simulate(spec, load_events(spec.events_path, spec), policy=policy, steps=3000,
+                   cache=cache)
+    assert res.loop_start is not None, "the run closes with a lasso"
+    out = res.write(tmp_path)
+    assert {p.name for p in out.iterdir()} >= {"trace.jsonl", "planning.jsonl",
+                                               "events.jsonl", "summary.json"}
+    report = monitor(res, path, route)
+    assert report.verdict == "satisfied"
+    assert all(q.verdict == "satisfied" for q in report.queries)
+    robot_side = [v for v in report.safety if v.kind not in ENV_KINDS]
+    assert robot_side == [], robot_side
+    # whatever the monitor blames on the environment, the simulator logged as such
+    broken = [e for e in res.events if e["type"] == "assumption-broken"]
+    assert len(broken) >= len([v for v in report.safety if v.kind in ENV_KINDS])
+
+
+@pytest.mark.parametrize("policy", ["wait", "preempt"])
+def test_surveillance_with_admissible_events_is_clean(policy, cache) -> None:
+    spec = load_spec(SURV)
+    events = [{"step": 47, "set": {"intrusion": True}, "location": {"intrusion": [0, 10]}},
+              {"step": 78, "set": {"b3": False}}]
+    res = simulate(spec, events, policy=policy, steps=3000, cache=cache)
+    report = monitor(res, SURV, "both")
+    assert report.verdict == "satisfied" and report.safety == ()
+    assert not [e for e in res.events if e["type"] == "assumption-broken"]
+    # phi3 (F follow) makes a UGV visit the intruder's neighbourhood on every loop; the
+    # response (follow for 2 consecutive steps) needs more than phi3 asks, so the plan
+    # may leave the intrusion on: the monitor still finds phi3 satisfied
+    near = {(1, 10), (0, 9)}
+    loop = res.trace[res.loop_start:]
+    assert any(tuple(s["robots"][r]) in near for s in loop for r in ("r1", "r2"))
+
+
+def _omega1(res):
+    return [p for p in res.planning if p.get("group") == "omega1" and p["outcome"] == "planned"]
+
+
+@pytest.mark.parametrize("policy", ["wait", "preempt"])
+def test_example_III_2_reduced_specs(policy, cache) -> None:
+    spec = load_spec(SURV)
+    res = simulate(spec, load_events(spec.events_path, spec), policy=policy, steps=3000,
+                   cache=cache)
+    phi1 = "F G (Fp1 & Fp2 & Fp3 & Fp4)"
+    with_follow = phi1 + " & F G (Ffollow)"
+    plans = _omega1(res)
+    before = [p for p in plans if p["requested"] < 47]
+    during = [p for p in plans if 47 <= p["requested"] < 72]
+    after = [p for p in plans if p["requested"] >= 72]
+    assert before and all(p["phi_redc"] == phi1 for p in before)
+    assert during and all(p["phi_redc"] == with_follow for p in during)
+    assert after and after[0]["phi_redc"] == phi1
+    omega2 = [p["phi_redc"] for p in res.planning if p.get("group") == "omega2"
+              and p["requested"] < 78]
+    assert omega2 == ["F G (Fp5 & Fp6 & Fp7)"]
+
+
+def test_appendix_b_reduced_specs_on_the_papers_trace(cache) -> None:
+    # The paper's trace keeps i1, i2, i3 and d1 true once set (xi_79 still has i2 true):
+    # the items stay, so their sensors change only by events here.
+    spec = load_spec(WARE)
+    pb = problem_from_spec(spec)
+    env = {s: r for s, r in pb.environment.items() if s[0] not in "id"}
+    pb = dataclasses.replace(pb, environment=env)
+    res = simulate(pb, load_events(spec.events_path, spec), policy="wait", steps=3000,
+                   cache=cache)
+    plans = [p for p in res.planning if p["outcome"] != "worker-lost"]
+    by = {(p["group"], p["requested"]): p for p in plans}
+    assert by[("omega3", 0)]["phi_redc"] == "F G (Fp1_air & Fp2_air & Fp3_air & Fd_air)"
+    r10 = [p for p in plans if p["group"] == "omega1" and 10 <= p["requested"] < 20]
+    assert [p["phi_redc"] for p in r10] == [
+        "F G (Fp2 & Fsd2 & G((p2 -> X(!p2 U sd2)) & (sd2 -> X(!sd2 U p2))))"]
+    r20 = [p for p in plans if p["group"] == "omega2" and 20 <= p["requested"] < 79]
+    assert [p["phi_redc"] for p in r20] == [
+        "F G (Fsp1 & Fd & G((sp1 -> X(!sp1 U d)) & (d -> X(!d U sp1))))"]
+    assert not [p for p in plans if 79 <= p["requested"] < 96], "no re-plan at 79"
+    r96 = [p for p in plans if p["group"] == "omega1" and p["requested"] >= 96]
+    assert r96[0]["phi_redc"] == \
+        "F G (Fp1 & Fsd1 & G((p1 -> X(!p1 U sd1)) & (sd1 -> X(!sd1 U p1))))"
+    assert r96[0]["active"] == ["phi1"]
+
+
+def test_lasso_is_exact(cache) -> None:
+    spec = load_spec(SURV)
+    events = [{"step": 5, "set": {"b2": False}}]
+    res = simulate(spec, events, steps=3000, cache=cache)
+    n, k = len(res.trace), res.loop_start
+    assert k is not None and k < n
+    period = n - k
+    full = simulate(spec, events, steps=n + 2 * period, cache=cache, detect_lasso=False)
+    strip = [{x: v for x, v in s.items() if x != "t"} for s in full.trace]
+    assert strip[:n] == [{x: v for x, v in s.items() if x != "t"} for s in res.trace]
+    for i in range(n, n + 2 * period):
+        assert strip[i] == strip[k + (i - k) % period]
+
+
+def test_random_schedule_is_seeded_and_admissible(cache) -> None:
+    spec = load_spec(SURV)
+    a = simulate(spec, "random", seed=3, steps=400, random_rate=0.02, cache=cache)
+    b = simulate(spec, "random", seed=3, steps=400, random_rate=0.02, cache=cache)
+    c = simulate(spec, "random", seed=4, steps=400, random_rate=0.02, cache=cache)
+    assert a.trace == b.trace and a.events == b.events
+    assert a.events != c.events
+    drawn = [e for e in a.events if e.get("origin") == "random"]
+    assert drawn and all(e["step"] <= 200 for e in drawn)
+    assert not [e for e in a.events if e["type"] == "assumption-broken"]
+
+
+def test_assumption_break_is_logged_not_raised(cache) -> None:
+    spec = load_spec(SURV)
+    events = [{"step": 3, "set": {"b1": False}}, {"step": 4, "set": {"b1": True}}]
+    res = simulate(spec, events, steps=300, cache=cache)
+    broken = [e for e in res.events if e["type"] == "assumption-broken"]
+    assert len(broken) == 1 and broken[0]["sensor"] == "b1" and broken[0]["step"] == 4
+    assert res.trace[4]["sensors"]["b1"] is True
+
+
+def test_response_restores_the_sensor(cache) -> None:
+    spec = load_spec(SURV)
+    res = simulate(spec, [{"step": 2, "set": {"b3": False}}], steps=300, cache=cache)
+    done = [e for e in res.events if e["type"] == "response-complete"]
+    assert done and done[0]["sensor"] == "b3"
+    t = done[0]["step"]
+    assert res.trace[t - 1]["sensors"]["b3"] is False and res.trace[t]["sensors"]["b3"] is True
+    # r3 stayed at p10 ([5, 3]) for the 3 steps before
+    assert all(res.trace[s]["robots"]["r3"] == [5, 3] for s in range(t - 3, t))
