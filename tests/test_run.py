@@ -1,0 +1,39 @@
+"""``ltlreact simulate`` and ``ltlreact run`` from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ltlreact.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[1]
+SURV = ROOT / "examples" / "surveillance" / "spec.yaml"
+
+
+def test_simulate_writes_a_monitorable_run(tmp_path, capsys) -> None:
+    out = tmp_path / "run"
+    assert main(["simulate", str(SURV), "--events", "random:0.02", "--seed", "5",
+                 "--steps", "300", "--workers", "0", "--out", str(out)]) == 0
+    assert "steps" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["seed"] == 5 and summary["steps"] <= 300
+    from monitors.check import check_files
+    report = check_files(out / "trace.jsonl", SURV, route="own")
+    assert report.verdict in ("satisfied", "inconclusive")
+    assert not [v for v in report.safety if v.kind not in ("environment", "location")]
+
+
+def test_run_checks_simulates_monitors_and_summarises(tmp_path, capsys) -> None:
+    out = tmp_path / "r"
+    code = main(["run", str(SURV), "--out", str(out), "--workers", "2", "--policy", "preempt"])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "Phi SATISFIED" in text and "phi3: satisfied" in text and str(out) in text
+    assert json.loads((out / "monitor.json").read_text())["verdict"] == "satisfied"
+    assert (out / "planning.jsonl").read_text().count("\n") >= 4
+
+
+def test_simulate_rejects_a_bad_rate(tmp_path, capsys) -> None:
+    code = main(["simulate", str(SURV), "--events", "random:x", "--out", str(tmp_path)])
+    assert code == 1 and "RATE" in capsys.readouterr().err
