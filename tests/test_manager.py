@@ -40,10 +40,11 @@ def test_no_plan_holds_that_group_only(spec) -> None:
     assert len(r3) == 1, "the failed group's robot holds position"
     r1 = {tuple(s["robots"]["r1"]) for s in res.trace}
     assert len(r1) > 4, "the other group goes on"
+    import json
+
     from monitors.check import check
     from monitors.spec import load_spec as mload
     from monitors.trace import parse_trace
-    import json
     lines = [json.dumps(r, default=list) for r in res.trace_lines()]
     report = check(mload(SURV), parse_trace(lines, mload(SURV)), route="own")
     verdicts = {q.name: q.verdict for q in report.queries}
@@ -56,8 +57,8 @@ def test_wait_defers_and_preempt_replans_at_once(spec) -> None:
     pre = simulate(spec, events, policy="preempt", steps=300)
     w = [p for p in _planned(waited, "omega2") if p["step"] > 1][0]
     p = [p for p in _planned(pre, "omega2") if p["step"] > 1][0]
-    assert p["requested"] == 20 and p["phi_redc"] == "F G (Fp10)"
-    assert w["requested"] > 20 and w["phi_redc"] == "F G (Fp10)"
+    assert p["requested"] == 20 and p["phi_redc"] == "FG(Fp10)"
+    assert w["requested"] > 20 and w["phi_redc"] == "FG(Fp10)"
     # wait re-plans when r3 has completed a suffix loop: it is at its suffix's last state
     first = _planned(waited, "omega2")[0]
     at = waited.trace[w["requested"]]["robots"]["r3"]

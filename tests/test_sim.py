@@ -77,8 +77,8 @@ def test_example_III_2_reduced_specs(policy, cache) -> None:
     spec = load_spec(SURV)
     res = simulate(spec, load_events(spec.events_path, spec), policy=policy, steps=3000,
                    cache=cache)
-    phi1 = "F G (Fp1 & Fp2 & Fp3 & Fp4)"
-    with_follow = phi1 + " & F G (Ffollow)"
+    phi1 = "FG(Fp1 & Fp2 & Fp3 & Fp4)"
+    with_follow = phi1 + " & FG(Ffollow)"
     plans = _omega1(res)
     before = [p for p in plans if p["requested"] < 47]
     during = [p for p in plans if 47 <= p["requested"] < 72]
@@ -88,7 +88,7 @@ def test_example_III_2_reduced_specs(policy, cache) -> None:
     assert after and after[0]["phi_redc"] == phi1
     omega2 = [p["phi_redc"] for p in res.planning if p.get("group") == "omega2"
               and p["requested"] < 78]
-    assert omega2 == ["F G (Fp5 & Fp6 & Fp7)"]
+    assert omega2 == ["FG(Fp5 & Fp6 & Fp7)"]
 
 
 def test_appendix_b_reduced_specs_on_the_papers_trace(cache) -> None:
@@ -102,17 +102,17 @@ def test_appendix_b_reduced_specs_on_the_papers_trace(cache) -> None:
                    cache=cache)
     plans = [p for p in res.planning if p["outcome"] != "worker-lost"]
     by = {(p["group"], p["requested"]): p for p in plans}
-    assert by[("omega3", 0)]["phi_redc"] == "F G (Fp1_air & Fp2_air & Fp3_air & Fd_air)"
+    assert by[("omega3", 0)]["phi_redc"] == "FG(Fp1_air & Fp2_air & Fp3_air & Fd_air)"
     r10 = [p for p in plans if p["group"] == "omega1" and 10 <= p["requested"] < 20]
     assert [p["phi_redc"] for p in r10] == [
-        "F G (Fp2 & Fsd2 & G((p2 -> X(!p2 U sd2)) & (sd2 -> X(!sd2 U p2))))"]
+        "FG(Fp2 & Fsd2 & G((p2 -> X(!p2 U sd2)) & (sd2 -> X(!sd2 U p2))))"]
     r20 = [p for p in plans if p["group"] == "omega2" and 20 <= p["requested"] < 79]
     assert [p["phi_redc"] for p in r20] == [
-        "F G (Fsp1 & Fd & G((sp1 -> X(!sp1 U d)) & (d -> X(!d U sp1))))"]
+        "FG(Fsp1 & Fd & G((sp1 -> X(!sp1 U d)) & (d -> X(!d U sp1))))"]
     assert not [p for p in plans if 79 <= p["requested"] < 96], "no re-plan at 79"
     r96 = [p for p in plans if p["group"] == "omega1" and p["requested"] >= 96]
     assert r96[0]["phi_redc"] == \
-        "F G (Fp1 & Fsd1 & G((p1 -> X(!p1 U sd1)) & (sd1 -> X(!sd1 U p1))))"
+        "FG(Fp1 & Fsd1 & G((p1 -> X(!p1 U sd1)) & (sd1 -> X(!sd1 U p1))))"
     assert r96[0]["active"] == ["phi1"]
 
 
@@ -160,3 +160,21 @@ def test_response_restores_the_sensor(cache) -> None:
     assert res.trace[t - 1]["sensors"]["b3"] is False and res.trace[t]["sensors"]["b3"] is True
     # r3 stayed at p10 ([5, 3]) for the 3 steps before
     assert all(res.trace[s]["robots"]["r3"] == [5, 3] for s in range(t - 3, t))
+
+
+@pytest.mark.parametrize("path", [SURV, WARE])
+def test_logged_phi_redc_is_the_planners_reduced_spec(path, cache) -> None:
+    from ltlreact.grouping import create_groups
+    from ltlreact.planner.reduce import reduced_spec
+    spec = load_spec(path)
+    res = simulate(spec, load_events(spec.events_path, spec), steps=3000, cache=cache)
+    groups = {f"omega{g.index + 1}": g for g in create_groups(spec)}
+    checked = 0
+    for p in res.planning:
+        if p.get("group") is None:
+            continue
+        values = res.trace[p["requested"]]["sensors"] if p.get("requested") is not None \
+            else res.trace[p["step"]]["sensors"]
+        assert p["phi_redc"] == reduced_spec(spec, groups[p["group"]], values)
+        checked += 1
+    assert checked >= 4

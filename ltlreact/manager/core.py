@@ -62,11 +62,11 @@ def compute_spec_for_planning(queries: tuple[QueryDef, ...], status: tuple[bool,
     >>> q1 = QueryDef.build("phi1", "b1", "F p1 & F p2", {"p1", "p2"})
     >>> q2 = QueryDef.build("phi3", "i", "F follow", {"follow"})
     >>> compute_spec_for_planning((q1, q2), (True, True))
-    'F G (F p1 & F p2) & F G (F follow)'
+    'FG(F p1 & F p2) & FG(F follow)'
     >>> compute_spec_for_planning((q1, q2), (False, False))
     'true'
     """
-    parts = [f"F G ({q.phi})" for q, on in zip(queries, status, strict=False) if on]
+    parts = [f"FG({q.phi})" for q, on in zip(queries, status, strict=False) if on]
     return " & ".join(parts) if parts else "true"
 
 
