@@ -119,10 +119,11 @@ def _expected(spec: Any, group: Any, values: dict[str, bool]) -> str:
 def _manager(limit: int, seed: int, impl: ReducedSpec | None) -> tuple[str, str]:
     if impl is None:
         try:
-            from ltlreact.planner.reduce import reduced_spec as impl
+            from ltlreact.planner.reduce import reduced_spec as found
         except ImportError as exc:
             return SKIP, f"ltlreact.planner.reduce is not there yet ({exc}); nothing compared"
-    reduced_spec = impl
+        impl = found
+    reduced_spec: ReducedSpec = impl
     loaded = _load_examples()
     if isinstance(loaded, str):
         return SKIP, loaded
