@@ -8,7 +8,7 @@
 # p5..p7, charging pads p8 (r1), p9 (r2), p10 (r3), and the open corners (0,10)
 # and (10,0) as the intruder's entry/exit points. Everything else (robots,
 # motions, costs, Pi^i, sensors, queries) is as in the paper. The stay counts
-# of the environment responses (3 steps to charge, 2 to follow) are assumptions.
+# of the environment responses (3 steps to charge, 1 to follow) are assumptions.
 version: 1
 name: persistent-surveillance
 workspace:
@@ -71,7 +71,7 @@ environment:
     response: [{prop: p10, robots: [r3], stay: 3}]
   intrusion:
     normal: false
-    response: [{prop: follow, stay: 2}]             # a UGV stays next to the intruder
+    response: [{prop: follow, stay: 1}]             # a UGV reaches the intruder
     location:
       entries: [[0, 10], [10, 0]]                   # the open corners of Fig. 1b
       moves: 4
