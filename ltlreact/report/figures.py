@@ -1,0 +1,364 @@
+"""The report's figures: the timeline (like Fig. 3) and the plan epochs (like Figs. 4, 5).
+
+Singh & Saha, Sec. IV-A/B: Fig. 3 is a global timeline of sensor changes,
+planner invocations and dispatches; Figs. 4 and 5 draw the grid with its
+obstacles and propositions and the robots' plans at successive re-plans.
+Figures use matplotlib's Agg backend (no display), the Okabe-Ito palette
+(colour-blind safe; M. Okabe and K. Ito, "Color Universal Design", 2008),
+line styles as well as colours, labelled axes and legends. Each function
+returns a :class:`matplotlib.figure.Figure`; :func:`save` writes it in the
+asked formats (vector ``pdf``/``svg`` for LaTeX, ``png`` for the web).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from matplotlib import patches  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+from ltlreact.report.data import RunData  # noqa: E402
+from ltlreact.report.metrics import PHASES, epochs, groups_of, robot_phases  # noqa: E402
+
+__all__ = ["MAX_PANELS", "OKABE_ITO", "PHASE_COLOURS", "ROBOT_STYLES", "png_bytes", "save",
+           "timeline", "trajectories"]
+
+#: The Okabe-Ito palette, by name.
+OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky": "#56B4E9", "green": "#009E73",
+             "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00",
+             "purple": "#CC79A7", "grey": "#999999"}
+
+#: Robot colours then line styles: colour i % 7, dash pattern i // 7.
+ROBOT_STYLES = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+
+#: Timeline colour (and hatch) of each robot phase.
+PHASE_COLOURS: Mapping[str, tuple[str, str]] = {
+    "prefix": ("#E69F00", ""), "suffix": ("#0072B2", ""), "planning": ("#FFFFFF", "////"),
+    "idle": ("#DDDDDD", ""), "no plan": ("#D55E00", "xx"), "start": ("#FFFFFF", "")}
+
+#: At most this many plan-epoch panels are drawn (the first ones; the report says so).
+MAX_PANELS = 12
+
+_RC: dict[str, Any] = {"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7,
+       "xtick.labelsize": 7, "ytick.labelsize": 7, "font.family": "DejaVu Sans",
+       "svg.fonttype": "none", "pdf.fonttype": 42, "svg.hashsalt": "ltlreact"}
+
+
+def _robot_colour(i: int) -> str:
+    return ROBOT_STYLES[i % len(ROBOT_STYLES)]
+
+
+def _segments(values: Sequence[Any]) -> list[tuple[int, int, Any]]:
+    """Return ``(start, end, value)`` runs of equal values (``end`` exclusive)."""
+    out: list[tuple[int, int, Any]] = []
+    start = 0
+    for t in range(1, len(values) + 1):
+        if t == len(values) or values[t] != values[start]:
+            out.append((start, t, values[start]))
+            start = t
+    return out
+
+
+def _abnormal(run: RunData, sensor: str) -> bool:
+    """Return the sensor value the timeline shades (the non-normal one, else True)."""
+    env = run.spec.environment if run.spec is not None else {}
+    return not env[sensor].normal if sensor in env else True
+
+
+def timeline(run: RunData) -> Figure:
+    """Return the run's global timeline: sensors, planner per group, robots' phases."""
+    with matplotlib.rc_context(_RC):
+        return _timeline(run)
+
+
+def _timeline(run: RunData) -> Figure:
+    n = len(run.steps)
+    groups = groups_of(run)
+    phases = robot_phases(run)
+    lanes: list[tuple[str, str]] = [("sensor", s) for s in run.sensors]
+    lanes += [("group", g.name) for g in groups]
+    lanes += [("robot", r) for r in run.robots]
+    height = 0.28 * len(lanes) + 1.5
+    fig = Figure(figsize=(7.0, height), layout="constrained")
+    ax = fig.add_subplot()
+    ys = {lane: len(lanes) - 1 - i for i, lane in enumerate(lanes)}
+    bar = 0.62
+    for s in run.sensors:
+        y = ys[("sensor", s)]
+        shade = _abnormal(run, s)
+        for a, b, v in _segments(run.sensor_values(s)):
+            if v == shade:
+                ax.broken_barh([(a, b - a)], (y - bar / 2, bar), facecolors=OKABE_ITO["purple"],
+                               edgecolor="none")
+    for g in groups:
+        y = ys[("group", g.name)]
+        for p in run.planning:
+            if p.get("group") != g.name:
+                continue
+            step, req = int(p["step"]), int(p.get("requested", p["step"]))
+            ok = p.get("outcome") in ("planned", "idle")
+            ax.broken_barh([(req, max(step - req, 0.6))], (y - bar / 2, bar),
+                           facecolors=OKABE_ITO["green"] if ok else OKABE_ITO["vermillion"],
+                           edgecolor="black", linewidth=0.4)
+            ax.plot([step], [y + bar / 2 + 0.08], marker="v", color="black", markersize=4,
+                    linestyle="none")
+    for r in run.robots:
+        y = ys[("robot", r)]
+        for a, b, ph in _segments(phases[r]):
+            colour, hatch = PHASE_COLOURS[ph]
+            ax.broken_barh([(a, b - a)], (y - bar / 2, bar), facecolors=colour, hatch=hatch,
+                           edgecolor="#555555" if hatch or ph == "start" else "none",
+                           linewidth=0.4)
+    if run.loop_start is not None:
+        ax.axvline(run.loop_start, color="black", linestyle=":", linewidth=0.8)
+        ax.text(run.loop_start, len(lanes) - 0.35, f" lasso loop from t = {run.loop_start}",
+                fontsize=7, va="bottom", ha="left")
+    for e in run.events:
+        if e.get("type") == "event" and e.get("set"):
+            ax.axvline(int(e["step"]), color=OKABE_ITO["purple"], linewidth=0.5, alpha=0.6)
+    labels = []
+    for kind, name in lanes:
+        if kind == "sensor":
+            labels.append(f"{name} = {'T' if _abnormal(run, name) else 'F'}")
+        elif kind == "group":
+            g = next(x for x in groups if x.name == name)
+            labels.append(f"planner {name} ({', '.join(g.robots)})")
+        else:
+            labels.append(f"robot {name}")
+    ax.set_yticks([ys[lane] for lane in lanes], labels)
+    ax.set_ylim(-0.7, len(lanes) - 0.1)
+    ax.set_xlim(0, max(n, 1))
+    ax.set_xlabel("time step")
+    ax.grid(axis="x", color="#DDDDDD", linewidth=0.5)
+    ax.set_axisbelow(True)
+    for sep in (len(run.robots) - 0.5, len(run.robots) + len(groups) - 0.5):
+        ax.axhline(sep, color="#888888", linewidth=0.6)
+    handles = [patches.Patch(facecolor=OKABE_ITO["purple"], label="sensor in shaded state"),
+               patches.Patch(facecolor=OKABE_ITO["green"], edgecolor="black", linewidth=0.4,
+                             label="planner computing"),
+               Line2D([], [], marker="v", color="black", linestyle="none", markersize=4,
+                      label="plan dispatched")]
+    used = {ph for r in run.robots for ph in phases[r]}
+    names = {"prefix": "robot: prefix", "suffix": "robot: suffix loop",
+             "planning": "robot: waiting for a plan", "idle": "robot: idle (no active query)",
+             "no plan": "robot: no plan (planner failed)", "start": "robot: before first plan"}
+    for ph in PHASES:
+        if ph in used:
+            colour, hatch = PHASE_COLOURS[ph]
+            handles.append(patches.Patch(facecolor=colour, hatch=hatch, edgecolor="#555555",
+                                         linewidth=0.4, label=names[ph]))
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, frameon=False)
+    ax.set_title(f"Timeline of {run.name}: sensors, planner invocations, robots")
+    return fig
+
+
+def _grid_geometry(run: RunData) -> tuple[Any, frozenset[Any], dict[str, tuple[Any, ...]]]:
+    from ltlreact.spec import geometry as geo
+
+    spec = run.spec
+    ws = spec.workspace
+    obstacles = geo.obstacles(ws)
+    cells = {p: tuple(v.cells or ()) for p, v in spec.propositions.items()}
+    return ws, obstacles, cells
+
+
+def _xy(c: Any) -> tuple[float, float]:
+    return float(c[0]), float(c[1])
+
+
+def _plan_paths(rec: Mapping[str, Any], robot: str) -> tuple[list[Any], list[Any]] | None:
+    if rec.get("outcome") != "planned" or "suffix" not in rec or robot not in rec["robots"]:
+        return None
+    k = list(rec["robots"]).index(robot)
+    pre = [tuple(js[k]) for js in rec.get("prefix", ())]
+    suf = [tuple(js[k]) for js in rec["suffix"]]
+    return pre, suf
+
+
+def _dedupe(path: Sequence[Any]) -> list[Any]:
+    out: list[Any] = []
+    for c in path:
+        if not out or out[-1] != c:
+            out.append(c)
+    return out
+
+
+def trajectories(run: RunData, *, max_panels: int = MAX_PANELS) -> Figure:
+    """Return one panel per plan epoch: grid, obstacles, propositions, prefixes and suffixes.
+
+    Prefixes are dashed, suffix loops solid with arrows; robots of one cell
+    are drawn slightly apart so their paths stay visible.
+    """
+    with matplotlib.rc_context(_RC):
+        return _trajectories(run, max_panels)
+
+
+def _trajectories(run: RunData, max_panels: int) -> Figure:
+    if run.spec is None or run.spec.workspace.grid is None:
+        return _message_figure("trajectory panels need a grid workspace and its spec")
+    ws, obstacles, prop_cells = _grid_geometry(run)
+    size = ws.grid.size
+    eps = epochs(run)[:max_panels]
+    if not eps:
+        return _message_figure("no plan was made in this run")
+    ncols = min(len(eps), 3)
+    nrows = math.ceil(len(eps) / ncols)
+    aspect = size[1] / size[0]
+    width = 7.0
+    panel = width / ncols
+    fig = Figure(figsize=(width, panel * aspect * nrows + 0.9), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    robots = run.robots
+    offset = {r: (i - (len(robots) - 1) / 2) * min(0.5 / max(len(robots), 1), 0.15)
+              for i, r in enumerate(robots)}
+    near = {p: v.near_sensor for p, v in run.spec.propositions.items() if v.near_sensor}
+    small = max(size[0], size[1]) <= 24
+    for k, ep in enumerate(eps):
+        ax = axes[k // ncols][k % ncols]
+        _draw_grid(ax, size, obstacles)
+        _draw_props(ax, run, ep.step, prop_cells, near, small)
+        for i, r in enumerate(robots):
+            rec = next((p for p in ep.plans.values() if r in p.get("robots", ())), None)
+            colour = _robot_colour(i)
+            dx = dy = offset[r]
+            here = run.cells(r)[min(ep.step, len(run.steps) - 1)]
+            paths = _plan_paths(rec, r) if rec is not None else None
+            if paths is not None:
+                pre, suf = paths
+                pre_line = _dedupe([*pre, suf[0]])
+                if len(pre_line) > 1:
+                    xs, ys = zip(*[_xy(c) for c in pre_line], strict=True)
+                    ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
+                            linestyle=(0, (3, 2)), linewidth=1.1)
+                loop = _dedupe([*suf, suf[0]])
+                if len(loop) > 1:
+                    xs, ys = zip(*[_xy(c) for c in loop], strict=True)
+                    ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
+                            linewidth=1.5)
+                    _arrows(ax, loop, dx, dy, colour)
+                sx, sy = _xy(suf[0])
+                ax.plot([sx + dx], [sy + dy], marker="s", markersize=4, color=colour,
+                        markeredgecolor="black", markeredgewidth=0.4)
+            hx, hy = _xy(here)
+            ax.plot([hx + dx], [hy + dy], marker="o", markersize=6, color=colour,
+                    markeredgecolor="black", markeredgewidth=0.6, zorder=5)
+            ax.annotate(r, (hx + dx, hy + dy), xytext=(3, 3), textcoords="offset points",
+                        fontsize=6.5, fontweight="bold", color=colour, zorder=6)
+        changed = ", ".join(ep.changed)
+        active = "; ".join(f"{g}: {', '.join(p.get('active', ())) or 'idle'}"
+                           for g, p in sorted(ep.plans.items()) if g in ep.changed)
+        ax.set_title(f"({chr(97 + k) if k < 26 else k}) t = {ep.step}: {changed} re-planned\n"
+                     f"{active}", fontsize=7)
+    for k in range(len(eps), nrows * ncols):
+        axes[k // ncols][k % ncols].set_axis_off()
+    handles: list[Any] = [Line2D([], [], color=_robot_colour(i), linewidth=1.5, label=r)
+                          for i, r in enumerate(robots)]
+    handles += [Line2D([], [], color="black", linestyle=(0, (3, 2)), label="prefix"),
+                Line2D([], [], color="black", linewidth=1.5, label="suffix loop"),
+                Line2D([], [], marker="o", color="grey", linestyle="none",
+                       markeredgecolor="black", label="robot at dispatch"),
+                Line2D([], [], marker="s", color="grey", linestyle="none",
+                       markeredgecolor="black", markersize=4, label="suffix start"),
+                patches.Patch(facecolor="black", label="obstacle"),
+                patches.Patch(facecolor=OKABE_ITO["yellow"], edgecolor="#8a7f00",
+                              label="proposition cell"),
+                Line2D([], [], marker="*", color=OKABE_ITO["vermillion"], linestyle="none",
+                       markersize=8, label="sensor location")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
+               frameon=False)
+    return fig
+
+
+def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any]) -> None:
+    for c in obstacles:
+        ax.add_patch(patches.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, facecolor="black",
+                                       edgecolor="none"))
+    ax.set_xlim(-0.5, size[0] - 0.5)
+    ax.set_ylim(-0.5, size[1] - 0.5)
+    ax.set_aspect("equal")
+    step = 1 if max(size[:2]) <= 12 else (2 if max(size[:2]) <= 24 else 5)
+    ax.set_xticks(range(0, size[0], step))
+    ax.set_yticks(range(0, size[1], step))
+    ax.vlines([x - 0.5 for x in range(size[0] + 1)], -0.5, size[1] - 0.5, colors="#E5E5E5",
+              linewidth=0.4, zorder=0)
+    ax.hlines([y - 0.5 for y in range(size[1] + 1)], -0.5, size[0] - 0.5, colors="#E5E5E5",
+              linewidth=0.4, zorder=0)
+    ax.tick_params(length=2, pad=1)
+    ax.set_xlabel("x", labelpad=1)
+    ax.set_ylabel("y", labelpad=1)
+
+
+def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]],
+                near: Mapping[str, str], label: bool) -> None:
+    from ltlreact.spec import geometry as geo
+
+    t = min(t, len(run.steps) - 1)
+    shown: dict[Any, list[str]] = {}
+    for p, cs in cells.items():
+        for c in cs:
+            shown.setdefault(tuple(c), []).append(p)
+    for p, s in near.items():
+        loc = run.location(s, t)
+        if loc is not None:
+            for c in geo.adjacent(run.spec.workspace, loc):
+                shown.setdefault(tuple(c), []).append(p)
+            ax.plot([loc[0]], [loc[1]], marker="*", markersize=9, color=OKABE_ITO["vermillion"],
+                    markeredgecolor="black", markeredgewidth=0.4, zorder=4)
+    for c, ps in shown.items():
+        ax.add_patch(patches.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1,
+                                       facecolor=OKABE_ITO["yellow"], alpha=0.55,
+                                       edgecolor="#8a7f00", linewidth=0.4))
+        if label:
+            ax.text(c[0], c[1] - 0.42, "/".join(sorted(set(ps))), fontsize=5.5, ha="center",
+                    va="bottom", color="#333333", zorder=3)
+
+
+def _arrows(ax: Any, loop: Sequence[Any], dx: float, dy: float, colour: str) -> None:
+    n = len(loop) - 1
+    for j in range(0, n, max(1, n // 4)):
+        (x0, y0), (x1, y1) = _xy(loop[j]), _xy(loop[j + 1])
+        ax.annotate("", xy=((x0 + x1) / 2 + dx + (x1 - x0) * 0.15,
+                            (y0 + y1) / 2 + dy + (y1 - y0) * 0.15),
+                    xytext=((x0 + x1) / 2 + dx, (y0 + y1) / 2 + dy),
+                    arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 0,
+                                "mutation_scale": 8})
+
+
+def _message_figure(text: str) -> Figure:
+    fig = Figure(figsize=(4, 1))
+    fig.text(0.5, 0.5, text, ha="center", va="center")
+    return fig
+
+
+def save(fig: Figure, base: Path, formats: Iterable[str]) -> dict[str, Path]:
+    """Write ``fig`` as ``base.<fmt>`` for each raster/vector format; return the paths."""
+    out = {}
+    for fmt in sorted(formats, key=lambda f: f != "png"):
+        path = base.with_suffix(f".{fmt}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        kwargs: dict[str, Any] = {"dpi": 150} if fmt == "png" else {}
+        if fmt == "pdf":
+            kwargs["metadata"] = {"CreationDate": None}
+        if fmt == "svg":
+            kwargs["metadata"] = {"Date": None}
+        fig.savefig(path, format=fmt, **kwargs)
+        fig.set_layout_engine("none")   # the layout is done once; later formats reuse it
+        out[fmt] = path
+    return out
+
+
+def png_bytes(fig: Figure, dpi: int = 150) -> bytes:
+    """Return ``fig`` as PNG bytes (for embedding in HTML)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    fig.set_layout_engine("none")
+    return buf.getvalue()

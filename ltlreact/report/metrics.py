@@ -1,0 +1,322 @@
+"""What a report shows about one run: per-query figures, robot phases, plan epochs.
+
+Definitions (docs/report.md):
+
+- an *activation* of query ``i`` is a step ``t`` where ``psi_i`` holds and
+  did not hold at ``t - 1`` (or ``t = 0``);
+- the *plan response time* of an activation is the paper's RT (Singh & Saha,
+  Sec. IV-C): the steps from the activation to the step at which a plan of
+  the query's group that serves the query (the query is active in it) is
+  ready for dispatch; it includes waiting for the previous suffix loop to end;
+- the *monitor response time* is the independent monitor's: the least
+  ``j - t`` with ``phi_i W !psi_i`` holding at ``j`` (docs/monitor.md);
+- a robot's *phase* at a step is ``prefix`` or ``suffix`` of its group's
+  current plan (replayed against the trace), ``planning`` (held while a plan
+  is computed), ``idle`` (no active query), ``no plan`` (the planner failed)
+  or ``start`` (before the first plan);
+- a *plan epoch* starts at each step where some group's new plan is
+  dispatched; it shows every group's current plan.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ltlreact.manager.boolexpr import compile_condition
+from ltlreact.report.data import RunData
+
+__all__ = [
+    "PHASES",
+    "Epoch",
+    "GroupInfo",
+    "QueryRow",
+    "RunStats",
+    "activations",
+    "epochs",
+    "event_responses",
+    "groups_of",
+    "monitor_result",
+    "query_rows",
+    "robot_phases",
+    "run_stats",
+    "stats",
+]
+
+#: The phases a robot can be in, in the order the timeline's legend lists them.
+PHASES = ("prefix", "suffix", "planning", "idle", "no plan", "start")
+
+
+@dataclass(frozen=True)
+class GroupInfo:
+    """One group ``omega_p`` of *creategroup*: its name, queries and robots."""
+
+    name: str
+    queries: tuple[str, ...]
+    robots: tuple[str, ...]
+
+
+def groups_of(run: RunData) -> tuple[GroupInfo, ...]:
+    """Return the groups of the run's spec, named ``omega1``, ``omega2``, ... as the manager."""
+    if run.spec is None:
+        seen: dict[str, GroupInfo] = {}
+        for p in run.planning:
+            if "group" in p and p["group"] not in seen:
+                seen[p["group"]] = GroupInfo(p["group"], tuple(p.get("active", ())),
+                                             tuple(p.get("robots", ())))
+        return tuple(seen.values())
+    from ltlreact.grouping import create_groups
+
+    return tuple(GroupInfo(f"omega{g.index + 1}", tuple(g.queries), tuple(g.robots))
+                 for g in create_groups(run.spec))
+
+
+def stats(values: Sequence[float]) -> dict[str, float | None]:
+    """Return ``min``, ``median``, ``max``, ``mean`` and ``sd`` of ``values`` (None if empty).
+
+    >>> stats([3, 1, 2])["median"], stats([])["mean"]
+    (2, None)
+    """
+    if not values:
+        return {"min": None, "median": None, "max": None, "mean": None, "sd": None, "n": 0}
+    return {"min": min(values), "median": statistics.median(values), "max": max(values),
+            "mean": statistics.fmean(values),
+            "sd": statistics.stdev(values) if len(values) > 1 else 0.0, "n": len(values)}
+
+
+def activations(run: RunData, psi: str) -> tuple[int, ...]:
+    """Return the steps where ``psi`` becomes true (step 0 counts if it holds there)."""
+    cond = compile_condition(psi)
+    out, before = [], False
+    for s in run.steps:
+        now = bool(cond(s["sensors"]))
+        if now and not before:
+            out.append(int(s["t"]))
+        before = now
+    return tuple(out)
+
+
+def _planned(run: RunData, group: str) -> list[Mapping[str, Any]]:
+    return [p for p in run.planning if p.get("group") == group and p.get("outcome") == "planned"]
+
+
+@dataclass(frozen=True)
+class QueryRow:
+    """One line of the per-query table."""
+
+    name: str
+    group: str
+    psi: str
+    phi: str
+    activations: int
+    verdict: str
+    monitor_response: Mapping[str, Any]
+    plan_response: Mapping[str, float | None]
+    unanswered: int
+    replans: int
+    planning_s: Mapping[str, float | None]
+
+
+def monitor_result(run: RunData, route: str = "own") -> dict[str, Any]:
+    """Return the independent monitor's report of the run (``monitor.json`` if present).
+
+    The monitor (``monitors``, which never imports ltlreact) is run on the
+    trace and the spec with ``route`` when the run directory has no
+    ``monitor.json`` of its own.
+    """
+    if run.monitor is not None:
+        return _thaw(run.monitor)
+    if run.spec_path is None:
+        return {"verdict": "unknown", "routes": [], "queries": {}, "safety": [],
+                "warnings": ["the spec was not found; the monitor did not run"]}
+    import monitors
+
+    rep = monitors.check_files(run.path / "trace.jsonl", run.spec_path, route=route)
+    return rep.as_dict()
+
+
+def _thaw(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _thaw(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_thaw(v) for v in value]
+    return value
+
+
+def query_rows(run: RunData, monitor: Mapping[str, Any]) -> tuple[QueryRow, ...]:
+    """Return the per-query table of ``run`` (with the monitor's verdicts)."""
+    if run.spec is None:
+        return ()
+    group_of = {q: g.name for g in groups_of(run) for q in g.queries}
+    rows = []
+    for q in run.spec.queries:
+        acts = activations(run, q.psi)
+        served = [p for p in _planned(run, group_of.get(q.name, "")) if q.name in p["active"]]
+        rts = []
+        for a in acts:
+            nxt = next((p for p in served if int(p["step"]) >= a), None)
+            if nxt is not None:
+                rts.append(int(nxt["step"]) - a)
+        times = [float(p["planning_s"]) for p in served if not p.get("cached")]
+        mq = monitor.get("queries", {}).get(q.name, {})
+        rows.append(QueryRow(name=q.name, group=group_of.get(q.name, "?"), psi=q.psi, phi=q.phi,
+                             activations=len(acts), verdict=str(mq.get("verdict", "unknown")),
+                             monitor_response=dict(mq.get("response", {})),
+                             plan_response=stats(rts), unanswered=len(acts) - len(rts),
+                             replans=len(served), planning_s=stats(times)))
+    return tuple(rows)
+
+
+def _replay(seq: Sequence[Sequence[Any]], k: int, cells: Sequence[Any]) -> list[str]:
+    """Return each step's phase of one robot following ``seq`` (prefix length ``k``)."""
+    idx, wrapped, out = 0, False, []
+    n = len(seq)
+    for t, c in enumerate(cells):
+        if t > 0:
+            nxt = idx + 1 if idx + 1 < n else k
+            if seq[nxt] == c:
+                wrapped = wrapped or nxt <= idx
+                idx = nxt
+        out.append("prefix" if idx < k and not wrapped else "suffix")
+    return out
+
+
+def _as_cell(c: Any) -> Any:
+    return tuple(c) if isinstance(c, list) else c
+
+
+def robot_phases(run: RunData) -> dict[str, list[str]]:
+    """Return every robot's phase at every step (see the module docstring)."""
+    n = len(run.steps)
+    phases = {r: ["start"] * n for r in run.robots}
+    cells = {r: run.cells(r) for r in run.robots}
+    for g in groups_of(run):
+        recs = sorted((p for p in run.planning if p.get("group") == g.name),
+                      key=lambda p: int(p["step"]))
+        for i, p in enumerate(recs):
+            start = int(p["step"])
+            end = int(recs[i + 1]["requested"]) if i + 1 < len(recs) and \
+                "requested" in recs[i + 1] else (int(recs[i + 1]["step"]) if i + 1 < len(recs)
+                                                 else n)
+            if "requested" in p:
+                for t in range(max(int(p["requested"]), 0), min(start, n)):
+                    for r in g.robots:
+                        phases[r][t] = "planning"
+            outcome = p.get("outcome")
+            for r in g.robots:
+                span = range(start, min(end, n))
+                if outcome == "idle":
+                    labels = ["idle"] * len(span)
+                elif outcome != "planned":
+                    labels = ["no plan"] * len(span)
+                elif "prefix" in p and "suffix" in p and r in p.get("robots", ()):
+                    k = list(p["robots"]).index(r)
+                    seq = [_as_cell(js[k]) for js in (*p["prefix"], *p["suffix"])]
+                    labels = _replay(seq, len(p["prefix"]), cells[r][span.start:span.stop])
+                else:
+                    labels = ["suffix"] * len(span)
+                for t, lab in zip(span, labels, strict=True):
+                    phases[r][t] = lab
+    return phases
+
+
+@dataclass(frozen=True)
+class Epoch:
+    """The plans in force from ``step`` on: per group, its latest planning record."""
+
+    step: int
+    changed: tuple[str, ...]
+    plans: Mapping[str, Mapping[str, Any]]
+
+
+def epochs(run: RunData) -> tuple[Epoch, ...]:
+    """Return the plan epochs of the run, in time order."""
+    current: dict[str, Mapping[str, Any]] = {}
+    by_step: dict[int, list[Mapping[str, Any]]] = {}
+    for p in run.planning:
+        if "group" in p and p.get("outcome") != "worker-lost":
+            by_step.setdefault(int(p["step"]), []).append(p)
+    out = []
+    for step in sorted(by_step):
+        for p in by_step[step]:
+            current[p["group"]] = p
+        out.append(Epoch(step=step, changed=tuple(p["group"] for p in by_step[step]),
+                         plans=dict(current)))
+    return tuple(out)
+
+
+def _groups_touched(run: RunData, before: Mapping[str, bool], after: Mapping[str, bool]
+                    ) -> set[str]:
+    if run.spec is None:
+        return set()
+    group_of = {q: g.name for g in groups_of(run) for q in g.queries}
+    out = set()
+    for q in run.spec.queries:
+        cond = compile_condition(q.psi)
+        if cond(before) != cond(after):
+            out.add(group_of[q.name])
+    return out
+
+
+def event_responses(run: RunData) -> list[dict[str, Any]]:
+    """Return per sensor event: its step, the groups whose queries it switched, the paper's RT.
+
+    RT is the steps from the event to the first plan of an affected group
+    computed for the new sensor values (None if no such plan follows).
+    """
+    out = []
+    for e in run.events:
+        if e.get("type") != "event" or not e.get("set"):
+            continue
+        t = int(e["step"])
+        if t >= len(run.steps):
+            continue
+        before = dict(run.steps[t - 1]["sensors"]) if t > 0 else dict(run.steps[0]["sensors"])
+        after = dict(run.steps[t]["sensors"])
+        touched = _groups_touched(run, before, after)
+        rt = None
+        for g in sorted(touched):
+            nxt = next((int(p["step"]) for p in run.planning if p.get("group") == g
+                        and p.get("outcome") in ("planned", "idle")
+                        and int(p.get("requested", p["step"])) >= t), None)
+            if nxt is not None:
+                rt = max(rt or 0, nxt - t)
+        out.append({"step": t, "set": dict(e["set"]), "groups": sorted(touched), "rt": rt})
+    return out
+
+
+@dataclass(frozen=True)
+class RunStats:
+    """The Table III figures of one run."""
+
+    ws: str
+    robots: str
+    sensors: int
+    props: int
+    events: int
+    pt_s: float
+    rt_steps: float | None
+
+
+def run_stats(run: RunData) -> RunStats:
+    """Return the Table III figures of ``run``: WS, #R, #K, #AP, #Events, PT, mean RT."""
+    spec = run.spec
+    ws, robots = "?", str(len(run.robots))
+    if spec is not None:
+        grid = spec.workspace.grid
+        ws = " x ".join(str(v) for v in grid.size) if grid is not None else \
+            f"graph ({len(spec.workspace.graph.nodes)} nodes)"
+        layers: dict[str, int] = {}
+        for r in spec.robots.values():
+            layers[r.layer] = layers.get(r.layer, 0) + 1
+        ground = layers.pop("ground", 0)
+        robots = " + ".join(str(v) for v in [ground, *layers.values()] if v) or "0"
+    resp = [e["rt"] for e in event_responses(run) if e["rt"] is not None]
+    return RunStats(ws=ws, robots=robots, sensors=len(run.sensors),
+                    props=len(spec.propositions) if spec is not None else 0,
+                    events=sum(1 for e in run.events if e.get("type") == "event"
+                               and e.get("set")),
+                    pt_s=float(run.summary.get("planning_s", {}).get("total", 0.0)),
+                    rt_steps=statistics.fmean(resp) if resp else None)

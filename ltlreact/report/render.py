@@ -1,0 +1,507 @@
+"""Assemble a report from run, fuzz and benchmark inputs; write Markdown, HTML, LaTeX, figures.
+
+A report is built once as a list of blocks (headings, paragraphs, tables,
+figures, code) and rendered from the same blocks to Markdown (figures as
+files beside it) and to one self-contained HTML page (figures embedded as
+base64 PNG), so the two never disagree. ``tex`` writes the tables as booktabs
+LaTeX and a ``report.tex`` fragment including the vector figures. Layout of
+the output directory (docs/report.md)::
+
+    OUT/report.md  OUT/report.html  OUT/report.json  OUT/report.tex
+    OUT/figures/<run>-timeline.{png,svg,pdf}   OUT/figures/<run>-epochs.{...}
+    OUT/tables/<run>-queries.tex  OUT/tables/table3.tex
+    OUT/inputs/<run>-events.yaml   (the run's events, to regenerate the run)
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import platform
+import re
+import shlex
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ltlreact.errors import ReportInputError
+from ltlreact.report import figures as figs
+from ltlreact.report import metrics as met
+from ltlreact.report import tables as tab
+from ltlreact.report.data import (
+    BenchData,
+    FuzzData,
+    RunData,
+    classify,
+    load_bench,
+    load_fuzz,
+    load_run,
+)
+
+__all__ = ["DEFAULT_FORMATS", "FORMATS", "ReportResult", "build_report", "versions"]
+
+#: Every output format ``--formats`` accepts.
+FORMATS = ("md", "html", "tex", "pdf", "png", "svg")
+#: What ``ltlreact report`` writes without ``--formats``.
+DEFAULT_FORMATS = ("md", "html", "tex", "pdf", "png", "svg")
+_PACKAGES = ("ltlreact", "matplotlib", "numpy", "networkx", "pydantic", "PyYAML", "hypothesis")
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    """What :func:`build_report` wrote."""
+
+    out: Path
+    files: tuple[Path, ...]
+    data: Mapping[str, Any] = field(repr=False)
+
+    def file(self, name: str) -> Path:
+        """Return the written file called ``name`` (relative to ``out``), or raise."""
+        p = self.out / name
+        if p not in self.files:
+            raise ReportInputError(f"{name} was not written",
+                                   hint="ask for its format with --formats")
+        return p
+
+
+# -- blocks ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Heading:
+    level: int
+    text: str
+
+
+@dataclass(frozen=True)
+class _Para:
+    text: str
+
+
+@dataclass(frozen=True)
+class _Table:
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    caption: str
+
+
+@dataclass(frozen=True)
+class _Figure:
+    stem: str
+    caption: str
+    png: bytes
+
+
+@dataclass(frozen=True)
+class _Code:
+    text: str
+
+
+_Block = _Heading | _Para | _Table | _Figure | _Code
+
+
+def versions() -> dict[str, str | None]:
+    """Return Python, Spot and package versions and the platform."""
+    from ltlreact.logic.spot_adapter import spot_version
+
+    out: dict[str, str | None] = {"python": platform.python_version(), "spot": spot_version(),
+                                  "platform": platform.platform()}
+    for p in _PACKAGES:
+        try:
+            out[p] = metadata.version(p)
+        except metadata.PackageNotFoundError:
+            out[p] = None
+    return out
+
+
+def _label(path: Path, taken: set[str]) -> str:
+    base = re.sub(r"[^A-Za-z0-9_.-]+", "-", path.resolve().name).strip("-") or "run"
+    label, k = base, 2
+    while label in taken:
+        label, k = f"{base}-{k}", k + 1
+    taken.add(label)
+    return label
+
+
+def _fmt(v: Any, digits: int = 0) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float) and not v.is_integer() or digits:
+        return f"{float(v):.{digits or 1}f}"
+    return str(int(v)) if isinstance(v, float) else str(v)
+
+
+def _mmm(d: Mapping[str, Any], digits: int = 0) -> str:
+    if not d or d.get("min") is None:
+        return "-"
+    return " / ".join(_fmt(d[k], digits) for k in ("min", "median", "max"))
+
+
+def _ms(d: Mapping[str, Any]) -> str:
+    if not d or d.get("mean") is None:
+        return "-"
+    return f"{1000 * d['mean']:.1f} / {1000 * d['max']:.1f}"
+
+
+class _Builder:
+    def __init__(self, out: Path, formats: Sequence[str], route: str) -> None:
+        self.out = out
+        self.formats = tuple(formats)
+        self.route = route
+        self.blocks: list[_Block] = []
+        self.files: list[Path] = []
+        self.data: dict[str, Any] = {"runs": {}, "fuzz": [], "benchmarks": [], "table3": []}
+        self.tex: list[str] = []
+        self.commands: list[str] = []
+
+    # -- output helpers ---------------------------------------------------------------------
+    def write(self, rel: str, text: str | bytes) -> Path:
+        p = self.out / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(text, bytes):
+            p.write_bytes(text)
+        else:
+            p.write_text(text, encoding="utf-8")
+        self.files.append(p)
+        return p
+
+    def figure(self, fig: Any, stem: str, caption: str) -> None:
+        png = figs.png_bytes(fig) if "png" in self.formats or "html" in self.formats else b""
+        if "png" in self.formats:
+            self.write(f"figures/{stem}.png", png)
+        vector = [f for f in ("svg", "pdf") if f in self.formats]
+        self.files.extend(figs.save(fig, self.out / "figures" / stem, vector).values())
+        self.blocks.append(_Figure(stem=stem, caption=caption, png=png))
+        if "tex" in self.formats:
+            ext = "pdf" if "pdf" in self.formats else "png" if "png" in self.formats else None
+            if ext:
+                self.tex.append("\\begin{figure*}[t]\n\\centering\n"
+                                f"\\includegraphics[width=\\textwidth]{{figures/{stem}.{ext}}}\n"
+                                f"\\caption{{{tab.latex_escape(caption)}}}\n"
+                                f"\\label{{fig:{stem}}}\n\\end{{figure*}}\n")
+
+    def table(self, header: Sequence[str], rows: Sequence[Sequence[str]], caption: str,
+              tex_name: str | None = None) -> None:
+        t = _Table(tuple(header), tuple(tuple(str(c) for c in r) for r in rows), caption)
+        self.blocks.append(t)
+        if tex_name and "tex" in self.formats:
+            body = tab.latex_table(t.header, t.rows, caption=caption,
+                                   label=f"tab:{tex_name}")
+            self.write(f"tables/{tex_name}.tex", body)
+            self.tex.append(f"\\input{{tables/{tex_name}.tex}}\n")
+
+    def h(self, level: int, text: str) -> None:
+        self.blocks.append(_Heading(level, text))
+
+    def p(self, text: str) -> None:
+        self.blocks.append(_Para(text))
+
+    # -- sections ---------------------------------------------------------------------------
+    def run_section(self, run: RunData, label: str) -> None:
+        s = run.summary
+        monitor = met.monitor_result(run, self.route)
+        rows = met.query_rows(run, monitor)
+        self.h(2, f"Run {label}: {run.name}")
+        loop = (f"a lasso: the loop starts at step {run.loop_start} "
+                f"(loop length {len(run.steps) - run.loop_start} steps)"
+                if run.loop_start is not None else "finite (no repetition within the horizon)")
+        verdicts = ", ".join(f"{q.name} {q.verdict}" for q in rows)
+        safety = monitor.get("safety", [])
+        self.p(f"**Spec** `{s.get('spec')}` (SHA-256 `{str(s.get('spec_sha256'))[:16]}…`). "
+               f"**Independent monitor**: Phi is **{str(monitor.get('verdict')).upper()}** "
+               f"(routes: {', '.join(monitor.get('routes', [])) or 'none'}); per query: "
+               f"{verdicts}. Safety monitors: "
+               + ("ok (motion, collisions, environment model)." if not safety
+                  else f"{len(safety)} violation(s), listed below."))
+        ev = [e for e in run.events if e.get("type") == "event"]
+        self.p(f"**Run**: {len(run.steps)} steps, {loop}; policy `{s.get('policy')}`, planner "
+               f"engine `{s.get('engine')}`, seed {s.get('seed')}, plan latency "
+               f"{s.get('plan_latency')} step(s); {len(ev)} sensor event(s) (last at step "
+               f"{s.get('last_event_step')}); {s.get('plans')} plan(s) "
+               f"({s.get('plans_failed')} failed, {s.get('plans_cached')} from the cache), "
+               f"planning time {float(s.get('planning_s', {}).get('total', 0.0)):.3f} s in total."
+               " Time is in simulation steps.")
+        header = ("query", "group", "ψ (when)", "φ (then)", "activations", "verdict",
+                  "monitor response min/med/max", "plan RT min/med/max", "re-plans",
+                  "PT per re-plan mean/max (ms)")
+        cells = [(q.name, q.group, q.psi, q.phi, str(q.activations), q.verdict,
+                  _mmm(q.monitor_response), _mmm(q.plan_response)
+                  + (f" ({q.unanswered} unanswered)" if q.unanswered else ""),
+                  str(q.replans), _ms(q.planning_s)) for q in rows]
+        self.h(3, "Queries")
+        self.table(header, cells, f"Per-query results of {label} (steps; planning time in ms)",
+                   tex_name=f"{label}-queries")
+        self.p("*monitor response*: steps from an activation until `φ W ¬ψ` holds (the "
+               "independent monitor); *plan RT*: steps from an activation until a plan serving "
+               "the query is dispatched (the paper's RT, including the wait for the running "
+               "suffix loop); *PT per re-plan*: planner wall time of the non-cached plans that "
+               "served the query.")
+        if safety:
+            self.table(("step", "kind", "message"),
+                       [(str(v.get("step")), str(v.get("kind")), str(v.get("message")))
+                        for v in safety[:20]],
+                       f"Safety monitor findings of {label}"
+                       + (f" (first 20 of {len(safety)})" if len(safety) > 20 else ""))
+        resp = met.event_responses(run)
+        if resp:
+            self.h(3, "Sensor events")
+            self.table(("step", "set", "groups re-planned", "RT (steps)"),
+                       [(str(e["step"]), ", ".join(f"{k}={'T' if v else 'F'}"
+                                                   for k, v in e["set"].items()),
+                         ", ".join(e["groups"]) or "none", _fmt(e["rt"])) for e in resp],
+                       f"Sensor events of {label} and the plan response time (RT) to each")
+        envr = s.get("response_steps", {}) or {}
+        if envr:
+            self.table(("sensor", "responses completed", "steps min/med/max"),
+                       [(k, str(len(v)), _mmm(met.stats(list(v)))) for k, v in envr.items()],
+                       f"Environment responses of {label}: steps from a sensor change to the "
+                       "completion of its response (the environment model)")
+        self.h(3, "Timeline")
+        self.figure(figs.timeline(run), f"{label}-timeline",
+                    f"Timeline of {label} (like Fig. 3 of the paper): shaded sensor states, "
+                    "planner invocations per group (bar: computing, ▼: dispatched) and what "
+                    "each robot executes.")
+        eps = met.epochs(run)
+        self.h(3, "Plans")
+        more = (f" Only the first {figs.MAX_PANELS} of {len(eps)} epochs are drawn."
+                if len(eps) > figs.MAX_PANELS else "")
+        self.figure(figs.trajectories(run), f"{label}-epochs",
+                    f"Plans of {label} at each plan epoch (like Figs. 4 and 5): prefix dashed, "
+                    f"suffix loop solid, robots where the plan was dispatched.{more}")
+        self.table(("epoch", "step", "group", "active queries", "Φ_redc", "cost prefix+suffix",
+                    "planning (ms)"),
+                   [(chr(97 + k) if k < 26 else str(k), str(ep.step), g,
+                     ", ".join(ep.plans[g].get("active", ())) or "idle",
+                     str(ep.plans[g].get("phi_redc", "")),
+                     f"{ep.plans[g].get('cost_prefix', '-')}+{ep.plans[g].get('cost_suffix', '-')}",
+                     f"{1000 * float(ep.plans[g].get('planning_s', 0.0)):.1f}"
+                     + (" (cached)" if ep.plans[g].get("cached") else ""))
+                    for k, ep in enumerate(eps) for g in ep.changed],
+                   f"The plans of {label}, one line per re-planned group and epoch")
+        self.data["runs"][label] = {
+            "dir": str(run.path), "summary": met._thaw(run.summary),
+            "monitor": {"verdict": monitor.get("verdict"), "routes": monitor.get("routes"),
+                        "safety": len(safety)},
+            "queries": {q.name: {"group": q.group, "activations": q.activations,
+                                 "verdict": q.verdict,
+                                 "monitor_response": dict(q.monitor_response),
+                                 "plan_response": dict(q.plan_response),
+                                 "replans": q.replans, "planning_s": dict(q.planning_s)}
+                        for q in rows},
+            "events": resp, "epochs": [ep.step for ep in eps]}
+        self._events_file(run, label)
+
+    def _events_file(self, run: RunData, label: str) -> None:
+        evs = []
+        for e in run.events:
+            if e.get("type") != "event":
+                continue
+            rec: dict[str, Any] = {"step": int(e["step"])}
+            if e.get("set"):
+                rec["set"] = dict(e["set"])
+            if e.get("location"):
+                rec["location"] = {k: list(v) if isinstance(v, tuple | list) else v
+                                   for k, v in e["location"].items()}
+            evs.append(rec)
+        rel = f"inputs/{label}-events.yaml"
+        self.write(rel, "# the sensor events of the run, as an event file "
+                        "(docs/spec-format.md)\n"
+                   + yaml.safe_dump({"events": evs}, sort_keys=False, default_flow_style=None))
+        s = run.summary
+        spec = run.spec_path or s.get("spec")
+        self.commands.append(
+            f"ltlreact simulate {shlex.quote(str(spec))} --events "
+            f"{shlex.quote(str(self.out / rel))} --policy {s.get('policy')} --seed "
+            f"{s.get('seed')} --steps {s.get('steps_limit')} --engine {s.get('engine')} "
+            f"--latency {s.get('plan_latency')} --workers 0 --out {shlex.quote(str(run.path))}")
+
+    def fuzz_section(self, fz: FuzzData, taken: set[str]) -> None:
+        self.h(2, f"Fuzz campaign {fz.path.name}")
+        scalars = [(k, json.dumps(met._thaw(v)) if not isinstance(v, str) else v)
+                   for k, v in fz.summary.items()
+                   if not isinstance(v, Mapping | tuple) or len(json.dumps(met._thaw(v))) < 120]
+        self.table(("field", "value"), scalars, f"Summary of the fuzz campaign {fz.path.name}")
+        if not fz.counterexamples:
+            self.p("No counterexample run directory was found in the campaign.")
+        for cex in fz.counterexamples:
+            run = load_run(cex)
+            label = _label(cex, taken)
+            self.p(f"Counterexample `{cex}`: {len(run.steps)} steps"
+                   + (f", lasso from step {run.loop_start}" if run.loop_start is not None
+                      else "") + ".")
+            monitor = met.monitor_result(run, self.route)
+            bad = [f"{k} {v.get('verdict')}" for k, v in monitor.get("queries", {}).items()
+                   if v.get("verdict") != "satisfied"]
+            self.p(f"Monitor: Phi {str(monitor.get('verdict')).upper()}"
+                   + (f"; {', '.join(bad)}" if bad else "")
+                   + (f"; {len(monitor.get('safety', []))} safety finding(s)"
+                      if monitor.get("safety") else "") + ".")
+            self.figure(figs.timeline(run), f"{label}-timeline",
+                        f"Timeline of the counterexample {label}.")
+        self.data["fuzz"].append({"dir": str(fz.path), "summary": met._thaw(fz.summary),
+                                  "counterexamples": [str(c) for c in fz.counterexamples]})
+
+    def bench_section(self, benches: Sequence[BenchData], runs: Sequence[RunData]) -> None:
+        self.h(2, "Scalability (Table III)")
+        ours = tab.table3_rows(runs)
+        if ours:
+            self.table(tab.TABLE3_HEADER, [r.cells() for r in ours],
+                       "Table III from our runs: mean ± sd over the runs of each spec "
+                       "(PT: total planning time per run in s; RT: mean steps from a sensor "
+                       "event to its plan)", tex_name="table3")
+            self.data["table3"] = [r.cells() for r in ours]
+        self.table(("WS", "#R", "#K", "#AP", "#Events", "PT (s)", "RT (s)"), tab.paper_rows(),
+                   "Table III as published (Singh & Saha; PT and RT in seconds, ROS/Gazebo "
+                   "on a 3.4 GHz quad-core)", tex_name="table3-paper")
+        for b in benches:
+            header, cells = tab.bench_rows(b.rows)
+            m = b.machine
+            self.table(header, cells, f"Benchmark {b.benchmark} ({b.path.name}; "
+                       f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, Python "
+                       f"{m.get('python', '?')}, Spot {m.get('spot', '?')}, {m.get('date', '')})",
+                       tex_name=f"bench-{re.sub(r'[^A-Za-z0-9_-]+', '-', b.benchmark)}")
+            self.data["benchmarks"].append({"file": str(b.path), "benchmark": b.benchmark})
+
+    def repro_section(self, runs: Sequence[RunData], command: str) -> None:
+        self.h(2, "Reproducibility")
+        v = versions()
+        self.table(("component", "version"), [(k, str(val)) for k, val in v.items()],
+                   "Versions used to make this report")
+        if runs:
+            self.table(("run", "spec", "SHA-256", "seed", "policy", "engine", "ltlreact run by"),
+                       [(lab, str(r.summary.get("spec")), str(r.summary.get("spec_sha256")),
+                         str(r.summary.get("seed")), str(r.summary.get("policy")),
+                         str(r.summary.get("engine")), str(r.summary.get("python", "?")))
+                        for lab, r in zip(self.data["runs"], runs, strict=True)],
+                       "Inputs of each run (spec file hash, seed, policy, planner engine)")
+        self.p("Regenerate the runs from the saved event files, then every figure and table "
+               "of this report:")
+        self.blocks.append(_Code("\n".join([*self.commands, command])))
+        self.data["versions"] = v
+        self.data["commands"] = [*self.commands, command]
+
+
+# -- renderers ------------------------------------------------------------------------------
+def _markdown(blocks: Iterable[_Block], formats: Sequence[str]) -> str:
+    ext = "png" if "png" in formats else "svg" if "svg" in formats else None
+    out = []
+    for b in blocks:
+        if isinstance(b, _Heading):
+            out.append("#" * b.level + " " + b.text)
+        elif isinstance(b, _Para):
+            out.append(b.text)
+        elif isinstance(b, _Table):
+            out.append(f"*{b.caption}*\n\n" + tab.markdown_table(b.header, b.rows))
+        elif isinstance(b, _Figure):
+            out.append(f"![{b.caption}](figures/{b.stem}.{ext})\n\n*{b.caption}*" if ext
+                       else f"*{b.caption}* (figure not written: add png or svg to --formats)")
+        else:
+            out.append("```sh\n" + b.text + "\n```")
+    return "\n\n".join(out) + "\n"
+
+
+_CSS = ("body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;"
+        "line-height:1.45;color:#111}table{border-collapse:collapse;margin:.5rem 0 1.2rem;"
+        "font-size:.85rem}th,td{border-top:1px solid #999;border-bottom:1px solid #999;"
+        "padding:.25rem .5rem;text-align:left;vertical-align:top}th{background:#f2f2f2}"
+        "caption{caption-side:top;text-align:left;font-style:italic;padding:.2rem 0}"
+        "img{max-width:100%;height:auto}figure{margin:1rem 0}figcaption{font-style:italic;"
+        "font-size:.9rem}pre{background:#f6f6f6;padding:.6rem;overflow-x:auto;font-size:.8rem}"
+        "code{font-size:.9em}")
+
+
+def _inline(text: str) -> str:
+    t = html.escape(text, quote=False)
+    t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
+    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
+    return re.sub(r"\*(.+?)\*", r"<em>\1</em>", t)
+
+
+def _html(blocks: Iterable[_Block], title: str) -> str:
+    out = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
+           f"<title>{html.escape(title)}</title>", f"<style>{_CSS}</style>", "</head>",
+           "<body>"]
+    for b in blocks:
+        if isinstance(b, _Heading):
+            out.append(f"<h{b.level}>{html.escape(b.text)}</h{b.level}>")
+        elif isinstance(b, _Para):
+            out.append(f"<p>{_inline(b.text)}</p>")
+        elif isinstance(b, _Table):
+            rows = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
+                           for r in b.rows)
+            head = "".join(f"<th>{html.escape(h)}</th>" for h in b.header)
+            out.append(f"<table><caption>{html.escape(b.caption)}</caption>"
+                       f"<thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif isinstance(b, _Figure):
+            data = base64.b64encode(b.png).decode("ascii")
+            out.append(f'<figure><img alt="{html.escape(b.caption)}" '
+                       f'src="data:image/png;base64,{data}">'
+                       f"<figcaption>{html.escape(b.caption)}</figcaption></figure>")
+        else:
+            out.append(f"<pre><code>{html.escape(b.text)}</code></pre>")
+    out += ["</body>", "</html>"]
+    return "\n".join(out) + "\n"
+
+
+def build_report(inputs: Sequence[str | Path], out: str | Path, *,
+                 formats: Sequence[str] = DEFAULT_FORMATS, route: str = "own",
+                 spec: str | Path | None = None, command: str | None = None) -> ReportResult:
+    """Read ``inputs`` (run, fuzz and benchmark paths) and write the report to ``out``.
+
+    ``route`` is the independent monitor's verdict route for runs without a
+    ``monitor.json``; ``spec`` overrides the spec file of every run;
+    ``command`` is the command line recorded in the reproducibility block.
+    """
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise ReportInputError(f"unknown format(s) {', '.join(bad) or '(none)'}",
+                               hint=f"choose from {','.join(FORMATS)}")
+    if not inputs:
+        raise ReportInputError("no input directory", hint="pass at least one run directory")
+    t0 = time.perf_counter()
+    out_dir = Path(out)
+    b = _Builder(out_dir, formats, route)
+    runs: list[RunData] = []
+    fuzzes: list[FuzzData] = []
+    benches: list[BenchData] = []
+    for item in inputs:
+        kind = classify(item)
+        if kind == "run":
+            runs.append(load_run(item, spec=spec))
+        elif kind == "fuzz":
+            fuzzes.append(load_fuzz(item))
+        else:
+            benches.extend(load_bench(item))
+    names = sorted({r.name for r in runs}) or [Path(str(inputs[0])).name]
+    title = "Satisfaction report: " + ", ".join(names)
+    b.h(1, title)
+    b.p("Made by `ltlreact report` from " + ", ".join(f"`{i}`" for i in inputs) + ". "
+        "Verdicts come from the independent monitor (`monitors/`, which shares no code with "
+        "the planner); the planner's and the simulator's own logs give the timings.")
+    taken: set[str] = set()
+    for r in runs:
+        b.run_section(r, _label(r.path, taken))
+    for fz in fuzzes:
+        b.fuzz_section(fz, taken)
+    if benches:
+        b.bench_section(benches, runs)
+    cmd = command or ("ltlreact report " + " ".join(shlex.quote(str(i)) for i in inputs)
+                      + f" --out {shlex.quote(str(out_dir))} --formats {','.join(formats)}"
+                      + (f" --route {route}" if route != "own" else "")
+                      + (f" --spec {shlex.quote(str(spec))}" if spec else ""))
+    b.repro_section(runs, cmd)
+    if "md" in formats:
+        b.write("report.md", _markdown(b.blocks, formats))
+    if "html" in formats:
+        b.write("report.html", _html(b.blocks, title))
+    if "tex" in formats:
+        b.write("report.tex", "% made by ltlreact report; needs \\usepackage{booktabs,graphicx}\n"
+                + "\n".join(b.tex))
+    b.data["seconds"] = round(time.perf_counter() - t0, 3)
+    b.write("report.json", json.dumps(b.data, indent=2, default=str) + "\n")
+    return ReportResult(out=out_dir, files=tuple(b.files), data=b.data)
+
