@@ -139,8 +139,20 @@ def stage_monitor(job: Job) -> None:
     job.exit_code = max(job.exit_code, 1 if failed else 0)
 
 
+# -- report stage (owned by ltlreact/report/, docs/report.md) ---------------------------------
+def stage_report(job: Job) -> None:
+    """Write the run's satisfaction report (Markdown, HTML, PNG) to ``OUT/report/``."""
+    from ltlreact.report import build_report
+
+    res = build_report([job.out], job.out / "report", formats=("md", "html", "png"),
+                       spec=job.spec_path)
+    job.lines.append(f"report: {res.out / 'report.html'} (and report.md, figures/)")
+# -- end of the report stage ---------------------------------------------------------------
+
+
 #: The stages of ``ltlreact run``, in order; each takes the :class:`Job`.
-STAGES: list[Callable[[Job], None]] = [stage_check, stage_simulate, stage_monitor]
+STAGES: list[Callable[[Job], None]] = [stage_check, stage_simulate, stage_monitor,
+                                       stage_report]
 
 
 def run(args: argparse.Namespace) -> int:
