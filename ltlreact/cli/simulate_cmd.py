@@ -56,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_inputs(spec_path: str, events: str | None) -> tuple[Any, Any, float | None]:
     """Return ``(spec, events, random rate)`` for the command line's SPEC and --events."""
-    from ltlreact.spec import load_events, load_spec
+    from ltlreact.spec import load_event_file, load_spec
 
     spec = load_spec(spec_path)
     rate: float | None = None
@@ -70,7 +70,12 @@ def load_inputs(spec_path: str, events: str | None) -> tuple[Any, Any, float | N
     path = Path(events) if events is not None else spec.events_path
     if path is None:
         return spec, (), None
-    return spec, load_events(path, spec), None
+    ef = load_event_file(path, spec)
+    if ef.repeat is not None:
+        from ltlreact.sim import Schedule, as_timed_events
+        return spec, Schedule(as_timed_events(ef.events),
+                              repeat=(ef.repeat.start, ef.repeat.period)), None
+    return spec, ef.events, None
 
 
 def progress_line(label: str) -> Any:

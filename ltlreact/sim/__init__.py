@@ -10,7 +10,8 @@ Public API (docs/closed-loop.md):
 - :meth:`RunResult.write` ``(dir)``: ``trace.jsonl`` (the monitor's format,
   docs/trace-format.md), ``planning.jsonl``, ``events.jsonl``,
   ``summary.json``.
-- :func:`problem_from_spec`, :class:`Environment`, :class:`RandomSchedule`.
+- :func:`problem_from_spec`, :class:`Environment`, :class:`RandomSchedule`,
+  :class:`Schedule` (finite or periodic event schedules).
 """
 
 from __future__ import annotations
@@ -18,11 +19,13 @@ from __future__ import annotations
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
 from ltlreact.sim.loop import RunResult, default_engine, simulate, write_atomic
 from ltlreact.sim.problem import problem_from_spec
+from ltlreact.sim.schedule import Schedule
 
 __all__ = [
     "Environment",
     "RandomSchedule",
     "RunResult",
+    "Schedule",
     "TimedEvent",
     "as_timed_events",
     "default_engine",

@@ -45,6 +45,7 @@ from ltlreact.manager import Manager
 from ltlreact.manager.problem import Problem
 from ltlreact.manager.workers import InProcessPlanner, PlanFunction, WorkerPool
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
+from ltlreact.sim.schedule import Schedule
 from ltlreact.ts import Node
 
 __all__ = ["RunResult", "simulate", "default_engine", "write_atomic", "TRACE_FORMAT"]
@@ -170,7 +171,9 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
-    content), or ``"random"`` for a seeded :class:`RandomSchedule` (rate
+    content), a :class:`~ltlreact.sim.schedule.Schedule` (possibly periodic:
+    its period repeats forever, the lasso is found all the same), or
+    ``"random"`` for a seeded :class:`RandomSchedule` (rate
     ``random_rate`` per sensor and step, up to step ``random_last``, default
     ``steps // 2``). ``workers=0`` plans in-process (with ``cache``, a dict
     shared between runs if given); ``workers >= 1`` plans in that many worker
@@ -182,6 +185,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     problem = _problem(spec)
     engine = engine or default_engine()
     schedule: RandomSchedule | None = None
+    periodic = Schedule()
     timed: tuple[TimedEvent, ...] = ()
     if isinstance(events, str):
         if events != "random":
@@ -192,11 +196,16 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
                                   rate=random_rate)
         last_event = last
     else:
-        timed = as_timed_events(events or ())
-        last_event = timed[-1].step if timed else 0
+        periodic = events if isinstance(events, Schedule) else Schedule(
+            as_timed_events(events or ()))
+        timed = periodic.events
+        last_event = periodic.detect_from - 1 if periodic.periodic else (
+            timed[-1].step if timed else 0)
     by_step: dict[int, list[TimedEvent]] = {}
     for ev in timed:
         by_step.setdefault(ev.step, []).append(ev)
+    if schedule is None and periodic.periodic:
+        by_step = _PeriodicSteps(periodic)  # type: ignore[assignment]
 
     dispatcher = Dispatcher(problem.robots, {g.name: g.robots for g in problem.groups},
                             deadlock_after=deadlock_after)
@@ -222,7 +231,8 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     try:
         for t in range(steps):
             if detect_lasso and t > last_event:
-                key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot())
+                key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot(),
+                       periodic.phase(t))
                 j = seen.get(key)
                 if j is not None:
                     loop_start = j
@@ -254,10 +264,21 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     finally:
         backend.close()
     wall = time.perf_counter() - t0
+    extra = {"repeat": list(periodic.repeat)} if periodic.repeat is not None else {}
     return RunResult(problem=problem, policy=policy, seed=seed, steps=steps,
                      plan_latency=plan_latency, engine=engine, header=header, trace=trace,
                      loop_start=loop_start, planning=manager.planning_log, events=env.log,
-                     wall_s=wall, last_event_step=last_event)
+                     wall_s=wall, last_event_step=last_event, extra=extra)
+
+
+class _PeriodicSteps:
+    """``by_step`` of a periodic schedule: the events of step ``t``, forever."""
+
+    def __init__(self, schedule: Schedule) -> None:
+        self.schedule = schedule
+
+    def get(self, t: int, default: Any = ()) -> tuple[TimedEvent, ...]:
+        return self.schedule.at(t) or default
 
 
 def _kill(pool: WorkerPool) -> None:

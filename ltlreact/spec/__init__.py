@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from ltlreact.errors import SpecError
-from ltlreact.spec.checker import Limits, check_text, load_events, load_spec
+from ltlreact.spec.checker import Limits, check_text, load_event_file, load_events, load_spec
 from ltlreact.spec.model import (
     Event,
     Proposition,
@@ -55,6 +55,7 @@ __all__ = [
     "check_file",
     "error_json",
     "json_schema",
+    "load_event_file",
     "load_events",
     "load_spec",
 ]

@@ -63,7 +63,8 @@ from ltlreact.spec.model import (
 from ltlreact.spec.yamlloc import KeyPath as Path_
 from ltlreact.spec.yamlloc import Locations, format_path, load_located
 
-__all__ = ["Limits", "check_text", "load_spec", "load_events", "split_conjunction"]
+__all__ = ["Limits", "check_text", "load_spec", "load_events", "load_event_file",
+           "split_conjunction"]
 
 
 
@@ -886,6 +887,15 @@ def load_events(path: str | Path, spec: Spec, *, limits: Limits | None = None
     every sensor exists; locations only for sensors with a location and inside
     the workspace. Raise :class:`SpecErrors` with every located error.
     """
+    return load_event_file(path, spec, limits=limits).events
+
+
+def load_event_file(path: str | Path, spec: Spec, *, limits: Limits | None = None
+                    ) -> EventFile:
+    """Return the event file ``path`` (events and ``repeat``), checked like :func:`load_events`.
+
+    With ``repeat: {start, period}`` every event must lie before ``start + period``.
+    """
     lim = limits or Limits()
     p = Path(path)
     try:
@@ -930,6 +940,13 @@ def load_events(path: str | Path, spec: Spec, *, limits: Limits | None = None
             elif c is not None and not geo.is_cell(spec.workspace, c):
                 ctx.err(base + ("location", s), f"location {_short(c)} is outside the "
                         "workspace", "give a cell of the workspace")
+    if ef.repeat is not None:
+        end = ef.repeat.start + ef.repeat.period
+        for i, ev in enumerate(ef.events):
+            if ev.step >= end:
+                ctx.err(("events", i, "step"), f"step {ev.step} is after the first period "
+                        f"[{ef.repeat.start}, {end}) of repeat",
+                        "list the prefix and one period only; the period repeats itself")
     if ctx.errors:
         raise SpecErrors(ctx.errors)
-    return ef.events
+    return ef

@@ -51,6 +51,7 @@ __all__ = [
     "Spec",
     "Event",
     "EventFile",
+    "Repeat",
     "json_schema",
 ]
 
@@ -317,12 +318,22 @@ class Event(BaseModel):
         return self
 
 
+class Repeat(BaseModel):
+    """A periodic event file: the events of ``[start, start + period)`` repeat forever."""
+
+    model_config = _FROZEN
+
+    start: StrictInt = Field(ge=0)
+    period: StrictInt = Field(ge=1)
+
+
 class EventFile(BaseModel):
-    """An event file: a list of timed sensor changes."""
+    """An event file: a list of timed sensor changes (optionally repeated forever)."""
 
     model_config = _FROZEN
 
     events: tuple[Event, ...]
+    repeat: Repeat | None = None
 
 
 def json_schema() -> dict[str, Any]:
