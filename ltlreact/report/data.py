@@ -206,13 +206,28 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
 
 @dataclass(frozen=True)
 class BenchData:
-    """One benchmark result file: its name, machine block and rows."""
+    """One benchmark result file: its name, machine block and its tables.
+
+    ``sections`` maps each list of records in the file (``rows``,
+    ``policies``, ...) to its rows; a record-valued key (``throughput``) is a
+    one-row section.
+    """
 
     path: Path
     benchmark: str
     machine: Mapping[str, Any]
-    rows: tuple[Mapping[str, Any], ...]
+    sections: tuple[tuple[str, tuple[Mapping[str, Any], ...]], ...]
     raw: Mapping[str, Any]
+
+    @property
+    def rows(self) -> tuple[Mapping[str, Any], ...]:
+        """Return the rows of the ``rows`` section (or of the first section)."""
+        named = dict(self.sections)
+        return named.get("rows", self.sections[0][1] if self.sections else ())
+
+
+def _is_bench(data: Any) -> bool:
+    return isinstance(data, dict) and ("benchmark" in data or "rows" in data)
 
 
 def load_bench(path: str | Path) -> tuple[BenchData, ...]:
@@ -222,14 +237,22 @@ def load_bench(path: str | Path) -> tuple[BenchData, ...]:
     out = []
     for f in files:
         data = read_json(f)
-        if not isinstance(data, dict) or "rows" not in data:
+        if not _is_bench(data):
             if p.is_dir():
                 continue
-            raise ReportInputError(f"{f} is not a benchmark result (no 'rows')",
+            raise ReportInputError(f"{f} is not a benchmark result (no 'benchmark' or 'rows')",
                                    hint="pass a file under benchmarks/results/")
+        sections = []
+        for k, v in data.items():
+            if k == "machine":
+                continue
+            if isinstance(v, list) and v and all(isinstance(r, dict) for r in v):
+                sections.append((k, tuple(_freeze(r) for r in v)))
+            elif isinstance(v, dict):
+                sections.append((k, (_freeze(v),)))
         out.append(BenchData(path=f, benchmark=str(data.get("benchmark", f.stem)),
                              machine=_freeze(data.get("machine", {})),
-                             rows=tuple(_freeze(r) for r in data["rows"]), raw=_freeze(data)))
+                             sections=tuple(sections), raw=_freeze(data)))
     if not out:
         raise ReportInputError(f"{p} holds no benchmark result",
                                hint="run a benchmark (benchmarks/*.py) first")
@@ -265,7 +288,7 @@ def classify(path: str | Path) -> str:
 
     >>> import tempfile, pathlib
     >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "r.json").write_text('{"benchmark": "b", "rows": []}')
+    >>> _ = (d / "r.json").write_text('{"benchmark": "b", "rows": [{"x": 1}]}')
     >>> classify(d / "r.json"), classify(d)
     ('bench', 'bench')
     """
@@ -282,7 +305,7 @@ def classify(path: str | Path) -> str:
             if isinstance(data, dict) and (data.get("kind") == "fuzz" or "campaign" in data
                                            or name == "campaign.json"):
                 return "fuzz"
-    if any(isinstance(read_json(f), dict) and "rows" in read_json(f) for f in p.glob("*.json")):
+    if any(_is_bench(read_json(f)) for f in p.glob("*.json")):
         return "bench"
     raise ReportInputError(f"{p} is neither a run, a fuzz campaign nor benchmark results",
                            hint="a run directory holds " + ", ".join(RUN_FILES))

@@ -48,7 +48,7 @@ PHASE_COLOURS: Mapping[str, tuple[str, str]] = {
 #: At most this many plan-epoch panels are drawn (the first ones; the report says so).
 MAX_PANELS = 12
 
-_RC: dict[str, Any] = {"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7,
+_RC: Any = {"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize": 7,
        "xtick.labelsize": 7, "ytick.labelsize": 7, "font.family": "DejaVu Sans",
        "svg.fonttype": "none", "pdf.fonttype": 42, "svg.hashsalt": "ltlreact"}
 
@@ -109,8 +109,8 @@ def _timeline(run: RunData) -> Figure:
             ax.broken_barh([(req, max(step - req, 0.6))], (y - bar / 2, bar),
                            facecolors=OKABE_ITO["green"] if ok else OKABE_ITO["vermillion"],
                            edgecolor="black", linewidth=0.4)
-            ax.plot([step], [y + bar / 2 + 0.08], marker="v", color="black", markersize=4,
-                    linestyle="none")
+            ax.plot([step], [y + bar / 2], marker="v", color="black", markersize=4,
+                    linestyle="none", clip_on=False, zorder=4)
     for r in run.robots:
         y = ys[("robot", r)]
         for a, b, ph in _segments(phases[r]):
@@ -119,9 +119,7 @@ def _timeline(run: RunData) -> Figure:
                            edgecolor="#555555" if hatch or ph == "start" else "none",
                            linewidth=0.4)
     if run.loop_start is not None:
-        ax.axvline(run.loop_start, color="black", linestyle=":", linewidth=0.8)
-        ax.text(run.loop_start, len(lanes) - 0.35, f" lasso loop from t = {run.loop_start}",
-                fontsize=7, va="bottom", ha="left")
+        ax.axvline(run.loop_start, color="black", linestyle=":", linewidth=1.0)
     for e in run.events:
         if e.get("type") == "event" and e.get("set"):
             ax.axvline(int(e["step"]), color=OKABE_ITO["purple"], linewidth=0.5, alpha=0.6)
@@ -147,6 +145,11 @@ def _timeline(run: RunData) -> Figure:
                              label="planner computing"),
                Line2D([], [], marker="v", color="black", linestyle="none", markersize=4,
                       label="plan dispatched")]
+    if run.loop_start is not None:
+        handles.append(Line2D([], [], color="black", linestyle=":", linewidth=1.0,
+                              label=f"lasso: loop from t = {run.loop_start}"))
+    handles.append(Line2D([], [], color=OKABE_ITO["purple"], linewidth=0.8,
+                          label="sensor event"))
     used = {ph for r in run.robots for ph in phases[r]}
     names = {"prefix": "robot: prefix", "suffix": "robot: suffix loop",
              "planning": "robot: waiting for a plan", "idle": "robot: idle (no active query)",
@@ -210,7 +213,7 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
     eps = epochs(run)[:max_panels]
     if not eps:
         return _message_figure("no plan was made in this run")
-    ncols = min(len(eps), 3)
+    ncols = min(len(eps), 2 if size[0] > 1.3 * size[1] else 3)
     nrows = math.ceil(len(eps) / ncols)
     aspect = size[1] / size[0]
     width = 7.0
@@ -224,7 +227,7 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
     small = max(size[0], size[1]) <= 24
     for k, ep in enumerate(eps):
         ax = axes[k // ncols][k % ncols]
-        _draw_grid(ax, size, obstacles)
+        _draw_grid(ax, size, obstacles, ylabel=k % ncols == 0)
         _draw_props(ax, run, ep.step, prop_cells, near, small)
         for i, r in enumerate(robots):
             rec = next((p for p in ep.plans.values() if r in p.get("robots", ())), None)
@@ -270,15 +273,18 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                        markeredgecolor="black", markersize=4, label="suffix start"),
                 patches.Patch(facecolor="black", label="obstacle"),
                 patches.Patch(facecolor=OKABE_ITO["yellow"], edgecolor="#8a7f00",
-                              label="proposition cell"),
-                Line2D([], [], marker="*", color=OKABE_ITO["vermillion"], linestyle="none",
-                       markersize=8, label="sensor location")]
+                              label="proposition cell")]
+    if any(run.location(s, min(ep.step, len(run.steps) - 1)) is not None
+           for ep in eps for s in near.values()):
+        handles.append(Line2D([], [], marker="*", color=OKABE_ITO["vermillion"],
+                              linestyle="none", markersize=8, label="sensor location"))
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
                frameon=False)
     return fig
 
 
-def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any]) -> None:
+def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any], *,
+               ylabel: bool = True) -> None:
     for c in obstacles:
         ax.add_patch(patches.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, facecolor="black",
                                        edgecolor="none"))
@@ -294,7 +300,8 @@ def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any]) -> None:
               linewidth=0.4, zorder=0)
     ax.tick_params(length=2, pad=1)
     ax.set_xlabel("x", labelpad=1)
-    ax.set_ylabel("y", labelpad=1)
+    if ylabel:
+        ax.set_ylabel("y", labelpad=1)
 
 
 def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]],
@@ -313,13 +320,16 @@ def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]
                 shown.setdefault(tuple(c), []).append(p)
             ax.plot([loc[0]], [loc[1]], marker="*", markersize=9, color=OKABE_ITO["vermillion"],
                     markeredgecolor="black", markeredgewidth=0.4, zorder=4)
+    size = run.spec.workspace.grid.size
     for c, ps in shown.items():
         ax.add_patch(patches.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1,
                                        facecolor=OKABE_ITO["yellow"], alpha=0.55,
                                        edgecolor="#8a7f00", linewidth=0.4))
         if label:
-            ax.text(c[0], c[1] - 0.42, "/".join(sorted(set(ps))), fontsize=5.5, ha="center",
-                    va="bottom", color="#333333", zorder=3)
+            x, ha = (c[0] - 0.45, "left") if c[0] == 0 else \
+                (c[0] + 0.45, "right") if c[0] == size[0] - 1 else (c[0], "center")
+            ax.text(x, c[1] - 0.42, "/".join(sorted(set(ps))), fontsize=5.5, ha=ha,
+                    va="bottom", color="#333333", zorder=3, clip_on=True)
 
 
 def _arrows(ax: Any, loop: Sequence[Any], dx: float, dy: float, colour: str) -> None:

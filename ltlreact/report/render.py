@@ -357,14 +357,48 @@ class _Builder:
         self.table(("WS", "#R", "#K", "#AP", "#Events", "PT (s)", "RT (s)"), tab.paper_rows(),
                    "Table III as published (Singh & Saha; PT and RT in seconds, ROS/Gazebo "
                    "on a 3.4 GHz quad-core)", tex_name="table3-paper")
+        self._scenario_table(benches)
         for b in benches:
-            header, cells = tab.bench_rows(b.rows)
             m = b.machine
-            self.table(header, cells, f"Benchmark {b.benchmark} ({b.path.name}; "
-                       f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, Python "
-                       f"{m.get('python', '?')}, Spot {m.get('spot', '?')}, {m.get('date', '')})",
-                       tex_name=f"bench-{re.sub(r'[^A-Za-z0-9_-]+', '-', b.benchmark)}")
+            where = (f"{b.path.name}; {m.get('cpu', '?')}, {m.get('cores', '?')} cores, Python "
+                     f"{m.get('python', '?')}, Spot {m.get('spot', '?')}, {m.get('date', '')}")
+            for name, rows in b.sections:
+                header, cells = tab.bench_rows(rows)
+                if not header:
+                    continue
+                slug = re.sub(r"[^A-Za-z0-9_-]+", "-", f"{b.benchmark}-{name}")
+                self.table(header, cells, f"Benchmark {b.benchmark}, {name} ({where})",
+                           tex_name=f"bench-{slug}")
             self.data["benchmarks"].append({"file": str(b.path), "benchmark": b.benchmark})
+
+    def _scenario_table(self, benches: Sequence[BenchData]) -> None:
+        """Table III layout for benchmark rows named after ltlreact.scenarios rows."""
+        from ltlreact.scenarios import ROWS
+
+        known = {r.name: r for r in ROWS}
+        paper = {(w, rr): (pt, rt) for w, rr, _k, _ap, _e, pt, rt in tab.PAPER_TABLE_III}
+        cells = []
+        for b in benches:
+            for rec in b.rows:
+                sc = known.get(str(rec.get("row", "")))
+                if sc is None:
+                    continue
+                ws = f"{sc.ws} x {sc.ws}"
+                rr = sc.robots.replace("+", " + ")
+                pt = next((rec[k] for k in ("pt_s", "total_cold_s_median", "total_s_median")
+                           if isinstance(rec.get(k), int | float)), None)
+                warm = rec.get("total_warm_s_median")
+                cells.append([ws, rr, str(sc.sensors), str(sc.propositions),
+                              "-" if pt is None else f"{float(pt):.3f}",
+                              f"{float(warm):.3f}" if isinstance(warm, int | float) else "-",
+                              paper.get((ws, rr), ("-", "-"))[0], b.path.name])
+        if cells:
+            self.table(("WS", "#R", "#K", "#AP", "PT ours cold (s)", "PT ours warm (s)",
+                        "PT paper (s)", "source"), cells,
+                       "Table III, planning time of the initial plans: ours (median wall time, "
+                       "cold and warm planner cache) beside the paper's PT",
+                       tex_name="table3-planning")
+            self.data["table3_planning"] = cells
 
     def repro_section(self, runs: Sequence[RunData], command: str) -> None:
         self.h(2, "Reproducibility")

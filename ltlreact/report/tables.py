@@ -146,8 +146,24 @@ def paper_rows() -> list[list[str]]:
     return [[str(c) for c in row] for row in PAPER_TABLE_III]
 
 
+def _flat(row: Mapping[str, object]) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for k, v in row.items():
+        if isinstance(v, Mapping):
+            for k2, v2 in v.items():
+                out[f"{k}.{k2}"] = v2
+        else:
+            out[k] = v
+    return out
+
+
 def bench_rows(rows: Sequence[Mapping[str, object]]) -> tuple[list[str], list[list[str]]]:
-    """Return a header and cells for a benchmark's rows (scalar fields only)."""
+    """Return a header and cells for a benchmark's rows (scalar fields, one level flattened).
+
+    >>> bench_rows([{"a": 1.23456, "t": {"max": 2}, "l": [1, 2]}])
+    (['a', 't.max'], [['1.235', '2']])
+    """
+    rows = [_flat(r) for r in rows]
     keys: list[str] = []
     for r in rows:
         for k, v in r.items():
