@@ -306,7 +306,7 @@ def run_stats(run: RunData) -> RunStats:
     ws, robots = "?", str(len(run.robots))
     if spec is not None:
         grid = spec.workspace.grid
-        ws = " x ".join(str(v) for v in grid.size) if grid is not None else \
+        ws = " × ".join(str(v) for v in grid.size) if grid is not None else \
             f"graph ({len(spec.workspace.graph.nodes)} nodes)"
         layers: dict[str, int] = {}
         for r in spec.robots.values():

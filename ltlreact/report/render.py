@@ -383,7 +383,7 @@ class _Builder:
                 sc = known.get(str(rec.get("row", "")))
                 if sc is None:
                     continue
-                ws = f"{sc.ws} x {sc.ws}"
+                ws = f"{sc.ws} × {sc.ws}"
                 rr = sc.robots.replace("+", " + ")
                 pt = next((rec[k] for k in ("pt_s", "total_cold_s_median", "total_s_median")
                            if isinstance(rec.get(k), int | float)), None)

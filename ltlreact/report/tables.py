@@ -36,11 +36,11 @@ __all__ = ["PAPER_TABLE_III", "Table3Row", "bench_rows", "latex_escape", "latex_
 
 #: Table III of the paper: (WS, #R, #K, #AP, #Events, PT (s), RT (s)), quoted verbatim.
 PAPER_TABLE_III: tuple[tuple[str, str, int, int, str, str, str], ...] = (
-    ("20 x 20", "4 + 1", 9, 31, "5 ± 1", "0.12 ± 0.01", "41.89 ± 17.62"),
-    ("20 x 20", "8 + 2", 14, 36, "5 ± 1", "0.27 ± 0.02", "34.50 ± 11.60"),
-    ("40 x 40", "4 + 1", 9, 41, "5 ± 2", "0.11 ± 0.04", "153.9 ± 45.00"),
-    ("40 x 40", "8 + 2", 14, 46, "6 ± 2", "1.11 ± 0.06", "114.3 ± 25.59"),
-    ("40 x 40", "12 + 4", 20, 52, "7 ± 1", "15.26 ± 4.35", "90.0 ± 50.79"),
+    ("20 × 20", "4 + 1", 9, 31, "5 ± 1", "0.12 ± 0.01", "41.89 ± 17.62"),
+    ("20 × 20", "8 + 2", 14, 36, "5 ± 1", "0.27 ± 0.02", "34.50 ± 11.60"),
+    ("40 × 40", "4 + 1", 9, 41, "5 ± 2", "0.11 ± 0.04", "153.9 ± 45.00"),
+    ("40 × 40", "8 + 2", 14, 46, "6 ± 2", "1.11 ± 0.06", "114.3 ± 25.59"),
+    ("40 × 40", "12 + 4", 20, 52, "7 ± 1", "15.26 ± 4.35", "90.0 ± 50.79"),
 )
 
 TABLE3_HEADER = ("WS", "#R", "#K", "#AP", "#Events", "PT (s)", "RT (steps)", "runs")
@@ -136,7 +136,7 @@ def table3_rows(runs: Sequence[RunData]) -> tuple[Table3Row, ...]:
 
 def _ws_key(ws: str) -> tuple[int, ...]:
     try:
-        return tuple(int(v) for v in ws.split(" x "))
+        return tuple(int(v) for v in ws.split(" × "))
     except ValueError:
         return (10**9,)
 
