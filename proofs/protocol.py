@@ -125,7 +125,7 @@ def _tools() -> tuple[str, str]:
     return spin, cc  # type: ignore[return-value]
 
 
-def _compile(workdir: Path, defines: tuple[str, ...], safety: bool) -> Path:
+def _compile(workdir: Path, defines: tuple[str, ...], safety: bool, optimize: bool) -> Path:
     spin, cc = _tools()
     workdir.mkdir(parents=True, exist_ok=True)
     model = workdir / "manager.pml"
@@ -135,7 +135,9 @@ def _compile(workdir: Path, defines: tuple[str, ...], safety: bool) -> Path:
     if res.returncode != 0 or not (workdir / "pan.c").exists():
         raise RuntimeError(f"spin -a failed ({' '.join(defines)}): "
                            f"{(res.stdout + res.stderr).strip()[-500:]}")
-    flags = ["-O2", "-w"] + (["-DNOCLAIM", "-DSAFETY"] if safety else ["-DNFAIR=4"])
+    # small models (one event) verify in well under a second: compile them fast
+    flags = ["-O2" if optimize else "-O0", "-w"]
+    flags += ["-DNOCLAIM", "-DSAFETY"] if safety else ["-DNFAIR=4"]
     res = subprocess.run([cc, *flags, "-o", "pan", "pan.c"], cwd=workdir,
                          capture_output=True, text=True, timeout=_TIMEOUT, check=False)
     if res.returncode != 0:
@@ -163,6 +165,10 @@ def _parse(out: str) -> SpinOutcome:
     return SpinOutcome(HOLDS, True, n_states, n_depth, "no error")
 
 
+def _large(run: SpinRun) -> bool:
+    return run.events is None or run.events >= 2
+
+
 def run_spin(run: SpinRun, workdir: Path, cache: dict[tuple[str, ...], Path] | None = None) \
         -> SpinOutcome:
     """Verify ``run`` (compiling pan under ``workdir``) and return pan's outcome."""
@@ -171,10 +177,10 @@ def run_spin(run: SpinRun, workdir: Path, cache: dict[tuple[str, ...], Path] | N
     pan = cache.get(key) if cache is not None else None
     if pan is None:
         sub = workdir / f"build{len(cache) if cache is not None else 0}"
-        pan = _compile(sub, run.defines(), safety)
+        pan = _compile(sub, run.defines(), safety, optimize=_large(run))
         if cache is not None:
             cache[key] = pan
-    args = [str(pan), f"-m{_MAX_DEPTH}", f"-w{_HASH_BITS}"]
+    args = [str(pan), f"-m{_MAX_DEPTH}", f"-w{_HASH_BITS if _large(run) else 20}"]
     if not safety:
         args += ["-a", "-f", "-N", run.claim]
     res = subprocess.run(args, cwd=pan.parent, capture_output=True, text=True,
