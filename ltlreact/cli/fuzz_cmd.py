@@ -1,0 +1,92 @@
+"""``ltlreact fuzz``: fuzz a spec's closed loop with admissible environments (docs/fuzzing.md).
+
+Runs ``--examples`` Hypothesis examples (finite and/or periodic schedules)
+through the closed loop, judges every trace with the independent monitor
+(both routes) and its safety monitors, prints a progress bar and a summary,
+and exits 1 with ``DIR/counterexample.yaml`` (replay with ``ltlreact
+simulate SPEC --events DIR/counterexample.yaml``) and its trace when a run
+fails. ``DIR/hypothesis`` is the example database: a rerun tries past failures
+first. Ctrl-C keeps the database and the finished results (exit 130).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ltlreact.errors import LtlreactError
+
+__all__ = ["HELP", "add_arguments", "run", "format_summary"]
+
+HELP = "fuzz the closed loop of a spec with admissible environment schedules (Hypothesis)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``fuzz``'s arguments to ``parser``."""
+    parser.add_argument("spec", metavar="SPEC", help="spec file (docs/spec-format.md)")
+    parser.add_argument("--examples", type=int, default=100,
+                        help="examples to run, over all workers (default 100)")
+    parser.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    parser.add_argument("--policy", choices=("wait", "preempt"), default="wait",
+                        help="re-planning policy (default wait)")
+    parser.add_argument("--schedules", choices=("finite", "periodic", "both"), default="both",
+                        help="schedule class (default both)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="parallel worker processes, one Hypothesis run each (default 1)")
+    parser.add_argument("--steps", type=int, default=500,
+                        help="horizon of one run (default 500)")
+    parser.add_argument("--engine", choices=("exact", "fast"), default=None,
+                        help="planner engine (default fast when installed)")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="run the whole budget: count every failing example, save the "
+                             "smallest one found without shrinking (for statistics and "
+                             "throughput)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--out", required=True, help="campaign directory to write")
+
+
+def format_summary(s: dict[str, object]) -> str:
+    """Return the text summary of a campaign summary dict."""
+    lines = [f"{s['examples']} examples ({s['shrink_runs']} shrink runs), {s['events']} events, "
+             f"{s['wall_s']} s ({s['examples_per_min']} examples/min)",
+             "verdicts: " + ", ".join(f"{k} {v}" for k, v in sorted(
+                 dict(s["verdicts"]).items())) if s["verdicts"] else "verdicts: none"]  # type: ignore[call-overload]
+    slow = list(s["slowest"])  # type: ignore[call-overload]
+    if slow:
+        lines.append("slowest: " + "; ".join(
+            f"w{r['worker']}#{r['example']} {r['wall_s']} s ({r['events']} events, "
+            f"{r['steps']} steps)" for r in slow[:3]))
+    if s.get("interrupted"):
+        lines.append("interrupted: the database and the finished results are kept")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the campaign; return 1 on a counterexample, 130 when interrupted, else 0."""
+    from ltlreact.fuzz import FuzzConfig, ProgressBar, run_campaign
+
+    if args.jobs < 1 or args.examples < 1 or args.steps < 1:
+        raise LtlreactError("--jobs, --examples and --steps must be >= 1",
+                            hint="pass positive numbers")
+    config = FuzzConfig(spec=args.spec, out=args.out, examples=args.examples, seed=args.seed,
+                        policy=args.policy, schedules=args.schedules, jobs=args.jobs,
+                        steps=args.steps, engine=args.engine,
+                        keep_going=args.keep_going)
+    bar = None if args.no_progress or not sys.stderr.isatty() else ProgressBar(args.examples)
+    result = run_campaign(config, progress=bar.update if bar else None)
+    if bar:
+        bar.close()
+    s = result.summary()
+    print(format_summary(s))
+    cex = result.counterexample
+    if cex:
+        print(f"COUNTEREXAMPLE ({cex['events']} events"
+              + (f", repeating {tuple(cex['repeat'])}" if cex["repeat"] else "") + "):")
+        for f in cex["failures"][:5]:
+            print(f"  {f}")
+        print(f"wrote {cex['file']} and {cex['trace']}")
+        print(f"replay: ltlreact simulate {args.spec} --events {cex['file']} --policy "
+              f"{args.policy} --steps {args.steps} --out RUN")
+    else:
+        print(f"no counterexample; wrote {args.out}/summary.json")
+    return result.exit_code
