@@ -283,3 +283,31 @@ def test_stats() -> None:
     s = stats([4, 1, 7])
     assert (s["min"], s["median"], s["max"], s["mean"]) == (1, 4, 7, 4.0)
     assert s["sd"] == pytest.approx(3.0)
+
+
+def test_run_job_ends_with_the_report(runs: dict[str, Path], tmp_path: Path) -> None:
+    import argparse
+
+    from ltlreact.cli.run_cmd import STAGES, Job, stage_report
+
+    assert STAGES[-1] is stage_report
+    out = tmp_path / "run"
+    shutil.copytree(runs["surveillance"], out)
+    job = Job(args=argparse.Namespace(), spec_path=ROOT / "examples/surveillance/spec.yaml",
+              out=out)
+    stage_report(job)
+    assert job.lines == [f"report: {out / 'report' / 'report.html'} (and report.md, figures/)"]
+    md = (out / "report" / "report.md").read_text()
+    assert "## Run run: persistent-surveillance" in md
+    assert (out / "report" / "figures" / "run-timeline.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_ltlreact_run_prints_where_the_report_is(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "job"
+    code = main(["run", str(ROOT / "examples/surveillance/spec.yaml"), "--out", str(out),
+                 "--workers", "0", "--route", "own"])
+    assert code == 0
+    assert f"report: {out / 'report' / 'report.html'}" in capsys.readouterr().out
+    assert (out / "report" / "report.html").stat().st_size > 10_000

@@ -27,7 +27,13 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from ltlreact.report.data import RunData  # noqa: E402
-from ltlreact.report.metrics import PHASES, epochs, groups_of, robot_phases  # noqa: E402
+from ltlreact.report.metrics import (  # noqa: E402
+    PHASES,
+    epochs,
+    groups_of,
+    robot_phases,
+    suffix_restarts,
+)
 
 __all__ = ["MAX_PANELS", "OKABE_ITO", "PHASE_COLOURS", "ROBOT_STYLES", "png_bytes", "save",
            "timeline", "trajectories"]
@@ -106,11 +112,12 @@ def _timeline(run: RunData) -> Figure:
                 continue
             step, req = int(p["step"]), int(p.get("requested", p["step"]))
             ok = p.get("outcome") in ("planned", "idle")
-            ax.broken_barh([(req, max(step - req, 0.6))], (y - bar / 2, bar),
+            ax.broken_barh([(req, max(step - req, 0.6, n / 250))], (y - bar / 2, bar),
                            facecolors=OKABE_ITO["green"] if ok else OKABE_ITO["vermillion"],
                            edgecolor="black", linewidth=0.4)
             ax.plot([step], [y + bar / 2], marker="v", color="black", markersize=4,
                     linestyle="none", clip_on=False, zorder=4)
+    restarts = suffix_restarts(run)
     for r in run.robots:
         y = ys[("robot", r)]
         for a, b, ph in _segments(phases[r]):
@@ -118,6 +125,8 @@ def _timeline(run: RunData) -> Figure:
             ax.broken_barh([(a, b - a)], (y - bar / 2, bar), facecolors=colour, hatch=hatch,
                            edgecolor="#555555" if hatch or ph == "start" else "none",
                            linewidth=0.4)
+        if restarts[r]:
+            ax.vlines(restarts[r], y - bar / 2, y + bar / 2, colors="white", linewidth=0.9)
     if run.loop_start is not None:
         ax.axvline(run.loop_start, color="black", linestyle=":", linewidth=1.0)
     for e in run.events:
@@ -151,7 +160,7 @@ def _timeline(run: RunData) -> Figure:
     handles.append(Line2D([], [], color=OKABE_ITO["purple"], linewidth=0.8,
                           label="sensor event"))
     used = {ph for r in run.robots for ph in phases[r]}
-    names = {"prefix": "robot: prefix", "suffix": "robot: suffix loop",
+    names = {"prefix": "robot: prefix", "suffix": "robot: suffix loop (white tick: again)",
              "planning": "robot: waiting for a plan", "idle": "robot: idle (no active query)",
              "no plan": "robot: no plan (planner failed)", "start": "robot: before first plan"}
     for ph in PHASES:
@@ -225,6 +234,7 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
               for i, r in enumerate(robots)}
     near = {p: v.near_sensor for p, v in run.spec.propositions.items() if v.near_sensor}
     small = max(size[0], size[1]) <= 24
+    stays = False
     for k, ep in enumerate(eps):
         ax = axes[k // ncols][k % ncols]
         _draw_grid(ax, size, obstacles, ylabel=k % ncols == 0)
@@ -243,6 +253,11 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                     ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
                             linestyle=(0, (3, 2)), linewidth=1.1)
                 loop = _dedupe([*suf, suf[0]])
+                if len(loop) == 1:
+                    lx, ly = _xy(loop[0])
+                    ax.plot([lx + dx], [ly + dy], marker="o", markersize=11, color=colour,
+                            fillstyle="none", markeredgewidth=1.3, linestyle="none")
+                    stays = True
                 if len(loop) > 1:
                     xs, ys = zip(*[_xy(c) for c in loop], strict=True)
                     ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
@@ -271,6 +286,9 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                        markeredgecolor="black", label="robot at dispatch"),
                 Line2D([], [], marker="s", color="grey", linestyle="none",
                        markeredgecolor="black", markersize=4, label="suffix start"),
+                *([Line2D([], [], marker="o", color="grey", fillstyle="none",
+                          linestyle="none", markersize=9, markeredgewidth=1.3,
+                          label="stays there (one-cell suffix)")] if stays else []),
                 patches.Patch(facecolor="black", label="obstacle"),
                 patches.Patch(facecolor=OKABE_ITO["yellow"], edgecolor="#8a7f00",
                               label="proposition cell")]

@@ -43,6 +43,7 @@ __all__ = [
     "robot_phases",
     "run_stats",
     "stats",
+    "suffix_restarts",
 ]
 
 #: The phases a robot can be in, in the order the timeline's legend lists them.
@@ -169,14 +170,21 @@ def query_rows(run: RunData, monitor: Mapping[str, Any]) -> tuple[QueryRow, ...]
     return tuple(rows)
 
 
-def _replay(seq: Sequence[Sequence[Any]], k: int, cells: Sequence[Any]) -> list[str]:
-    """Return each step's phase of one robot following ``seq`` (prefix length ``k``)."""
+def _replay(seq: Sequence[Sequence[Any]], k: int, cells: Sequence[Any],
+            restarts: list[int] | None = None) -> list[str]:
+    """Return each step's phase of one robot following ``seq`` (prefix length ``k``).
+
+    The robot advances when it is in the plan's next cell (waits keep it in
+    place); the offsets where the suffix loop starts again go to ``restarts``.
+    """
     idx, wrapped, out = 0, False, []
     n = len(seq)
     for t, c in enumerate(cells):
         if t > 0:
             nxt = idx + 1 if idx + 1 < n else k
             if seq[nxt] == c:
+                if nxt <= idx and n - k > 1 and restarts is not None:
+                    restarts.append(t)
                 wrapped = wrapped or nxt <= idx
                 idx = nxt
         out.append("prefix" if idx < k and not wrapped else "suffix")
@@ -189,7 +197,17 @@ def _as_cell(c: Any) -> Any:
 
 def robot_phases(run: RunData) -> dict[str, list[str]]:
     """Return every robot's phase at every step (see the module docstring)."""
+    return _phases(run)[0]
+
+
+def suffix_restarts(run: RunData) -> dict[str, list[int]]:
+    """Return, per robot, the steps where it starts its suffix loop again."""
+    return _phases(run)[1]
+
+
+def _phases(run: RunData) -> tuple[dict[str, list[str]], dict[str, list[int]]]:
     n = len(run.steps)
+    restarts: dict[str, list[int]] = {r: [] for r in run.robots}
     phases = {r: ["start"] * n for r in run.robots}
     cells = {r: run.cells(r) for r in run.robots}
     for g in groups_of(run):
@@ -214,12 +232,15 @@ def robot_phases(run: RunData) -> dict[str, list[str]]:
                 elif "prefix" in p and "suffix" in p and r in p.get("robots", ()):
                     k = list(p["robots"]).index(r)
                     seq = [_as_cell(js[k]) for js in (*p["prefix"], *p["suffix"])]
-                    labels = _replay(seq, len(p["prefix"]), cells[r][span.start:span.stop])
+                    wraps: list[int] = []
+                    labels = _replay(seq, len(p["prefix"]), cells[r][span.start:span.stop],
+                                     wraps)
+                    restarts[r].extend(span.start + w for w in wraps)
                 else:
                     labels = ["suffix"] * len(span)
                 for t, lab in zip(span, labels, strict=True):
                     phases[r][t] = lab
-    return phases
+    return phases, restarts
 
 
 @dataclass(frozen=True)

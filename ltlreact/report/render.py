@@ -406,7 +406,7 @@ class _Builder:
         self.table(("component", "version"), [(k, str(val)) for k, val in v.items()],
                    "Versions used to make this report")
         if runs:
-            self.table(("run", "spec", "SHA-256", "seed", "policy", "engine", "ltlreact run by"),
+            self.table(("run", "spec", "SHA-256", "seed", "policy", "engine", "Python of the run"),
                        [(lab, str(r.summary.get("spec")), str(r.summary.get("spec_sha256")),
                          str(r.summary.get("seed")), str(r.summary.get("policy")),
                          str(r.summary.get("engine")), str(r.summary.get("python", "?")))
