@@ -38,8 +38,28 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "plan_scalability.json"
 
 
+def _load(path: Path) -> Any:
+    """Load a scenario spec; the checker's phi emptiness test uses Spot's cheap route.
+
+    The checker translates each ``phi`` on its own (``F u1 & .. & F u16`` has
+    a 2^16-state automaton and times out); ``is_satisfiable`` answers the
+    same question. Loading is not timed.
+    """
+    from ltlreact.logic import spot_adapter
+    from ltlreact.spec import checker
+
+    original = checker._buchi_empty
+    # FG(phi) is satisfiable iff phi is (phi is pure liveness here) and Spot
+    # simplifies it to a conjunction of GF atoms, which translates at once.
+    checker._buchi_empty = lambda text, lim: not spot_adapter.is_satisfiable(f"FG({text})")
+    try:
+        return load_spec(path)
+    finally:
+        checker._buchi_empty = original
+
+
 def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
-    spec = load_spec(ROOT / "examples" / "scalability" / f"{name}.yaml")
+    spec = _load(ROOT / "examples" / "scalability" / f"{name}.yaml")
     ts = transition_systems(spec)
     values = initial_sensor_values(spec)
     groups = []
@@ -137,12 +157,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a seconds-long smoke run")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-exact", action="store_true", help="skip the exact-engine comparison")
     args = ap.parse_args(argv)
     rows = ROWS[:1] if args.quick else ROWS
     runs = 1 if args.quick else args.runs
     result = {"benchmark": "plan_scalability", "machine": machine_info(), "quick": args.quick,
               "rows": [_row(r.name, r.paper_pt_s, runs) for r in rows],
-              "fast_vs_exact": _versus_exact(args.quick)}
+              "fast_vs_exact": _versus_exact(args.quick or args.no_exact)}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     for r in result["rows"]:
