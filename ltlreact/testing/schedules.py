@@ -160,7 +160,7 @@ class _Action:
 
 
 def _actions(model: EnvironmentModel, *, max_events: int, long_gap: int,
-             moves: bool = True) -> st.SearchStrategy[list[_Action]]:
+             moves: bool = True, min_events: int = 0) -> st.SearchStrategy[list[_Action]]:
     opts: list[st.SearchStrategy[_Action]] = []
     for s in model.triggers:
         if s in model.normal:
@@ -175,7 +175,7 @@ def _actions(model: EnvironmentModel, *, max_events: int, long_gap: int,
                                   sensor=st.just(s), pick=st.integers(0, 25)))
     if not opts:
         return st.just([])
-    return st.lists(st.one_of(opts), max_size=max_events)
+    return st.lists(st.one_of(opts), min_size=min_events, max_size=max(min_events, max_events))
 
 
 def _events(model: EnvironmentModel, actions: Sequence[_Action], first: int,
@@ -238,7 +238,7 @@ def periodic_schedules(spec: Any, *, max_events: int = 6, max_period: int = 80,
         prefix, t = _events(m, prefix_acts, 1, locations)
         start = t + 1 + draw(st.integers(0, 5))
         cycle_acts = draw(_actions(m, max_events=max(1, max_events - len(prefix)),
-                                   long_gap=long_gap, moves=False).filter(bool))
+                                   long_gap=long_gap, moves=False, min_events=1))
         at_start = dict(locations)
         cycle, end = _events(m, cycle_acts, start, locations)
         walks = []
