@@ -259,17 +259,26 @@ def test_broken_inputs_are_located(runs: dict[str, Path], tmp_path: Path) -> Non
 
 
 def test_fuzz_campaign_with_counterexample(runs: dict[str, Path], tmp_path: Path) -> None:
-    camp = tmp_path / "campaign"
+    camp = tmp_path / "campaign"          # the layout of ltlreact fuzz --out (docs/fuzzing.md)
     camp.mkdir()
-    (camp / "summary.json").write_text(json.dumps({"kind": "fuzz", "runs": 40, "seed": 3,
-                                                   "counterexamples": 1}))
-    shutil.copytree(runs["surveillance"], camp / "cex-0")
+    (camp / "summary.json").write_text(json.dumps({
+        "config": {"spec": "examples/surveillance/spec.yaml", "policy": "wait", "steps": 500,
+                   "seed": 3},
+        "examples": 40, "verdicts": {"satisfied": 39, "violated": 1},
+        "counterexample": {"failures": ["phi1 violated: p1 is never visited in the loop"]}}))
+    (camp / "counterexample.yaml").write_text("events: []\n")
+    shutil.copytree(runs["surveillance"], camp / "counterexample")
+    shutil.copytree(runs["warehouse"], camp / "workers" / "w0" / "counterexample")
+    assert classify(camp) == "fuzz"
     res = build_report([camp], tmp_path / "out", formats=("md", "png"))
     md = (tmp_path / "out" / "report.md").read_text()
-    assert "## Fuzz campaign campaign" in md and "| runs | 40 |" in md
-    assert "Counterexample" in md and "figures/cex-0-timeline.png" in md
-    assert (tmp_path / "out" / "figures" / "cex-0-timeline.png").stat().st_size > 1000
-    assert res.data["fuzz"][0]["counterexamples"] == [str(camp / "cex-0")]
+    assert "## Fuzz campaign campaign" in md and "| examples | 40 |" in md
+    assert "| verdicts.violated | 1 |" in md
+    assert "Counterexample failure: phi1 violated: p1 is never visited" in md
+    assert "figures/counterexample-timeline.png" in md
+    assert (tmp_path / "out" / "figures" / "counterexample-timeline.png").stat().st_size > 1000
+    assert res.data["fuzz"][0]["counterexamples"] == [str(camp / "counterexample")]
+    assert f"--events {camp / 'counterexample.yaml'}" in md
 
 
 def test_replay_splits_prefix_and_suffix() -> None:

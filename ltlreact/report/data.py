@@ -278,9 +278,22 @@ def load_fuzz(directory: str | Path) -> FuzzData:
     else:
         raise ReportInputError(f"{d} is not a fuzz campaign (no campaign.json/summary.json)",
                                hint="pass a directory written by `ltlreact fuzz --out DIR`")
-    cex = tuple(sorted(p.parent for p in d.rglob("trace.jsonl")
-                       if p.parent != d and all((p.parent / f).is_file() for f in RUN_FILES)))
+    if _is_run(d / "counterexample"):       # ltlreact fuzz: the shrunk counterexample
+        cex: tuple[Path, ...] = (d / "counterexample",)
+    else:
+        cex = tuple(sorted(p.parent for p in d.rglob("trace.jsonl")
+                           if p.parent != d and "workers" not in p.relative_to(d).parts
+                           and _is_run(p.parent)))
     return FuzzData(path=d, summary=_freeze(summary), counterexamples=cex)
+
+
+def _is_run(d: Path) -> bool:
+    return all((d / f).is_file() for f in RUN_FILES)
+
+
+def _is_fuzz_summary(data: Any) -> bool:
+    return isinstance(data, dict) and (data.get("kind") == "fuzz" or "campaign" in data
+                                       or {"config", "examples", "verdicts"} <= set(data))
 
 
 def classify(path: str | Path) -> str:
@@ -302,8 +315,7 @@ def classify(path: str | Path) -> str:
     for name in ("campaign.json", "summary.json"):
         if (p / name).is_file():
             data = read_json(p / name)
-            if isinstance(data, dict) and (data.get("kind") == "fuzz" or "campaign" in data
-                                           or name == "campaign.json"):
+            if name == "campaign.json" or _is_fuzz_summary(data):
                 return "fuzz"
     if any(_is_bench(read_json(f)) for f in p.glob("*.json")):
         return "bench"

@@ -321,10 +321,22 @@ class _Builder:
 
     def fuzz_section(self, fz: FuzzData, taken: set[str]) -> None:
         self.h(2, f"Fuzz campaign {fz.path.name}")
-        scalars = [(k, json.dumps(met._thaw(v)) if not isinstance(v, str) else v)
-                   for k, v in fz.summary.items()
+        flat = tab._flat({k: v for k, v in fz.summary.items() if k != "counterexample"})
+        scalars = [(k, v if isinstance(v, str) else json.dumps(met._thaw(v)))
+                   for k, v in flat.items()
                    if not isinstance(v, Mapping | tuple) or len(json.dumps(met._thaw(v))) < 120]
         self.table(("field", "value"), scalars, f"Summary of the fuzz campaign {fz.path.name}")
+        cex_info = fz.summary.get("counterexample")
+        if isinstance(cex_info, Mapping):
+            for why in cex_info.get("failures", ())[:10]:
+                self.p(f"Counterexample failure: {why}")
+            cfg = fz.summary.get("config", {})
+            if (fz.path / "counterexample.yaml").is_file() and isinstance(cfg, Mapping):
+                self.commands.append(
+                    f"ltlreact simulate {shlex.quote(str(cfg.get('spec')))} --events "
+                    f"{shlex.quote(str(fz.path / 'counterexample.yaml'))} --policy "
+                    f"{cfg.get('policy')} --steps {cfg.get('steps')} --out "
+                    f"{shlex.quote(str(fz.path / 'counterexample'))}")
         if not fz.counterexamples:
             self.p("No counterexample run directory was found in the campaign.")
         for cex in fz.counterexamples:
@@ -341,7 +353,9 @@ class _Builder:
                    + (f"; {len(monitor.get('safety', []))} safety finding(s)"
                       if monitor.get("safety") else "") + ".")
             self.figure(figs.timeline(run), f"{label}-timeline",
-                        f"Timeline of the counterexample {label}.")
+                        f"Timeline of the counterexample {label} (the shrunk schedule).")
+            self.figure(figs.trajectories(run), f"{label}-epochs",
+                        f"Plans of the counterexample {label} at each plan epoch.")
         self.data["fuzz"].append({"dir": str(fz.path), "summary": met._thaw(fz.summary),
                                   "counterexamples": [str(c) for c in fz.counterexamples]})
 
