@@ -56,6 +56,13 @@ class CheckResult:
     steps: tuple[Step, ...] = field(default=())
     seconds: float = 0.0
 
+    def __post_init__(self) -> None:
+        if self.status not in (PASS, FAIL):
+            raise ValueError(f"check {self.name!r}: status {self.status!r} is not pass or fail")
+        if self.status == PASS and (not any(s.status == PASS for s in self.steps)
+                                    or any(s.status == FAIL for s in self.steps)):
+            raise ValueError(f"check {self.name!r}: 'pass' needs a passed step and no failed one")
+
     @classmethod
     def of(cls, name: str, title: str, steps: Sequence[Step], seconds: float) -> CheckResult:
         """Return the result whose status follows from ``steps``."""
