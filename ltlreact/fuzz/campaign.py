@@ -226,12 +226,14 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     # the database key: this property, this spec, policy and schedule class
     key = f"{mspec.sha256}:{config.policy}:{config.schedules}:{config.steps}".encode()
     prop._hypothesis_internal_add_digest = key  # type: ignore[attr-defined]
-    test = seed(worker_seed(config.seed, index))(
-        settings(database=DirectoryBasedExampleDatabase(str(out / "hypothesis")),
-                 max_examples=budget, deadline=None, verbosity=Verbosity.quiet,
-                 suppress_health_check=list(HealthCheck), report_multiple_bugs=False,
-                 phases=[Phase.explicit, Phase.reuse, Phase.generate, Phase.target,
-                         Phase.shrink], print_blob=False)(given(strategy)(prop)))
+    # @seed turns the database off; the settings applied after it turn it back on
+    (out / "hypothesis").mkdir(parents=True, exist_ok=True)
+    test = settings(database=DirectoryBasedExampleDatabase(str(out / "hypothesis")),
+                    max_examples=budget, deadline=None, verbosity=Verbosity.quiet,
+                    suppress_health_check=list(HealthCheck), report_multiple_bugs=False,
+                    phases=[Phase.explicit, Phase.reuse, Phase.generate, Phase.target,
+                            Phase.shrink], print_blob=False)(
+        seed(worker_seed(config.seed, index))(given(strategy)(prop)))
     outcome: dict[str, Any] = {"worker": index, "seed": worker_seed(config.seed, index)}
     try:
         test()
