@@ -243,6 +243,8 @@ def explain(f: Formula, i: int, word: Word, values: Mapping[Formula, NDArray[np.
         return explain(bad, i, word, values)
     if op == "or":
         return "; and ".join(explain(a, i, word, values) for a in f.args)
+    if op == "implies":
+        return f"{f.args[0]} holds at step {i}, but {explain(f.args[1], i, word, values)}"
     if op == "X":
         s = word.successor(i)
         return f"there is no step after {i}" if s is None else \

@@ -11,9 +11,10 @@ closing edge ``n-1 -> k``, checked like any other.
   swapping cells across one edge;
 - environment (docs/spec-format.md ``environment``): a sensor away from
   ``normal`` returns to ``normal`` at step ``j`` only if its ``response``
-  steps were completed, in order, within the steps from the change to ``j``
-  (each response step: at each of ``stay`` consecutive steps some robot of
-  its ``robots`` makes ``prop`` true); a location moves only to itself or a
+  steps were completed, in order, within the steps ``a .. j-1`` where ``a``
+  is the first step of the change (each response step: at each of ``stay``
+  consecutive steps some robot of its ``robots`` makes ``prop`` true; the next
+  response step starts after it); a location moves only to itself or a
   cell of ``location.moves``, appears (null -> cell) only at an entry.
 """
 
@@ -176,7 +177,7 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
             missing = None
             for st, nxt in windows:
                 w = int(nxt[pos]) if pos < m else m
-                if w >= m or w + st.stay - 1 > ret:
+                if w >= m or w + st.stay - 1 >= ret:
                     done, missing = False, st
                     break
                 pos = w + st.stay

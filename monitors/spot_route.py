@@ -87,8 +87,11 @@ def _negated_automaton(f: Formula) -> Any:
 
 
 @functools.lru_cache(maxsize=256)
-def _stutter_invariant(text: str) -> bool:
-    f = _formula(text)
+def _stutter_invariant(g: Formula) -> bool:
+    """Return whether ``g`` is proven stutter-invariant (a conjunction: every conjunct)."""
+    if g.op == "and":
+        return all(_stutter_invariant(a) for a in g.args)
+    f = _formula(to_spot(g))
     if f.is_syntactic_stutter_invariant():
         return True
     return bool(spot.is_stutter_invariant(f))
@@ -164,7 +167,7 @@ def satisfies(f: Formula, word: Word) -> bool:
     else:
         letters = np.zeros((1, 0), dtype=np.bool_)
         ids = np.zeros(word.n, dtype=np.int64)
-    prefix, loop = compress(ids, word.loop_start, stutter=_stutter_invariant(text))
+    prefix, loop = compress(ids, word.loop_start, stutter=_stutter_invariant(f))
     bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
     cache: dict[int, Any] = {}
 

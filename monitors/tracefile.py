@@ -20,6 +20,7 @@ ltlreact writes the same records on its own.
 from __future__ import annotations
 
 import json
+import math
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -27,7 +28,7 @@ from pathlib import Path
 from monitors.errors import MonitorError
 from monitors.spec import Cell, Spec
 
-__all__ = ["trace_lines", "write_trace", "shortest_path", "cell_json"]
+__all__ = ["trace_lines", "write_trace", "shortest_path", "cell_json", "align_lasso"]
 
 
 def cell_json(cell: Cell | None) -> object:
@@ -84,3 +85,33 @@ def shortest_path(spec: Spec, robot: str, a: Cell, b: Cell,
                 prev[v] = u
                 queue.append(v)
     raise MonitorError(f"robot {robot} cannot reach {b!r} from {a!r}")
+
+
+def align_lasso(prefixes: Mapping[str, Sequence[Cell]],
+                loops: Mapping[str, Sequence[Cell]]) -> tuple[list[dict[str, Cell]], int]:
+    """Return per-step robot cells and the loop start of robots on prefix/loop paths.
+
+    Each robot waits at the start of its prefix until every prefix ends at the
+    same step ``k``; the joint loop has the least common multiple of the loop
+    lengths. ``prefix[-1] -> loop[0]`` and ``loop[-1] -> loop[0]`` must be moves.
+
+    >>> steps, k = align_lasso({"r": [(0, 0)]}, {"r": [(1, 0), (2, 0)]})
+    >>> [s["r"] for s in steps], k
+    ([(0, 0), (1, 0), (2, 0)], 1)
+    """
+    k = max(len(p) for p in prefixes.values())
+    period = math.lcm(*(len(p) for p in loops.values()))
+    out = []
+    for t in range(k + period):
+        row = {}
+        for r, loop in loops.items():
+            pre = list(prefixes.get(r, ()))
+            wait = k - len(pre)
+            if t < wait:
+                row[r] = pre[0] if pre else loop[0]
+            elif t < k:
+                row[r] = pre[t - wait]
+            else:
+                row[r] = loop[(t - k) % len(loop)]
+        out.append(row)
+    return out, k
