@@ -320,3 +320,17 @@ def test_ltlreact_run_prints_where_the_report_is(tmp_path: Path,
     assert code == 0
     assert f"report: {out / 'report' / 'report.html'}" in capsys.readouterr().out
     assert (out / "report" / "report.html").stat().st_size > 10_000
+
+
+def test_overview_at_the_top(report: Any, runs: dict[str, Path]) -> None:
+    md = (report.out / "report.md").read_text()
+    rows = {r[0]: r for r in _md_table(md, "Overview")}
+    assert set(rows) == set(EXAMPLES)
+    assert md.index("*Overview") < md.index("## Run ")
+    for run in EXAMPLES:
+        mon = monitors.check_files(runs[run] / "trace.jsonl",
+                                   ROOT / "examples" / run / "spec.yaml", route="own")
+        ok = sum(q.verdict == "satisfied" for q in mon.queries)
+        assert rows[run][2] == mon.verdict.upper()
+        assert rows[run][3] == f"{ok} of {len(mon.queries)} satisfied"
+        assert rows[run][4] == str(mon.steps)

@@ -201,9 +201,21 @@ class _Builder:
         self.blocks.append(_Para(text))
 
     # -- sections ---------------------------------------------------------------------------
-    def run_section(self, run: RunData, label: str) -> None:
+    def overview(self, runs: Sequence[tuple[str, RunData, Mapping[str, Any]]]) -> None:
+        rows = []
+        for label, run, mon in runs:
+            qs = mon.get("queries", {})
+            ok = sum(1 for q in qs.values() if q.get("verdict") == "satisfied")
+            rows.append((label, str(run.summary.get("spec")),
+                         str(mon.get("verdict", "unknown")).upper(),
+                         f"{ok} of {len(qs)} satisfied", str(len(run.steps)),
+                         "-" if run.loop_start is None else str(run.loop_start),
+                         "ok" if not mon.get("safety") else f"{len(mon['safety'])} finding(s)"))
+        self.table(("run", "spec", "Phi (monitor)", "queries", "steps", "loop from",
+                    "safety"), rows, "Overview: the independent monitor's verdict per run")
+
+    def run_section(self, run: RunData, label: str, monitor: Mapping[str, Any]) -> None:
         s = run.summary
-        monitor = met.monitor_result(run, self.route)
         rows = met.query_rows(run, monitor)
         self.h(2, f"Run {label}: {run.name}")
         loop = (f"a lasso: the loop starts at step {run.loop_start} "
@@ -531,8 +543,11 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
         "Verdicts come from the independent monitor (`monitors/`, which shares no code with "
         "the planner); the planner's and the simulator's own logs give the timings.")
     taken: set[str] = set()
-    for r in runs:
-        b.run_section(r, _label(r.path, taken))
+    judged = [(_label(r.path, taken), r, met.monitor_result(r, route)) for r in runs]
+    if judged:
+        b.overview(judged)
+    for label, r, mon in judged:
+        b.run_section(r, label, mon)
     for fz in fuzzes:
         b.fuzz_section(fz, taken)
     if benches:
