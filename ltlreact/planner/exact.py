@@ -27,7 +27,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
@@ -196,13 +196,67 @@ def _accepting_in(g: ProductGraph, comp: list[int]) -> dict[int, list[tuple[int,
 
 def nonempty(product: Product, *, limits: Limits = DEFAULT_LIMITS,
              deadline: float | None = None) -> bool:
-    """Return whether the product has an accepting lasso (explores it fully)."""
+    """Return whether the product has an accepting lasso.
+
+    On-the-fly emptiness check (Couvreur's SCC-based algorithm, FM 1999, for
+    transition-based acceptance): a depth-first search that stops as soon as
+    a strongly connected part holding an accepting edge closes, so a
+    feasible product is rarely explored in full.
+    """
+    num: dict[State, int] = {}
+    dead: set[State] = set()
+    live: list[State] = []
+    roots: list[list[int]] = []        # [dfs number, scc accepting, entering edge accepting]
+    stack: list[tuple[State, Iterator[tuple[State, int, bool]]]] = []
+    pops = 0
+
+    def push(s: State, acc_in: bool) -> None:
+        if len(num) >= limits.max_states:
+            raise PlannerLimit(f"the product has more than {limits.max_states} states",
+                               hint="raise --max-states")
+        num[s] = len(num)
+        live.append(s)
+        roots.append([num[s], 0, int(acc_in)])
+        stack.append((s, product.successors(s)))
+
     try:
-        g = explore(product, limits=limits, deadline=deadline)
+        for init in product.initial_states():
+            if init in num:
+                continue
+            push(init, False)
+            while stack:
+                u, it = stack[-1]
+                pops += 1
+                if pops & 4095 == 0:
+                    _check_time(deadline)
+                step = next(it, None)
+                if step is not None:
+                    v, _, acc = step
+                    if v in dead:
+                        continue
+                    if v not in num:
+                        push(v, acc)
+                        continue
+                    merged = int(acc)
+                    while roots[-1][0] > num[v]:
+                        top = roots.pop()
+                        merged |= top[1] | top[2]
+                    roots[-1][1] |= merged
+                    if roots[-1][1]:
+                        return True
+                    continue
+                stack.pop()
+                if roots[-1][0] == num[u]:
+                    roots.pop()
+                    while True:
+                        w = live.pop()
+                        dead.add(w)
+                        if w == u:
+                            break
     except _Timeout:
-        raise PlannerLimit("the product exploration ran past the time limit",
+        raise PlannerLimit("the emptiness check ran past the time limit",
                            hint="raise --time-limit") from None
-    return bool(_accepting_in(g, components(g.succ)))
+    return False
 
 
 def _dijkstra(adj: Sequence[Sequence[Edge]], sources: Sequence[tuple[int, int]],
