@@ -256,3 +256,11 @@ def test_hash_mismatch_is_reported(surv: Spec, tmp_path: Path) -> None:
     path = write_case(tmp_path, [json.dumps(head)] + lines[1:])
     assert main([str(path), "--spec", str(SURV)]) == 2
     assert main([str(path), "--spec", str(SURV), "--no-hash-check"]) == 0
+
+
+def test_ltlreact_monitor_command(surv: Spec, tmp_path: Path) -> None:
+    from ltlreact.cli.main import main as ltlreact_main
+
+    robots, k = surveillance_patrol(surv, ["p2", "p3"])
+    path = write_case(tmp_path, lines_for(surv, robots, k))
+    assert ltlreact_main(["monitor", str(path), "--spec", str(SURV)]) == 1
