@@ -18,7 +18,10 @@ the formula checked (:func:`compress`):
    blocks of repeated letters are collapsed to one letter. The collapsed word
    is stutter-equivalent to the original, and a stutter-invariant formula
    cannot tell stutter-equivalent words apart. A formula with ``X`` that Spot
-   does not prove stutter-invariant is checked on the uncompressed lasso.
+   does not prove stutter-invariant is checked on the uncompressed lasso;
+3. only when Spot proves ``f == X f`` (prefix independence; every fragment
+   query ``G(psi -> F(phi W !psi)) == (FG psi -> FG phi)`` is), the prefix is
+   dropped: ``u v^omega |= f`` iff ``v^omega |= f``.
 
 References: Spot 2.13 (``twa_word``, ``is_stutter_invariant``); Peled &
 Wilke, "Stutter-invariant temporal properties are expressible without the
@@ -97,6 +100,15 @@ def _stutter_invariant(g: Formula) -> bool:
     return bool(spot.is_stutter_invariant(f))
 
 
+@functools.lru_cache(maxsize=256)
+def _prefix_independent(g: Formula) -> bool:
+    """Return whether Spot proves ``g == X g`` (then ``u w |= g`` iff ``w |= g``)."""
+    if g.op == "and":
+        return all(_prefix_independent(a) for a in g.args)
+    f = _formula(to_spot(g))
+    return bool(spot.are_equivalent(f, spot.formula.X(f)))
+
+
 def _primitive_period(seq: Sequence[int]) -> int:
     """Return the least ``p`` dividing ``len(seq)`` with ``seq`` made of copies of ``seq[:p]``."""
     n = len(seq)
@@ -167,7 +179,10 @@ def satisfies(f: Formula, word: Word) -> bool:
     else:
         letters = np.zeros((1, 0), dtype=np.bool_)
         ids = np.zeros(word.n, dtype=np.int64)
-    prefix, loop = compress(ids, word.loop_start, stutter=_stutter_invariant(f))
+    start = word.loop_start
+    if _prefix_independent(f):  # u v^omega |= f  iff  v^omega |= f
+        ids, start = ids[start:], 0
+    prefix, loop = compress(ids, start, stutter=_stutter_invariant(f))
     bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
     cache: dict[int, Any] = {}
 
