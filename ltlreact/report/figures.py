@@ -271,11 +271,8 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                     markeredgecolor="black", markeredgewidth=0.6, zorder=5)
             ax.annotate(r, (hx + dx, hy + dy), xytext=(3, 3), textcoords="offset points",
                         fontsize=6.5, fontweight="bold", color=colour, zorder=6)
-        changed = ", ".join(ep.changed)
-        active = "; ".join(f"{g}: {', '.join(p.get('active', ())) or 'idle'}"
-                           for g, p in sorted(ep.plans.items()) if g in ep.changed)
-        ax.set_title(f"({chr(97 + k) if k < 26 else k}) t = {ep.step}: {changed} re-planned\n"
-                     f"{active}", fontsize=7)
+        ax.set_title(_panel_title(k, ep.step, ep.changed, ep.plans, width=int(panel * 16)),
+                     fontsize=7)
     for k in range(len(eps), nrows * ncols):
         axes[k // ncols][k % ncols].set_axis_off()
     handles: list[Any] = [Line2D([], [], color=_robot_colour(i), linewidth=1.5, label=r)
@@ -299,6 +296,24 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
                frameon=False)
     return fig
+
+
+def _panel_title(k: int, step: int, changed: Sequence[str],
+                 plans: Mapping[str, Mapping[str, Any]], width: int) -> str:
+    """Return a two-line panel title that fits ``width`` characters per line.
+
+    >>> print(_panel_title(0, 5, ["g1", "g2", "g3"], {"g1": {"active": ["a"]}}, 30))
+    (a) t = 5: 3 groups re-planned
+    g1: a; g2: idle; g3: idle
+    """
+    tag = chr(97 + k) if k < 26 else str(k)
+    who = ", ".join(changed) if len(changed) <= 2 else f"{len(changed)} groups"
+    active = "; ".join(f"{g}: {', '.join(plans.get(g, {}).get('active', ())) or 'idle'}"
+                       for g in sorted(changed))
+    first = f"({tag}) t = {step}: {who} re-planned"
+    if len(active) > width:
+        active = active[: max(width - 1, 1)] + "…"
+    return f"{first}\n{active}"
 
 
 def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any], *,
@@ -331,22 +346,30 @@ def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]
     for p, cs in cells.items():
         for c in cs:
             shown.setdefault(tuple(c), []).append(p)
+    size = run.spec.workspace.grid.size
+    font = 5.5 if max(size[:2]) <= 12 else 4.5
+    around: set[Any] = set()
     for p, s in near.items():
         loc = run.location(s, t)
         if loc is not None:
             for c in geo.adjacent(run.spec.workspace, loc):
                 shown.setdefault(tuple(c), []).append(p)
+                around.add(tuple(c))
             ax.plot([loc[0]], [loc[1]], marker="*", markersize=9, color=OKABE_ITO["vermillion"],
                     markeredgecolor="black", markeredgewidth=0.4, zorder=4)
-    size = run.spec.workspace.grid.size
+            if label:     # one label for the cells around the sensor, not one per cell
+                ax.annotate(p, (loc[0], loc[1]), xytext=(4, -7), textcoords="offset points",
+                            fontsize=font, color=OKABE_ITO["vermillion"], zorder=4,
+                            annotation_clip=True)
     for c, ps in shown.items():
         ax.add_patch(patches.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1,
                                        facecolor=OKABE_ITO["yellow"], alpha=0.55,
                                        edgecolor="#8a7f00", linewidth=0.4))
-        if label:
+        static = sorted(set(ps) - (set(near) if c in around else set()))
+        if label and static:
             x, ha = (c[0] - 0.45, "left") if c[0] == 0 else \
                 (c[0] + 0.45, "right") if c[0] == size[0] - 1 else (c[0], "center")
-            ax.text(x, c[1] - 0.42, "/".join(sorted(set(ps))), fontsize=5.5, ha=ha,
+            ax.text(x, c[1] - 0.42, "/".join(static), fontsize=font, ha=ha,
                     va="bottom", color="#333333", zorder=3, clip_on=True)
 
 
