@@ -334,3 +334,36 @@ def test_overview_at_the_top(report: Any, runs: dict[str, Path]) -> None:
         assert rows[run][2] == mon.verdict.upper()
         assert rows[run][3] == f"{ok} of {len(mon.queries)} satisfied"
         assert rows[run][4] == str(mon.steps)
+
+
+def test_roadmap_workspace(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("""\
+version: 1
+name: roadmap
+workspace:
+  graph:
+    nodes: [dock, a, b, c]
+    edges: [[dock, a, 2], [a, b, 1], [b, c, 1], [c, dock, 2]]
+robots:
+  r1: {start: dock}
+propositions:
+  pa: {cells: [a], robots: [r1]}
+  pc: {cells: [c], robots: [r1]}
+  home: {cells: [dock], robots: [r1]}
+sensors:
+  low: false
+queries:
+  - {name: patrol, when: "!low", then: "F pa & F pc"}
+  - {name: charge, when: "low", then: "F home"}
+""")
+    simulate(load_spec(spec), [], steps=200, workers=0).write(tmp_path / "run")
+    res = build_report([tmp_path / "run"], tmp_path / "out", formats=("md", "png", "tex"),
+                       spec=spec)
+    md = (tmp_path / "out" / "report.md").read_text()
+    rows = {r[0]: r for r in _md_table(md, "Per-query results of run")}
+    assert rows["patrol"][4] == "1" and rows["patrol"][5] == "satisfied"
+    assert rows["charge"][4] == "0"
+    with Image.open(tmp_path / "out" / "figures" / "run-epochs.png") as im:
+        assert im.size[0] == 600              # one panel: 4 in at 150 dpi
+    assert res.data["runs"]["run"]["epochs"] == [1]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -178,7 +178,7 @@ def _grid_geometry(run: RunData) -> tuple[Any, frozenset[Any], dict[str, tuple[A
 
     spec = run.spec
     ws = spec.workspace
-    obstacles = geo.obstacles(ws)
+    obstacles = geo.obstacles(ws) if ws.grid is not None else frozenset()
     cells = {p: tuple(v.cells or ()) for p, v in spec.propositions.items()}
     return ws, obstacles, cells
 
@@ -187,13 +187,47 @@ def _xy(c: Any) -> tuple[float, float]:
     return float(c[0]), float(c[1])
 
 
+def _node(c: Any) -> Any:
+    return tuple(c) if isinstance(c, list | tuple) else c
+
+
 def _plan_paths(rec: Mapping[str, Any], robot: str) -> tuple[list[Any], list[Any]] | None:
     if rec.get("outcome") != "planned" or "suffix" not in rec or robot not in rec["robots"]:
         return None
     k = list(rec["robots"]).index(robot)
-    pre = [tuple(js[k]) for js in rec.get("prefix", ())]
-    suf = [tuple(js[k]) for js in rec["suffix"]]
+    pre = [_node(js[k]) for js in rec.get("prefix", ())]
+    suf = [_node(js[k]) for js in rec["suffix"]]
     return pre, suf
+
+
+def _graph_layout(ws: Any) -> dict[Any, tuple[float, float]]:
+    """Return node positions of a roadmap in [0, 10]^2 (networkx, seeded: reproducible)."""
+    import networkx as nx
+
+    g = nx.Graph()
+    g.add_nodes_from(ws.graph.nodes)
+    g.add_edges_from((u, v) for u, v, _c in ws.graph.edges)
+    raw = nx.spring_layout(g, seed=0)
+    xs = [p[0] for p in raw.values()]
+    ys = [p[1] for p in raw.values()]
+    span = max(max(xs) - min(xs), max(ys) - min(ys), 1e-9)
+    return {n: (float((p[0] - min(xs)) / span * 10), float((p[1] - min(ys)) / span * 10))
+            for n, p in raw.items()}
+
+
+def _draw_graph(ax: Any, ws: Any, layout: Mapping[Any, tuple[float, float]]) -> None:
+    for u, v, _c in ws.graph.edges:
+        (x0, y0), (x1, y1) = layout[u], layout[v]
+        ax.plot([x0, x1], [y0, y1], color="#BBBBBB", linewidth=2.5, zorder=0,
+                solid_capstyle="round")
+    for n, (x, y) in layout.items():
+        ax.text(x, y + 0.45, str(n), fontsize=6, ha="center", va="bottom", color="#333333")
+    ax.set_xlim(-1, 11)
+    ax.set_ylim(-1, 11)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_xlabel("roadmap (layout: networkx spring, seed 0)", labelpad=2)
 
 
 def _dedupe(path: Sequence[Any]) -> list[Any]:
@@ -215,17 +249,22 @@ def trajectories(run: RunData, *, max_panels: int = MAX_PANELS) -> Figure:
 
 
 def _trajectories(run: RunData, max_panels: int) -> Figure:
-    if run.spec is None or run.spec.workspace.grid is None:
-        return _message_figure("trajectory panels need a grid workspace and its spec")
+    if run.spec is None:
+        return _message_figure("trajectory panels need the run's spec")
     ws, obstacles, prop_cells = _grid_geometry(run)
-    size = ws.grid.size
+    layout = _graph_layout(ws) if ws.grid is None else None
+    size = ws.grid.size if ws.grid is not None else (11, 11)
+
+    def pos(c: Any) -> tuple[float, float]:
+        return layout[c] if layout is not None else _xy(c)
+
     eps = epochs(run)[:max_panels]
     if not eps:
         return _message_figure("no plan was made in this run")
     ncols = min(len(eps), 2 if size[0] > 1.3 * size[1] else 3)
     nrows = math.ceil(len(eps) / ncols)
     aspect = size[1] / size[0]
-    width = 7.0
+    width = 7.0 if ncols > 1 else 4.0
     panel = width / ncols
     fig = Figure(figsize=(width, panel * aspect * nrows + 0.9), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False)
@@ -237,8 +276,11 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
     stays = False
     for k, ep in enumerate(eps):
         ax = axes[k // ncols][k % ncols]
-        _draw_grid(ax, size, obstacles, ylabel=k % ncols == 0)
-        _draw_props(ax, run, ep.step, prop_cells, near, small)
+        if layout is None:
+            _draw_grid(ax, size, obstacles, ylabel=k % ncols == 0)
+        else:
+            _draw_graph(ax, ws, layout)
+        _draw_props(ax, run, ep.step, prop_cells, near, small, pos)
         for i, r in enumerate(robots):
             rec = next((p for p in ep.plans.values() if r in p.get("robots", ())), None)
             colour = _robot_colour(i)
@@ -249,24 +291,24 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                 pre, suf = paths
                 pre_line = _dedupe([*pre, suf[0]])
                 if len(pre_line) > 1:
-                    xs, ys = zip(*[_xy(c) for c in pre_line], strict=True)
+                    xs, ys = zip(*[pos(c) for c in pre_line], strict=True)
                     ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
                             linestyle=(0, (3, 2)), linewidth=1.1)
                 loop = _dedupe([*suf, suf[0]])
                 if len(loop) == 1:
-                    lx, ly = _xy(loop[0])
+                    lx, ly = pos(loop[0])
                     ax.plot([lx + dx], [ly + dy], marker="o", markersize=11, color=colour,
                             fillstyle="none", markeredgewidth=1.3, linestyle="none")
                     stays = True
                 if len(loop) > 1:
-                    xs, ys = zip(*[_xy(c) for c in loop], strict=True)
+                    xs, ys = zip(*[pos(c) for c in loop], strict=True)
                     ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
                             linewidth=1.5)
-                    _arrows(ax, loop, dx, dy, colour)
-                sx, sy = _xy(suf[0])
+                    _arrows(ax, [pos(c) for c in loop], dx, dy, colour)
+                sx, sy = pos(suf[0])
                 ax.plot([sx + dx], [sy + dy], marker="s", markersize=4, color=colour,
                         markeredgecolor="black", markeredgewidth=0.4)
-            hx, hy = _xy(here)
+            hx, hy = pos(here)
             ax.plot([hx + dx], [hy + dy], marker="o", markersize=6, color=colour,
                     markeredgecolor="black", markeredgewidth=0.6, zorder=5)
             ax.annotate(r, (hx + dx, hy + dy), xytext=(3, 3), textcoords="offset points",
@@ -286,15 +328,15 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
                 *([Line2D([], [], marker="o", color="grey", fillstyle="none",
                           linestyle="none", markersize=9, markeredgewidth=1.3,
                           label="stays there (one-cell suffix)")] if stays else []),
-                patches.Patch(facecolor="black", label="obstacle"),
+                *([patches.Patch(facecolor="black", label="obstacle")] if obstacles else []),
                 patches.Patch(facecolor=OKABE_ITO["yellow"], edgecolor="#8a7f00",
                               label="proposition cell")]
     if any(run.location(s, min(ep.step, len(run.steps) - 1)) is not None
            for ep in eps for s in near.values()):
         handles.append(Line2D([], [], marker="*", color=OKABE_ITO["vermillion"],
                               linestyle="none", markersize=8, label="sensor location"))
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
-               frameon=False)
+    fig.legend(handles=handles, loc="outside lower center",
+               ncol=min(len(handles), 6 if ncols > 1 else 3), frameon=False)
     return fig
 
 
@@ -338,7 +380,11 @@ def _draw_grid(ax: Any, size: Sequence[int], obstacles: Iterable[Any], *,
 
 
 def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]],
-                near: Mapping[str, str], label: bool) -> None:
+                near: Mapping[str, str], label: bool,
+                pos: Callable[[Any], tuple[float, float]] | None = None) -> None:
+    if run.spec.workspace.grid is None and pos is not None:
+        _draw_graph_props(ax, cells, pos)
+        return
     from ltlreact.spec import geometry as geo
 
     t = min(t, len(run.steps) - 1)
@@ -373,10 +419,25 @@ def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]
                     va="bottom", color="#333333", zorder=3, clip_on=True)
 
 
-def _arrows(ax: Any, loop: Sequence[Any], dx: float, dy: float, colour: str) -> None:
+def _draw_graph_props(ax: Any, cells: Mapping[str, Sequence[Any]],
+                      pos: Callable[[Any], tuple[float, float]]) -> None:
+    shown: dict[Any, list[str]] = {}
+    for p, cs in cells.items():
+        for c in cs:
+            shown.setdefault(c, []).append(p)
+    for c, ps in shown.items():
+        x, y = pos(c)
+        ax.plot([x], [y], marker="s", markersize=11, color=OKABE_ITO["yellow"], alpha=0.7,
+                markeredgecolor="#8a7f00", zorder=1)
+        ax.text(x, y - 0.5, "/".join(sorted(ps)), fontsize=5.5, ha="center", va="top",
+                color="#333333")
+
+
+def _arrows(ax: Any, loop: Sequence[tuple[float, float]], dx: float, dy: float,
+            colour: str) -> None:
     n = len(loop) - 1
     for j in range(0, n, max(1, n // 4)):
-        (x0, y0), (x1, y1) = _xy(loop[j]), _xy(loop[j + 1])
+        (x0, y0), (x1, y1) = loop[j], loop[j + 1]
         ax.annotate("", xy=((x0 + x1) / 2 + dx + (x1 - x0) * 0.15,
                             (y0 + y1) / 2 + dy + (y1 - y0) * 0.15),
                     xytext=((x0 + x1) / 2 + dx, (y0 + y1) / 2 + dy),
