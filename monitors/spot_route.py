@@ -164,24 +164,33 @@ def compress(ids: NDArray[np.int64], loop_start: int, *,
     return pre, lp
 
 
+def _letters(columns: list[NDArray[np.bool_]], n: int
+             ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
+    """Return per-position letter ids and the distinct letters (rows of atom values)."""
+    if not columns:
+        return np.zeros(n, dtype=np.int64), np.zeros((1, 0), dtype=np.bool_)
+    matrix = np.stack(columns, axis=1)
+    if len(columns) <= 62:
+        codes = matrix.astype(np.int64) @ (np.int64(1) << np.arange(len(columns),
+                                                                    dtype=np.int64))
+        uniq, first, inverse = np.unique(codes, return_index=True, return_inverse=True)
+        return np.asarray(inverse, dtype=np.int64).reshape(-1), matrix[first]
+    letters, inverse = np.unique(matrix, axis=0, return_inverse=True)
+    return np.asarray(inverse, dtype=np.int64).reshape(-1), letters
+
+
 def satisfies(f: Formula, word: Word) -> bool:
     """Return Spot's verdict: whether the lasso ``word`` satisfies ``f``."""
     _require()
     if word.loop_start is None:
         raise MonitorError("Spot's route needs a lasso word")
-    text = to_spot(f)
     aut = _negated_automaton(f)
     atoms = sorted(f.atoms())
-    if atoms:
-        matrix = np.stack([word.atom(a) for a in atoms], axis=1)
-        letters, inverse = np.unique(matrix, axis=0, return_inverse=True)
-        ids = np.asarray(inverse, dtype=np.int64).reshape(-1)
-    else:
-        letters = np.zeros((1, 0), dtype=np.bool_)
-        ids = np.zeros(word.n, dtype=np.int64)
     start = word.loop_start
+    first = 0
     if _prefix_independent(f):  # u v^omega |= f  iff  v^omega |= f
-        ids, start = ids[start:], 0
+        first, start = start, 0
+    ids, letters = _letters([word.atom(a)[first:] for a in atoms], word.n - first)
     prefix, loop = compress(ids, start, stutter=_stutter_invariant(f))
     bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
     cache: dict[int, Any] = {}
