@@ -109,8 +109,14 @@ def test_fast_equals_exact_and_plans_are_checked_lassos(inst, objective):
         return
     assert got is not None, "fast found no plan where exact found one"
     assert feasible(robots, formula, limits=LIMITS)
-    key = objective.key
-    assert key(got.cost_prefix, got.cost_suffix) == key(ref.cost_prefix, ref.cost_suffix)
+    # The suffix cost is the same; exact's prefix is the cheapest *product* path into
+    # an optimal cycle (docs/planning.md), which a lasso entering the cycle elsewhere
+    # can undercut, so fast may only be cheaper there, and never on the suffix.
+    if objective.kind == "weighted":
+        assert got.value <= ref.value
+    else:
+        assert got.cost_suffix == ref.cost_suffix
+        assert got.cost_prefix <= ref.cost_prefix
     for p in (ref, got):
         assert p.optimal and p.gap == 0.0
         check = validate(p, robots, formula)

@@ -402,14 +402,23 @@ def _make_plan(product: Product, g: ProductGraph,
         raise LtlreactError("internal error: the cycle does not pass its accepting edge")
     cycle = (to_a + from_b)[:-1]                              # v .. a b .. (before v)
     names = [r.name for r in product.robots]
-    prefix = {r: [g.states[i][0][k] for i in pre] for k, r in enumerate(names)}
-    suffix = {r: [g.states[i][0][k] for i in cycle] for k, r in enumerate(names)}
+    jpre = [g.states[i][0] for i in pre]
+    jcyc = [g.states[i][0] for i in cycle]
+    cost_prefix = int(g.d0[v])
+    # roll the prefix's tail into the cycle while it repeats the cycle's last state:
+    # the word and the suffix cost stay the same, the prefix gets cheaper
+    while jpre and jpre[-1] == jcyc[-1]:
+        cost_prefix -= product.step_cost(jpre[-1], jcyc[0])
+        jcyc = [jcyc[-1]] + jcyc[:-1]
+        jpre.pop()
+    prefix = {r: [j[k] for j in jpre] for k, r in enumerate(names)}
+    suffix = {r: [j[k] for j in jcyc] for k, r in enumerate(names)}
     stats = PlanStats(product_states=len(g.states), product_edges=g.edges,
                       buchi_states=product.buchi.num_states,
                       buchi_edges=product.buchi.num_edges,
                       buchi_edges_pruned=product.pruned_edges, dijkstra_runs=runs + 1,
                       search_s=time.monotonic() - t0, lower_bound=float(lower))
-    return Plan.build(robots=names, prefix=prefix, suffix=suffix, cost_prefix=int(g.d0[v]),
+    return Plan.build(robots=names, prefix=prefix, suffix=suffix, cost_prefix=cost_prefix,
                       cost_suffix=int(cost_suffix), objective=objective.kind, engine=ENGINE,
                       optimal=optimal, gap=gap, time_s=time.monotonic() - t0, stats=stats,
                       beta=objective.beta)

@@ -1,0 +1,224 @@
+"""``ltlreact plan SPEC [--sensors b1=1,intrusion=0] [--engine exact|fast] [--json] [--plot FILE]``.
+
+Plans every group of the spec (the paper's creategroup) for the given sensor
+values (default: the initial ones): the reduced spec ``Phi_redc`` of each
+group goes to :func:`ltlreact.planner.plan`. Exit 0 when every group has a
+plan, 1 when some group has none (the message names the active queries and
+why) or a bound stopped the planner, 2 for a usage error. ``--json`` prints a
+list with one object per group: ``group``, ``active``, ``formula``,
+``robots``, ``cost`` (``prefix``, ``suffix``), ``prefix``, ``suffix``,
+``engine``, ``objective``, ``optimal``, ``gap``, ``time_s`` (and ``error``
+for a group without plan). ``--plot FILE`` draws the grid, obstacles,
+propositions and every robot's prefix (dashed) and suffix (solid).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, cast
+
+from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
+from ltlreact.planner import ENGINES, Limits, Objective, Plan, plan
+
+__all__ = ["HELP", "add_arguments", "run", "parse_sensors", "plot_plans"]
+
+HELP = "plan every group of a spec for given sensor values (optimal prefix-suffix lassos)"
+
+
+def parse_sensors(text: str | None) -> dict[str, bool]:
+    """Return ``{"b1": True, ...}`` from ``"b1=1,intrusion=0"`` (1/0, true/false, on/off).
+
+    >>> parse_sensors("b1=1, intrusion=false")
+    {'b1': True, 'intrusion': False}
+    """
+    out: dict[str, bool] = {}
+    if not text:
+        return out
+    for item in text.split(","):
+        item = item.strip()
+        if not item:
+            continue
+        name, sep, value = item.partition("=")
+        v = value.strip().lower()
+        if not sep or v not in ("1", "0", "true", "false", "on", "off", "t", "f"):
+            raise LtlreactError(f"--sensors: cannot read {item!r}",
+                                hint="write NAME=1 or NAME=0, separated by commas")
+        out[name.strip()] = v in ("1", "true", "on", "t")
+    return out
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``plan``."""
+    parser.add_argument("spec", type=Path, metavar="SPEC", help="the spec file (YAML)")
+    parser.add_argument("--sensors", default=None, metavar="NAME=V,...",
+                        help="sensor values (1/0), the others at their initial values")
+    parser.add_argument("--engine", choices=ENGINES, default="fast",
+                        help="planning engine (default: fast)")
+    parser.add_argument("--objective", choices=("suffix-then-prefix", "weighted"),
+                        default="suffix-then-prefix",
+                        help="minimum suffix cost then prefix cost (default), or "
+                             "prefix + beta * suffix")
+    parser.add_argument("--beta", type=float, default=1.0, help="beta of --objective weighted")
+    parser.add_argument("--max-states", type=int, default=Limits().max_states,
+                        help="bound on stored product states (default: %(default)s)")
+    parser.add_argument("--time-limit", type=float, default=Limits().time_limit_s,
+                        help="seconds per group (default: %(default)s)")
+    parser.add_argument("--translate-timeout", type=float, default=Limits().translate_timeout_s,
+                        help="seconds for Spot's translation (default: %(default)s)")
+    parser.add_argument("--json", action="store_true", help="print a JSON list, one per group")
+    parser.add_argument("--plot", type=Path, default=None, metavar="FILE",
+                        help="draw the plans (PNG/SVG/PDF by extension)")
+
+
+def _cells(path: tuple[Any, ...]) -> list[Any]:
+    return [list(n) if isinstance(n, tuple) else n for n in path]
+
+
+def _group_json(names: tuple[str, ...], active: tuple[str, ...], formula: str,
+                robots: tuple[str, ...], p: Plan | None, error: str | None) -> dict[str, Any]:
+    out: dict[str, Any] = {"group": list(names), "active": list(active), "formula": formula,
+                           "robots": list(robots)}
+    if p is not None:
+        out.update({
+            "cost": {"prefix": p.cost_prefix, "suffix": p.cost_suffix},
+            "prefix": {r: _cells(p.prefix[r]) for r in p.robots},
+            "suffix": {r: _cells(p.suffix[r]) for r in p.robots},
+            "engine": p.engine, "objective": p.objective, "optimal": p.optimal,
+            "gap": p.gap, "time_s": round(p.time_s, 6),
+        })
+    if error is not None:
+        out["error"] = error
+    return out
+
+
+def _text(g: dict[str, Any]) -> str:
+    head = (f"group {{{', '.join(g['group'])}}}  active: {{{', '.join(g['active'])}}}  "
+            f"robots: {{{', '.join(g['robots'])}}}")
+    lines = [head, f"  formula: {g['formula']}"]
+    if "cost" in g:
+        opt = "optimal" if g["optimal"] else f"not proven optimal (gap {g['gap']:g})"
+        lines.append(f"  cost: prefix {g['cost']['prefix']}, suffix {g['cost']['suffix']} "
+                     f"({g['objective']}, {opt}, engine {g['engine']}, {g['time_s']:.3f} s)")
+        for r in g["robots"]:
+            pre = " ".join(map(str, g["prefix"][r])) or "-"
+            suf = " ".join(map(str, g["suffix"][r]))
+            lines.append(f"  {r}: prefix {pre} | suffix {suf}")
+    if "error" in g:
+        lines.append("  " + g["error"].replace("\n", "\n  "))
+    return "\n".join(lines)
+
+
+def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> None:
+    """Draw the grid, obstacles, propositions and each robot's prefix and suffix to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ltlreact.workspace import proposition_cells
+
+    grid = spec.workspace.grid
+    if grid is None or len(grid.size) != 2:
+        raise LtlreactError("--plot draws 2-D grid workspaces only",
+                            hint="drop --plot for graph or 3-D workspaces")
+    w, h = grid.size
+    fig, ax = plt.subplots(figsize=(max(6.0, w * 0.35), max(6.0, h * 0.35)))
+    ax.set_xlim(-0.5, w - 0.5)
+    ax.set_ylim(-0.5, h - 0.5)
+    ax.set_aspect("equal")
+    ax.set_xticks(range(w))
+    ax.set_yticks(range(h))
+    ax.tick_params(labelsize=6)
+    ax.grid(True, color="0.9", linewidth=0.5)
+    for x, y in spec.obstacles:
+        ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.2"))
+    for name, cells in proposition_cells(spec).items():
+        for c in cells:
+            if isinstance(c, tuple) and len(c) == 2:
+                ax.add_patch(plt.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, color="#ffe9a8",
+                                           zorder=0))
+                ax.text(c[0], c[1], name, ha="center", va="center", fontsize=5, zorder=3)
+    colours = plt.get_cmap("tab10")
+    k = 0
+    for p in plans:
+        for r in p.robots:
+            pre_nodes, suf_nodes = p.path_of(r)
+            pre = [cast(tuple[int, int], c) for c in pre_nodes]
+            suf = [cast(tuple[int, int], c) for c in suf_nodes]
+            col = colours(k % 10)
+            k += 1
+            start = cast(tuple[int, int], ts[r].start)
+            ax.plot([start[0]], [start[1]], "o", color=col, markersize=7, zorder=4,
+                    label=f"{r} (start)")
+            if pre:
+                line = list(pre) + [suf[0]]
+                ax.plot([c[0] for c in line], [c[1] for c in line], "--", color=col,
+                        linewidth=1.2, zorder=2)
+            loop = list(suf) + [suf[0]]
+            jitter = (k % 5 - 2) * 0.06
+            ax.plot([c[0] + jitter for c in loop], [c[1] + jitter for c in loop], "-",
+                    color=col, linewidth=2.0, alpha=0.8, zorder=2)
+    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan every group; print text or JSON; return the exit code."""
+    from ltlreact.grouping import create_groups
+    from ltlreact.planner.reduce import active_queries, reduced_spec
+    from ltlreact.spec import load_spec
+    from ltlreact.workspace import transition_systems
+
+    if not args.spec.is_file():
+        print(f"ltlreact plan: no such file: {args.spec}", file=sys.stderr)
+        return 2
+    spec = load_spec(args.spec)
+    values = parse_sensors(args.sensors)
+    objective = Objective(args.objective, beta=args.beta)
+    limits = Limits(max_states=args.max_states, time_limit_s=args.time_limit,
+                    translate_timeout_s=args.translate_timeout)
+    ts = transition_systems(spec)
+    results: list[dict[str, Any]] = []
+    plans: list[Plan] = []
+    failed = False
+    for group in create_groups(spec):
+        active = active_queries(spec, group, values)
+        formula = reduced_spec(spec, group, values)
+        robots = tuple(ts[r] for r in group.robots)
+        p: Plan | None = None
+        error = None
+        try:
+            p = plan(robots, formula, engine=args.engine, objective=objective, limits=limits)
+            plans.append(p)
+        except NoPlan as exc:
+            failed = True
+            error = (f"no plan: the conjunction of {{{', '.join(active)}}} has no run of the "
+                     f"robots {{{', '.join(group.robots)}}}: {exc.message}")
+        except PlannerLimit as exc:
+            failed = True
+            error = f"planner limit: {exc}"
+            if isinstance(exc.best, Plan):
+                p = exc.best
+                plans.append(p)
+        results.append(_group_json(group.queries, active, formula, group.robots, p, error))
+    if args.json:
+        print(json.dumps(results, indent=2))
+    else:
+        print("\n".join(_text(g) for g in results))
+    if args.plot is not None:
+        plot_plans(spec, ts, plans, args.plot)
+        if not args.json:
+            print(f"plot written to {args.plot}")
+    if failed:
+        for g in results:
+            if "error" in g:
+                print(f"ltlreact plan: group {{{', '.join(g['group'])}}}: {g['error']}",
+                      file=sys.stderr)
+        return 1
+    return 0
