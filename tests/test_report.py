@@ -367,3 +367,15 @@ queries:
     with Image.open(tmp_path / "out" / "figures" / "run-epochs.png") as im:
         assert im.size[0] == 600              # one panel: 4 in at 150 dpi
     assert res.data["runs"]["run"]["epochs"] == [1]
+
+
+def test_a_spec_given_that_differs_is_flagged(runs: dict[str, Path], tmp_path: Path) -> None:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text((ROOT / "examples/surveillance/spec.yaml").read_text() + "\n# edited\n")
+    (tmp_path / "events.yaml").write_text((ROOT / "examples/surveillance/events.yaml")
+                                          .read_text())
+    assert load_run(runs["surveillance"], spec=spec).spec_mismatch
+    assert not load_run(runs["surveillance"]).spec_mismatch
+    build_report([runs["surveillance"]], tmp_path / "out", formats=("md",), spec=spec,
+                 route="own")
+    assert "**Warning**: the spec file used" in (tmp_path / "out" / "report.md").read_text()

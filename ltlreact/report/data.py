@@ -105,6 +105,7 @@ class RunData:
     monitor: Mapping[str, Any] | None = None
     spec_path: Path | None = None
     spec: Any = field(default=None, compare=False, repr=False)
+    spec_mismatch: bool = False
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -197,11 +198,14 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
         from ltlreact.spec import load_spec as _load
 
         spec_obj = _load(spec_path)
+    recorded = summary.get("spec_sha256")
+    mismatch = bool(spec_path is not None and recorded and
+                    hashlib.sha256(spec_path.read_bytes()).hexdigest() != recorded)
     return RunData(path=d, summary=_freeze(summary), header=_freeze(trace[0]), steps=steps,
                    loop_start=loop_start, planning=read_jsonl(d / "planning.jsonl"),
                    events=read_jsonl(d / "events.jsonl"),
                    monitor=_freeze(monitor) if monitor is not None else None,
-                   spec_path=spec_path, spec=spec_obj)
+                   spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch)
 
 
 @dataclass(frozen=True)

@@ -133,8 +133,15 @@ def monitor_result(run: RunData, route: str = "own") -> dict[str, Any]:
         return {"verdict": "unknown", "routes": [], "queries": {}, "safety": [],
                 "warnings": ["the spec was not found; the monitor did not run"]}
     import monitors
+    from ltlreact.errors import ReportInputError
 
-    rep = monitors.check_files(run.path / "trace.jsonl", run.spec_path, route=route)
+    try:
+        rep = monitors.check_files(run.path / "trace.jsonl", run.spec_path, route=route,
+                                   hash_check=not run.spec_mismatch)
+    except monitors.MonitorError as exc:
+        raise ReportInputError(f"the independent monitor rejects the run: {exc}",
+                               hint="regenerate the run, or check it with "
+                                    "`python -m monitors TRACE --spec SPEC`") from exc
     return rep.as_dict()
 
 

@@ -229,6 +229,10 @@ class _Builder:
                f"{verdicts}. Safety monitors: "
                + ("ok (motion, collisions, environment model)." if not safety
                   else f"{len(safety)} violation(s), listed below."))
+        if run.spec_mismatch:
+            self.p(f"**Warning**: the spec file used for this report, `{run.spec_path}`, is "
+                   "not the one the run was made with (its SHA-256 differs from the "
+                   "recorded one); figures and tables may not match the run.")
         ev = [e for e in run.events if e.get("type") == "event"]
         self.p(f"**Run**: {len(run.steps)} steps, {loop}; policy `{s.get('policy')}`, planner "
                f"engine `{s.get('engine')}`, seed {s.get('seed')}, plan latency "
