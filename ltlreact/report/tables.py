@@ -23,6 +23,7 @@ a & b \\\\
 
 from __future__ import annotations
 
+import re
 import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -61,7 +62,9 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 _TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
         "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\^{}",
         "±": r"$\pm$", "×": r"$\times$", "→": r"$\rightarrow$", "ψ": r"$\psi$",
-        "φ": r"$\varphi$", "ω": r"$\omega$", "≤": r"$\leq$"}
+        "φ": r"$\varphi$", "ω": r"$\omega$", "≤": r"$\leq$", "|": r"$|$",
+        "<": r"\textless{}", ">": r"\textgreater{}", "¬": r"$\neg$", "Φ": r"$\Phi$",
+        "…": r"\ldots{}", "▼": r"$\blacktriangledown$"}
 
 
 def latex_escape(text: str) -> str:
@@ -75,14 +78,28 @@ def latex_escape(text: str) -> str:
 
 def latex_table(header: Sequence[str], rows: Sequence[Sequence[str]], *, caption: str,
                 label: str, align: str | None = None) -> str:
-    """Return a booktabs table (``\\toprule``, ``\\midrule``, ``\\bottomrule``)."""
-    align = align or "l" * len(header)
-    body = [r"\begin{table}[t]", r"\centering", rf"\caption{{{latex_escape(caption)}}}",
-            rf"\label{{{label}}}", rf"\begin{{tabular}}{{{align}}}", r"\toprule",
-            " & ".join(latex_escape(h) for h in header) + r" \\", r"\midrule"]
-    body += [" & ".join(latex_escape(str(c)) for c in row) + r" \\" for row in rows]
-    body += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
+    """Return a booktabs table (``\\toprule``, ``\\midrule``, ``\\bottomrule``).
+
+    Numeric columns are right-aligned; a table of more than six columns spans
+    both columns of a two-column paper (``table*``) and is scaled to the text
+    width (``\\resizebox``, package graphicx).
+    """
+    align = align or "".join("r" if rows and all(_NUMERIC.match(str(r[i])) for r in rows)
+                             else "l" for i in range(len(header)))
+    wide = len(header) > 6
+    env = "table*" if wide else "table"
+    tabular = [rf"\begin{{tabular}}{{{align}}}", r"\toprule",
+               " & ".join(latex_escape(h) for h in header) + r" \\", r"\midrule"]
+    tabular += [" & ".join(latex_escape(str(c)) for c in row) + r" \\" for row in rows]
+    tabular += [r"\bottomrule", r"\end{tabular}"]
+    if wide:
+        tabular = [r"\resizebox{\textwidth}{!}{%", *tabular, "}"]
+    body = [rf"\begin{{{env}}}[t]", r"\centering", rf"\caption{{{latex_escape(caption)}}}",
+            rf"\label{{{label}}}", *tabular, rf"\end{{{env}}}"]
     return "\n".join(body) + "\n"
+
+
+_NUMERIC = re.compile(r"^(-|[-+]?[0-9][0-9.]*( ?(±|/) ?[0-9.]+)*( \(.*\))?)$")
 
 
 def pm(values: Sequence[float], digits: int = 2) -> str:
