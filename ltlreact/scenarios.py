@@ -62,7 +62,7 @@ class Row:
 
     @property
     def propositions(self) -> int:
-        """Return the ``#AP`` column: chargers, per quadrant 4 patrol points and follow, UAV points."""
+        """Return the ``#AP`` column: chargers, 5 per quadrant (patrol, follow), UAV points."""
         return 4 * self.ugvs_per_quadrant + self.uavs + 4 * 5 + self.uav_points
 
 
