@@ -88,6 +88,9 @@ def test_every_format_written(report: Any) -> None:
         assert f"inputs/{run}-events.yaml" in names
     assert "tables/table3.tex" in names and "tables/table3-paper.tex" in names
     assert all(p.stat().st_size > 0 for p in report.files)
+    assert report.file("report.md") == report.out / "report.md"
+    with pytest.raises(ReportInputError, match="was not written"):
+        report.file("report.docx")
 
 
 @pytest.mark.parametrize("run", EXAMPLES)
