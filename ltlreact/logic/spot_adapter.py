@@ -388,9 +388,12 @@ def gf_conjuncts(text: str) -> tuple[frozenset[str], ...] | None:
     """Return ``(D_1, .., D_k)`` if ``text`` is equivalent to ``GF(|D_1) & .. & GF(|D_k)``.
 
     Each ``D_j`` is a set of atomic propositions (a positive disjunction);
-    ``()`` means ``true``. Return None for any other formula. The candidate
-    is read off Spot's simplified formula and then checked equivalent to
-    ``text`` by Spot, so a non-None answer is always exact.
+    ``()`` means ``true``. Return None for any other formula. The answer is
+    read off Spot's simplified formula: Spot's simplifier preserves
+    equivalence, and the reading is syntactic (``G(F a & F b)`` is
+    ``GF a & GF b``), so a non-None answer is exact. No automaton is built:
+    for ``k`` conjuncts the explicit automaton has ``2^k`` edges, and Spot's
+    equivalence check of 16 conjuncts alone takes over 10 s.
 
     >>> sorted(sorted(d) for d in gf_conjuncts("FG(F a & F b) & G F (c | d)"))
     [['a'], ['b'], ['c', 'd']]
@@ -442,9 +445,4 @@ def gf_conjuncts(text: str) -> tuple[frozenset[str], ...] | None:
     got = conj(simp)
     if got is None:
         return None
-    uniq = tuple(sorted(set(got), key=lambda d: sorted(d)))
-    cand = " & ".join(
-        "G F (" + " | ".join(quote(a) for a in sorted(d)) + ")" for d in uniq) or "true"
-    if not spot.are_equivalent(f, _parse(cand)):
-        return None
-    return uniq
+    return tuple(sorted(set(got), key=lambda d: sorted(d)))

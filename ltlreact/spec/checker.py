@@ -551,6 +551,21 @@ def _parse_at(ctx: _Ctx, path: Path_, text: str, lim: Limits) -> str | None:
     return None
 
 
+def _never_forever(phi: str, lim: Limits) -> bool:
+    """Return whether ``FG(phi)`` is unsatisfiable (what the planner of a query must achieve).
+
+    Conjunctions of ``GF`` over positive disjunctions (patrol, follow, charge
+    queries) are satisfiable without building their automaton, whose size is
+    exponential in the number of conjuncts; other formulas are translated
+    under the time limit.
+    """
+    fg = f"F G ({phi})"
+    gf = sa.gf_conjuncts(fg)
+    if gf is not None:
+        return False  # every D_j is a non-empty positive disjunction: all-true satisfies it
+    return _buchi_empty(fg, lim)
+
+
 def _buchi_empty(text: str, lim: Limits) -> bool:
     """Return whether the Büchi automaton of ``text`` accepts no word (time-bounded)."""
     import networkx as nx
@@ -634,9 +649,15 @@ def _queries(ctx: _Ctx, f: SpecFile, lim: Limits) -> list[tuple[Query, Path_]]:
         if not ok:
             continue
         try:
-            if _buchi_empty(phi, lim):
-                ctx.err(tpath, f"phi of {rq.name} is unsatisfiable: no infinite word satisfies "
-                        f"{phi}", "the query can never be served; fix the formula")
+            if _never_forever(phi, lim):
+                if _buchi_empty(phi, lim):
+                    ctx.err(tpath, f"phi of {rq.name} is unsatisfiable: no infinite word "
+                            f"satisfies {phi}", "the query can never be served; fix the formula")
+                else:
+                    ctx.err(tpath, f"phi of {rq.name} can hold, but FG({phi}) is unsatisfiable: "
+                            "no run keeps phi from some step on, which is what the planner "
+                            "must achieve while psi holds",
+                            "the query can never be served; fix the formula")
                 continue
         except TranslationLimit as exc:
             ctx.err(tpath, f"phi of {rq.name}: {exc.message}",
