@@ -140,15 +140,45 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
     return _complete(got, group, engine=engine, time_s=time.monotonic() - t0, extra=extra)
 
 
+def _symmetric(r: RobotTS) -> bool:
+    """Return whether every move of ``r`` can be undone (grids, undirected roadmaps)."""
+    return all(any(w == u for w, _ in r.moves[v]) for u, out in r.moves.items() for v, _ in out)
+
+
+def _gf_feasible(group: Sequence[RobotTS], gf: tuple[frozenset[str], ...]) -> bool:
+    """Decide ``GF(|D_1) & .. & GF(|D_k)`` on robots whose moves can all be undone.
+
+    Such a robot can shuttle forever between any cells it can reach, and the
+    robots move independently (the planner's joint system has no collision
+    constraint), so the conjunction has a lasso iff every ``D_j`` names a
+    proposition that some robot makes true on a cell it can reach.
+    """
+    seen: set[str] = set()
+    for r in group:
+        todo, reach = [r.start], {r.start}
+        while todo:
+            for v, _ in r.moves[todo.pop()]:
+                if v not in reach:
+                    reach.add(v)
+                    todo.append(v)
+        for n in reach:
+            seen |= r.label(n)
+    return all(d & seen for d in gf)
+
+
 def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAULT_LIMITS,
              cache: PlannerCache | None = None) -> bool:
     """Return whether some lasso of ``robots`` satisfies ``formula`` (product non-emptiness).
 
     Raise :class:`~ltlreact.errors.PlannerLimit` when a bound stops the check.
     """
+    from ltlreact.logic.spot_adapter import gf_conjuncts
     from ltlreact.planner.exact import nonempty
 
     group = _check_robots(robots)
+    gf = gf_conjuncts(formula)
+    if gf is not None and all(_symmetric(r) for r in group):
+        return _gf_feasible(group, gf)
     cache = DEFAULT_CACHE if cache is None else cache
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
     deadline = None if limits.time_limit_s is None else time.monotonic() + limits.time_limit_s
