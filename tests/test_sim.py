@@ -60,12 +60,17 @@ def test_surveillance_with_admissible_events_is_clean(policy, cache) -> None:
     report = monitor(res, SURV, "both")
     assert report.verdict == "satisfied" and report.safety == ()
     assert not [e for e in res.events if e["type"] == "assumption-broken"]
-    # phi3 (F follow) makes a UGV visit the intruder's neighbourhood on every loop; the
-    # response (follow for 2 consecutive steps) needs more than phi3 asks, so the plan
-    # may leave the intrusion on: the monitor still finds phi3 satisfied
-    near = {(1, 10), (0, 9)}
+    # the response to the intrusion (a UGV next to the intruder for one step) completes, so
+    # intrusion is back to normal and the loop no longer needs to follow: phi1 patrols again
+    done = [e for e in res.events if e["type"] == "response-complete"]
+    assert {e["sensor"] for e in done} == {"intrusion", "b3"}
     loop = res.trace[res.loop_start:]
-    assert any(tuple(s["robots"][r]) in near for s in loop for r in ("r1", "r2"))
+    assert all(s["sensors"] == {"b1": True, "b2": True, "b3": True, "intrusion": False}
+               for s in loop)
+    followed = next(e for e in res.events if e["type"] == "response-step")
+    near = {(1, 10), (0, 9)}
+    assert followed["sensor"] == "intrusion"
+    assert any(tuple(res.trace[followed["step"]]["robots"][r]) in near for r in ("r1", "r2"))
 
 
 def _omega1(res):

@@ -51,7 +51,9 @@ def test_surveillance_events() -> None:
     assert spec.events_path is not None
     ev = load_events(spec.events_path, spec)
     assert [e.step for e in ev] == [47, 60, 72, 78]
-    assert ev[0].set == {"intrusion": True} and ev[0].location == {"intrusion": (0, 9)}
+    # the intruder enters at the open corner (0, 10) (an entry) and moves to (0, 9)
+    assert ev[0].set == {"intrusion": True} and ev[0].location == {"intrusion": (0, 10)}
+    assert ev[1].set == {} and ev[1].location == {"intrusion": (0, 9)}
     assert ev[2].set == {"intrusion": False} and ev[2].location == {"intrusion": None}
     assert ev[3].set == {"b3": False}
 
