@@ -12,7 +12,13 @@ logged as ``assumption-broken`` (never an error).
 
 :class:`RandomSchedule` draws events online from a seeded generator, only
 ones the assumption allows (a normal sensor leaves normal; an intruder
-appears at an entry and moves to a neighbouring cell), up to a last step.
+appears at an entry and moves to a neighbouring cell; once its sensor is back
+to normal it is lost, and the next one appears at an entry), up to a last step.
+
+Locations (docs/spec-format.md, ``location``; the monitor reads them the same
+way): a location *appears* (null -> cell) only at an entry, *moves* (cell ->
+cell) only within ``moves``, whatever the sensor's value, and may be *lost*
+(cell -> null) at any time.
 """
 
 from __future__ import annotations
@@ -122,7 +128,6 @@ class Environment:
                                                    f"complete (step {j + 1} of "
                                                    f"{len(rule.response)} pending)"})
                 self.resets = tuple(x for x in self.resets if x != s)
-        changed = {s for s, v in event.set}
         for s, loc in event.location:
             if s not in self.locations:
                 raise LtlreactError(f"event at step {t} gives a location to sensor {s!r}, "
@@ -132,7 +137,7 @@ class Environment:
             self.locations[s] = loc
             if rule is None or not rule.entries or loc is None:
                 continue
-            if s in changed or before is None:
+            if before is None:
                 if loc not in rule.entries:
                     broken.append({"sensor": s, "why": f"appears at {_show(loc)}, which is not "
                                                        "an entry"})
@@ -179,7 +184,8 @@ class RandomSchedule:
     At each step ``1 <= t <= last``, each sensor at its ``normal`` value leaves
     it with probability ``rate``; a located sensor gets a random entry cell
     when it does, and while away from normal its location moves to a random
-    neighbouring cell with probability ``move_rate``.
+    neighbouring cell with probability ``move_rate``. A located sensor back at
+    normal first loses its location (null) before it may leave normal again.
     """
 
     def __init__(self, problem: Problem, *, seed: int, last: int, rate: float = 0.01,
@@ -202,7 +208,11 @@ class RandomSchedule:
         for s, rule in sorted(self.problem.environment.items()):
             here = env.locations.get(s)
             if env.values[s] == rule.normal:
-                if self.rng.random() < self.rate:
+                if rule.entries and here is not None:
+                    # the last intruder is gone: it is lost (null) before a new one can
+                    # appear at an entry (a cell -> entry change would be a jump)
+                    locs[s] = None
+                elif self.rng.random() < self.rate:
                     sets[s] = not rule.normal
                     if rule.entries:
                         locs[s] = self.rng.choice(rule.entries)
