@@ -127,16 +127,17 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
         if not use_spot:
             routes = ("own",)
     values = evaluate(spec.phi, word)
+    memo: dict[Formula, bool] = {}  # Spot's verdicts on this word: Phi reuses its queries'
     results = []
     for q in spec.queries:
         f = q.formula
         if lasso:
-            verdict = _lasso_verdict(f, word, values, routes, trace)
+            verdict = _lasso_verdict(f, word, values, routes, trace, memo)
         else:
             verdict = _ltl3(f, use_spot)
         results.append(_query_result(q, verdict, word, values, trace))
     if lasso:
-        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace)
+        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace, memo)
         mine = all(r.verdict == "satisfied" for r in results)
         if (phi_verdict == "satisfied") != mine:
             raise RouteDisagreement(
@@ -152,10 +153,11 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
 
 
 def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.bool_]],
-                   routes: tuple[str, ...], trace: Trace) -> str:
+                   routes: tuple[str, ...], trace: Trace,
+                   memo: dict[Formula, bool] | None = None) -> str:
     own = bool(values[f][0])
     if "spot" in routes:
-        theirs = spot_route.satisfies(f, word)
+        theirs = spot_route.satisfies(f, word, memo=memo)
         if "own" in routes and theirs != own:
             raise RouteDisagreement(
                 f"Spot says the trace {'satisfies' if theirs else 'violates'} "

@@ -23,6 +23,15 @@ the formula checked (:func:`compress`):
    query ``G(psi -> F(phi W !psi)) == (FG psi -> FG phi)`` is), the prefix is
    dropped: ``u v^omega |= f`` iff ``v^omega |= f``.
 
+A conjunction is checked conjunct by conjunct (``w |= f & g`` iff ``w |= f``
+and ``w |= g``), each against the automaton of its own negation, translated
+once per formula and cached, on a word over that conjunct's atoms only (the
+letters restricted to a conjunct's atoms are still full valuations of every
+atom it has). Checking ``Phi`` as one formula would instead pair the word over
+all of Phi's atoms with the union of every query's ``!Phi_i`` automaton: the
+product grows with the sum of all the automata times the word, for each query,
+and Phi's verdict is then computed twice.
+
 References: Spot 2.13 (``twa_word``, ``is_stutter_invariant``); Peled &
 Wilke, "Stutter-invariant temporal properties are expressible without the
 next-time operator", IPL 63(5), 1997.
@@ -79,13 +88,7 @@ def _formula(text: str) -> Any:
 
 @functools.lru_cache(maxsize=256)
 def _negated_automaton(f: Formula) -> Any:
-    """Return a Büchi automaton of ``!f``; for a conjunction, the union of its conjuncts'."""
-    if f.op == "and":
-        parts = [_negated_automaton(g) for g in f.args]
-        aut = parts[0]
-        for other in parts[1:]:
-            aut = spot.sum(aut, other)
-        return aut
+    """Return a Büchi automaton of ``!f``, translated once per formula."""
     return spot.translate(spot.formula.Not(_formula(to_spot(f))), "Buchi", "low")
 
 
@@ -179,11 +182,29 @@ def _letters(columns: list[NDArray[np.bool_]], n: int
     return np.asarray(inverse, dtype=np.int64).reshape(-1), letters
 
 
-def satisfies(f: Formula, word: Word) -> bool:
-    """Return Spot's verdict: whether the lasso ``word`` satisfies ``f``."""
+def satisfies(f: Formula, word: Word, *, memo: dict[Formula, bool] | None = None) -> bool:
+    """Return Spot's verdict: whether the lasso ``word`` satisfies ``f``.
+
+    A conjunction is decided conjunct by conjunct (first failing one stops).
+    ``memo`` keeps the verdicts found on this ``word`` (pass the same dict for
+    the same word only), so Phi after its queries costs nothing.
+    """
     _require()
     if word.loop_start is None:
         raise MonitorError("Spot's route needs a lasso word")
+    if memo is not None and f in memo:
+        return memo[f]
+    if f.op == "and":
+        verdict = all(satisfies(g, word, memo=memo) for g in f.args)
+    else:
+        verdict = _satisfies_one(f, word)
+    if memo is not None:
+        memo[f] = verdict
+    return verdict
+
+
+def _satisfies_one(f: Formula, word: Word) -> bool:
+    """Return whether ``word`` satisfies ``f``: one product with the automaton of ``!f``."""
     aut = _negated_automaton(f)
     atoms = sorted(f.atoms())
     start = word.loop_start
@@ -213,7 +234,10 @@ def satisfies(f: Formula, word: Word) -> bool:
 
 
 def is_valid(f: Formula) -> bool:
-    """Return whether every infinite word satisfies ``f``."""
+    """Return whether every infinite word satisfies ``f`` (a conjunction: every conjunct)."""
+    _require()
+    if f.op == "and":
+        return all(is_valid(g) for g in f.args)
     return bool(_negated_automaton(f).is_empty())
 
 

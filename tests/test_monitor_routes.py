@@ -132,3 +132,22 @@ def test_next_formula_is_not_stutter_compressed() -> None:
     f = Formula("X", (ap("p"),))
     assert satisfies(f, w) is True
     assert direct(f, w) is True
+
+
+@given(st.lists(temporal(PROPS), min_size=2, max_size=3), stuttering_words())
+def test_conjunction_is_checked_conjunct_by_conjunct(fs: list[Formula], w: Word) -> None:
+    f = Formula("and", tuple(fs))
+    memo: dict[Formula, bool] = {}
+    verdict = satisfies(f, w, memo=memo)
+    # the whole conjunction, translated at once, gives the same verdict
+    assert verdict == direct(f, w) == bool(evaluate(f, w)[f][0])
+    assert memo[f] == verdict
+    # the conjuncts checked before the first failing one are remembered
+    for g in fs:
+        if g in memo:
+            assert memo[g] == direct(g, w)
+        if not direct(g, w):
+            assert memo.get(g, False) is False
+            break
+    memo[f] = not verdict  # the memo is trusted: a stored verdict is returned as is
+    assert satisfies(f, w, memo=memo) is (not verdict)
