@@ -208,6 +208,8 @@ def _satisfies_one(f: Formula, word: Word) -> bool:
     aut = _negated_automaton(f)
     atoms = sorted(f.atoms())
     start = word.loop_start
+    if start is None:
+        raise MonitorError("Spot's route needs a lasso word")
     first = 0
     if _prefix_independent(f):  # u v^omega |= f  iff  v^omega |= f
         first, start = start, 0
