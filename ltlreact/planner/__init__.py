@@ -118,6 +118,10 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
                             hint="pass Objective(...) and Limits(...)")
     solve = _engine(engine)
     cache = DEFAULT_CACHE if cache is None else cache
+    if engine == "fast":  # gf-cover needs no automaton (FG(F u1 & .. & F u16) has 2^16 edges)
+        got_text = _fast_without_automaton(group, formula, objective, t0)
+        if got_text is not None:
+            return got_text
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
     t_translate = time.monotonic() - t0
     deadline = None if limits.time_limit_s is None else t0 + limits.time_limit_s
@@ -164,6 +168,26 @@ def _gf_feasible(group: Sequence[RobotTS], gf: tuple[frozenset[str], ...]) -> bo
         for n in reach:
             seen |= r.label(n)
     return all(d & seen for d in gf)
+
+
+def _fast_without_automaton(group: tuple[RobotTS, ...], formula: str, objective: Objective,
+                            t0: float) -> Plan | None:
+    """Return the fast engine's plan from the formula text alone, or None to translate."""
+    from ltlreact.logic import spot_adapter
+    from ltlreact.planner import fast
+
+    needed = needed_robots(group, spot_adapter.atoms(formula))
+    if not needed:
+        return None
+    try:
+        got = fast.solve_formula(needed, formula, objective=objective)
+    except fast.NotApplicable:
+        return None
+    except NoPlan as exc:
+        raise NoPlan(f"no plan for {spot_adapter.parse(formula)!r}: {exc.message}",
+                     queries=exc.queries, hint=exc.hint) from None
+    return _complete(got, group, engine="fast", time_s=time.monotonic() - t0,
+                     extra={"translate_s": 0.0, "formula": spot_adapter.parse(formula)})
 
 
 def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAULT_LIMITS,

@@ -9,8 +9,17 @@ checked preconditions make it exact, reported as ``Plan.stats["method"]``:
    specs, MT*'s phi5), on undirected uniform-cost robots whose stays cost 0
    or their move cost; used when the product is larger than
    :data:`SMALL_PRODUCT` states, where its combinatorial DP beats search.
-2. ``product``: the reference on-the-fly product search with Dijkstra
+2. ``keys`` (:mod:`ltlreact.planner.fast_keys`): any formula, on robots
+   whose stays are free and whose moves cost one ``mu_i``: the exact
+   key-cell abstraction with time-abstracted holds (MT*'s phi2); used when
+   the real product exceeds :data:`KEYS_MIN_PRODUCT` states. Its suffix cost
+   is proven optimal; its prefix is proven only when 0.
+3. ``product``: the reference on-the-fly product search with Dijkstra
    (:mod:`ltlreact.planner.exact`), for everything else.
+
+:func:`solve_formula` runs ``gf-cover`` on the formula text alone, so that
+:func:`ltlreact.planner.plan` need not translate formulas such as
+``FG(F u1 & .. & F u16)`` whose explicit automaton has 2^16 edges.
 
 >>> from ltlreact.ts import RobotTS
 >>> from ltlreact.planner.cache import PlannerCache
@@ -35,17 +44,23 @@ from ltlreact.logic.buchi import Buchi
 from ltlreact.planner import exact
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.fast_gf import NotApplicable, solve_gf
+from ltlreact.planner.fast_keys import NotApplicable as KeysNotApplicable
+from ltlreact.planner.fast_keys import solve_keys
 from ltlreact.planner.model import DEFAULT_LIMITS, DEFAULT_OBJECTIVE, Limits, Objective, Plan
 from ltlreact.planner.product import reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["solve", "METHODS", "SMALL_PRODUCT"]
+__all__ = ["solve", "solve_formula", "NotApplicable", "METHODS", "SMALL_PRODUCT",
+           "KEYS_MIN_PRODUCT"]
 
 ENGINE = "fast"
 #: The methods of the portfolio, in the order they are tried.
-METHODS = ("gf-cover", "product")
+METHODS = ("gf-cover", "keys", "product")
 #: Products up to this many (joint state, Büchi state) pairs skip gf-cover (0: never skip).
 SMALL_PRODUCT = 0
+#: ``keys`` is tried only on real products larger than this (below, exact is quick and
+#: also minimises the prefix at the product level).
+KEYS_MIN_PRODUCT = 200_000
 
 
 def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
@@ -89,6 +104,12 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
                 tried.append(f"gf-cover: {exc}")
         else:
             tried.append("gf-cover: not a conjunction of GF")
+    if "keys" in methods and objective.kind == "suffix-then-prefix" and (
+            "product" not in methods or _product_size(robots, buchi) > KEYS_MIN_PRODUCT):
+        try:
+            return _keys_plan(robots, buchi, objective, limits, deadline, t0)
+        except KeysNotApplicable as exc:
+            tried.append(f"keys: {exc}")
     if "product" not in methods:
         raise NotApplicable("; ".join(tried) or "no method applies")
     try:
@@ -135,3 +156,52 @@ def _gf_plan(robots: tuple[RobotTS, ...], conj: tuple[frozenset[str], ...],
                       cost_prefix=cost_pre, cost_suffix=cost_suf, objective=objective.kind,
                       engine=ENGINE, optimal=sol.prefix_optimal, gap=0.0,
                       time_s=time.monotonic() - t0, stats=stats, beta=objective.beta)
+
+
+@functools.lru_cache(maxsize=1024)
+def _prefix_independent(formula: str) -> bool:
+    """Return whether ``formula`` is equivalent to ``X formula`` (no finite prefix matters)."""
+    return spot_adapter.are_equivalent(formula, f"X({formula})")
+
+
+def _keys_plan(robots: tuple[RobotTS, ...], buchi: Buchi, objective: Objective,
+               limits: Limits, deadline: float | None, t0: float) -> Plan:
+    sol = solve_keys(robots, buchi, max_states=limits.max_states, deadline=deadline,
+                     prefix_independent=_prefix_independent(buchi.formula))
+    cost_pre = 0
+    cost_suf = 0
+    for r, pre, suf in zip(robots, sol.prefix, sol.suffix, strict=True):
+        path = list(pre) + [suf[0]]
+        cost_pre += sum(_cost(r, a, b) for a, b in zip(path, path[1:], strict=False))
+        cyc = list(suf) + [suf[0]]
+        cost_suf += sum(_cost(r, a, b) for a, b in zip(cyc, cyc[1:], strict=False))
+    stats: dict[str, int | float | str] = {
+        "method": "keys", "abstract_states": sol.abstract_states,
+        "abstract_edges": sol.abstract_edges, "prefix_optimal": int(sol.prefix_optimal),
+        "lower_bound": float(cost_suf), "search_s": time.monotonic() - t0}
+    if not sol.prefix_optimal:
+        stats["note"] = "suffix cost proven optimal; the prefix is the best entry found"
+    return Plan.build(robots=[r.name for r in robots],
+                      prefix={r.name: p for r, p in zip(robots, sol.prefix, strict=True)},
+                      suffix={r.name: s for r, s in zip(robots, sol.suffix, strict=True)},
+                      cost_prefix=cost_pre, cost_suffix=cost_suf, objective=objective.kind,
+                      engine=ENGINE, optimal=sol.prefix_optimal, gap=0.0,
+                      time_s=time.monotonic() - t0, stats=stats, beta=objective.beta)
+
+
+def solve_formula(robots: Sequence[RobotTS], formula: str, *,
+                  objective: Objective = DEFAULT_OBJECTIVE) -> Plan:
+    """Return the ``gf-cover`` plan of ``formula`` without translating it.
+
+    ``robots`` are those with a proposition of ``formula``. Raise
+    :class:`NotApplicable` when ``gf-cover`` does not apply (then translate
+    and call :func:`solve`) and :class:`~ltlreact.errors.NoPlan` when a
+    conjunct cannot be served.
+    """
+    t0 = time.monotonic()
+    if objective.kind != "suffix-then-prefix":
+        raise NotApplicable("gf-cover minimises the paper's objective only")
+    conj = _gf_conjuncts(formula)
+    if conj is None:
+        raise NotApplicable("not a conjunction of GF")
+    return _gf_plan(tuple(robots), conj, objective, t0)
