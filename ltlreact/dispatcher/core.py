@@ -1,24 +1,40 @@
 """Dispatcher: plans to collision-free, timed, one-step-at-a-time trajectories.
 
-Singh & Saha (Sec. III, Fig. 2) let a dispatcher refine the manager's plans
-into collision-free trajectories and send them incrementally; the paper cites
-cooperative pathfinding (D. Silver, "Cooperative Pathfinding", AIIDE 2005)
-for it. Here every time step the dispatcher proposes each robot's next plan
-state and resolves conflicts with a one-step reservation table keyed by
-``(layer, cell)`` (vertex conflicts) and ``(layer, from, to)`` (swaps, the
-edge conflicts): robots of different layers never conflict. A group's plan
-advances *joint state by joint state*: when a robot of one group must wait
-for a robot of another group, its whole group waits (the group's joint word
-only stutters, which keeps every X-free formula of the plan); when two robots
-of the same group conflict, one waits and the group catches up before taking
-its next joint step. Priority goes to the group that has waited longest
-(then to the lower group index), so no group starves behind another.
+Singh & Saha (Sec. III, Fig. 2) let a dispatcher refine the manager's
+high-level plans into low-level collision-free trajectories and cite
+cooperative pathfinding for it (D. Silver, "Cooperative Pathfinding",
+AIIDE 2005). The planner ignores collisions, so a plan may ask two robots to
+share a cell or to swap cells in one step. Here a plan's joint states are
+*waypoints*: a group's robots head for the next joint state of their plan,
+and the group moves on to the following one when every robot of the group
+stands on its cell of it *at the same step* (so every joint state of the
+plan is visited, whole, in plan order).
 
-A group blocked for ``deadlock_after`` steps is reported (one ``deadlock``
-record per episode, naming the robots in the way); a robot without a task
-(its group has no active query) that blocks another group steps aside to a
-free neighbouring cell. The dispatcher's whole state is :meth:`snapshot`,
-which the simulator hashes for lasso detection.
+Every time step each robot proposes one action (the next waypoint if it is
+one move away, else a step along a shortest path to it). When the proposals
+collide, the dispatcher runs windowed cooperative A* (WHCA*): robots in
+priority order search space-time paths of ``window`` steps to their
+waypoints against a reservation table of the paths already chosen, keyed by
+``(layer, cell, t)`` (vertex conflicts) and ``(layer, from, to, t)`` (edge
+conflicts, i.e. swaps); robots of different layers never conflict. So a
+robot steps aside or detours instead of waiting forever, and only the first
+step of each path is executed (the search is redone the next step). A final
+pass makes any robot whose step still conflicts wait (collision freedom
+never depends on the search).
+
+Priorities: robots with a plan before robots without; the group that has
+waited longest first; robots still heading for their waypoint before robots
+parked on theirs (a parked robot may be pushed aside and comes back); then
+group and robot order, rotated while some group is blocked, so no robot
+keeps the lowest priority forever (livelock). Robots of a group waiting for a
+plan (or whose planning failed) hold position and are never pushed: the
+next plan starts from their cells. Robots of a group without a task (idle)
+are pushed aside (a ``sidestep`` record).
+
+A group that makes no progress (neither reaches its next joint state nor
+gets closer to it) for ``deadlock_after`` steps is reported: one
+``deadlock`` record per episode, naming the robots in the way. The whole
+state is :meth:`snapshot` (hashable; the simulator's lasso detection).
 
 >>> from ltlreact.ts import RobotTS
 >>> line = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 3] for x in range(3)}
@@ -29,10 +45,26 @@ which the simulator hashes for lasso detection.
 >>> d.load("g2", ("b",), (), (((2, 0),), ((1, 0),)))
 >>> d.step()["a"], d.cells["b"]     # both want (1, 0): g1 has the lower index
 ((1, 0), (2, 0))
+
+Two robots of one group asked to swap cells (the planner allows it) get
+past each other through a free cell:
+
+>>> sq = {(x, y): [((x + dx, y + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+...                if 0 <= x + dx < 2 and 0 <= y + dy < 2] for x in range(2) for y in range(2)}
+>>> r1 = RobotTS.build("r1", sq, start=(0, 0), stay_cost=0, labels={})
+>>> r2 = RobotTS.build("r2", sq, start=(1, 0), stay_cost=0, labels={})
+>>> d = Dispatcher({"r1": r1, "r2": r2}, {"g": ("r1", "r2")})
+>>> d.load("g", ("r1", "r2"), (), (((0, 0), (1, 0)), ((1, 0), (0, 0))))
+>>> [tuple(d.step().values()) for _ in range(3)]
+[((1, 0), (1, 1)), ((1, 0), (0, 1)), ((1, 0), (0, 0))]
+>>> d.position("g")
+(1, 0)
 """
 
 from __future__ import annotations
 
+import heapq
+from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -42,13 +74,17 @@ from ltlreact.ts import Node, RobotTS
 
 __all__ = ["Dispatcher", "GroupTrack"]
 
+_FAR = 1 << 30
+
 
 @dataclass
 class GroupTrack:
     """A group's plan and where its robots are in it.
 
-    The robots are at ``seq[index]`` (``seq = prefix + suffix``); ``arrived``
-    robots have already reached ``seq[index + 1]``.
+    The group last reached ``seq[index]`` (``seq = prefix + suffix``) and
+    heads for ``seq[next_index]``; ``arrived`` robots stand on their cell of
+    it now (empty right after a joint state was reached); ``best`` is the
+    least total distance to it seen since (progress, for deadlock detection).
     """
 
     robots: tuple[str, ...]
@@ -57,6 +93,7 @@ class GroupTrack:
     index: int = 0
     arrived: frozenset[str] = frozenset()
     loops: int = 0
+    best: int | None = None
 
     @property
     def next_index(self) -> int:
@@ -73,18 +110,32 @@ class GroupTrack:
         """Return whether the plan never moves (a one-state suffix, no prefix)."""
         return len(self.seq) == 1
 
+    @property
+    def target(self) -> tuple[Node, ...]:
+        """Return the joint state the robots head for."""
+        return self.seq[0] if self.stays else self.seq[self.next_index]
+
 
 class Dispatcher:
     """Collision-free step-by-step execution of the groups' plans (see the module)."""
 
     def __init__(self, robots: Mapping[str, RobotTS], groups: Mapping[str, Sequence[str]], *,
-                 deadlock_after: int = 8, sidestep: bool = True) -> None:
-        if deadlock_after < 1:
-            raise LtlreactError(f"deadlock_after={deadlock_after} is invalid",
-                                hint="pass deadlock_after >= 1")
+                 deadlock_after: int = 8, sidestep: bool = True, window: int = 8) -> None:
+        if isinstance(deadlock_after, bool) or not isinstance(deadlock_after, int) \
+                or deadlock_after < 1:
+            raise LtlreactError(f"deadlock_after={deadlock_after!r} is invalid",
+                                hint="pass an integer deadlock_after >= 1")
+        if isinstance(window, bool) or not isinstance(window, int) or window < 1:
+            raise LtlreactError(f"window={window!r} is invalid",
+                                hint="pass an integer window >= 1 (steps of look-ahead)")
         self.robots = dict(robots)
+        self.names = tuple(self.robots)
         self.group_robots = {g: tuple(rs) for g, rs in groups.items()}
         self.group_of = {r: g for g, rs in self.group_robots.items() for r in rs}
+        for r in self.group_of:
+            if r not in self.robots:
+                raise LtlreactError(f"group {self.group_of[r]} names unknown robot {r!r}",
+                                    hint="group the dispatcher's robots")
         self.order = tuple(self.group_robots)
         self.cells: dict[str, Node] = {r: ts.start for r, ts in self.robots.items()}
         self.tracks: dict[str, GroupTrack | None] = {g: None for g in self.order}
@@ -92,8 +143,15 @@ class Dispatcher:
         self.waited: dict[str, int] = {g: 0 for g in self.order}
         self.deadlock_after = deadlock_after
         self.sidestep = sidestep
+        self.window = window
+        self.turn = 0
         self.log: list[dict[str, Any]] = []
+        #: counters (not part of the state): cooperative searches, detour steps, sidesteps
+        self.stats: dict[str, int] = {"searches": 0, "detour_steps": 0, "sidesteps": 0,
+                                      "waits_forced": 0}
         self._reported: set[str] = set()
+        self._dist: dict[tuple[str, Node], dict[Node, int]] = {}
+        self._back: dict[str, dict[Node, list[Node]]] = {}
 
     # -- what the manager calls ------------------------------------------------------------
     def load(self, group: str, robots: Sequence[str], joint_prefix: Sequence[Sequence[Node]],
@@ -107,6 +165,12 @@ class Dispatcher:
         if not joint_suffix:
             raise LtlreactError(f"plan for {group} has an empty suffix",
                                 hint="a plan's suffix holds at least one joint state")
+        for k, js in enumerate(seq):
+            for r, c in zip(robots, js, strict=False):
+                if c not in self.robots[r].moves:
+                    raise LtlreactError(f"plan for {group}: joint state {k} puts {r} on "
+                                        f"{c!r}, which is not a node of its system",
+                                        hint="plan on the robots' transition systems")
         here = tuple(self.cells[r] for r in robots)
         if seq[0] != here:
             raise LtlreactError(f"plan for {group} starts at {seq[0]}, its robots are at {here}",
@@ -132,123 +196,272 @@ class Dispatcher:
         tr = self.tracks[group]
         return None if tr is None else (tr.index, tr.loops)
 
+    # -- distances (true-distance heuristic, Silver's "reverse" search, cached) -------------
+    def distances(self, robot: str, goal: Node) -> Mapping[Node, int]:
+        """Return the number of moves from every cell to ``goal`` for ``robot`` (reachable ones)."""
+        key = (robot, goal)
+        out = self._dist.get(key)
+        if out is None:
+            back = self._back.get(robot)
+            if back is None:
+                back = {}
+                for u, succ in self.robots[robot].moves.items():
+                    for v, _ in succ:
+                        back.setdefault(v, []).append(u)
+                self._back[robot] = back
+            out = {goal: 0}
+            queue = deque([goal])
+            while queue:
+                v = queue.popleft()
+                for u in back.get(v, ()):
+                    if u not in out:
+                        out[u] = out[v] + 1
+                        queue.append(u)
+            self._dist[key] = out
+        return out
+
+    def _d(self, robot: str, cell: Node, goal: Node) -> int:
+        return self.distances(robot, goal).get(cell, _FAR)
+
     # -- one time step ---------------------------------------------------------------------
-    def _priority(self) -> list[str]:
-        return sorted(self.order, key=lambda g: (-self.waited[g], self.order.index(g)))
+    def _goals(self) -> dict[str, Node | None]:
+        """Return each robot's goal cell; None for a robot that must hold position."""
+        goals: dict[str, Node | None] = {}
+        for r in self.names:
+            g = self.group_of.get(r)
+            if g is None or (self.tracks[g] is None and self.idle[g]):
+                goals[r] = self.cells[r] if self.sidestep else None
+            elif self.tracks[g] is None:
+                goals[r] = None
+        for tr in self.tracks.values():
+            if tr is not None:
+                for r, c in zip(tr.robots, tr.target, strict=False):
+                    # a robot that visited its waypoint parks wherever it is now
+                    goals[r] = self.cells[r] if r in tr.arrived else c
+        return goals
+
+    def _priority(self, goals: Mapping[str, Node | None]) -> list[str]:
+        n_g, n_r = max(1, len(self.order)), max(1, len(self.names))
+
+        def key(r: str) -> tuple[int, int, int, int, int]:
+            g = self.group_of.get(r)
+            busy = g is not None and self.tracks[g] is not None
+            gi = (self.order.index(g) - self.turn) % n_g if g is not None else n_g
+            return (0 if busy else 1, -self.waited.get(g, 0) if g else 0,
+                    1 if self.cells[r] == goals[r] else 0, gi,
+                    (self.names.index(r) - self.turn) % n_r)
+        return sorted((r for r in self.names if goals[r] is not None), key=key)
+
+    def _greedy(self, r: str, goal: Node, occupied: set[tuple[str, Node]]) -> Node:
+        here = self.cells[r]
+        if here == goal:
+            return here
+        dist = self.distances(r, goal)
+        layer = self.robots[r].layer
+        best, best_key = here, (dist.get(here, _FAR), 1)
+        for n, _ in self.robots[r].moves[here]:
+            k = (dist.get(n, _FAR), 1 if (layer, n) in occupied else 0)
+            if k < best_key:
+                best, best_key = n, k
+        return best
 
     def step(self) -> dict[str, Node]:
         """Move every robot one step (or keep it), collision-free; return the new cells."""
-        want: dict[str, Node] = dict(self.cells)
-        moving: set[str] = set()
-        for _g, tr in self.tracks.items():
-            if tr is None or tr.stays:
-                continue
-            nxt = tr.seq[tr.next_index]
-            for r, c in zip(tr.robots, nxt, strict=False):
-                if r not in tr.arrived and c != self.cells[r]:
-                    want[r] = c
-                    moving.add(r)
-        rank = {g: i for i, g in enumerate(self._priority())}
-        if self.sidestep:
-            self._sidestep(want, moving, rank)
-        blocked_by: dict[str, set[str]] = {}
-        while True:
-            conflict = self._first_conflict(want, moving, rank)
-            if conflict is None:
-                break
-            loser, winner = conflict
-            blocked_by.setdefault(self.group_of.get(loser, loser), set()).add(winner)
-            lg = self.group_of.get(loser)
-            wg = self.group_of.get(winner)
-            if lg is not None and lg != wg:
-                tr = self.tracks[lg]
-                victims = [r for r in (tr.robots if tr else (loser,)) if r in moving]
-            else:
-                victims = [loser]
-            for r in victims:
-                want[r] = self.cells[r]
-                moving.discard(r)
-        self._advance(want, blocked_by)
+        goals = self._goals()
+        order = self._priority(goals)
+        occupied = {(self.robots[o].layer, c) for o, c in self.cells.items()}
+        want = dict(self.cells)
+        for r in order:
+            g = goals[r]
+            if g is not None:
+                want[r] = self._greedy(r, g, occupied)
+        if self._conflict(want, order) is not None:
+            self.stats["searches"] += 1
+            want = self._cooperative(goals, order)
+        blocked_by = self._resolve(want, order)
+        for r in order:
+            c, g = self.cells[r], goals[r]
+            if want[r] != c and g == c:
+                self.stats["sidesteps"] += 1
+                self.log.append({"type": "sidestep", "robot": r, "from": c, "to": want[r]})
+            elif want[r] != c and want[r] != g and g is not None and \
+                    self._d(r, want[r], g) >= self._d(r, c, g):
+                self.stats["detour_steps"] += 1
+        self._advance(want, goals, blocked_by)
         self.cells = want
+        if any(w >= self.deadlock_after for w in self.waited.values()):
+            self.turn = (self.turn + 1) % (max(1, len(self.order)) * max(1, len(self.names)))
         return dict(want)
 
-    def _sidestep(self, want: dict[str, Node], moving: set[str], rank: dict[str, int]) -> None:
-        targets = {(self.robots[r].layer, want[r]) for r in moving}
-        for r, c in self.cells.items():
-            g = self.group_of.get(r)
-            if r in moving or (g is not None and not self.idle[g]):
-                continue
-            layer = self.robots[r].layer
-            if (layer, c) not in targets:
-                continue
-            taken = {(self.robots[o].layer, want[o]) for o in self.robots} | targets
-            for n, _ in self.robots[r].moves[c]:
-                if (layer, n) not in taken:
-                    want[r] = n
-                    moving.add(r)
-                    targets.add((layer, n))
-                    self.log.append({"type": "sidestep", "robot": r, "from": c, "to": n})
-                    break
-
-    def _key(self, r: str, rank: dict[str, int]) -> tuple[int, int, str]:
-        g = self.group_of.get(r)
-        return (rank.get(g, len(rank)) if g else len(rank), 0, r)
-
-    def _first_conflict(self, want: dict[str, Node], moving: set[str],
-                        rank: dict[str, int]) -> tuple[str, str] | None:
+    def _conflict(self, want: Mapping[str, Node], order: Sequence[str]
+                  ) -> tuple[str, str] | None:
+        """Return ``(loser, winner)`` of the first vertex or swap conflict of ``want``."""
+        rank = {r: i for i, r in enumerate(order)}
+        low = len(order)
         at: dict[tuple[str, Node], str] = {}
-        for r in sorted(want, key=lambda x: self._key(x, rank)):
+        for r in sorted(want, key=lambda x: (rank.get(x, low), x)):
             key = (self.robots[r].layer, want[r])
             other = at.get(key)
             if other is None:
                 at[key] = r
                 continue
-            # two robots want the same cell: a mover yields; of two movers, the later
-            if r in moving:
+            # two robots want one cell: a mover yields to a robot that stays
+            if want[r] != self.cells[r]:
                 return r, other
             return other, r
-        for r in sorted(moving, key=lambda x: self._key(x, rank)):
-            layer = self.robots[r].layer
-            o = at.get((layer, self.cells[r]))
-            if o is not None and o != r and o in moving and want[r] == self.cells[o]:
-                loser = max((r, o), key=lambda x: self._key(x, rank))
+        for r in sorted(want, key=lambda x: (rank.get(x, low), x)):
+            if want[r] == self.cells[r]:
+                continue
+            o = at.get((self.robots[r].layer, self.cells[r]))
+            if o is not None and o != r and want[o] != self.cells[o] \
+                    and want[o] == self.cells[r] and want[r] == self.cells[o]:
+                loser = max((r, o), key=lambda x: (rank.get(x, low), x))
                 return loser, (o if loser == r else r)
         return None
 
-    def _advance(self, want: Mapping[str, Node], blocked_by: Mapping[str, set[str]]) -> None:
-        for g, tr in self.tracks.items():
-            if tr is None or tr.stays:
+    def _resolve(self, want: dict[str, Node], order: Sequence[str]) -> dict[str, set[str]]:
+        """Make robots wait until ``want`` is collision-free; return who blocked whom."""
+        blocked_by: dict[str, set[str]] = {}
+        while True:
+            conflict = self._conflict(want, order)
+            if conflict is None:
+                return blocked_by
+            loser, winner = conflict
+            blocked_by.setdefault(loser, set()).add(winner)
+            want[loser] = self.cells[loser]
+            self.stats["waits_forced"] += 1
+
+    def _cooperative(self, goals: Mapping[str, Node | None], order: Sequence[str]
+                     ) -> dict[str, Node]:
+        """Return every robot's first step of a windowed cooperative A* (WHCA*) round."""
+        vertex: set[tuple[str, Node, int]] = set()
+        edge: set[tuple[str, Node, Node, int]] = set()
+        static = {(self.robots[r].layer, self.cells[r]) for r in self.names
+                  if goals[r] is None}
+        occupied = {(self.robots[o].layer, c) for o, c in self.cells.items()}
+        want = dict(self.cells)
+        w = self.window
+        for r in order:
+            goal = goals[r]
+            if goal is None:
                 continue
-            nxt = tr.seq[tr.next_index]
-            arrived = frozenset(r for r, c in zip(tr.robots, nxt, strict=False) if want[r] == c)
-            progressed = arrived != tr.arrived
+            path = self._search(r, goal, vertex, edge, static, occupied)
+            layer = self.robots[r].layer
+            for t in range(1, w + 1):
+                c = path[min(t, len(path) - 1)]
+                vertex.add((layer, c, t))
+                if t < len(path):
+                    edge.add((layer, path[t - 1], c, t))
+            want[r] = path[1] if len(path) > 1 else path[0]
+        return want
+
+    def _search(self, r: str, goal: Node, vertex: set[tuple[str, Node, int]],
+                edge: set[tuple[str, Node, Node, int]], static: set[tuple[str, Node]],
+                occupied: set[tuple[str, Node]]) -> list[Node]:
+        """Return a space-time path of ``r`` from its cell toward ``goal`` (``[cell]``: wait)."""
+        ts = self.robots[r]
+        layer = ts.layer
+        start = self.cells[r]
+        dist = self.distances(r, goal)
+        if start not in dist:          # the goal is out of reach: stay (if one can)
+            goal, dist = start, self.distances(r, start)
+        w = self.window
+
+        def settled(c: Node, t: int) -> bool:
+            return c == goal and all((layer, c, u) not in vertex for u in range(t + 1, w + 1))
+
+        if settled(start, 0) and (layer, start, 1) not in vertex:
+            return [start]
+        heap: list[tuple[int, int, int, Node, int]] = [(dist[start], dist[start], 0, start, 0)]
+        cost: dict[tuple[Node, int], int] = {(start, 0): 0}
+        parent: dict[tuple[Node, int], tuple[Node, int]] = {}
+        tie = 0
+        while heap:
+            _f, _h, _tie, c, t = heapq.heappop(heap)
+            g = cost[(c, t)]
+            if t == w or (t > 0 and settled(c, t)):
+                path = [c]
+                node = (c, t)
+                while node in parent:
+                    node = parent[node]
+                    path.append(node[0])
+                return path[::-1]
+            nt = t + 1
+            for n in (c, *(m for m, _ in ts.moves[c])):
+                if (layer, n) in static or (layer, n, nt) in vertex or n not in dist:
+                    continue
+                if n != c and (layer, n, c, nt) in edge:
+                    continue
+                ng = g + 1 + (1 if n != c and n != goal and (layer, n) in occupied else 0)
+                if cost.get((n, nt), _FAR) <= ng:
+                    continue
+                cost[(n, nt)] = ng
+                parent[(n, nt)] = (c, t)
+                tie += 1
+                heapq.heappush(heap, (ng + dist[n], dist[n], tie, n, nt))
+        return [start]
+
+    def _advance(self, want: Mapping[str, Node], goals: Mapping[str, Node | None],
+                 blocked_by: Mapping[str, set[str]]) -> None:
+        for g, tr in self.tracks.items():
+            if tr is None:
+                continue
+            if tr.stays:
+                self.waited[g] = 0
+                continue
+            target = tr.target
+            arrived = tr.arrived | frozenset(r for r, c in zip(tr.robots, target, strict=False)
+                                             if want[r] == c)
             if len(arrived) == len(tr.robots):
                 if tr.next_index <= tr.index:
                     tr.loops += 1
                 tr.index = tr.next_index
                 tr.arrived = frozenset()
-                if tr.index == len(tr.seq) - 1:
-                    pass
-            else:
-                tr.arrived = arrived
-            if progressed:
+                tr.best = None
                 self.waited[g] = 0
                 self._reported.discard(g)
-            else:
-                self.waited[g] = min(self.waited[g] + 1, self.deadlock_after)
-                if self.waited[g] >= self.deadlock_after and g not in self._reported:
-                    self._reported.add(g)
-                    self.log.append({"type": "deadlock", "group": g,
-                                     "blocked_by": sorted(blocked_by.get(g, ())),
-                                     "waited": self.deadlock_after,
-                                     "cells": {r: self.cells[r] for r in tr.robots}})
+                continue
+            tr.arrived = arrived
+            total = sum(min(self._d(r, want[r], c), len(self.robots[r].moves))
+                        for r, c in zip(tr.robots, target, strict=False) if r not in arrived)
+            if tr.best is None or total < tr.best:
+                tr.best = total
+                self.waited[g] = 0
+                self._reported.discard(g)
+                continue
+            self.waited[g] = min(self.waited[g] + 1, self.deadlock_after)
+            if self.waited[g] >= self.deadlock_after and g not in self._reported:
+                self._reported.add(g)
+                self.log.append({"type": "deadlock", "group": g,
+                                 "blocked_by": self._in_the_way(tr, want, goals, blocked_by),
+                                 "waited": self.deadlock_after,
+                                 "cells": {r: self.cells[r] for r in tr.robots},
+                                 "target": {r: c for r, c in zip(tr.robots, target,
+                                                                 strict=False)}})
+
+    def _in_the_way(self, tr: GroupTrack, want: Mapping[str, Node],
+                    goals: Mapping[str, Node | None],
+                    blocked_by: Mapping[str, set[str]]) -> list[str]:
+        out: set[str] = set()
+        where = {(self.robots[o].layer, c): o for o, c in want.items()}
+        for r in tr.robots:
+            out |= blocked_by.get(r, set())
+            g = goals[r]
+            if g is None or want[r] == g or r in tr.arrived:
+                continue
+            nxt = self._greedy(r, g, set())
+            o = where.get((self.robots[r].layer, nxt))
+            if o is not None and o != r:
+                out.add(o)
+        return sorted(out)
 
     def snapshot(self) -> tuple[Any, ...]:
         """Return the dispatcher's whole state as a hashable value."""
         tracks = tuple(
-            None if tr is None else (tr.robots, tr.seq, tr.loop_start, tr.index, tr.arrived)
+            None if tr is None else (tr.robots, tr.seq, tr.loop_start, tr.index, tr.arrived,
+                                     tr.best)
             for tr in (self.tracks[g] for g in self.order))
-        return (tuple(sorted(self.cells.items())), tracks,
+        return (tuple(sorted(self.cells.items(), key=lambda kv: kv[0])), tracks,
                 tuple(self.idle[g] for g in self.order),
                 tuple(self.waited[g] for g in self.order),
-                tuple(sorted(self._reported)))
+                tuple(sorted(self._reported)), self.turn)
