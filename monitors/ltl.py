@@ -1,9 +1,16 @@
-"""LTL formulas as plain immutable trees: parsing, printing, Boolean evaluation.
+r"""LTL formulas as plain immutable trees: parsing, printing, Boolean evaluation.
 
-The parser reads Spot's infix syntax (the operator precedence and the compact
-forms ``Fp1``/``GFa`` of Spot 2.13's lexer) and the paper's symbols
-``□ ◇ ○ ∧ ∨ ¬ ⇒``; :func:`to_spot` prints a fully parenthesised formula with
-every atomic proposition quoted, so Spot reads back exactly the same tree.
+The parser reads LTL as Spot 2.13's infix parser (``spot.parse_infix_psl``)
+does: its lexer is emulated rule for rule, so runs of unary operators glued to
+a name or a parenthesis split as in Spot (``FG(p1)`` is ``F G p1``,
+``GF(a & b)`` is ``G F (a & b)``, ``Fp1`` is ``F p1``, ``FG1`` is ``F G1``,
+``F1`` is a name, ``p Ua`` is ``p U a``), with Spot's operator spellings
+(``&& * /\ || + \/ ^ => --> <=> V =0 =1 () [] <>``) and the paper's symbols
+``□ ◇ ○ ∧ ∨ ¬ ⇒``. PSL/SERE operators (``{...}``, ``;``, ``[*]``, ``X[n]``)
+are rejected. What Spot's infix parser rejects is rejected too; unlike
+``spot.formula`` there is no fallback to the LBT prefix syntax (which reads a
+lone ``FG`` as an atom). :func:`to_spot` prints a fully parenthesised formula
+with every atomic proposition quoted, so Spot reads back exactly the same tree.
 
 Precedence, lowest first: ``-> <->`` (right associative), ``|``, ``xor``,
 ``&``, ``U W R M`` (right associative), then the prefix operators ``! X F G``.
@@ -45,13 +52,6 @@ __all__ = [
 UNARY = ("not", "X", "F", "G")
 #: Binary operators (``and``/``or`` are n-ary).
 BINARY = ("U", "W", "R", "M", "implies", "equiv", "xor")
-
-_SYMBOLS = {
-    "□": " G ", "◻": " G ", "◇": " F ", "⋄": " F ", "◊": " F ", "○": " X ", "◯": " X ",
-    "∧": " & ", "∨": " | ", "¬": " ! ", "⇒": " -> ", "→": " -> ", "⇔": " <-> ",
-    "↔": " <-> ", "⊤": " true ", "⊥": " false ",
-}
-
 
 @dataclass(frozen=True)
 class Formula:
@@ -158,64 +158,100 @@ def to_spot(f: Formula) -> str:
     >>> to_spot(parse("G(a -> F(b W !a))"))
     'G("a" -> F("b" W !"a"))'
     """
-    return _show(f, lambda n: f'"{n}"')
+    return _show(f, lambda n: '"' + n.replace("\\", "\\\\").replace('"', '\\"') + '"')
 
 
 # --------------------------------------------------------------------- parser
 
-_TOKEN = re.compile(r"""
-    (?P<ws>\s+)
-  | (?P<quoted>"[^"]*")
-  | (?P<ident>[A-Za-z_][A-Za-z0-9_.]*)
-  | (?P<num>[01](?![A-Za-z0-9_]))
-  | (?P<op><->|<=>|->|=>|&&|\|\||[!~&|^()]|\[\]|<>)
-""", re.VERBOSE)
+# Spot 2.13's infix lexer (spot/parsetl/scantl.ll), rule for rule, for LTL:
+# at each position the longest match wins, ties go to the earlier rule. After
+# an atomic proposition or ")" the lexer is in its "not_prop" state, where a
+# name may not start with F G X M R U V W nor have F G X as second letter (so
+# "p Ua" is "p U a"); elsewhere a name may not start with F G X unless a digit
+# follows (so "FG(a)" is "F G a", "Fp1" is "F p1", "FG1" is "F G1", "F1" is a
+# name). Every other token sends the lexer back to its initial state.
+_INIT, _NOT_PROP = 0, 1
 
-_KEYWORDS = {"true": "true", "false": "false", "U": "U", "W": "W", "R": "R", "M": "M",
-             "V": "R", "xor": "xor", "X": "X", "F": "F", "G": "G"}
+_SPOT_RULES: tuple[tuple[str, str, int | None], ...] = (
+    # (regular expression, token kind, state after; None keeps the state)
+    (r"\(", "(", _INIT),
+    (r"\)", ")", _NOT_PROP),
+    (r"1|[tT][rR][uU][eE]", "true", _INIT),
+    (r"0|[fF][aA][lL][sS][eE]", "false", _INIT),
+    (r"!|~|¬", "!", _INIT),
+    (r"first_match|##|\[\]->|\|->|↦|\[\]=>|\|=>|⤇|<>->|◇->|⋄->|♢->|<>=>|◇=>|⋄=>|♢=>"
+     r"|;|:|\[\*|\[\+\]|\[:|\[=|\[->|\[-->|\[→|\[⟶|\{|\}|Ⓧ|̅|̄", "psl", _INIT),
+    (r"\|\||\||\+|\\/|∨|∪", "|", _INIT),
+    (r"&&|/\\|∧|∩|&|\*", "&", _INIT),
+    (r"\^|xor|⊕", "xor", _INIT),
+    (r"->|-->|→|⟶|=>|⇒|⟹", "->", _INIT),
+    (r"<->|<-->|↔|<=>|⇔", "<->", _INIT),
+    (r"[XFG][ \t\n\r]*\[(?!\])", "psl", _INIT),  # X[n], F[n..m], G[n..m] (TSLF sugar)
+    (r"F|<>|◇|⋄|♢", "F", _INIT),
+    (r"G|\[\]|□|⬜|◻", "G", _INIT),
+    (r"U", "U", _INIT),
+    (r"R|V", "R", _INIT),
+    (r"X|\(\)|○|◯", "X", _INIT),
+    (r"W", "W", _INIT),
+    (r"M", "M", _INIT),
+    (r"=0", "=0", None),
+    (r"=1", "=1", None),
+    (r"[ \t\n\r]+", "ws", None),
+    (r"\"(?:[^\\\"]|\\.)*\"", "quoted", _NOT_PROP),
+    # not in Spot: the paper's lozenge and the constants as symbols (as in ltlreact)
+    (r"◊", "F", _INIT),
+    (r"⊤", "true", _INIT),
+    (r"⊥", "false", _INIT),
+)
+_NAME_RULES = {
+    _INIT: r"[a-zA-EH-WYZ_.][a-zA-Z0-9_.]*|[FGX][0-9][a-zA-Z0-9_.]*",
+    _NOT_PROP: r"[a-zA-EH-LN-QSTYZ_.][a-zA-EH-WYZ0-9_.][a-zA-Z0-9_.]*"
+               r"|[a-zA-EH-LN-QSTYZ_.][a-zA-EH-WYZ0-9_.]*",
+}
+_COMPILED = tuple((re.compile(rx), kind, nxt) for rx, kind, nxt in _SPOT_RULES)
+_NAMES = {st: re.compile(rx) for st, rx in _NAME_RULES.items()}
+_NAME_RANK = 22  # the name rule comes after the rules above it in Spot's lexer
+_ESCAPE = re.compile(r"\\(.)", re.DOTALL)
 
 
 def _tokens(text: str, source: str) -> list[tuple[str, str, int]]:
-    for sym, rep in _SYMBOLS.items():
-        text = text.replace(sym, rep)
+    """Return ``(kind, value, position)`` tokens of ``text`` as Spot's lexer cuts them."""
     out: list[tuple[str, str, int]] = []
+    state = _INIT
     pos = 0
     while pos < len(text):
-        m = _TOKEN.match(text, pos)
-        if m is None:
+        best: tuple[int, int, str, int | None] | None = None  # (length, -rank, kind, state)
+        for rank, (rx, kind, nxt) in enumerate(_COMPILED):
+            m = rx.match(text, pos)
+            if m and m.end() > pos and (best is None or m.end() - pos > best[0]):
+                best = (m.end() - pos, -rank, kind, nxt)
+        m = _NAMES[state].match(text, pos)
+        if m and m.end() > pos and (best is None or m.end() - pos > best[0]
+                                    or (m.end() - pos == best[0] and -_NAME_RANK > best[1])):
+            best = (m.end() - pos, -_NAME_RANK, "name", _NOT_PROP)
+        if best is None:
+            what = "an unclosed string" if text[pos] == '"' else \
+                f"unexpected character {text[pos]!r}"
             raise FormulaError(
-                f"formula {source!r}: unexpected character {text[pos]!r} at {pos + 1}",
+                f"formula {source!r}: {what} at character {pos + 1}",
                 hint="use Spot's syntax (G F X U W R M & | ! -> <->) or the paper's symbols")
-        kind = m.lastgroup or ""
-        value = m.group(0)
+        length, _, kind, nxt = best
+        value = text[pos:pos + length]
+        if kind == "psl":
+            raise FormulaError(
+                f"formula {source!r}: {value.strip()!r} at character {pos + 1} is a PSL/SERE "
+                "operator, which the monitor does not read",
+                hint="write the property in LTL (G F X U W R M & | ! -> <->)")
         if kind == "quoted":
-            out.append(("ap", value[1:-1], pos))
-        elif kind == "num":
-            out.append(("true" if value == "1" else "false", value, pos))
-        elif kind == "ident":
-            out.extend(_split_ident(value, pos))
-        elif kind == "op":
-            norm = {"<=>": "<->", "=>": "->", "&&": "&", "||": "|", "~": "!", "^": "xor",
-                    "[]": "G", "<>": "F"}.get(value, value)
-            out.append((norm, value, pos))
-        pos = m.end()
+            out.append(("ap", _ESCAPE.sub(r"\1", value[1:-1]), pos))
+        elif kind == "name":
+            out.append(("ap", value, pos))
+        elif kind != "ws":
+            out.append((kind, value, pos))
+        if nxt is not None:
+            state = nxt
+        pos += length
     return out
-
-
-def _split_ident(word: str, pos: int) -> list[tuple[str, str, int]]:
-    """Split an identifier as Spot's lexer does (``GFa`` is ``G F a``)."""
-    if word in _KEYWORDS:
-        return [(_KEYWORDS[word], word, pos)]
-    i = 0
-    while i < len(word) and word[i] in "FGX":
-        i += 1
-    if 0 < i < len(word) and (word[i].isalpha() or word[i] == "_"):
-        rest = word[i:]
-        head = [(c, c, pos + j) for j, c in enumerate(word[:i])]
-        if rest in ("true", "false"):
-            return head + [(rest, rest, pos + i)]
-        return head + [("ap", rest, pos + i)]
-    return [("ap", word, pos)]
 
 
 class _Parser:
@@ -300,6 +336,9 @@ class _Parser:
         if k == "ap":
             name = self.toks[self.i][1]
             self.i += 1
+            if self.peek() in ("=0", "=1"):  # Wring's suffixes: p=0 is !p, p=1 is p
+                self.i += 1
+                return neg(ap(name)) if self.toks[self.i - 1][0] == "=0" else ap(name)
             return ap(name)
         if k in ("true", "false"):
             self.i += 1
@@ -313,6 +352,8 @@ def parse(text: str) -> Formula:
 
     >>> str(parse("GFa -> Fp1 W !b"))
     '(G F a -> (F p1 W !b))'
+    >>> str(parse("FG(p1) & GF(a & b)"))
+    '(F G p1 & G F(a & b))'
     >>> parse("a &")
     Traceback (most recent call last):
     ...
