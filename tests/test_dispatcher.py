@@ -39,8 +39,8 @@ def test_robots_of_different_layers_share_cells() -> None:
     assert after == {"a": (1, 0), "u": (1, 0)}
 
 
-def test_group_waits_as_a_whole_for_another_group() -> None:
-    # g1 = {a, b}: a is blocked by c (group g2, higher priority), so b waits too
+def test_robot_waits_for_a_robot_that_holds_in_a_corridor() -> None:
+    # g1 = {a, b}: a is blocked by c (holding for a plan, never pushed) in a corridor
     d = Dispatcher({"a": robot("a", (0, 0), w=5), "b": robot("b", (4, 0), w=5),
                     "c": robot("c", (2, 0), w=5)}, {"g2": ("c",), "g1": ("a", "b")})
     d.hold("g2")  # c holds position (waiting for a plan): it never steps aside
@@ -48,6 +48,55 @@ def test_group_waits_as_a_whole_for_another_group() -> None:
     assert d.step() == {"a": (1, 0), "b": (3, 0), "c": (2, 0)}
     assert d.step() == {"a": (1, 0), "b": (3, 0), "c": (2, 0)}
     assert d.position("g1") == (1, 0)
+
+
+def test_swap_within_a_group_is_resolved_by_stepping_aside() -> None:
+    # the planner allows a swap (2,1) <-> (3,1) in one joint step; in a 2-row strip one
+    # robot steps into the other row and the group reaches the joint state
+    d = Dispatcher({"a": robot("a", (2, 1), w=6, h=2), "b": robot("b", (3, 1), w=6, h=2)},
+                   {"g": ("a", "b")})
+    d.load("g", ("a", "b"), (), (((2, 1), (3, 1)), ((3, 1), (2, 1))))
+    seen = [dict(d.cells)]
+    for _ in range(4):
+        seen.append(d.step())
+        if d.position("g") != (0, 0):
+            break
+    assert d.position("g") == (1, 0), seen
+    visited = {r: [s[r] for s in seen] for r in ("a", "b")}
+    assert (3, 1) in visited["a"] and (2, 1) in visited["b"]
+    assert not [x for x in d.log if x["type"] == "deadlock"]
+
+
+def test_a_joint_state_with_a_shared_cell_is_visited_robot_by_robot() -> None:
+    # both robots of one group planned onto (1, 0) at once: each visits it in turn
+    d = Dispatcher({"a": robot("a", (0, 0), w=3, h=2), "b": robot("b", (2, 0), w=3, h=2)},
+                   {"g": ("a", "b")})
+    d.load("g", ("a", "b"), (((0, 0), (2, 0)),), (((1, 0), (1, 0)), ((0, 0), (2, 0))))
+    at = {"a": [], "b": []}
+    for t in range(12):
+        cells = d.step()
+        for r in at:
+            if cells[r] == (1, 0):
+                at[r].append(t)
+        assert cells["a"] != cells["b"]
+    assert at["a"] and at["b"]
+    assert d.position("g")[1] >= 1          # the suffix loop was completed at least once
+
+
+def test_crossing_robots_of_two_groups_both_get_through() -> None:
+    a = robot("a", (0, 1), w=3, h=3)
+    b = robot("b", (1, 0), w=3, h=3)
+    d = Dispatcher({"a": a, "b": b}, {"g1": ("a",), "g2": ("b",)})
+    d.load("g1", ("a",), (((0, 1),), ((1, 1),)), (((2, 1),),))
+    d.load("g2", ("b",), (((1, 0),), ((1, 1),)), (((1, 2),),))
+    been: dict[str, list] = {"a": [], "b": []}
+    for _ in range(8):
+        cells = d.step()
+        assert cells["a"] != cells["b"]
+        for r in been:
+            been[r].append(cells[r])
+    assert d.cells == {"a": (2, 1), "b": (1, 2)}
+    assert (1, 1) in been["a"] and (1, 1) in been["b"]     # both waypoints visited
 
 
 def test_idle_robot_steps_aside() -> None:
@@ -58,6 +107,20 @@ def test_idle_robot_steps_aside() -> None:
     after = d.step()
     assert after["a"] == (1, 0) and after["c"] != (1, 0)
     assert any(rec["type"] == "sidestep" for rec in d.log)
+
+
+def test_swap_in_a_corridor_is_a_logged_deadlock() -> None:
+    # a one-cell corridor leaves no room to pass: detected and logged, never silent
+    d = Dispatcher({"a": robot("a", (0, 0), w=2), "b": robot("b", (1, 0), w=2)},
+                   {"g": ("a", "b")}, deadlock_after=4)
+    d.load("g", ("a", "b"), (), (((0, 0), (1, 0)), ((1, 0), (0, 0))))
+    for _ in range(12):
+        before = dict(d.cells)
+        after = d.step()
+        assert not (after["a"] == before["b"] and after["b"] == before["a"])
+        assert after["a"] != after["b"]
+    dead = [rec for rec in d.log if rec["type"] == "deadlock"]
+    assert len(dead) == 1 and dead[0]["group"] == "g"
 
 
 def test_deadlock_is_detected_and_logged() -> None:
@@ -117,3 +180,43 @@ def test_random_plans_never_collide(starts, moves, shared_group) -> None:
                 if x < y:
                     assert not (after[x] == before[y] and after[y] == before[x]
                                 and after[x] != before[x]), "swap"
+
+
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 3)), min_size=3, max_size=3,
+                unique=True),
+       st.lists(st.lists(st.sampled_from(((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0))),
+                         min_size=1, max_size=6), min_size=3, max_size=3))
+def test_one_group_visits_its_waypoints_in_order_or_reports_a_deadlock(starts, moves) -> None:
+    # plans that ignore collisions (shared cells, swaps) in an open 5x4 grid: each joint
+    # state the group reaches was visited robot by robot since the previous one, and a
+    # group that stops making progress is reported
+    names = ["a", "b", "c"]
+    robots = {n: robot(n, s, w=5, h=4) for n, s in zip(names, starts, strict=True)}
+    paths = {}
+    for n, ms in zip(names, moves, strict=True):
+        path = [robots[n].start]
+        for dx, dy in ms:
+            nxt = (path[-1][0] + dx, path[-1][1] + dy)
+            path.append(nxt if nxt in robots[n].moves else path[-1])
+        paths[n] = path + path[-2:0:-1]
+    k = max(len(p) for p in paths.values())
+    padded = {n: p + [p[0]] * (k - len(p)) for n, p in paths.items()}
+    joint = [tuple(padded[n][i] for n in names) for i in range(k)]
+    d = Dispatcher(robots, {"g": tuple(names)}, deadlock_after=6)
+    d.load("g", tuple(names), (), joint)
+    visited: dict[str, set] = {n: set() for n in names}
+    index = 0
+    for _ in range(80):
+        cells = d.step()
+        assert len(set(cells.values())) == len(cells)
+        for n in names:
+            visited[n].add(cells[n])
+        pos = d.position("g")
+        assert pos is not None
+        if pos[0] != index:
+            assert pos[0] == (index + 1) % len(joint)
+            index = pos[0]
+            assert all(joint[index][i] in visited[n] for i, n in enumerate(names))
+            visited = {n: set() for n in names}
+    completed = d.position("g")[1] >= 1 or len(joint) == 1
+    assert completed or any(rec["type"] == "deadlock" for rec in d.log)

@@ -67,19 +67,32 @@ def test_broken_planner_is_caught_and_shrunk(tmp_path: Path) -> None:
     assert again.exit_code == 1 and first["failures"]
 
 
-def test_surveillance_counterexample_replays_with_simulate(tmp_path: Path) -> None:
+def test_counterexample_replays_with_simulate(tmp_path: Path) -> None:
+    from ltlreact.sim import simulate
     out = tmp_path / "f"
-    code = main(["fuzz", SURV, "--examples", "30", "--schedules", "finite", "--out", str(out),
-                 "--no-progress"])
-    assert code == 1
-    run = tmp_path / "replay"
-    assert main(["simulate", SURV, "--events", str(out / "counterexample.yaml"),
-                 "--steps", "500", "--workers", "0", "--out", str(run)]) == 0
-    report = monitors.check_files(run / "trace.jsonl", SURV)
-    assert report.verdict == "violated"
+    res = run_campaign(FuzzConfig(spec=TINY, out=str(out), examples=60, schedules="finite"),
+                       plan_fn=_wrong_suffix)
+    assert res.exit_code == 1
+    spec = load_spec(TINY)
+    replay = simulate(spec, load_event_file(out / "counterexample.yaml", spec).events, steps=500,
+                      plan_fn=_wrong_suffix)
     saved = [json.loads(x) for x in (out / "counterexample" / "trace.jsonl").open()]
-    replayed = [json.loads(x) for x in (run / "trace.jsonl").open()]
+    replayed = [json.loads(json.dumps(r, default=list)) for r in replay.trace_lines()]
     assert saved[1:] == replayed[1:]
+    assert monitors.check_files(out / "counterexample" / "trace.jsonl", TINY).verdict \
+        == "violated"
+
+
+@pytest.mark.parametrize("policy", ["wait", "preempt"])
+def test_surveillance_campaign_finds_no_counterexample(tmp_path: Path, policy: str) -> None:
+    # once the swap deadlock of docs/findings.md (the dispatcher now routes robots of one
+    # group past each other); the budget is small here, docs/findings.md has the big runs
+    out = tmp_path / "f"
+    code = main(["fuzz", SURV, "--examples", "15", "--schedules", "finite", "--policy", policy,
+                 "--out", str(out), "--no-progress"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 0 and summary["counterexample"] is None, summary
+    assert summary["verdicts"].get("violated", 0) == 0
 
 
 def test_interrupt_keeps_database_and_finished_results(tmp_path: Path) -> None:

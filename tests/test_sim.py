@@ -183,3 +183,19 @@ def test_logged_phi_redc_is_the_planners_reduced_spec(path, cache) -> None:
         assert p["phi_redc"] == reduced_spec(spec, groups[p["group"]], values)
         checked += 1
     assert checked >= 4
+
+
+@pytest.mark.parametrize("policy", ["wait", "preempt"])
+def test_swap_deadlock_regression_now_satisfies_phi(policy, cache) -> None:
+    # examples/regressions/surveillance-swap-deadlock.yaml (docs/findings.md): omega1's
+    # joint plan makes r1 and r2 swap cells and share one; the dispatcher routes them
+    # past each other, so phi1 and phi4 are answered and nothing deadlocks
+    spec = load_spec(SURV)
+    path = ROOT / "examples" / "regressions" / "surveillance-swap-deadlock.yaml"
+    res = simulate(spec, load_events(path, spec), policy=policy, steps=500, cache=cache)
+    assert res.loop_start is not None
+    report = monitor(res, SURV, "both")
+    assert report.verdict == "satisfied", report
+    assert report.safety == ()
+    assert not [e for e in res.events if e["type"] == "deadlock"]
+    assert any(e["type"] == "response-complete" and e["sensor"] == "b1" for e in res.events)
