@@ -198,4 +198,7 @@ def test_swap_deadlock_regression_now_satisfies_phi(policy, cache) -> None:
     assert report.verdict == "satisfied", report
     assert report.safety == ()
     assert not [e for e in res.events if e["type"] == "deadlock"]
-    assert any(e["type"] == "response-complete" and e["sensor"] == "b1" for e in res.events)
+    # phi4 (F p8) is answered on the loop: r1 visits its charger p8 = (4, 0) (charging for
+    # 3 steps, which would complete b1's response, is more than phi4 asks)
+    loop = res.trace[res.loop_start:]
+    assert any(tuple(s["robots"]["r1"]) == (4, 0) for s in loop)
