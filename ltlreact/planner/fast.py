@@ -12,7 +12,7 @@ checked preconditions make it exact, reported as ``Plan.stats["method"]``:
 2. ``keys`` (:mod:`ltlreact.planner.fast_keys`): any formula, on robots
    whose stays are free and whose moves cost one ``mu_i``: the exact
    key-cell abstraction with time-abstracted holds (MT*'s phi2); used when
-   the real product exceeds :data:`KEYS_MIN_PRODUCT` states. Its suffix cost
+   the joint system exceeds :data:`KEYS_MIN_PRODUCT` states. Its suffix cost
    is proven optimal; its prefix is proven only when 0.
 3. ``product``: the reference on-the-fly product search with Dijkstra
    (:mod:`ltlreact.planner.exact`), for everything else.
@@ -58,13 +58,20 @@ ENGINE = "fast"
 METHODS = ("gf-cover", "keys", "product")
 #: Products up to this many (joint state, Büchi state) pairs skip gf-cover (0: never skip).
 SMALL_PRODUCT = 0
-#: ``keys`` is tried only on real products larger than this (below, exact is quick and
-#: also minimises the prefix at the product level).
-KEYS_MIN_PRODUCT = 200_000
+#: ``keys`` is tried only when the robots have more joint states than this (below,
+#: exact is quick and also minimises the prefix at the product level).
+KEYS_MIN_PRODUCT = 2_500
 
 
 def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
     size = float(max(1, buchi.num_states))
+    for r in robots:
+        size *= len(reachable_nodes(r))
+    return size
+
+
+def _joint_size(robots: Sequence[RobotTS]) -> float:
+    size = 1.0
     for r in robots:
         size *= len(reachable_nodes(r))
     return size
@@ -105,7 +112,7 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
         else:
             tried.append("gf-cover: not a conjunction of GF")
     if "keys" in methods and objective.kind == "suffix-then-prefix" and (
-            "product" not in methods or _product_size(robots, buchi) > KEYS_MIN_PRODUCT):
+            "product" not in methods or _joint_size(robots) > KEYS_MIN_PRODUCT):
         try:
             return _keys_plan(robots, buchi, objective, limits, deadline, t0)
         except KeysNotApplicable as exc:
