@@ -264,3 +264,22 @@ def test_ltlreact_monitor_command(surv: Spec, tmp_path: Path) -> None:
     robots, k = surveillance_patrol(surv, ["p2", "p3"])
     path = write_case(tmp_path, lines_for(surv, robots, k))
     assert ltlreact_main(["monitor", str(path), "--spec", str(SURV)]) == 1
+
+
+def test_near_sensor_follows_the_recorded_location_and_is_false_while_lost(surv: Spec) -> None:
+    # docs/spec-format.md: the cells of `follow` are those adjacent to locations[intrusion]
+    # at each step, whatever the sensor's value; none while the location is null
+    from monitors.labels import label_word
+
+    start = surv.robots["r1"].start
+    seen = next(c for c in sorted(surv.near(start), key=str) if start in surv.near(c))
+    two_away = {c for x in surv.near(seen) for y in surv.near(x) for c in surv.near(y)}
+    far = next(c for c in sorted(two_away, key=str) if c != start and start not in surv.near(c))
+    locs: list[dict[str, Cell | None]] = [{"intrusion": x} for x in (seen, seen, None, None,
+                                                                     far, seen)]
+    values = [True, False, False, True, True, False]
+    sensors = [dict(NORMAL, intrusion=v) for v in values]
+    robots = [{"r1": start, "r2": at(surv, "p9"), "r3": at(surv, "p10")}] * len(locs)
+    trace = parse_trace(lines_for(surv, robots, None, sensors, locs), surv)
+    follow = label_word(surv, trace).atom("follow").tolist()
+    assert follow == [True, True, False, False, False, True]
