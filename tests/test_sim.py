@@ -203,3 +203,35 @@ def test_swap_deadlock_regression_now_satisfies_phi(policy, cache) -> None:
     loop = res.trace[res.loop_start:]
     if not loop[0]["sensors"]["b1"]:
         assert any(tuple(s["robots"]["r1"]) == (4, 0) for s in loop)
+
+
+def _starvation_schedule(spec):
+    from ltlreact.sim import Schedule
+    from ltlreact.sim.environment import as_timed_events
+    from ltlreact.spec import load_event_file
+    ef = load_event_file(ROOT / "examples" / "regressions"
+                         / "surveillance-preempt-periodic-starvation.yaml", spec)
+    assert ef.repeat is not None
+    return Schedule(as_timed_events(ef.events), repeat=(ef.repeat.start, ef.repeat.period))
+
+
+def test_preempt_starves_phi1_under_a_periodic_intruder(cache) -> None:
+    # examples/regressions/surveillance-preempt-periodic-starvation.yaml (docs/findings.md):
+    # preempt re-plans at every toggle of intrusion and never completes a suffix (open,
+    # a limitation of the policy, not of the dispatcher: no deadlock, no collision)
+    spec = load_spec(SURV)
+    pre = simulate(spec, _starvation_schedule(spec), policy="preempt", steps=500, cache=cache)
+    rep = monitor(pre, SURV, "both")
+    assert rep.verdict == "violated" and rep.safety == ()
+    assert {q.name for q in rep.queries if q.verdict == "violated"} == {"phi1"}
+    assert not [e for e in pre.events if e["type"] in ("deadlock", "assumption-broken")]
+
+
+@pytest.mark.slow
+def test_wait_answers_phi1_under_the_same_periodic_intruder(cache) -> None:
+    # the same schedule under wait (the paper's policy): every suffix is completed before
+    # it is replaced; the lasso is long (about 4000 steps)
+    spec = load_spec(SURV)
+    wait = simulate(spec, _starvation_schedule(spec), policy="wait", steps=20000, cache=cache)
+    assert wait.loop_start is not None
+    assert monitor(wait, SURV, "own").verdict == "satisfied"
