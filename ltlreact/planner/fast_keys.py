@@ -55,7 +55,7 @@ from ltlreact.ts import Node, RobotTS
 
 __all__ = ["KeySolution", "NotApplicable", "solve_keys"]
 
-Pos = int | tuple[int, int, int]   # key index, or (from key, to key, hops left)
+Pos = int | tuple[int, int]   # key index, or (to key, hops left)
 Rel = dict[int, tuple[bool, int]]   # q' -> (accepting, witness hold length)
 
 
@@ -102,20 +102,42 @@ class _Robot:
         self.cells: list[Node] = cells
         self.index = {c: i for i, c in enumerate(cells)}
         self.lab = [ts.label(c) & aps for c in cells]
+        # an unlabelled start is left for good: it is a plain cell for every path
+        self.targets = {c for i, c in enumerate(cells) if i or self.lab[0]}
         self.hops: list[list[int]] = []
         self.via: list[list[tuple[int, int]]] = []
         self.paths: dict[tuple[int, int], list[Node]] = {}
         for k, c in enumerate(cells):
-            hops = sorted({self.index[v] for v, _ in ts.moves[c] if v in self.index})
+            hops = sorted({self.index[v] for v, _ in ts.moves[c] if v in self.targets})
             self.hops.append(hops)
             self.via.append(self._via(k, c))
+        n = len(cells)
+        inf = math.inf
+        far = [[0.0 if a == b else inf for b in range(n)] for a in range(n)]
+        for a in range(n):
+            for b in self.hops[a]:
+                far[a][b] = min(far[a][b], self.mu)
+            for b, h in self.via[a]:
+                far[a][b] = min(far[a][b], self.mu * h)
+        for m in range(n):
+            fm = far[m]
+            for a in range(n):
+                fam = far[a][m]
+                if fam == inf:
+                    continue
+                fa = far[a]
+                for b in range(n):
+                    if fam + fm[b] < fa[b]:
+                        fa[b] = fam + fm[b]
+        #: ``far[k][k2]``: least cost from key ``k`` to key ``k2`` (a consistent A* bound).
+        self.far = far
 
     def _via(self, k: int, c: Node) -> list[tuple[int, int]]:
         """Return ``(k', h)`` for shortest paths ``k -> k'`` through >= 1 non-key cell."""
         par: dict[Node, Node] = {}
         q: deque[tuple[Node, int]] = deque()
         for v, _ in self.ts.moves[c]:
-            if v not in self.index and v not in par:
+            if v not in self.targets and v not in par:
                 par[v] = c
                 q.append((v, 1))
         out: list[tuple[int, int]] = []
@@ -123,7 +145,7 @@ class _Robot:
         while q:
             u, d = q.popleft()
             for v, _ in self.ts.moves[u]:
-                if v in self.index:
+                if v in self.targets:
                     kv = self.index[v]
                     if kv not in found:
                         found.add(kv)
@@ -137,12 +159,12 @@ class _Robot:
                     q.append((v, d + 1))
         return out
 
-    def cell(self, p: Pos) -> Node:
-        """Return the real cell of abstract position ``p``."""
+    def cell(self, p: Pos, origin: int) -> Node:
+        """Return the real cell of ``p`` (a traveller on the path from key ``origin``)."""
         if isinstance(p, int):
             return self.cells[p]
-        k, k2, r = p
-        path = self.paths[(k, k2)]
+        k2, r = p
+        path = self.paths[(origin, k2)]
         return path[len(path) - 1 - r]
 
     def options(self, p: Pos) -> list[tuple[Pos, int, frozenset[str], bool]]:
@@ -151,12 +173,12 @@ class _Robot:
         if isinstance(p, int):
             out: list[tuple[Pos, int, frozenset[str], bool]] = [(p, 0, self.lab[p], False)]
             out += [(k2, self.mu, self.lab[k2], True) for k2 in self.hops[p]]
-            out += [((p, k2, h - 1), self.mu * h, empty, True) for k2, h in self.via[p]]
+            out += [((k2, h - 1), self.mu * h, empty, True) for k2, h in self.via[p]]
             return out
-        k, k2, r = p
+        k2, r = p
         if r == 1:
             return [(k2, 0, self.lab[k2], True), (p, 0, empty, False)]
-        return [((k, k2, r - 1), 0, empty, False)]
+        return [((k2, r - 1), 0, empty, False)]
 
 
 class _Holds:
@@ -166,6 +188,8 @@ class _Holds:
         self.product = product
         self._seq: dict[tuple[int, frozenset[str]], tuple[list[frozenset[tuple[int, bool]]],
                                                          int]] = {}
+        self._targets: dict[tuple[int, frozenset[str], int],
+                            list[tuple[int, bool, int, bool]]] = {}
 
     def seq(self, q: int, letter: frozenset[str]) -> tuple[list[frozenset[tuple[int, bool]]], int]:
         """Return ``(S, a)``: ``S[t-1]`` is the relation of ``sigma^t``; from ``a`` on, periodic."""
@@ -197,6 +221,25 @@ class _Holds:
         per = len(s) - a
         return s[a + (t - 1 - a) % per]
 
+    def plan(self, q: int, letter: frozenset[str], rmax: int) -> list[tuple[int, bool, int, bool]]:
+        """Return ``(q', accepting, t, long)`` of holding ``letter`` (travellers: <= rmax hops).
+
+        The hold until every traveller is ready (``long``), and the shorter
+        holds whose relation it does not dominate.
+        """
+        key = (q, letter, rmax)
+        got = self._targets.get(key)
+        if got is None:
+            lng = self.long(q, letter, rmax)
+            got = [(q2, acc, t, True) for q2, (acc, t) in lng.items()]
+            for t in range(1, rmax):
+                for q2, acc in self.at(q, letter, t):
+                    dom = lng.get(q2)
+                    if dom is None or (acc and not dom[0]):
+                        got.append((q2, acc, t, False))
+            self._targets[key] = got
+        return got
+
     def long(self, q: int, letter: frozenset[str], j: int) -> Rel:
         """Return ``union_{t >= j} M_t`` from ``q`` with the least witness ``t``."""
         s, a = self.seq(q, letter)
@@ -213,8 +256,8 @@ class _Holds:
 def _advance(p: Pos, t: int) -> Pos:
     if isinstance(p, int):
         return p
-    k, k2, r = p
-    return (k, k2, max(1, r - t))
+    k2, r = p
+    return (k2, max(1, r - t))
 
 
 def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_000_000,
@@ -229,12 +272,19 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     rbs = [_Robot(r, buchi.aps) for r in robots]
     holds = _Holds(product)
     n = len(rbs)
-    opts: list[dict[Pos, list[tuple[Pos, int, frozenset[str], bool]]]] = [{} for _ in rbs]
+    Opt = tuple[Pos, int, int, Pos]  # position, cost, hops left (0: at a key), when ready
+    opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [{} for _ in rbs]
 
-    def options(i: int, p: Pos) -> list[tuple[Pos, int, frozenset[str], bool]]:
+    def options(i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]:
+        """Return robot ``i``'s next-step options from ``p``, grouped by label."""
         got = opts[i].get(p)
         if got is None:
-            got = opts[i][p] = rbs[i].options(p)
+            groups: dict[frozenset[str], list[Opt]] = {}
+            for o in rbs[i].options(p):
+                x = o[0]
+                groups.setdefault(o[2], []).append(
+                    (x, o[1], 0, x) if isinstance(x, int) else (x, o[1], x[1], (x[0], 1)))
+            got = opts[i][p] = tuple((lab, tuple(os)) for lab, os in groups.items())
         return got
 
     # abstract graph: node = (positions, q)
@@ -278,41 +328,35 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
         pos, q = nodes[u]
         per = [options(i, p) for i, p in enumerate(pos)]
         merged: dict[tuple[int, bool], tuple[int, tuple[tuple[Pos, ...], int]]] = {}
-        for combo in itertools.product(*per):
-            letter = frozenset().union(*(c[2] for c in combo))
+        for labs in itertools.product(*per):
+            letter = frozenset().union(*(g[0] for g in labs))
             if not product.step(q, letter):
                 continue
-            new = tuple(c[0] for c in combo)
-            cost = sum(c[1] for c in combo)
-            rmax = max((p[2] for p in new if not isinstance(p, int)), default=1)
-            ready = tuple(_advance(p, rmax) for p in new)
-            lng = holds.long(q, letter, rmax)
-            cands: list[tuple[tuple[Pos, ...], int, bool, int]] = [
-                (ready, q2, acc, t) for q2, (acc, t) in lng.items()]
-            for t in range(1, rmax):
-                for q2, acc in holds.at(q, letter, t):
-                    dom = lng.get(q2)
-                    if dom is not None and (dom[0] or not acc):
-                        continue
-                    cands.append((tuple(_advance(p, t - 1) for p in new), q2, acc, t))
-            for cfg, q2, acc, t in cands:
-                key = (cfg, q2)
-                v = index.get(key)
+            for combo in itertools.product(*(g[1] for g in labs)):
+                new, costs, rs, ready = zip(*combo, strict=True)
+                cost = sum(costs)
                 nd = d + cost
-                if v is None:
-                    v = add(key, nd, u)
-                    heapq.heappush(heap, (nd, v))
-                elif nd < d0[v]:
-                    d0[v] = nd
-                    par0[v] = u
-                    heapq.heappush(heap, (nd, v))
-                old = merged.get((v, acc))
-                if old is None or cost < old[0]:
-                    merged[(v, acc)] = (cost, (new, t))
+                rmax = max(rs) or 1
+                for q2, acc, t, is_long in holds.plan(q, letter, rmax):
+                    cfg = ready if is_long else tuple(_advance(x, t - 1) for x in new)
+                    key = (cfg, q2)
+                    v = index.get(key)
+                    if v is None:
+                        v = add(key, nd, u)
+                        heapq.heappush(heap, (nd, v))
+                    elif nd < d0[v]:
+                        d0[v] = nd
+                        par0[v] = u
+                        heapq.heappush(heap, (nd, v))
+                    old = merged.get((v, acc))
+                    if old is None or cost < old[0]:
+                        merged[(v, acc)] = (cost, (new, t))
         succ[u] = [(v, c, a, pay) for (v, a), (c, pay) in merged.items()
                    if a or (v, True) not in merged or merged[(v, True)][0] > c]
     edges = sum(len(s) for s in succ)
-    best = _best_cycle(succ, d0, [_pending(rbs, nodes[i][0]) for i in range(len(nodes))])
+    best = _best_cycle(succ, d0, [_pending(rbs, nodes[i][0]) for i in range(len(nodes))],
+                       [tuple(p if isinstance(p, int) else p[0] for p in nodes[i][0])
+                        for i in range(len(nodes))], rbs)
     if best is None:
         raise NoPlan("no accepting lasso exists: " + explain_no_plan(robots, buchi))
     v, cycle = best
@@ -324,10 +368,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
                   key=lambda e: e[1])[3]
         cyc_steps.extend(_hold(pay))
         cur = w
-    suffix_pos = [pre_steps[-1]] + cyc_steps[:-1]
-    prefix_pos = pre_steps[:-1]
-    pre = [[rb.cell(s[i]) for s in prefix_pos] for i, rb in enumerate(rbs)]
-    suf = [[rb.cell(s[i]) for s in suffix_pos] for i, rb in enumerate(rbs)]
+    pre, suf = _realise(rbs, pre_steps, cyc_steps)
     if prefix_independent:
         pre, suf = _enter_cheapest(rbs, pre, suf)
     pre_cost = sum(_path_cost(rb, list(p) + [s[0]]) for rb, p, s in zip(rbs, pre, suf,
@@ -339,7 +380,36 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
 
 def _pending(rbs: Sequence[_Robot], pos: tuple[Pos, ...]) -> int:
     """Return the moves already paid for but still ahead of the travellers."""
-    return sum(rb.mu * p[2] for rb, p in zip(rbs, pos, strict=True) if not isinstance(p, int))
+    return sum(rb.mu * p[1] for rb, p in zip(rbs, pos, strict=True) if not isinstance(p, int))
+
+
+def _realise(rbs: Sequence[_Robot], pre_steps: list[tuple[Pos, ...]],
+             cyc_steps: list[tuple[Pos, ...]]) -> tuple[list[list[Node]], list[list[Node]]]:
+    """Return real prefix and suffix cells; unroll the cycle once where a traveller's path differs.
+
+    ``pre_steps`` ends at the cycle's node, ``cyc_steps`` ends there again.
+    """
+    origins = [0] * len(rbs)
+    last: list[Pos] = list(pre_steps[0])
+
+    def run(steps: list[tuple[Pos, ...]]) -> list[list[Node]]:
+        out: list[list[Node]] = [[] for _ in rbs]
+        for st in steps:
+            for i, (rb, p) in enumerate(zip(rbs, st, strict=True)):
+                prev = last[i]
+                if isinstance(prev, int) and not isinstance(p, int):
+                    origins[i] = prev
+                last[i] = p
+                out[i].append(rb.cell(p, origins[i]))
+        return out
+
+    pre = run(pre_steps)
+    first = run(cyc_steps)
+    if all(a[-1] == b[-1] for a, b in zip(pre, first, strict=True)):
+        return [p[:-1] for p in pre], [[p[-1]] + c[:-1] for p, c in zip(pre, first, strict=True)]
+    second = run(cyc_steps)
+    return ([p + c[:-1] for p, c in zip(pre, first, strict=True)],
+            [[c[-1]] + s2[:-1] for c, s2 in zip(first, second, strict=True)])
 
 
 def _hold(pay: tuple[tuple[Pos, ...], int]) -> list[tuple[Pos, ...]]:
@@ -391,11 +461,18 @@ def _dijkstra(adj: Sequence[Sequence[tuple[int, int]]], src: Sequence[tuple[int,
 
 
 def _best_cycle(succ: Sequence[Sequence[tuple[int, int, bool, object]]], d0: list[float],
-                pending: list[int]) -> tuple[int, list[tuple[int, bool]]] | None:
-    """Return ``v`` and the cycle's nodes after it (ending at v, the accepting edge marked)."""
+                pending: list[int], tgts: list[tuple[int, ...]], rbs: Sequence[_Robot],
+                ) -> tuple[int, list[tuple[int, bool]]] | None:
+    """Return ``v`` and the cycle's nodes after it (ending at v, the accepting edge marked).
+
+    The least (cycle cost, real prefix cost) over every node ``v`` of a cheapest
+    cycle through an accepting edge ``a -> b``: for every ``b``, A* from ``b``
+    (the bound: the robots' key-graph distances back to their place in ``b``,
+    consistent) up to the incumbent, then Dijkstra backwards from the ``a``
+    over the nodes reached.
+    """
     plain = [[(v, c, a) for v, c, a, _ in es] for es in succ]
     comp = components(plain)
-    fwd_adj = [[(v, c) for v, c, _ in es] for es in plain]
     pred: list[list[tuple[int, int]]] = [[] for _ in plain]
     acc_in: dict[int, list[tuple[int, int]]] = {}
     for a, es in enumerate(plain):
@@ -403,19 +480,59 @@ def _best_cycle(succ: Sequence[Sequence[tuple[int, int, bool, object]]], d0: lis
             pred[b].append((a, c))
             if acc and comp[a] == comp[b]:
                 acc_in.setdefault(b, []).append((a, c))
+    fars = [rb.far for rb in rbs]
     best: tuple[tuple[float, float], int, int, dict[int, int], dict[int, int]] | None = None
     for b in sorted(acc_in, key=lambda x: d0[x]):
         bound = math.inf if best is None else best[0][0]
         if min(w for _, w in acc_in[b]) > bound:
             continue
-        ok = [comp[x] == comp[b] for x in range(len(plain))]
-        fwd, fpar = _dijkstra(fwd_adj, [(b, 0)], ok, bound)
-        okb = [x in fwd for x in range(len(plain))]
-        bwd, bpar = _dijkstra(pred, [(a, w) for a, w in acc_in[b] if a in fwd], okb, bound)
+        cb = comp[b]
+        tb = tgts[b]
+        hcache: dict[int, float] = {}
+
+        def h(x: int, tb: tuple[int, ...] = tb, hcache: dict[int, float] = hcache) -> float:
+            got = hcache.get(x)
+            if got is None:
+                got = hcache[x] = sum(f[t][u] for f, t, u in zip(fars, tgts[x], tb, strict=True))
+            return got
+
+        dist: dict[int, int] = {b: 0}
+        fpar: dict[int, int] = {b: -1}
+        closed: set[int] = set()
+        heap: list[tuple[float, int, int]] = [(0.0, 0, b)]
+        while heap:
+            f, g, u = heapq.heappop(heap)
+            if f > bound:
+                break
+            if u in closed:
+                continue
+            closed.add(u)
+            for v, c, _ in plain[u]:
+                ng = g + c
+                if comp[v] == cb and ng < dist.get(v, math.inf):
+                    fv = ng + h(v)
+                    if fv <= bound:
+                        dist[v] = ng
+                        fpar[v] = u
+                        heapq.heappush(heap, (fv, ng, v))
+        sources = [(a, w) for a, w in acc_in[b] if a in closed]
+        if not sources:
+            continue
+        # cheapest closing first, then the nodes of the cheapest cycles (ties included)
+        close = min(dist[a] + w for a, w in sources)
+        if close > bound:
+            continue
+        okb = [False] * len(plain)
+        for x in closed:
+            okb[x] = True
+        bwd, bpar = _dijkstra(pred, sources, okb, close)
         for v, hv in bwd.items():
-            key = (float(fwd[v] + hv), d0[v] - pending[v])
+            cost = dist[v] + hv
+            if cost > close:
+                continue
+            key = (float(cost), d0[v] - pending[v])
             if best is None or key < best[0]:
-                best = (key, v, b, fpar, bpar)
+                best = (key, v, b, {x: fpar[x] for x in closed}, bpar)
     if best is None:
         return None
     _, v, b, fpar, bpar = best
