@@ -1,9 +1,13 @@
-"""Throughput of the independent monitor on a long lasso trace of the surveillance example.
+"""Throughput of the independent monitor on long lasso traces (surveillance, warehouse).
 
 Builds a lasso trace of examples/surveillance/spec.yaml (r1 patrols p1..p4 and
 leaves for its charger p8 whenever its battery b1 drops, r3 patrols p5..p7,
 r2 stays parked): scenario ``short-loop`` has a loop of one patrol round,
-``long-loop`` a loop of half the trace with battery events inside it. Times
+``long-loop`` a loop of half the trace with battery events inside it. The
+``warehouse-*`` scenarios do the same with examples/warehouse/spec.yaml, whose
+queries contain ``X`` (no stutter compression): item and delivery events all
+along the trace, the loop one serving round with i1 and d1 held
+(``warehouse-short-loop``) or half the trace (``warehouse-long-loop``). Times
 reading the trace, route (a) Spot, route (b) the own evaluator, the safety
 monitors and the whole check; measures peak memory with tracemalloc at two
 trace lengths to show it grows linearly. Target: each route <= 2 s on
@@ -29,6 +33,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "examples" / "surveillance" / "spec.yaml"
+WAREHOUSE = ROOT / "examples" / "warehouse" / "spec.yaml"
 
 
 def build(n_steps: int, scenario: str, seed: int) -> tuple[list[str], object]:
@@ -103,6 +108,97 @@ def build(n_steps: int, scenario: str, seed: int) -> tuple[list[str], object]:
     return lines, spec
 
 
+def build_warehouse(n_steps: int, scenario: str, seed: int) -> tuple[list[str], object]:
+    """Return the trace lines and the spec of a ``n_steps`` warehouse lasso (X-formulas).
+
+    r1 serves items (home g1 -> p_k -> sd_k -> g1 with i_k raised until sd_k),
+    r2 deliveries (g2 -> sp_k -> d -> g2 with d_k raised until d), the UAV r3
+    patrols p1_air..p3_air, d_air and its pad a. ``warehouse-short-loop``: the
+    loop is one round serving item 1 and delivery 1 with i1 and d1 held;
+    ``warehouse-long-loop``: the loop is half the trace, random items inside.
+    """
+    from monitors.spec import load_spec
+    from monitors.tracefile import shortest_path, trace_lines
+
+    spec = load_spec(WAREHOUSE)
+    rng = np.random.default_rng(seed)
+    sensors = list(spec.sensors)
+
+    def at(p: str):  # noqa: ANN202
+        (c,) = spec.propositions[p].cells
+        return c
+
+    def tour(robot: str, stops: list[str]) -> list:
+        cells = [at(stops[0])]
+        for s in stops[1:]:
+            cells += shortest_path(spec, robot, cells[-1], at(s))[1:]
+        return cells
+
+    def serve(robot: str, home: str, pick: str, drop: str, flag: str,
+              hold: bool) -> tuple[list, list[str | None]]:
+        """Return the cells of one round and, per step, the raised sensor."""
+        go = tour(robot, [home, pick, drop])
+        back = tour(robot, [drop, home])[1:]
+        raised: list[str | None] = [flag] * len(go) + [flag if hold else None] * len(back)
+        return go + back, raised
+
+    def ground(robot: str, home: str, picks: list[str], drops: list[str], flags: list[str],
+               length: int, events: bool) -> tuple[list, list[str | None]]:
+        cells: list = []
+        raised: list[str | None] = []
+        while len(cells) < length:
+            if events and rng.random() < 0.3:
+                cells += [at(home)] * 3
+                raised += [None] * 3
+            else:
+                k = int(rng.integers(len(picks))) if events else 0
+                c, r = serve(robot, home, picks[k], drops[k], flags[k], hold=not events)
+                cells += c
+                raised += r
+        return cells, raised
+
+    patrol = tour("r3", ["a", "p1_air", "p2_air", "p3_air", "d_air", "a"])[:-1]
+    plans = {"r1": ("g1", ["p1", "p2", "p3"], ["sd1", "sd2", "sd3"], ["i1", "i2", "i3"]),
+             "r2": ("g2", ["sp1", "sp2", "sp3"], ["d", "d", "d"], ["d1", "d2", "d3"])}
+    cells: dict[str, list] = {}
+    raised: dict[str, list[str | None]] = {}
+    long_loop = scenario == "warehouse-long-loop"
+    pre_len = n_steps // 2 if long_loop else n_steps - 60
+    for r, (home, picks, drops, flags) in plans.items():
+        c, rs = ground(r, home, picks, drops, flags, pre_len, True)
+        cells[r], raised[r] = [at(home)] + c, [None] + rs  # sensors start at their initial
+    k = max(len(c) for c in cells.values())
+    for r, (home, *_) in plans.items():
+        pad = k - len(cells[r])
+        cells[r] += [at(home)] * pad
+        raised[r] += [None] * pad
+    loop: dict[str, list] = {}
+    loop_raised: dict[str, list[str | None]] = {}
+    for r, (home, picks, drops, flags) in plans.items():
+        length = n_steps - k if long_loop else 1
+        loop[r], loop_raised[r] = ground(r, home, picks, drops, flags, length, long_loop)
+    period = max(len(c) for c in loop.values())
+    period += -period % len(patrol)  # the UAV's loop closes too
+    for r, (home, *_) in plans.items():
+        pad = period - len(loop[r])
+        cells[r] += loop[r] + [at(home)] * pad
+        hold = loop_raised[r][-1]
+        raised[r] += loop_raised[r] + [hold] * pad
+    n = len(cells["r1"])
+    uav = [patrol[t % len(patrol)] for t in range(n)]
+    robots = [{"r1": cells["r1"][t], "r2": cells["r2"][t], "r3": uav[t]} for t in range(n)]
+    rows = []
+    for t in range(n):
+        row = {s: bool(spec.sensors[s].initial) for s in sensors}
+        for r in plans:
+            if raised[r][t] is not None:
+                row[raised[r][t]] = True
+        rows.append(row)
+    lines = trace_lines(spec, rows, [{}] * n, robots, k,
+                        spec_path=str(WAREHOUSE.relative_to(ROOT)))
+    return lines, spec
+
+
 def measure(n_steps: int, scenario: str, seed: int) -> dict[str, object]:
     """Return the timings and memory of checking one generated trace."""
     from monitors import spot_route
@@ -112,7 +208,8 @@ def measure(n_steps: int, scenario: str, seed: int) -> dict[str, object]:
     from monitors.safety import check_safety
     from monitors.trace import read_trace
 
-    lines, spec = build(n_steps, scenario, seed)
+    maker = build_warehouse if scenario.startswith("warehouse") else build
+    lines, spec = maker(n_steps, scenario, seed)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "trace.jsonl"
         path.write_text("\n".join(lines) + "\n")
@@ -135,8 +232,9 @@ def measure(n_steps: int, scenario: str, seed: int) -> dict[str, object]:
         own = [bool(values[q.formula][0]) for q in spec.queries] + [bool(values[spec.phi][0])]
         t_own = time.perf_counter() - t0
         t0 = time.perf_counter()
-        theirs = [spot_route.satisfies(q.formula, word) for q in spec.queries]
-        theirs.append(spot_route.satisfies(spec.phi, word))
+        memo: dict = {}  # as check() does: Phi reuses the queries' verdicts
+        theirs = [spot_route.satisfies(q.formula, word, memo=memo) for q in spec.queries]
+        theirs.append(spot_route.satisfies(spec.phi, word, memo=memo))
         t_spot = time.perf_counter() - t0
         t0 = time.perf_counter()
         safety = check_safety(spec, trace)
@@ -152,6 +250,7 @@ def measure(n_steps: int, scenario: str, seed: int) -> dict[str, object]:
             "seconds": {"read_trace": round(t_read, 4), "labels": round(t_label, 4),
                         "route_b_own": round(t_own, 4), "route_a_spot": round(t_spot, 4),
                         "safety": round(t_safety, 4), "check_both_routes": round(t_check, 4)},
+            "query_verdicts": {q.name: q.verdict for q in report.queries},
             "peak_memory_mib": round(peak / 2**20, 2)}
 
 
@@ -175,7 +274,7 @@ def main() -> int:
     args = ap.parse_args()
     big = 10_000 if args.quick else 100_000
     runs = []
-    for scenario in ("short-loop", "long-loop"):
+    for scenario in ("short-loop", "long-loop", "warehouse-short-loop", "warehouse-long-loop"):
         for n in (big // 2, big):
             r = measure(n, scenario, args.seed)
             runs.append(r)
