@@ -84,9 +84,10 @@ def naive_plan(robots: list[RobotTS], formula: str) -> dict[str, Any]:
     joint = nx.DiGraph()
     per_robot = [list(r.nodes) for r in robots]
     for s in itertools.product(*per_robot):
-        joint.add_node(s, label=frozenset().union(*(r.label(n) for r, n in zip(robots, s))))
+        labels = (r.label(n) for r, n in zip(robots, s, strict=True))
+        joint.add_node(s, label=frozenset().union(*labels))
     for s in list(joint.nodes):
-        for combo in itertools.product(*(r.successors(n) for r, n in zip(robots, s))):
+        for combo in itertools.product(*(r.successors(n) for r, n in zip(robots, s, strict=True))):
             joint.add_edge(s, tuple(c[0] for c in combo), weight=sum(c[1] for c in combo))
     t_joint = time.perf_counter() - t0
     # 2. the whole reachable product with the Büchi automaton
