@@ -51,7 +51,7 @@ from ltlreact.planner.product import reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["solve", "solve_formula", "NotApplicable", "METHODS", "SMALL_PRODUCT",
-           "KEYS_MIN_PRODUCT"]
+           "KEYS_MIN_PRODUCT", "PROVE_PREFIX_PRODUCT"]
 
 ENGINE = "fast"
 #: The methods of the portfolio, in the order they are tried.
@@ -61,6 +61,9 @@ SMALL_PRODUCT = 0
 #: ``keys`` is tried only when the robots have more joint states than this (below,
 #: exact is quick and also minimises the prefix at the product level).
 KEYS_MIN_PRODUCT = 2_500
+#: A gf-cover plan whose prefix is not proven (paid stays) is replaced by the product
+#: search's when the product has at most this many states.
+PROVE_PREFIX_PRODUCT = 100_000
 
 
 def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
@@ -106,9 +109,13 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
         conj = _gf_conjuncts(buchi.formula)
         if conj is not None:
             try:
-                return _gf_plan(robots, conj, objective, t0)
+                got = _gf_plan(robots, conj, objective, t0)
             except NotApplicable as exc:
                 tried.append(f"gf-cover: {exc}")
+            else:
+                if got.optimal or force or _product_size(robots, buchi) > PROVE_PREFIX_PRODUCT:
+                    return got
+                tried.append("gf-cover: prefix not proven on a small product")
         else:
             tried.append("gf-cover: not a conjunction of GF")
     if "keys" in methods and objective.kind == "suffix-then-prefix" and (
@@ -211,4 +218,7 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
     conj = _gf_conjuncts(formula)
     if conj is None:
         raise NotApplicable("not a conjunction of GF")
-    return _gf_plan(tuple(robots), conj, objective, t0)
+    got = _gf_plan(tuple(robots), conj, objective, t0)
+    if not got.optimal and _joint_size(robots) * max(1, len(conj)) <= PROVE_PREFIX_PRODUCT:
+        raise NotApplicable("prefix not proven; the product is small enough to search")
+    return got
