@@ -2,8 +2,9 @@
 
 Target (issue 6): at least 100 examples of up to 500 steps in 60 s with
 ``--jobs 2``. Runs ``ltlreact fuzz examples/surveillance/spec.yaml --examples N
---jobs 2 --steps 500 --keep-going`` (the whole budget, no shrinking: the
-surveillance loop has counterexamples, see docs/findings.md) for both
+--jobs 2 --steps 500 --keep-going`` (the whole budget, no shrinking: under
+``preempt`` with periodic schedules the surveillance loop has counterexamples,
+see docs/findings.md) for both
 policies and writes ``benchmarks/results/fuzz_throughput.json`` with the
 machine, the versions, and where the time goes (simulation vs monitor, from a
 profile of one worker's examples).
