@@ -42,7 +42,7 @@ FORMULA = "FG(F a1 & F a2 & F a3 & F a4)"
 ENGINES = ("fast", "exact", "naive")
 SIZES = (4, 6, 8, 12, 16, 24, 32, 48, 64)
 ROBOTS = (1, 2, 3)
-FULL = {"time_s": 12.0, "memory_mb": 1536}
+FULL = {"time_s": 8.0, "memory_mb": 1536}
 QUICK = {"time_s": 4.0, "memory_mb": 512}
 
 

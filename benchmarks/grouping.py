@@ -33,7 +33,7 @@ NAME = "grouping"
 DESCRIPTION = ("grouped vs monolithic: Spot translation time and automaton size of the whole "
                "spec, planning time for the initial sensor values, under a time limit")
 
-FULL = {"translate_timeout_s": 30.0, "group_timeout_s": 15.0, "plan_timeout_s": 60.0,
+FULL = {"translate_timeout_s": 20.0, "group_timeout_s": 4.0, "plan_timeout_s": 20.0,
         "memory_mb": 2048}
 QUICK = {"translate_timeout_s": 3.0, "group_timeout_s": 3.0, "plan_timeout_s": 20.0,
          "memory_mb": 1024}
