@@ -43,7 +43,7 @@ ENGINES = ("fast", "exact", "naive")
 SIZES = (4, 6, 8, 12, 16, 24, 32, 48, 64)
 ROBOTS = (1, 2, 3)
 FULL = {"time_s": 8.0, "memory_mb": 1536}
-QUICK = {"time_s": 4.0, "memory_mb": 512}
+QUICK = {"time_s": 2.0, "memory_mb": 512}
 
 
 def grid_patrol(n: int, k: int, seed: int = SEED) -> tuple[list[RobotTS], str]:

@@ -35,7 +35,7 @@ DESCRIPTION = ("grouped vs monolithic: Spot translation time and automaton size 
 
 FULL = {"translate_timeout_s": 20.0, "group_timeout_s": 4.0, "plan_timeout_s": 20.0,
         "memory_mb": 2048}
-QUICK = {"translate_timeout_s": 3.0, "group_timeout_s": 3.0, "plan_timeout_s": 20.0,
+QUICK = {"translate_timeout_s": 2.0, "group_timeout_s": 1.0, "plan_timeout_s": 5.0,
          "memory_mb": 1024}
 
 
