@@ -244,7 +244,8 @@ def measure(n_steps: int, scenario: str, seed: int) -> dict[str, object]:
         t_check = time.perf_counter() - t0
     if own != theirs:
         raise SystemExit(f"routes disagree: own {own}, spot {theirs}")
-    return {"scenario": scenario, "steps": trace.n, "loop_start": trace.loop_start,
+    return {"scenario": scenario, "requested_steps": n_steps, "steps": trace.n,
+            "loop_start": trace.loop_start,
             "trace_bytes": size, "verdict": report.verdict,
             "safety_violations": len(safety),
             "seconds": {"read_trace": round(t_read, 4), "labels": round(t_label, 4),
@@ -280,7 +281,7 @@ def main() -> int:
             runs.append(r)
             print(json.dumps(r), flush=True)
     target = 2.0
-    full = [r for r in runs if r["steps"] >= big]
+    full = [r for r in runs if r["requested_steps"] == big]  # lassos end near, not at, big
     result = {
         "benchmark": "monitor_throughput", "quick": args.quick, "seed": args.seed,
         "target_seconds_per_route": target, "machine": machine(), "runs": runs,
