@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ltlreact.errors import PlannerLimit
 from ltlreact.grouping import create_groups
 from ltlreact.planner import Limits, PlannerCache, plan
 from ltlreact.planner.reduce import initial_sensor_values, reduced_spec
@@ -125,7 +126,8 @@ def patrol_20x20(seed: int = 7) -> tuple[list[RobotTS], str]:
     return robots, "FG(F a1 & F a2 & F a3 & F a4)"
 
 
-def _versus_exact(quick: bool) -> dict[str, Any]:
+def _versus_exact(quick: bool, exact_states: int = 3_000_000,
+                  exact_time: float = 300.0) -> dict[str, Any]:
     robots, formula = patrol_20x20()
     runs = 3 if quick else 5
     tf = []
@@ -140,11 +142,23 @@ def _versus_exact(quick: bool) -> dict[str, Any]:
     if quick:
         out["exact_s"] = None
         return out
+    bound = Limits(max_states=exact_states, time_limit_s=exact_time)
+    out["exact_bound"] = {"max_states": bound.max_states, "time_limit_s": bound.time_limit_s}
     t0 = time.perf_counter()
-    pe = plan(robots, formula, engine="exact", cache=PlannerCache(),
-              limits=Limits(max_states=5_000_000, time_limit_s=None))
+    try:
+        pe = plan(robots, formula, engine="exact", cache=PlannerCache(), limits=bound)
+    except PlannerLimit as exc:
+        te = time.perf_counter() - t0
+        best = exc.best
+        out.update({"exact_s": None, "exact_finished": False, "exact_stopped_after_s": te,
+                    "exact_stopped_by": exc.message,
+                    "exact_best_cost": None if best is None else [best.cost_suffix,
+                                                                  best.cost_prefix],
+                    "speedup_at_least": te / statistics.median(tf)})
+        return out
     te = time.perf_counter() - t0
-    out.update({"exact_s": te, "exact_cost": [pe.cost_suffix, pe.cost_prefix],
+    out.update({"exact_s": te, "exact_finished": True,
+                "exact_cost": [pe.cost_suffix, pe.cost_prefix],
                 "exact_product_states": pe.stats.get("product_states"),
                 "speedup": te / statistics.median(tf),
                 "same_suffix_cost": pe.cost_suffix == pf.cost_suffix,
@@ -158,12 +172,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="a seconds-long smoke run")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-exact", action="store_true", help="skip the exact-engine comparison")
+    ap.add_argument("--exact-states", type=int, default=3_000_000,
+                    help="Limits.max_states of the exact run")
+    ap.add_argument("--exact-time", type=float, default=300.0,
+                    help="time limit (s) of the exact run")
     args = ap.parse_args(argv)
     rows = ROWS[:1] if args.quick else ROWS
     runs = 1 if args.quick else args.runs
+    done = []
+    for r in rows:
+        done.append(_row(r.name, r.paper_pt_s, runs))
+        print(f"{r.name}: {done[-1]['total_cold_s_median']:.4f} s cold", flush=True)
     result = {"benchmark": "plan_scalability", "machine": machine_info(), "quick": args.quick,
-              "rows": [_row(r.name, r.paper_pt_s, runs) for r in rows],
-              "fast_vs_exact": _versus_exact(args.quick or args.no_exact)}
+              "rows": done,
+              "fast_vs_exact": _versus_exact(args.quick or args.no_exact, args.exact_states,
+                                             args.exact_time)}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     for r in result["rows"]:

@@ -51,7 +51,8 @@ from ltlreact.planner.product import reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["solve", "solve_formula", "NotApplicable", "METHODS", "SMALL_PRODUCT",
-           "KEYS_MIN_PRODUCT", "PROVE_PREFIX_PRODUCT"]
+           "KEYS_MIN_PRODUCT", "PROVE_PREFIX_PRODUCT",
+           "CHEAP_TRANSLATION_CONJUNCTS"]
 
 ENGINE = "fast"
 #: The methods of the portfolio, in the order they are tried.
@@ -64,6 +65,8 @@ KEYS_MIN_PRODUCT = 2_500
 #: A gf-cover plan whose prefix is not proven (paid stays) is replaced by the product
 #: search's when the product has at most this many states.
 PROVE_PREFIX_PRODUCT = 100_000
+#: ... and when Spot translates the formula quickly (its automaton has 2^k edges).
+CHEAP_TRANSLATION_CONJUNCTS = 6
 
 
 def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
@@ -219,6 +222,7 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
     if conj is None:
         raise NotApplicable("not a conjunction of GF")
     got = _gf_plan(tuple(robots), conj, objective, t0)
-    if not got.optimal and _joint_size(robots) * max(1, len(conj)) <= PROVE_PREFIX_PRODUCT:
+    if not got.optimal and len(conj) <= CHEAP_TRANSLATION_CONJUNCTS \
+            and _joint_size(robots) * max(1, len(conj)) <= PROVE_PREFIX_PRODUCT:
         raise NotApplicable("prefix not proven; the product is small enough to search")
     return got
