@@ -114,13 +114,11 @@ def test_ltl_formulas_parse_with_the_monitor() -> None:
 def _lasso_word(p, robots):
     ts = {r.name: r for r in robots}
     letters = []
-    k = len(next(iter(p.prefix.values()))) if p.prefix else 0
-    n = k + len(next(iter(p.suffix.values())))
-    for i in range(n):
+    k = p.prefix_length
+    for joint in p.joint_prefix + p.joint_suffix:  # idle robots padded by Plan.path_of
         lab: set[str] = set()
-        for r, t in ts.items():
-            cell = p.prefix[r][i] if i < k else p.suffix[r][i - k]
-            lab |= t.label(cell)
+        for name, cell in zip(p.robots, joint):
+            lab |= ts[name].label(cell)
         letters.append(lab)
     atoms = set().union(*(t.propositions for t in robots))
     return monitors.Word.from_letters(letters, k, atoms)
