@@ -404,9 +404,9 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSol
         raise NoPlan(f"no robot can reach a cell of {', '.join(missing)}",
                      hint="check which robots may make these propositions true and that "
                           "their cells are reachable")
-    tabs = [_Tables(rb, k) for rb in rbs]
-    if zero and k > 12:
+    if zero and k > 12 and len(rbs) > 1:
         raise NotApplicable("too many conjuncts for the min-sum convolution")
+    tabs = [_Tables(rb, k) for rb in rbs]
     if zero:
         sets, case = _combine_sum(tabs, full, k), "stay-free"
         lb_ok = True
@@ -417,6 +417,10 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSol
 
 def _combine_sum(tabs: Sequence[_Tables], full: int, k: int) -> list[int]:
     """Return the per-robot masks minimising (sum mu t, sum mu d) lexicographically."""
+    if len(tabs) == 1:  # one robot serves everything: no convolution
+        if tabs[0].T[full] >= _INF:
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+        return [full]
     big2 = sum(int(t.rb.mu) * len(t.rb.nodes) for t in tabs) + 1
     size = 1 << k
     inf = 1 << 62
