@@ -132,9 +132,10 @@ def stage_monitor(job: Job) -> None:
             job.lines.append(f"    step {v.step}: {v.message}")
     for q in report.queries:
         r = q.response
-        resp = (f"response steps min {r['min']} median {r['median']} max {r['max']}"
+        resp = (f"response steps min {r['min']:g} median {r['median']:g} max {r['max']:g}"
                 if r.get("answered") else "no answered activation")
-        job.lines.append(f"  {q.name}: {q.verdict} ({q.activations} activations, {resp})")
+        acts = f"{q.activations} activation" + ("" if q.activations == 1 else "s")
+        job.lines.append(f"  {q.name}: {q.verdict} ({acts}, {resp})")
     failed = report.verdict == "violated" or bool(robot_side)
     job.exit_code = max(job.exit_code, 1 if failed else 0)
 
