@@ -246,10 +246,47 @@ def summarize(records: list[dict[str, Any]], quick: bool) -> dict[str, Any]:
                              "waiting steps x step_s + its planning time"}
 
 
+def _pm(cell: dict[str, Any] | None, digits: int = 2) -> str:
+    if not cell or cell.get("mean") is None:
+        return "n/a"
+    return f"{cell['mean']:.{digits}f} ± {cell['sd']:.{digits}f}"
+
+
+def markdown_table(doc: dict[str, Any]) -> str:
+    """Return the README table (ours vs the paper, ratio per row) of a ``table3.json`` document.
+
+    >>> print(markdown_table({"summary": {"rows": []}}).splitlines()[0][:40])
+    | WS | #R | #K | #AP | #Events (ours / pape
+    """
+    head = ("| WS | #R | #K | #AP | #Events (ours / paper) | PT s, paper | PT s, ours (wait) "
+            "| PT ratio ours/paper | PT target 1/10 met | RT s, paper | RT s, ours wait "
+            "| RT steps, ours wait | RT s, ours preempt | preempt RT <= 1.1 PT + 1 step |")
+    lines = [head, "|" + "---|" * 14]
+    for r in doc["summary"]["rows"]:
+        w, p = r.get("wait", {}), r.get("preempt", {})
+        paper = r["paper"]
+        within = p.get("rt_within_pt_plus_step") or {}
+        lines.append(
+            f"| {r['ws']} | {r['robots']} | {r['sensors']} | {r['propositions']} "
+            f"| {_pm(w.get('events'), 1)} / {paper['events']['mean']:g} ± "
+            f"{paper['events']['sd']:g} "
+            f"| {paper['pt_s']['mean']:g} ± {paper['pt_s']['sd']:g} | {_pm(w.get('pt_s'), 3)} "
+            f"| {w.get('pt_ratio_to_paper', 'n/a')} "
+            f"| {'yes' if w.get('meets_pt_target') else 'no'} "
+            f"| {paper['rt_s']['mean']:g} ± {paper['rt_s']['sd']:g} | {_pm(w.get('rt_s'), 1)} "
+            f"| {_pm(w.get('rt_steps'), 1)} | {_pm(p.get('rt_s'), 3)} "
+            f"| {within.get('within', 0)}/{within.get('events', 0)} events |")
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":
+    import json
     from pathlib import Path
 
     from ltlreact.cli.main import main
 
+    if sys.argv[1:2] == ["--markdown"]:
+        print(markdown_table(json.loads(Path(sys.argv[2]).read_text(encoding="utf-8"))))
+        sys.exit(0)
     sys.exit(main(["bench", NAME, "--bench-dir", str(Path(__file__).resolve().parent),
                    *sys.argv[1:]]))
