@@ -101,9 +101,23 @@ def _sensors_of_groups(problem: Any) -> dict[str, set[str]]:
     return out
 
 
-def response_times(problem: Any, events: list[dict[str, Any]], planning: list[dict[str, Any]]
-                   ) -> list[dict[str, Any]]:
-    """Return, per applied sensor change, the steps and seconds until the plan answering it."""
+def _status_changed(problem: Any, trace: list[dict[str, Any]] | None, t: int) -> set[str]:
+    """Return the groups some of whose query conditions change value at step ``t``."""
+    if trace is None or t < 1 or t >= len(trace):
+        return {g.name for g in problem.groups}
+    before, after = trace[t - 1]["sensors"], trace[t]["sensors"]
+    return {g.name for g in problem.groups
+            if any(q.condition(before) != q.condition(after) for q in g.queries)}
+
+
+def response_times(problem: Any, events: list[dict[str, Any]], planning: list[dict[str, Any]],
+                   trace: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+    """Return, per applied sensor change, the steps and seconds until the plan answering it.
+
+    A group answers the change when its query conditions change with it (read
+    off ``trace``, when given); a change that alters no group's conditions is
+    recorded with ``"changes_nothing": True`` and no RT.
+    """
     groups_of = _sensors_of_groups(problem)
     plans = [p for p in planning if "requested" in p]
     out = []
@@ -111,9 +125,15 @@ def response_times(problem: Any, events: list[dict[str, Any]], planning: list[di
         if ev.get("type") != "event":
             continue
         t = int(ev["step"])
+        changed = _status_changed(problem, trace, t)
         for s in (ev.get("set") or {}):
+            concerned = sorted(g for g in groups_of.get(s, ()) if g in changed)
+            if not concerned:
+                out.append({"step": t, "sensor": s, "groups": [], "answered": False,
+                            "changes_nothing": True})
+                continue
             per = []
-            for g in sorted(groups_of.get(s, ())):
+            for g in concerned:
                 ans = next((p for p in plans if p["group"] == g and p["requested"] >= t), None)
                 if ans is None:
                     per.append({"group": g, "answered": False})
@@ -170,7 +190,7 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     summ = res.summary()
     made = [x for x in res.planning if x.get("outcome") not in ("idle", "worker-lost")]
     planned = [x for x in made if x.get("outcome") == "planned"]
-    rts = response_times(problem, res.events, res.planning)
+    rts = response_times(problem, res.events, res.planning, res.trace)
     applied = [e for e in res.events if e.get("type") == "event"]
     answered = [r for r in rts if "rt_s" in r]
     return {
@@ -184,7 +204,8 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
         "rt_steps": mean_sd(r["rt_steps"] for r in answered)["mean"],
         "rt_s": mean_sd(r["rt_s"] for r in answered)["mean"],
         "answer_planning_s": mean_sd(r["planning_s"] for r in answered)["mean"],
-        "unanswered": len(rts) - len(answered), "responses": rts,
+        "unanswered": sum(1 for r in rts if "rt_s" not in r and not r.get("changes_nothing")),
+        "changes_nothing": sum(1 for r in rts if r.get("changes_nothing")), "responses": rts,
         "responses_completed": sum(len(v) for v in res.response_times().values()),
         "wall_s": round(wall, 6),
     }
@@ -227,6 +248,7 @@ def summarize(records: list[dict[str, Any]], quick: bool) -> dict[str, Any]:
                 "plans": plans, "plans_failed": plans - planned, "plans_optimal": optimal,
                 "all_plans_optimal": planned == optimal and plans == planned,
                 "unanswered_events": sum(x["unanswered"] for x in runs),
+                "events_changing_no_condition": sum(x.get("changes_nothing", 0) for x in runs),
                 "pt_ratio_to_paper": round(pt["mean"] / paper["pt_s"][0], 4)
                 if pt["mean"] is not None else None,
                 "meets_pt_target": pt["mean"] is not None

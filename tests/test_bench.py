@@ -185,6 +185,14 @@ def test_table3_response_times_read_the_answering_plan() -> None:
     assert rt["answered"] and rt["rt_steps"] == 21
     assert rt["rt_s"] == pytest.approx(20 * t3.STEP_S + 0.25)
     assert t3.response_times(problem, events, planning[:1])[0]["answered"] is False
+    # with the trace: the change must alter a condition of the group to be answered by it
+    normal = dict(problem.sensors)
+    low = {**normal, "b1_1": False}
+    trace = [{"sensors": normal}] * 10 + [{"sensors": low}]
+    [rt] = t3.response_times(problem, events, planning, trace)
+    assert [g["group"] for g in rt["groups"]] == ["omega1"] and rt["rt_steps"] == 21
+    [rt] = t3.response_times(problem, events, planning, [{"sensors": normal}] * 11)
+    assert rt["changes_nothing"] and "rt_s" not in rt
 
 
 def test_quick_suite_through_the_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]
