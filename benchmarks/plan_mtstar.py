@@ -16,7 +16,8 @@ proposition true; the joint label is the union. Per instance:
   (``Limits.max_states`` and a time limit), else the bound it hit;
 * the speed-up MT* time / our time and the targets: suffix cost <= MT*'s
   (a lower cost confirmed by exact where it finishes), >= 10x faster where
-  MT* takes over 0.5 s, <= 50 ms where MT* takes under 0.1 s.
+  MT* takes over 0.5 s, <= 50 ms where MT* takes 0.1 s or less (the README
+  rounds; the task counts ws30_r2's 0.10 s among these).
 
 Run: ``.venv/bin/python benchmarks/plan_mtstar.py [--quick] [--data DIR]``.
 Writes benchmarks/results/plan_mtstar.json.
@@ -156,13 +157,16 @@ def run(maps: tuple[str, ...], runs: int, limits: Limits | None) -> list[dict[st
                 "lower_than_mtstar": lower,
                 "lower_confirmed_by_exact": (ref.get("suffix_cost") == ours["suffix_cost"]
                                              if lower and ref.get("finished") else None),
+                # costs are >= 0, so a valid plan of cost 0 is optimal without exact
+                "lower_proven": lower and ours["valid"] and (
+                    ours["suffix_cost"] == 0 or ref.get("suffix_cost") == ours["suffix_cost"]),
                 "equals_exact": (ref["suffix_cost"] == ours["suffix_cost"]
                                  if ref.get("finished") else None),
             }
             if mt_time is not None and mt_time > 0.5:
                 row["target"] = "10x faster than MT*"
                 row["meets_time_target"] = t * 10 <= mt_time
-            elif mt_time is not None and mt_time < 0.1:
+            elif mt_time is not None and mt_time <= 0.1:  # the brief counts ws30_r2 (0.10 s)
                 row["target"] = "within 50 ms"
                 row["meets_time_target"] = t <= 0.05
             else:
@@ -205,8 +209,11 @@ def main(argv: list[str] | None = None) -> int:
         "instances": len(rows),
         "cost_le_mtstar_everywhere": all(r["cost_le_mtstar"] for r in rows),
         "lower_than_mtstar": [f"{r['map']} {r['query']}" for r in rows if r["lower_than_mtstar"]],
-        "lower_unconfirmed": [f"{r['map']} {r['query']}" for r in rows
-                              if r["lower_than_mtstar"] and not r["lower_confirmed_by_exact"]],
+        "lower_unconfirmed_by_exact": [f"{r['map']} {r['query']}" for r in rows
+                                       if r["lower_than_mtstar"]
+                                       and not r["lower_confirmed_by_exact"]],
+        "lower_unproven": [f"{r['map']} {r['query']}" for r in rows
+                           if r["lower_than_mtstar"] and not r["lower_proven"]],
         "exact_disagrees": [f"{r['map']} {r['query']}" for r in rows
                             if r["equals_exact"] is False],
         "time_targets_met": sum(bool(r["meets_time_target"]) for r in timed),
