@@ -34,7 +34,7 @@ A. Björklund et al., "Set partitioning via inclusion-exclusion", 2009.
 from __future__ import annotations
 
 from collections import OrderedDict, deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -330,12 +330,40 @@ def _zeta(z: np.ndarray, k: int) -> np.ndarray:
     """Return ``sum_{S subset M} z[S]`` for every ``M`` (in place on a copy)."""
     z = z.copy()
     size = 1 << k
-    idx = np.arange(size)
     for b in range(k):
-        bit = 1 << b
-        hi = idx[(idx & bit) != 0]
-        z[hi] += z[hi ^ bit]
+        view = z.reshape(size >> (b + 1), 2, 1 << b)
+        view[:, 1, :] += view[:, 0, :]
     return z
+
+
+#: A prime below 2^31: counts modulo it multiply within int64.
+_P = 2_147_483_647
+
+
+def _coverable_mod(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
+    """Return True only if sets, one per family, can cover ``universe`` (counts mod a prime).
+
+    A nonzero count modulo ``_P`` proves a cover exists; zero is not a proof
+    of absence (the count may be a multiple of ``_P``): confirm with
+    :func:`_coverable`.
+    """
+    size = 1 << k
+    idx = np.arange(size)
+    sub = idx[(idx & ~universe) == 0]
+    prod: np.ndarray | None = None
+    for fam in fams:
+        zs = _zeta(fam.astype(np.int64), k)[sub]  # entries <= 2^k: exact in int64
+        prod = zs if prod is None else (prod * zs) % _P
+    if prod is None:
+        return universe == 0
+    parity = (_popcounts(k)[universe & ~sub] & 1).astype(bool)
+    total = (int(prod[~parity].sum()) - int(prod[parity].sum())) % _P
+    return total != 0
+
+
+def _coverable_fast(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
+    """Return :func:`_coverable`, deciding by counts mod a prime first (exact either way)."""
+    return _coverable_mod(fams, universe, k) or _coverable(fams, universe, k)
 
 
 def _coverable(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
@@ -371,7 +399,8 @@ def _recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
         cands = [s for s in np.nonzero(fam)[0].tolist() if (s & ~rest) == 0]
         cands.sort(key=lambda s: -bin(s).count("1"))
         for s in cands:
-            if _coverable(fams[i + 1:], rest & ~s, k):
+            if _coverable_mod(fams[i + 1:], rest & ~s, k) or _coverable(fams[i + 1:],
+                                                                         rest & ~s, k):
                 out.append(s)
                 rest &= ~s
                 break
@@ -457,6 +486,26 @@ def _combine_sum(tabs: Sequence[_Tables], full: int, k: int) -> list[int]:
     return sets[::-1]
 
 
+def _least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int) -> int:
+    """Return the least ``i < n`` whose families cover ``full`` (monotone in ``i``; ``n - 1`` does).
+
+    Bisection on counts modulo a prime (a "yes" is a proof); the answer's
+    minimality is then confirmed by the exact count at ``i - 1``, and the
+    bisection redone exactly in the (unlikely) case a "no" was wrong.
+    """
+    for test in (_coverable_mod, _coverable):
+        lo, hi = 0, n - 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if test(fams_at(mid), full, k):
+                hi = mid
+            else:
+                lo = mid + 1
+        if lo == 0 or not _coverable(fams_at(lo - 1), full, k):
+            return lo
+    raise NotApplicable("internal: exact bisection inconsistent")
+
+
 def _combine_max(tabs: Sequence[_Tables], full: int, k: int) -> tuple[list[int], str, bool]:
     """Return per-robot masks with the least max cycle length, then a small latest arrival."""
     vals = sorted({max(1, int(x)) for tb in tabs for x in tb.t if x < _INF})
@@ -466,16 +515,9 @@ def _combine_max(tabs: Sequence[_Tables], full: int, k: int) -> tuple[list[int],
     def fams_for(L: int) -> list[np.ndarray]:
         return [tb.t <= L for tb in tabs]
 
-    lo, hi = 0, len(vals) - 1
-    if not _coverable(fams_for(vals[hi]), full, k):
+    if not _coverable_fast(fams_for(vals[-1]), full, k):
         raise NoPlan("the robots cannot jointly serve every conjunct")
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if _coverable(fams_for(vals[mid]), full, k):
-            hi = mid
-        else:
-            lo = mid + 1
-    L = vals[lo]
+    L = vals[_least(len(vals), lambda i: fams_for(vals[i]), full, k)]
     # latest arrival K: families {S : some T >= S with t(T) <= L and d(T) <= K}
     closed = []
     for tb in tabs:
@@ -488,14 +530,7 @@ def _combine_max(tabs: Sequence[_Tables], full: int, k: int) -> tuple[list[int],
             dd[lo_i] = np.minimum(dd[lo_i], dd[lo_i | bit])
         closed.append(dd)
     ks = sorted({int(x) for dd in closed for x in dd if x < _INF})
-    a, b = 0, len(ks) - 1
-    while a < b:
-        mid = (a + b) // 2
-        if _coverable([dd <= ks[mid] for dd in closed], full, k):
-            b = mid
-        else:
-            a = mid + 1
-    K = ks[a]
+    K = ks[_least(len(ks), lambda i: [dd <= ks[i] for dd in closed], full, k)]
     fams = [(dd <= K) & (tb.t <= L) for dd, tb in zip(closed, tabs, strict=True)]
     sets = _recover(fams, full, k)
     # remember L for the builder
