@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from ltlreact.errors import LtlreactError
-from ltlreact.manager.boolexpr import Condition, compile_condition
+from ltlreact.logic.boolexpr import Condition, compile_condition
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["PropDef", "QueryDef", "GroupDef", "ResponseRule", "EnvRule", "Problem"]

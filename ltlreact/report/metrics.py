@@ -25,7 +25,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ltlreact.manager.boolexpr import compile_condition
+from ltlreact.logic.boolexpr import compile_condition
 from ltlreact.report.data import RunData
 
 __all__ = [
