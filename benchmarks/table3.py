@@ -282,8 +282,9 @@ def markdown_table(doc: dict[str, Any]) -> str:
     """
     head = ("| WS | #R | #K | #AP | #Events (ours / paper) | PT s, paper | PT s, ours (wait) "
             "| PT ratio ours/paper | PT target 1/10 met | RT s, paper | RT s, ours wait "
-            "| RT steps, ours wait | RT s, ours preempt | preempt RT <= 1.1 PT + 1 step |")
-    lines = [head, "|" + "---|" * 14]
+            "| RT steps, ours wait | RT s, ours preempt | preempt RT <= 1.1 PT + 1 step "
+            "| plans proven optimal (wait) |")
+    lines = [head, "|" + "---|" * 15]
     for r in doc["summary"]["rows"]:
         w, p = r.get("wait", {}), r.get("preempt", {})
         paper = r["paper"]
@@ -297,7 +298,8 @@ def markdown_table(doc: dict[str, Any]) -> str:
             f"| {'yes' if w.get('meets_pt_target') else 'no'} "
             f"| {paper['rt_s']['mean']:g} ± {paper['rt_s']['sd']:g} | {_pm(w.get('rt_s'), 1)} "
             f"| {_pm(w.get('rt_steps'), 1)} | {_pm(p.get('rt_s'), 3)} "
-            f"| {within.get('within', 0)}/{within.get('events', 0)} events |")
+            f"| {within.get('within', 0)}/{within.get('events', 0)} events "
+            f"| {w.get('plans_optimal', 0)}/{w.get('plans', 0)} |")
     return "\n".join(lines)
 
 
