@@ -53,6 +53,9 @@ class Buchi:
     aps: frozenset[str]
     init: int
     edges: tuple[tuple[BuchiEdge, ...], ...]
+    #: How Spot's generalized automaton was made a Büchi automaton: "subset"
+    #: (order-insensitive, see spot_adapter) or "ordered" (Spot's counter).
+    degeneralization: str = "subset"
 
     @property
     def num_states(self) -> int:

@@ -226,26 +226,79 @@ def _cubes(cond: Any, varname: dict[int, str]) -> Guard:
     return tuple(cubes)
 
 
+#: Generalized Büchi automata with up to this many acceptance sets are
+#: degeneralised by the subset construction (order-insensitive); more sets use
+#: Spot's ordered degeneralisation, whose size stays linear in the sets.
+SUBSET_MAX_SETS = 10
+
+
 def _translate_now(text: str, max_states: int) -> Buchi:
     f = _parse(text)
-    aut = spot.translate(f, "Buchi", "small", "high")
-    if aut.num_states() > max_states:
-        raise TranslationLimit(
-            f"the Büchi automaton of {text!r} has {aut.num_states()} states, over the "
-            f"limit of {max_states}")
+    aut = spot.translate(f, "TGBA", "small", "high")
+    acc = aut.acc()
+    nsets = int(acc.num_sets())
+    ordered = not acc.is_generalized_buchi() or nsets > SUBSET_MAX_SETS
+    if ordered:
+        aut = spot.degeneralize_tba(aut) if acc.is_generalized_buchi() else spot.translate(
+            f, "Buchi", "small", "high")
+        nsets = int(aut.acc().num_sets())
     d = aut.get_dict()
     varname = {d.varnum(ap): str(ap.ap_name()) for ap in aut.ap()}
-    edges: list[list[BuchiEdge]] = [[] for _ in range(aut.num_states())]
+    state_acc = bool(aut.prop_state_acc().is_true())
+    out: list[list[tuple[int, Guard, frozenset[int]]]] = [[] for _ in range(aut.num_states())]
     for e in aut.edges():
         if e.cond == buddy.bddfalse:
             continue
-        acc = bool(e.acc) if not aut.prop_state_acc().is_true() else bool(
-            aut.state_is_accepting(e.src))
-        edges[e.src].append(BuchiEdge(dst=int(e.dst), guard=_cubes(e.cond, varname),
-                                      accepting=acc))
+        marks = aut.state_acc_sets(e.src) if state_acc else e.acc
+        out[e.src].append((int(e.dst), _cubes(e.cond, varname), frozenset(marks.sets())))
+    init = int(aut.get_init_state_number())
+    if nsets <= 1 or ordered:
+        edges = [[BuchiEdge(dst=q, guard=g, accepting=(nsets == 0 or bool(m))) for q, g, m in es]
+                 for es in out]
+    else:
+        edges, init = _subset_degeneralize(out, init, nsets, max_states, text)
+    if len(edges) > max_states:
+        raise TranslationLimit(
+            f"the Büchi automaton of {text!r} has {len(edges)} states, over the "
+            f"limit of {max_states}")
     aps = frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
-    return Buchi(formula=str(f.to_str()), aps=aps, init=int(aut.get_init_state_number()),
-                 edges=tuple(tuple(es) for es in edges))
+    return Buchi(formula=str(f.to_str()), aps=aps, init=init,
+                 edges=tuple(tuple(es) for es in edges), degeneralization=(
+                     "ordered" if ordered and nsets > 0 else "subset"))
+
+
+def _subset_degeneralize(out: list[list[tuple[int, Guard, frozenset[int]]]], init: int,
+                         nsets: int, max_states: int, text: str,
+                         ) -> tuple[list[list[BuchiEdge]], int]:
+    """Return a Büchi automaton of a generalized one by the subset construction.
+
+    A state ``(q, S)`` remembers the acceptance sets seen since the last
+    accepting edge; an edge completing ``S`` is accepting and resets it. Unlike
+    the ordered (counter) degeneralisation, a cycle that meets every set once,
+    in any order, is an accepting cycle of the same length, so minimum-cost
+    cycles of a product are not inflated by the order the sets happen to be
+    met in (planning ``GF a & GF b`` must not prefer one visiting order).
+    """
+    full = frozenset(range(nsets))
+    index: dict[tuple[int, frozenset[int]], int] = {(init, frozenset()): 0}
+    todo = [(init, frozenset())]
+    edges: list[list[BuchiEdge]] = [[]]
+    while todo:
+        q, seen = todo.pop()
+        src = index[(q, seen)]
+        for dst, guard, marks in out[q]:
+            got = seen | marks
+            accepting = got == full
+            key = (dst, frozenset() if accepting else got)
+            if key not in index:
+                if len(index) >= max_states:
+                    raise TranslationLimit(
+                        f"the Büchi automaton of {text!r} has over {max_states} states")
+                index[key] = len(edges)
+                edges.append([])
+                todo.append(key)
+            edges[src].append(BuchiEdge(dst=index[key], guard=guard, accepting=accepting))
+    return edges, 0
 
 
 def _child(conn: Any, text: str, max_states: int, memory_bytes: int) -> None:  # pragma: no cover
