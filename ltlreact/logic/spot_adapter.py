@@ -281,7 +281,7 @@ def _subset_degeneralize(out: list[list[tuple[int, Guard, frozenset[int]]]], ini
     """
     full = frozenset(range(nsets))
     index: dict[tuple[int, frozenset[int]], int] = {(init, frozenset()): 0}
-    todo = [(init, frozenset())]
+    todo: list[tuple[int, frozenset[int]]] = [(init, frozenset())]
     edges: list[list[BuchiEdge]] = [[]]
     while todo:
         q, seen = todo.pop()
