@@ -117,7 +117,7 @@ def _lasso_word(p, robots):
     k = p.prefix_length
     for joint in p.joint_prefix + p.joint_suffix:  # idle robots padded by Plan.path_of
         lab: set[str] = set()
-        for name, cell in zip(p.robots, joint):
+        for name, cell in zip(p.robots, joint, strict=True):
             lab |= ts[name].label(cell)
         letters.append(lab)
     atoms = set().union(*(t.propositions for t in robots))

@@ -57,8 +57,11 @@ _SYMBOLS = {
 _SYMBOL_RE = re.compile("|".join(map(re.escape, _SYMBOLS)))
 
 #: Formulas whose syntax tree is larger than this are translated in a child
-#: process that can be stopped at the time limit; smaller ones in-process.
-SUBPROCESS_SIZE = 40
+#: process that can be stopped at the time limit; smaller ones in-process
+#: (a child costs about 15 ms; results are cached). Size alone does not
+#: bound Spot's time: ``G(b -> F((F a1 & .. & F a4) W !b)) & G(!b -> F((F g) W b))``
+#: has 28 nodes and takes about 5 s, so the in-process bound is kept low.
+SUBPROCESS_SIZE = 20
 
 
 def spot_version() -> str | None:
