@@ -39,28 +39,8 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "plan_scalability.json"
 
 
-def _load(path: Path) -> Any:
-    """Load a scenario spec; the checker's phi emptiness test uses Spot's cheap route.
-
-    The checker translates each ``phi`` on its own (``F u1 & .. & F u16`` has
-    a 2^16-state automaton and times out); ``is_satisfiable`` answers the
-    same question. Loading is not timed.
-    """
-    from ltlreact.logic import spot_adapter
-    from ltlreact.spec import checker
-
-    original = checker._buchi_empty
-    # FG(phi) is satisfiable iff phi is (phi is pure liveness here) and Spot
-    # simplifies it to a conjunction of GF atoms, which translates at once.
-    checker._buchi_empty = lambda text, lim: not spot_adapter.is_satisfiable(f"FG({text})")
-    try:
-        return load_spec(path)
-    finally:
-        checker._buchi_empty = original
-
-
 def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
-    spec = _load(ROOT / "examples" / "scalability" / f"{name}.yaml")
+    spec = load_spec(ROOT / "examples" / "scalability" / f"{name}.yaml")
     ts = transition_systems(spec)
     values = initial_sensor_values(spec)
     groups = []

@@ -63,8 +63,11 @@ SMALL_PRODUCT = 0
 #: exact is quick and also minimises the prefix at the product level).
 KEYS_MIN_PRODUCT = 2_500
 #: A gf-cover plan whose prefix is not proven (paid stays) is replaced by the product
-#: search's when the product has at most this many states.
-PROVE_PREFIX_PRODUCT = 100_000
+#: search's when the product has at most this many states. The subset-degeneralised
+#: automaton of k GF conjuncts has 2^k states: 400 cells and 6 conjuncts (the 20x20
+#: UAV patrol) make 25,600 product states and about 1.5 s of exact search to prove a
+#: prefix tie-break, against a few ms for gf-cover's proven suffix.
+PROVE_PREFIX_PRODUCT = 10_000
 #: ... and when Spot translates the formula quickly (its automaton has 2^k edges).
 CHEAP_TRANSLATION_CONJUNCTS = 6
 
@@ -223,6 +226,6 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
         raise NotApplicable("not a conjunction of GF")
     got = _gf_plan(tuple(robots), conj, objective, t0)
     if not got.optimal and len(conj) <= CHEAP_TRANSLATION_CONJUNCTS \
-            and _joint_size(robots) * max(1, len(conj)) <= PROVE_PREFIX_PRODUCT:
+            and _joint_size(robots) * 2 ** len(conj) <= PROVE_PREFIX_PRODUCT:
         raise NotApplicable("prefix not proven; the product is small enough to search")
     return got
