@@ -18,6 +18,7 @@ from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.planner import Limits, exact, fast
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.validate import validate
+from ltlreact.testing import ltl_formulas
 from ltlreact.ts import RobotTS
 
 CACHE = PlannerCache()
@@ -26,21 +27,7 @@ LIMITS = Limits(max_states=150_000, time_limit_s=None)
 
 
 def _formula(depth: int) -> st.SearchStrategy[str]:
-    atom = st.sampled_from(PROPS)
-    if depth == 0:
-        return atom
-    sub = _formula(depth - 1)
-    return st.one_of(
-        atom,
-        st.builds(lambda f: f"F({f})", sub),
-        st.builds(lambda f: f"G({f})", sub),
-        st.builds(lambda f: f"X({f})", sub),
-        st.builds(lambda f: f"!({f})", sub),
-        st.builds(lambda f, g: f"({f}) U ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) W ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) & ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) | ({g})", sub, sub),
-    )
+    return ltl_formulas(PROPS, max_leaves=2 ** depth)
 
 
 #: Raw formulas, recurrence with an X-constraint (MT*'s phi2 shape), and reduced specs.

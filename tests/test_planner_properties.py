@@ -11,12 +11,13 @@ plan, the independent emptiness check agrees.
 
 from __future__ import annotations
 
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 from ltlreact.errors import NoPlan
 from ltlreact.planner import Limits, Objective, feasible, plan
 from ltlreact.planner.validate import validate
+from ltlreact.testing import ltl_formulas
 from ltlreact.ts import RobotTS
 
 PROPS = ("a", "b", "c")
@@ -26,21 +27,7 @@ LIMITS = Limits(max_states=200_000, time_limit_s=None)
 
 
 def _formula(depth: int) -> st.SearchStrategy[str]:
-    atom = st.sampled_from(PROPS + ("true",))
-    if depth == 0:
-        return atom
-    sub = _formula(depth - 1)
-    return st.one_of(
-        atom,
-        st.builds(lambda f: f"F({f})", sub),
-        st.builds(lambda f: f"G({f})", sub),
-        st.builds(lambda f: f"X({f})", sub),
-        st.builds(lambda f: f"!({f})", sub),
-        st.builds(lambda f, g: f"({f}) U ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) W ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) & ({g})", sub, sub),
-        st.builds(lambda f, g: f"({f}) | ({g})", sub, sub),
-    )
+    return ltl_formulas(PROPS + ("true",), max_leaves=2 ** depth)
 
 
 PHI = _formula(3)
@@ -128,10 +115,15 @@ def test_fast_equals_exact_and_plans_are_checked_lassos(inst, objective):
 @settings(max_examples=15, suppress_health_check=[HealthCheck.too_slow])
 @given(instances())
 def test_plans_of_one_robot_only_never_beat_the_group(inst):
-    """Adding a robot to a group can only lower the optimal cost (it may stay idle)."""
+    """Adding a robot to a group can only lower the optimal cost (it may stay idle).
+
+    Only for formulas without negation: F, G, X, U, W, & and | are monotone in
+    the set of true propositions, so the idle robot's labels cannot hurt; with
+    a negation they can (``FG !a`` with both robots starting on ``a``: the
+    group must move both, the single robot only itself).
+    """
     robots, formula = inst
-    if len(robots) < 2:
-        return
+    assume(len(robots) >= 2 and "!" not in formula)
     alone = _plan_or_none(robots[:1], formula, "exact", Objective())
     group = _plan_or_none(robots, formula, "exact", Objective())
     if alone is not None:
