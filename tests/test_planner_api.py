@@ -88,3 +88,16 @@ def test_cli_plan_sensors_and_bad_values(capsys):
     assert groups[1]["active"] == ["phi6"] and groups[1]["cost"]["suffix"] == 1  # UAV charges
     assert main(["plan", "examples/surveillance/spec.yaml", "--sensors", "b3=maybe"]) == 1
     assert "NAME=1" in capsys.readouterr().err
+
+
+def test_cli_plan_locations_give_follow_its_cells(capsys):
+    args = ["plan", "examples/surveillance/spec.yaml", "--sensors", "intrusion=1", "--json"]
+    assert main(args) == 1  # no location known: follow has no cell
+    assert "--locations" in capsys.readouterr().out
+    assert main(args + ["--locations", "intrusion=0,9"]) == 0
+    groups = json.loads(capsys.readouterr().out)
+    g1 = next(g for g in groups if "phi3" in g["active"])
+    # the suffix passes next to the intruder at (0, 9): follow is served
+    cells = {tuple(c) for path in g1["suffix"].values() for c in path}
+    assert cells & {(1, 9), (0, 8), (0, 10)}
+    assert main(["plan", "examples/surveillance/spec.yaml", "--locations", "nope=1,2"]) == 1

@@ -1,4 +1,4 @@
-"""``ltlreact plan SPEC [--sensors b1=1,intrusion=0] [--engine exact|fast] [--json] [--plot FILE]``.
+"""``ltlreact plan SPEC [--sensors ..] [--locations ..] [--engine exact|fast] [--json] [--plot FILE]``.
 
 Plans every group of the spec (the paper's creategroup) for the given sensor
 values (default: the initial ones): the reduced spec ``Phi_redc`` of each
@@ -23,7 +23,7 @@ from typing import Any, cast
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
 from ltlreact.planner import ENGINES, Limits, Objective, Plan, plan
 
-__all__ = ["HELP", "add_arguments", "run", "parse_sensors", "plot_plans"]
+__all__ = ["HELP", "add_arguments", "run", "parse_sensors", "parse_locations", "plot_plans"]
 
 HELP = "plan every group of a spec for given sensor values (optimal prefix-suffix lassos)"
 
@@ -50,11 +50,42 @@ def parse_sensors(text: str | None) -> dict[str, bool]:
     return out
 
 
+def parse_locations(text: str | None) -> dict[str, tuple[int, ...] | str]:
+    """Return sensor locations from ``"intrusion=3,7;other=dock"`` (cells or node names).
+
+    >>> parse_locations("intrusion=3,7")
+    {'intrusion': (3, 7)}
+    >>> parse_locations("s=dock; t=1,2,0")
+    {'s': 'dock', 't': (1, 2, 0)}
+    """
+    out: dict[str, tuple[int, ...] | str] = {}
+    for item in (text or "").split(";"):
+        item = item.strip()
+        if not item:
+            continue
+        name, sep, value = item.partition("=")
+        parts = [x.strip() for x in value.split(",")]
+        if not sep or not name.strip() or not value.strip():
+            raise LtlreactError(f"--locations: cannot read {item!r}",
+                                hint="write NAME=X,Y (a cell) or NAME=node, separated by ';'")
+        if all(x.lstrip("-").isdigit() for x in parts):
+            out[name.strip()] = tuple(int(x) for x in parts)
+        elif len(parts) == 1:
+            out[name.strip()] = parts[0]
+        else:
+            raise LtlreactError(f"--locations: cannot read {item!r}",
+                                hint="a cell is integers separated by commas, e.g. intrusion=3,7")
+    return out
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``plan``."""
     parser.add_argument("spec", type=Path, metavar="SPEC", help="the spec file (YAML)")
     parser.add_argument("--sensors", default=None, metavar="NAME=V,...",
                         help="sensor values (1/0), the others at their initial values")
+    parser.add_argument("--locations", default=None, metavar="NAME=X,Y;...",
+                        help="where location sensors (e.g. an intruder) are, for near_sensor "
+                             "propositions such as follow (default: none known)")
     parser.add_argument("--engine", choices=ENGINES, default="fast",
                         help="planning engine (default: fast)")
     parser.add_argument("--objective", choices=("suffix-then-prefix", "weighted"),
@@ -183,7 +214,12 @@ def run(args: argparse.Namespace) -> int:
     objective = Objective(args.objective, beta=args.beta)
     limits = Limits(max_states=args.max_states, time_limit_s=args.time_limit,
                     translate_timeout_s=args.translate_timeout)
-    ts = transition_systems(spec)
+    locations = parse_locations(args.locations)
+    for name in locations:
+        if name not in spec.sensors:
+            raise LtlreactError(f"--locations: {name!r} is not a sensor of {args.spec}",
+                                hint=f"sensors are: {', '.join(spec.sensors)}")
+    ts = transition_systems(spec, locations or None)
     results: list[dict[str, Any]] = []
     plans: list[Plan] = []
     failed = False
@@ -200,6 +236,9 @@ def run(args: argparse.Namespace) -> int:
             failed = True
             error = (f"no plan: the conjunction of {{{', '.join(active)}}} has no run of the "
                      f"robots {{{', '.join(group.robots)}}}: {exc.message}")
+            if not locations and any(p.near_sensor for p in spec.propositions.values()):
+                error += " (a near_sensor proposition has no cells until --locations gives "\
+                         "its sensor's cell)"
         except PlannerLimit as exc:
             failed = True
             error = f"planner limit: {exc}"
