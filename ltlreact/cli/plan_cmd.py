@@ -1,4 +1,4 @@
-"""``ltlreact plan SPEC [--sensors ..] [--locations ..] [--engine exact|fast] [--json] [--plot FILE]``.
+"""``ltlreact plan SPEC [--sensors ..] [--locations ..] [--engine ..] [--json] [--plot FILE]``.
 
 Plans every group of the spec (the paper's creategroup) for the given sensor
 values (default: the initial ones): the reduced spec ``Phi_redc`` of each

@@ -32,13 +32,13 @@ import importlib.util
 import json
 import os
 import platform
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ltlreact.atomic import write_atomic as _write_atomic
 from ltlreact.dispatcher import Dispatcher
 from ltlreact.errors import LtlreactError
 from ltlreact.manager import Manager
@@ -63,17 +63,8 @@ def _cell(c: Node | None) -> Any:
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Write ``text`` to ``path`` atomically (see :mod:`ltlreact.atomic`)."""
+    _write_atomic(path, text)
 
 
 def _jsonl(records: Iterable[Mapping[str, Any]]) -> str:
