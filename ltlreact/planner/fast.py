@@ -98,6 +98,18 @@ def _cost(ts: RobotTS, a: Node, b: Node) -> int:
     raise NotApplicable(f"internal: illegal step {a!r} -> {b!r} of {ts.name}")
 
 
+def _lasso_costs(robots: Sequence[RobotTS], prefixes: Sequence[Sequence[Node]],
+                 suffixes: Sequence[Sequence[Node]]) -> tuple[int, int]:
+    """Return ``(prefix cost, suffix cost)`` of per-robot paths, recomputed from the moves."""
+    cost_pre = cost_suf = 0
+    for r, pre, suf in zip(robots, prefixes, suffixes, strict=True):
+        path = list(pre) + [suf[0]]
+        cost_pre += sum(_cost(r, a, b) for a, b in zip(path, path[1:], strict=False))
+        cyc = list(suf) + [suf[0]]
+        cost_suf += sum(_cost(r, a, b) for a, b in zip(cyc, cyc[1:], strict=False))
+    return cost_pre, cost_suf
+
+
 def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEFAULT_OBJECTIVE,
           limits: Limits = DEFAULT_LIMITS, cache: PlannerCache | None = None,
           deadline: float | None = None, methods: Sequence[str] = METHODS) -> Plan:
@@ -157,13 +169,7 @@ def _rename(p: Plan, tried: list[str], t0: float) -> Plan:
 def _gf_plan(robots: tuple[RobotTS, ...], conj: tuple[frozenset[str], ...],
              objective: Objective, t0: float) -> Plan:
     sol = solve_gf(robots, conj)
-    cost_pre = 0
-    cost_suf = 0
-    for r, pre, suf in zip(robots, sol.prefix, sol.suffix, strict=True):
-        path = list(pre) + [suf[0]]
-        cost_pre += sum(_cost(r, a, b) for a, b in zip(path, path[1:], strict=False))
-        cyc = list(suf) + [suf[0]]
-        cost_suf += sum(_cost(r, a, b) for a, b in zip(cyc, cyc[1:], strict=False))
+    cost_pre, cost_suf = _lasso_costs(robots, sol.prefix, sol.suffix)
     stats = {"method": "gf-cover", "gf_case": sol.case, "conjuncts": len(conj),
              "prefix_optimal": int(sol.prefix_optimal), "lower_bound": float(cost_suf),
              "search_s": time.monotonic() - t0}
@@ -188,13 +194,7 @@ def _keys_plan(robots: tuple[RobotTS, ...], buchi: Buchi, objective: Objective,
                limits: Limits, deadline: float | None, t0: float) -> Plan:
     sol = solve_keys(robots, buchi, max_states=limits.max_states, deadline=deadline,
                      prefix_independent=_prefix_independent(buchi.formula))
-    cost_pre = 0
-    cost_suf = 0
-    for r, pre, suf in zip(robots, sol.prefix, sol.suffix, strict=True):
-        path = list(pre) + [suf[0]]
-        cost_pre += sum(_cost(r, a, b) for a, b in zip(path, path[1:], strict=False))
-        cyc = list(suf) + [suf[0]]
-        cost_suf += sum(_cost(r, a, b) for a, b in zip(cyc, cyc[1:], strict=False))
+    cost_pre, cost_suf = _lasso_costs(robots, sol.prefix, sol.suffix)
     stats: dict[str, int | float | str] = {
         "method": "keys", "abstract_states": sol.abstract_states,
         "abstract_edges": sol.abstract_edges, "prefix_optimal": int(sol.prefix_optimal),
