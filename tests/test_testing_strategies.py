@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 import monitors
 from ltlreact.errors import NoPlan
 from ltlreact.planner import plan
+from ltlreact.planner.validate import lasso_word
 from ltlreact.sim import Schedule, problem_from_spec, simulate
 from ltlreact.spec import load_spec
 from ltlreact.testing import (
@@ -112,16 +113,9 @@ def test_ltl_formulas_parse_with_the_monitor() -> None:
 
 
 def _lasso_word(p, robots):
-    ts = {r.name: r for r in robots}
-    letters = []
-    k = p.prefix_length
-    for joint in p.joint_prefix + p.joint_suffix:  # idle robots padded by Plan.path_of
-        lab: set[str] = set()
-        for name, cell in zip(p.robots, joint, strict=True):
-            lab |= ts[name].label(cell)
-        letters.append(lab)
+    pre, loop = lasso_word(p, robots)  # the planner's own reading of its plan's letters
     atoms = set().union(*(t.propositions for t in robots))
-    return monitors.Word.from_letters(letters, k, atoms)
+    return monitors.Word.from_letters(pre + loop, len(pre), atoms)
 
 
 @pytest.mark.parametrize("seed", [0])
