@@ -218,6 +218,14 @@ def test_phi_unsatisfiable(tmp_path: Path) -> None:
     assert where(e) == (*pos(text, '"F a & G !a"'), "queries[0].then")
 
 
+def test_phi_that_can_hold_but_never_forever(tmp_path: Path) -> None:
+    # a & X !a is satisfiable, but FG(a & X !a) is not: no plan can serve it
+    text = BASE.replace('then: "F a & F b"', 'then: "a & X !a"')
+    e = only_error(check_text_file(tmp_path, text))
+    assert "FG(" in e.message and "unsatisfiable" in e.message and "can hold" in e.message
+    assert where(e) == (*pos(text, '"a & X !a"'), "queries[0].then")
+
+
 def test_phi_satisfiable_but_no_run(tmp_path: Path) -> None:
     # r1 alone cannot stay forever at both a and b (different cells)
     text = BASE.replace('then: "F a & F b"', 'then: "F G a & F G (b | a) & F G !b"')
