@@ -44,7 +44,7 @@ import itertools
 import math
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -89,7 +89,7 @@ class KeySolution:
 class _Robot:
     """Key cells, hops and shortest non-key paths of one robot."""
 
-    def __init__(self, ts: RobotTS, aps: frozenset[str]) -> None:
+    def __init__(self, ts: RobotTS, aps: frozenset[str], memo: _ViaMemo | None = None) -> None:
         costs = {c for succ in ts.moves.values() for _, c in succ}
         if ts.stay_cost != 0:
             raise NotApplicable(f"robot {ts.name} pays for stays")
@@ -112,6 +112,16 @@ class _Robot:
         self.lab = [ts.label(c) & aps for c in cells]
         # an unlabelled start is left for good: it is a plain cell for every path
         self.targets = {c for i, c in enumerate(cells) if i or self.lab[0]}
+        # robots on the same map with the same key cells share their searches
+        memo = [] if memo is None else memo
+        targets = frozenset(self.targets)
+        for moves, tg, found in memo:
+            if tg == targets and (moves is ts.moves or moves == ts.moves):
+                self._found = found
+                break
+        else:
+            self._found = {}
+            memo.append((ts.moves, targets, self._found))
         self.hops: list[list[int]] = []
         self.via: list[list[tuple[int, int]]] = []
         self.paths: dict[tuple[int, int], list[Node]] = {}
@@ -142,26 +152,36 @@ class _Robot:
 
     def _via(self, k: int, c: Node) -> list[tuple[int, int]]:
         """Return ``(k', h)`` for shortest paths ``k -> k'`` through >= 1 non-key cell."""
+        got = self._found.get(c)
+        if got is None:
+            got = self._found[c] = self._search(c)
+        out: list[tuple[int, int]] = []
+        for v, h, path in got:
+            kv = self.index[v]
+            out.append((kv, h))
+            self.paths[(k, kv)] = path
+        return out
+
+    def _search(self, c: Node) -> list[tuple[Node, int, list[Node]]]:
+        """Return ``(cell, hops, path)`` of the nearest targets via >= 1 non-target cell."""
         par: dict[Node, Node] = {}
         q: deque[tuple[Node, int]] = deque()
         for v, _ in self.ts.moves[c]:
             if v not in self.targets and v not in par:
                 par[v] = c
                 q.append((v, 1))
-        out: list[tuple[int, int]] = []
-        found: set[int] = set()
+        out: list[tuple[Node, int, list[Node]]] = []
+        found: set[Node] = set()
         while q:
             u, d = q.popleft()
             for v, _ in self.ts.moves[u]:
                 if v in self.targets:
-                    kv = self.index[v]
-                    if kv not in found:
-                        found.add(kv)
-                        out.append((kv, d + 1))
+                    if v not in found:
+                        found.add(v)
                         path = [v, u]
                         while path[-1] != c:
                             path.append(par[path[-1]])
-                        self.paths[(k, kv)] = path[::-1]
+                        out.append((v, d + 1, path[::-1]))
                 elif v not in par:
                     par[v] = u
                     q.append((v, d + 1))
@@ -187,6 +207,11 @@ class _Robot:
         if r == 1:
             return [(k2, 0, self.lab[k2], True), (p, 0, empty, False)]
         return [((k2, r - 1), 0, empty, False)]
+
+
+#: per map and key-cell set: cell -> its :meth:`_Robot._search`
+_Found = dict[Node, list[tuple[Node, int, list[Node]]]]
+_ViaMemo = list[tuple[Mapping[Node, Any], frozenset[Node], _Found]]
 
 
 class _Holds:
@@ -413,7 +438,8 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     the plain-Python reference of the search (the same result, for tests).
     """
     product = Product(robots, buchi)
-    rbs = [_Robot(r, buchi.aps) for r in robots]
+    memo: _ViaMemo = []
+    rbs = [_Robot(r, buchi.aps, memo) for r in robots]
     holds = _Holds(product)
     ex = _Expander(rbs, product, holds)
     n = len(rbs)
