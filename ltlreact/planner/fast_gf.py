@@ -7,48 +7,73 @@ Spot, :func:`~ltlreact.logic.spot_adapter.gf_conjuncts`) to
 move cost ``mu_i``, and either every stay costs 0 or every stay costs
 ``mu_i`` (the paper's UGV and UAV groups). Then a lasso satisfies the
 formula iff the robots' cycles jointly visit, for every ``j``, a cell where
-some proposition of ``D_j`` holds for the robot standing there, and:
+some proposition of ``D_j`` holds for the robot standing there; the robots
+need no synchronisation, so each robot's cycle can be rotated on its own.
+A robot's cycle is a closed *walk*: key cells (cells serving a conjunct)
+joined by shortest paths. Its *entry* is the cell of the walk closest to
+the robot's start, where the prefix joins it.
 
-* all stays free: suffix cost ``sum_i mu_i t_i(S_i)``, where ``t_i(S)`` is
+* All stays free: suffix cost ``sum_i mu_i t_i(S_i)``, where ``t_i(S)`` is
   the fewest moves of a closed walk of robot ``i`` covering the conjuncts
   ``S`` (a generalised TSP on key cells, solved by Held-Karp dynamic
-  programming over subsets); the prefix cost is ``sum_i mu_i d_i(S_i)``
-  where ``d_i`` is the distance from the start to the closest cell of an
-  optimal walk (tracked lexicographically in the same DP), so both levels
-  of the objective are minimised exactly by a min-sum subset convolution;
-* all stays cost ``mu_i``: every robot pays every step, so the suffix costs
-  ``(sum_i mu_i) * L`` with ``L = max(1, max_i t_i(S_i))``; the least ``L``
-  such that the conjuncts split into sets with ``t_i(S_i) <= L`` is found by
-  bisection, each test an exact inclusion-exclusion count of covering
-  tuples over the subset lattice. The prefix (``(sum_i mu_i) * K`` with
-  ``K`` the latest arrival on a cycle) is minimised over the same families
-  restricted by ``d_i <= K``; entries using the slack ``L - t_i`` are then
-  improved, and the prefix is reported optimal only when it meets a proven
-  lower bound.
+  programming over subsets); the prefix cost is ``sum_i mu_i d_i(S_i)``,
+  ``d_i`` the least entry distance among optimal walks (tracked
+  lexicographically in the same DP), so both levels of the objective are
+  minimised exactly by a min-sum subset convolution.
+* All stays cost ``mu_i``: every robot pays every step, so the suffix costs
+  ``M * L`` (``M = sum_i mu_i``) with ``L = max(1, max_i t_i(S_i))``: the
+  least ``L`` such that the conjuncts split into sets with ``t_i(S_i) <= L``
+  (direct for two robots, else bisection with exact inclusion-exclusion
+  counts of covering tuples over the subset lattice). The prefix costs
+  ``M * K`` with ``K`` the latest entry, and a robot whose walk is shorter
+  than ``L`` may detour towards its start: its least entry for a set ``S``
+  is ``e_i(S) = min ds_i(c)`` over cells ``c`` and key walks ``a .. b``
+  covering ``S`` with ``H(S, a, b) + d(b, c) + d(c, a) <= L`` (the cycle
+  through ``c`` that closes the walk), exact by construction: every closed
+  walk through ``c`` has that form, with ``b, a`` the key visits around
+  ``c``. ``H`` (Held-Karp over first and last key, pruned to walks that can
+  still close within ``L``) and a table of the best ``c`` per pair and
+  budget give ``e_i`` for every set, and ``K`` is the least value with a
+  cover by sets of ``e_i(S_i) <= K``. One robot needs none of this: its walk
+  has no slack, and ``(t, d)`` is its optimum.
 
-Costs are recomputed from the returned paths. References: M. Held and
-R. M. Karp, "A dynamic programming approach to sequencing problems", 1962;
-A. Björklund et al., "Set partitioning via inclusion-exclusion", 2009.
+The loops are compiled (:mod:`ltlreact.planner._gf_kernels`). Costs are
+recomputed from the returned paths. References: M. Held and R. M. Karp, "A
+dynamic programming approach to sequencing problems", 1962; A. Björklund et
+al., "Set partitioning via inclusion-exclusion", 2009.
 """
 
 from __future__ import annotations
 
-from collections import OrderedDict, deque
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ltlreact.errors import NoPlan
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["NotApplicable", "GFSolution", "solve_gf", "MAX_CONJUNCTS", "MAX_KEY_NODES"]
+__all__ = ["NotApplicable", "GFSolution", "solve_gf", "MAX_CONJUNCTS", "MAX_KEY_NODES",
+           "MAX_PATH_TABLE", "clear_memo"]
 
 #: Largest number of conjuncts handled (the DP is over 2^k subsets).
 MAX_CONJUNCTS = 18
 #: Largest number of key cells per robot.
 MAX_KEY_NODES = 40
+#: Largest first-key x set x last-key table (int32 entries) for the stay-paid
+#: prefix proof of several robots (2^25 entries: 128 MiB); above it the prefix
+#: is the best found and the plan says so.
+MAX_PATH_TABLE = 1 << 25
 _INF = np.int64(1) << np.int64(60)
+_INF32 = 1 << 30
+
+
+def _kernels() -> Any:
+    """Import the compiled loops on first use (numba's import costs about 0.2 s)."""
+    from ltlreact.planner import _gf_kernels
+    return _gf_kernels
 
 
 class NotApplicable(Exception):
@@ -66,83 +91,8 @@ class GFSolution:
     case: str
 
 
-class _Robot:
-    """Integer-indexed view of one robot for the solver."""
-
-    def __init__(self, ts: RobotTS, conj: Sequence[frozenset[str]]) -> None:
-        self.ts = ts
-        g = _graph(ts)
-        self.g = g
-        self.nodes = g.nodes
-        self.index = g.index
-        self.mu = g.mu
-        if ts.stay_cost not in (0, self.mu):
-            raise NotApplicable("stay cost neither 0 nor the move cost")
-        self.adj = g.adj
-        self.start = self.index[ts.start]
-        self.ds, self.ps = g.bfs(self.start)
-        keys: list[int] = []
-        masks: list[int] = []
-        for n, lab in ts.labels.items():
-            i = self.index[n]
-            if self.ds[i] < 0:
-                continue
-            m = 0
-            for j, d in enumerate(conj):
-                if lab & d:
-                    m |= 1 << j
-            if m:
-                keys.append(i)
-                masks.append(m)
-        if len(keys) > MAX_KEY_NODES:
-            raise NotApplicable("too many key cells")
-        self.keys = keys
-        self.masks = masks
-        self.rows: list[np.ndarray] = []
-        self.par: list[list[int]] = []
-        for key in keys:
-            dk, pk = g.bfs(key)
-            self.rows.append(np.asarray(dk, dtype=np.int64))
-            self.par.append(pk)
-        n = len(keys)
-        self.D = np.zeros((n, n), dtype=np.int64)
-        for a in range(n):
-            self.D[a] = self.rows[a][keys] if n else 0
-        ds = np.asarray(self.ds, dtype=np.int64)
-        self.dsa = ds
-        self.E = np.zeros((n, n), dtype=np.int64)
-        big = np.int64(len(self.nodes) + 1)
-        for a in range(n):
-            for b in range(a, n):
-                on = (self.rows[a] + self.rows[b] == self.D[a, b]) & (self.rows[a] >= 0)
-                e = int(np.min(np.where(on, ds, big)))
-                self.E[a, b] = self.E[b, a] = e
-
-    def path(self, a: int, b: int) -> list[int]:
-        """Return a shortest path of node indices from ``a`` to ``b`` (key ``b``'s tree)."""
-        kb = self.keys.index(b) if b in self.keys else None
-        if kb is not None:
-            par = self.par[kb]
-            out = [a]
-            while out[-1] != b:
-                out.append(par[out[-1]])
-            return out
-        ka = self.keys.index(a)
-        par = self.par[ka]
-        back = [b]
-        while back[-1] != a:
-            back.append(par[back[-1]])
-        return back[::-1]
-
-    def path_from_start(self, c: int) -> list[int]:
-        back = [c]
-        while back[-1] != self.start:
-            back.append(self.ps[back[-1]])
-        return back[::-1]
-
-
 class _Graph:
-    """A robot's move structure as integer adjacency lists, with memoised BFS trees."""
+    """A robot's move structure in CSR form, with memoised BFS rows."""
 
     def __init__(self, ts: RobotTS) -> None:
         self.moves = ts.moves  # kept alive so that its id is not reused
@@ -152,27 +102,38 @@ class _Graph:
         if len(costs) > 1 or 0 in costs:
             raise NotApplicable("non-uniform or zero move costs")
         self.mu = costs.pop() if costs else 1
-        self.adj: list[list[int]] = [[self.index[v] for v, _ in ts.moves[n]] for n in self.nodes]
-        nbrs = [set(vs) for vs in self.adj]
-        for u, vs in enumerate(self.adj):
+        adj = [[self.index[v] for v, _ in ts.moves[n]] for n in self.nodes]
+        nbrs = [set(vs) for vs in adj]
+        for u, vs in enumerate(adj):
             for v in vs:
                 if u not in nbrs[v]:
                     raise NotApplicable("directed moves")
-        self._bfs: dict[int, tuple[list[int], list[int]]] = {}
+        self.indptr = np.zeros(len(adj) + 1, dtype=np.int32)
+        self.indptr[1:] = np.cumsum([len(vs) for vs in adj])
+        self.indices = np.asarray([v for vs in adj for v in vs], dtype=np.int32)
+        self._rows: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
-    def bfs(self, src: int) -> tuple[list[int], list[int]]:
-        """Return distances (-1: unreachable) and BFS parents from ``src``, memoised."""
-        got = self._bfs.get(src)
-        if got is None:
-            if len(self._bfs) > 4096:
-                self._bfs.clear()
-            got = self._bfs[src] = _bfs(self.adj, src)
-        return got
+    def trees(self, srcs: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Return (distances, parents toward the source) from every source, memoised."""
+        todo = sorted({s for s in srcs if s not in self._rows})
+        if todo:
+            if len(self._rows) + len(todo) > 4096:
+                self._rows.clear()
+            dist, par = _kernels().bfs_rows(self.indptr, self.indices,
+                                            np.asarray(todo, dtype=np.int32))
+            for i, s in enumerate(todo):
+                self._rows[s] = (dist[i], par[i])
+        return [self._rows[s] for s in srcs]
 
 
 #: Bounded memo of move structures (RobotTS.with_start copies share theirs).
 _GRAPHS: OrderedDict[int, _Graph] = OrderedDict()
 _MAX_GRAPHS = 64
+
+
+def clear_memo() -> None:
+    """Forget memoised move structures and BFS rows (for cold-start measurements)."""
+    _GRAPHS.clear()
 
 
 def _graph(ts: RobotTS) -> _Graph:
@@ -188,129 +149,227 @@ def _graph(ts: RobotTS) -> _Graph:
     return got
 
 
-def _bfs(adj: list[list[int]], src: int) -> tuple[list[int], list[int]]:
-    dist = [-1] * len(adj)
-    par = [-1] * len(adj)
-    dist[src] = 0
-    q = deque([src])
-    while q:
-        u = q.popleft()
-        du = dist[u] + 1
-        for v in adj[u]:
-            if dist[v] < 0:
-                dist[v] = du
-                par[v] = u
-                q.append(v)
-    return dist, par
+class _Robot:
+    """Integer-indexed view of one robot for the solver: key cells, masks, distances."""
+
+    def __init__(self, ts: RobotTS, conj: Sequence[frozenset[str]]) -> None:
+        self.ts = ts
+        g = _graph(ts)
+        self.g = g
+        self.nodes = g.nodes
+        self.mu = g.mu
+        if ts.stay_cost not in (0, self.mu):
+            raise NotApplicable("stay cost neither 0 nor the move cost")
+        self.start = g.index[ts.start]
+        (self.ds, self.ps), = g.trees([self.start])
+        keys: list[int] = []
+        masks: list[int] = []
+        for n, lab in ts.labels.items():
+            i = g.index[n]
+            if self.ds[i] < 0:
+                continue
+            m = 0
+            for j, d in enumerate(conj):
+                if lab & d:
+                    m |= 1 << j
+            if m:
+                keys.append(i)
+                masks.append(m)
+        if len(keys) > MAX_KEY_NODES:
+            raise NotApplicable("too many key cells")
+        #: key m serves exactly conjunct m: Held-Karp runs as a plain TSP
+        self.bits = sorted(masks) == [1 << j for j in range(len(conj))]
+        order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if self.bits
+                       else keys[i])
+        self.keys = [keys[i] for i in order]
+        self.masks = [masks[i] for i in order]
+        self.masks_a = np.asarray(self.masks, dtype=np.int64)
+        trees = g.trees(self.keys)
+        self.par = [p for _, p in trees]
+        n = len(self.keys)
+        cells = len(self.nodes)
+        self.rows = (np.stack([d for d, _ in trees]) if n
+                     else np.zeros((0, cells), dtype=np.int32))
+        keys_a = np.asarray(self.keys, dtype=np.int64)
+        self.D, self.E = _kernels().key_matrices(self.rows, keys_a, self.ds)
+        self.dsk = self.ds[keys_a].astype(np.int64) if n else np.zeros(0, dtype=np.int64)
+        self.sh = np.int64(max(1, (cells + 1).bit_length()))  # entries < 2^sh
+        #: robots with equal signatures share every length-only table
+        self.signature = (id(g), tuple(self.keys), tuple(self.masks))
+
+    def path(self, a: int, b: int) -> list[int]:
+        """Return a shortest path of cell indices from ``a`` to ``b`` (one must be a key)."""
+        if a == b:
+            return [a]
+        if b in self.keys:
+            par = self.par[self.keys.index(b)]
+            out = [a]
+            while out[-1] != b:
+                out.append(int(par[out[-1]]))
+            return out
+        par = self.par[self.keys.index(a)]
+        back = [b]
+        while back[-1] != a:
+            back.append(int(par[back[-1]]))
+        return back[::-1]
+
+    def path_from_start(self, c: int) -> list[int]:
+        back = [c]
+        while back[-1] != self.start:
+            back.append(int(self.ps[back[-1]]))
+        return back[::-1]
+
+    def walk(self, key_cycle: Sequence[int], c: int) -> list[int]:
+        """Return the closed walk entering at cell ``c`` then visiting ``key_cycle`` in order.
+
+        ``c`` lies on a shortest path between the last and the first key
+        (or is the only key). The walk starts at ``c`` and omits the return.
+        """
+        cells = [self.keys[x] for x in key_cycle]
+        walk = self.path(c, cells[0])
+        for x, y in zip(cells, cells[1:], strict=False):
+            walk.extend(self.path(x, y)[1:])
+        walk.extend(self.path(cells[-1], c)[1:])
+        return walk[:-1] if len(walk) > 1 else walk
 
 
-class _Tables:
-    """Held-Karp over (covered conjuncts, last key cell) with lexicographic (moves, entry)."""
+class _Lex:
+    """Held-Karp over (covered conjuncts, last key) with lexicographic (moves, entry).
 
-    def __init__(self, rb: _Robot, k: int) -> None:
+    ``full_only``: only the full set is wanted (one robot), so only keys of
+    conjunct 0 are roots and each root's run keeps its parent links.
+    """
+
+    def __init__(self, rb: _Robot, k: int, *, full_only: bool, lengths_only: bool = False
+                 ) -> None:
+        K = _kernels()
         self.rb = rb
         self.k = k
-        self.big = np.int64(len(rb.nodes) + 1)
+        n = len(rb.keys)
+        if lengths_only:
+            self.E = np.zeros((n, n), dtype=np.int64)
+            self.dsk = np.zeros(n, dtype=np.int64)
+            self.sh = np.int64(0)
+        else:
+            self.E, self.dsk, self.sh = rb.E, rb.dsk, rb.sh
         size = 1 << k
-        best = np.full(size, _INF, dtype=np.int64)
-        self.best_f = np.full(size, -1, dtype=np.int64)
-        self.best_v = np.full(size, -1, dtype=np.int64)
-        best[0] = 0
-        n = len(rb.keys)
-        masks = np.asarray(rb.masks, dtype=np.int64)
-        for f in range(n):
-            low = rb.masks[f] & -rb.masks[f]
-            H, _, _ = self._run(f, low, masks, want_parents=False)
-            lens = H // self.big
-            ents = H % self.big
-            fin = H < _INF
-            cyc = np.where(fin, (lens + rb.D[:, f][None, :]) * self.big
-                           + np.minimum(ents, rb.E[:, f][None, :]), _INF)
-            v = np.argmin(cyc, axis=1)
-            val = cyc[np.arange(size), v]
-            better = val < best
-            best[better] = val[better]
-            self.best_f[better] = f
-            self.best_v[better] = v[better]
-        # superset-min closure with the source mask
-        self.src = np.arange(size, dtype=np.int64)
-        T = best.copy()
-        for b in range(k):
-            bit = 1 << b
-            lo = np.arange(size)[(np.arange(size) & bit) == 0]
-            hi = lo | bit
-            take = T[hi] < T[lo]
-            T[lo[take]] = T[hi[take]]
-            self.src[lo[take]] = self.src[hi[take]]
-        self.T = T
-        self.t = np.where(T < _INF, T // self.big, _INF)
-        self.d = np.where(T < _INF, T % self.big, _INF)
+        finite = rb.D[rb.D >= 0]
+        top = ((n * (int(finite.max()) if finite.size else 0) + 2) << int(self.sh))
+        if top < _INF32:  # int32 halves the table: Held-Karp is memory-bound
+            self.H = np.empty((size, n), dtype=np.int32)
+            self.inf: Any = np.int32(_INF32)
+        else:
+            self.H = np.empty((size, n), dtype=np.int64)
+            self.inf = _INF
+        self._root = -1  # the root whose run self.H holds
+        if full_only:
+            full = size - 1
+            best = np.full(size, _INF, dtype=np.int64)
+            self.best_f = np.full(size, -1, dtype=np.int64)
+            self.best_v = np.full(size, -1, dtype=np.int64)
+            mask_e = (np.int64(1) << self.sh) - 1
+            for f in np.nonzero(rb.masks_a & 1)[0].tolist():
+                self._run(f)
+                row = self.H[full].astype(np.int64)
+                fin = row < self.inf
+                if not fin.any():
+                    continue
+                val = np.where(fin, ((row >> self.sh) + rb.D[:, f]) << self.sh
+                               | np.minimum(row & mask_e, self.E[:, f]), _INF)
+                v = int(np.argmin(val))
+                if val[v] < best[full]:
+                    best[full] = val[v]
+                    self.best_f[full], self.best_v[full] = f, v
+            self.T = best
+            self.src = np.arange(size, dtype=np.int64)
+        else:
+            roots = np.ones(n, dtype=np.bool_)
+            best, self.best_f, self.best_v = K.held_karp(k, rb.masks_a, rb.D, self.E,
+                                                          self.dsk, self.sh, roots, self.H,
+                                                          self.inf, rb.bits)
+            self._root = n - 1
+            best[0] = 0
+            self.T, self.src = K.superset_min(best, k)
+        fin = self.T < _INF
+        self.t = np.where(fin, self.T >> self.sh, _INF)
+        self.d = np.where(fin, self.T & ((np.int64(1) << self.sh) - 1), _INF)
 
-    def _run(self, f: int, low: int, masks: np.ndarray, *, want_parents: bool,
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        rb = self.rb
-        size = 1 << self.k
-        n = len(rb.keys)
-        big = self.big
-        H = np.full((size, n), _INF, dtype=np.int64)
-        PV = np.full((size, n), -1, dtype=np.int64) if want_parents else H
-        PM = np.full((size, n), -1, dtype=np.int64) if want_parents else H
-        allowed = (masks & (low - 1)) == 0
-        H[rb.masks[f], f] = rb.dsa[rb.keys[f]]
-        pop = _popcounts(self.k)
-        base = rb.masks[f]
-        idx = np.arange(size)
-        cand_masks = idx[((idx & base) == base) & ((idx & (low - 1)) == 0)]
-        for p in range(pop[base], self.k + 1):
-            Ms = cand_masks[pop[cand_masks] == p]
-            if Ms.size == 0:
-                continue
-            Hl = H[Ms]
-            live = (Hl < _INF).any(axis=1)
-            Ms = Ms[live]
-            if Ms.size == 0:
-                continue
-            Hl = Hl[live]
-            lens = Hl // big
-            ents = Hl % big
-            key = (lens[:, :, None] + rb.D[None, :, :]) * big + np.minimum(
-                ents[:, :, None], rb.E[None, :, :])
-            key = np.where((Hl < _INF)[:, :, None], key, _INF)
-            vbest = np.argmin(key, axis=1)
-            kbest = np.take_along_axis(key, vbest[:, None, :], axis=1)[:, 0, :]
-            NM = Ms[:, None] | masks[None, :]
-            ok = ((masks[None, :] & ~Ms[:, None]) != 0) & allowed[None, :] & (kbest < _INF)
-            if not ok.any():
-                continue
-            li, ui = np.nonzero(ok)
-            tgt_m = NM[li, ui]
-            vals = kbest[li, ui]
-            np.minimum.at(H, (tgt_m, ui), vals)
-            if want_parents:
-                hit = H[tgt_m, ui] == vals
-                PV[tgt_m[hit], ui[hit]] = vbest[li[hit], ui[hit]]
-                PM[tgt_m[hit], ui[hit]] = Ms[li[hit]]
-        return H, PV, PM
+    def _run(self, f: int) -> None:
+        if self._root != f:
+            rb = self.rb
+            if rb.bits:
+                _kernels().held_karp_root_bits(self.k, rb.D, self.E, self.dsk, self.sh, f,
+                                               self.H, self.inf)
+            else:
+                _kernels().held_karp_root(self.k, rb.masks_a, rb.D, self.E, self.dsk,
+                                          self.sh, f, self.H, self.inf)
+            self._root = f
 
     def tour(self, mask: int) -> list[int]:
-        """Return the key-cell indices of the optimal closed walk recorded for ``mask``."""
+        """Return the key indices of the walk recorded for ``mask``, in order (root first).
+
+        Backtracks through the root's table: a predecessor ``(S', p)`` of
+        ``(S, j)`` is one whose extension by ``j`` gives exactly ``H[S, j]``.
+        """
         m = int(self.src[mask])
         if m == 0:
             return []
+        rb = self.rb
         f = int(self.best_f[m])
         v = int(self.best_v[m])
-        rb = self.rb
-        low = rb.masks[f] & -rb.masks[f]
-        _, PV, PM = self._run(f, low, np.asarray(rb.masks, dtype=np.int64), want_parents=True)
+        self._run(f)
+        H, D, E, sh = self.H, rb.D, self.E, int(self.sh)
+        emask = (1 << sh) - 1
+        mf = rb.masks[f]
+        low = mf & -mf
         seq = [v]
-        cur_m, cur_v = m, v
-        while PV[cur_m, cur_v] >= 0:
-            cur_m, cur_v = int(PM[cur_m, cur_v]), int(PV[cur_m, cur_v])
-            seq.append(cur_v)
-        if (cur_m, cur_v) != (rb.masks[f], f):
-            raise NotApplicable("internal: broken tour parents")
+        cur_s, cur = m, v
+        while not (cur == f and cur_s == mf):
+            h = int(H[cur_s, cur])
+            mm = rb.masks[cur]
+            base = cur_s & ~mm
+            found = False
+            y = (mm - 1) & mm
+            while not found:
+                prev = base | y
+                if (prev & mf) == mf and (prev & (low - 1)) == 0:
+                    col = H[prev]
+                    for p in range(len(rb.keys)):
+                        hp = int(col[p])
+                        if hp >= self.inf:
+                            continue
+                        w = (((hp >> sh) + int(D[p, cur])) << sh) + min(hp & emask,
+                                                                          int(E[p, cur]))
+                        if w == h:
+                            seq.append(p)
+                            cur_s, cur = prev, p
+                            found = True
+                            break
+                if y == 0:
+                    break
+                y = (y - 1) & mm
+            if not found:
+                raise NotApplicable("internal: broken tour table")
         return seq[::-1]
 
+    def entry_walk(self, mask: int) -> tuple[list[int], int]:
+        """Return the walk of ``mask`` entered at its least-entry cell, and that entry."""
+        rb = self.rb
+        tour = self.tour(mask)
+        if not tour:
+            return [rb.start], 0
+        segs = [(tour[i - 1], tour[i]) for i in range(len(tour))]  # (last, first) first
+        best: tuple[int, int, int] | None = None
+        for si, (a, b) in enumerate(segs):
+            on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
+            cand = np.where(on & (rb.ds >= 0), rb.ds, _INF32)
+            c = int(np.argmin(cand))
+            if best is None or int(cand[c]) < best[0]:
+                best = (int(cand[c]), si, c)
+        assert best is not None
+        e, si, c = best
+        order = tour[si:] + tour[:si]
+        return rb.walk(order, c), e
 
 _POP: dict[int, np.ndarray] = {}
 
@@ -409,42 +468,7 @@ def _recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
     return out
 
 
-def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSolution:
-    """Return an optimal lasso for ``GF(|D_1) & ..`` over ``conj``; see the module docstring.
-
-    Raise :class:`NotApplicable` when a precondition fails and
-    :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served.
-    """
-    k = len(conj)
-    if k > MAX_CONJUNCTS:
-        raise NotApplicable("too many conjuncts")
-    rbs = [_Robot(r, conj) for r in robots]
-    zero = all(rb.ts.stay_cost == 0 for rb in rbs)
-    paid = all(rb.ts.stay_cost == rb.mu for rb in rbs)
-    if not (zero or paid):
-        raise NotApplicable("mixed stay costs")
-    served = 0
-    for rb in rbs:
-        for m in rb.masks:
-            served |= m
-    full = (1 << k) - 1
-    if served != full:
-        missing = [" | ".join(sorted(conj[j])) for j in range(k) if not served >> j & 1]
-        raise NoPlan(f"no robot can reach a cell of {', '.join(missing)}",
-                     hint="check which robots may make these propositions true and that "
-                          "their cells are reachable")
-    if zero and k > 12 and len(rbs) > 1:
-        raise NotApplicable("too many conjuncts for the min-sum convolution")
-    tabs = [_Tables(rb, k) for rb in rbs]
-    if zero:
-        sets, case = _combine_sum(tabs, full, k), "stay-free"
-        lb_ok = True
-    else:
-        sets, case, lb_ok = _combine_max(tabs, full, k)
-    return _build(rbs, tabs, sets, zero, case, lb_ok)
-
-
-def _combine_sum(tabs: Sequence[_Tables], full: int, k: int) -> list[int]:
+def _combine_sum(tabs: Sequence[_Lex], full: int, k: int) -> list[int]:
     """Return the per-robot masks minimising (sum mu t, sum mu d) lexicographically."""
     if len(tabs) == 1:  # one robot serves everything: no convolution
         if tabs[0].T[full] >= _INF:
@@ -506,90 +530,193 @@ def _least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int
     raise NotApplicable("internal: exact bisection inconsistent")
 
 
-def _combine_max(tabs: Sequence[_Tables], full: int, k: int) -> tuple[list[int], str, bool]:
-    """Return per-robot masks with the least max cycle length, then a small latest arrival."""
-    vals = sorted({max(1, int(x)) for tb in tabs for x in tb.t if x < _INF})
-    if not vals:
-        raise NoPlan("the robots cannot jointly serve every conjunct")
-
-    def fams_for(L: int) -> list[np.ndarray]:
-        return [tb.t <= L for tb in tabs]
-
-    if not _coverable_fast(fams_for(vals[-1]), full, k):
-        raise NoPlan("the robots cannot jointly serve every conjunct")
-    L = vals[_least(len(vals), lambda i: fams_for(vals[i]), full, k)]
-    # latest arrival K: families {S : some T >= S with t(T) <= L and d(T) <= K}
-    closed = []
-    for tb in tabs:
-        dd = np.where(tb.t <= L, tb.d, _INF)
-        size = 1 << k
-        idx = np.arange(size)
-        for b in range(k):
-            bit = 1 << b
-            lo_i = idx[(idx & bit) == 0]
-            dd[lo_i] = np.minimum(dd[lo_i], dd[lo_i | bit])
-        closed.append(dd)
-    ks = sorted({int(x) for dd in closed for x in dd if x < _INF})
-    K = ks[_least(len(ks), lambda i: [dd <= ks[i] for dd in closed], full, k)]
-    fams = [(dd <= K) & (tb.t <= L) for dd, tb in zip(closed, tabs, strict=True)]
-    sets = _recover(fams, full, k)
-    # remember L for the builder
-    for tb in tabs:
-        tb.L = L  # type: ignore[attr-defined]
-    return sets, "stay-paid", False
 
 
-def _build(rbs: Sequence[_Robot], tabs: Sequence[_Tables], sets: Sequence[int], zero: bool,
-           case: str, _lb_ok: bool) -> GFSolution:
-    tours = [tb.tour(s) if s else [] for tb, s in zip(tabs, sets, strict=True)]
-    cycles: list[list[int]] = []
-    entry_d: list[int] = []
-    L = getattr(tabs[0], "L", 1) if not zero else 1
-    for rb, tour in zip(rbs, tours, strict=True):
-        if not tour:
-            cycles.append([rb.start])
-            entry_d.append(0)
-            continue
-        if len(tour) == 1:
-            segs = [(tour[0], tour[0])]
-        else:
-            segs = [(tour[i], tour[(i + 1) % len(tour)]) for i in range(len(tour))]
-        tlen = sum(int(rb.D[a, b]) for a, b in segs)
-        slack = 0 if zero else max(0, L - tlen)
-        best: tuple[int, int, int] | None = None  # (ds, seg index, cell)
-        for si, (a, b) in enumerate(segs):
-            ra, rbw = rb.rows[a], rb.rows[b]
-            on = (ra >= 0) & (ra + rbw <= rb.D[a, b] + slack)
-            cand = np.where(on, rb.dsa, _INF)
-            c = int(np.argmin(cand))
-            if best is None or int(cand[c]) < best[0]:
-                best = (int(cand[c]), si, c)
-        if best is None:
-            raise NotApplicable("internal: no entry")
-        _, si, c = best
-        a, b = segs[si]
-        ka, kb = rb.keys[a], rb.keys[b]
-        order = segs[si + 1:] + segs[:si]
-        walk = rb.path(c, kb) if c != kb else [c]
-        for x, y in order:
-            walk.extend(rb.path(rb.keys[x], rb.keys[y])[1:])
-        walk.extend(rb.path(ka, c)[1:])
-        cyc = walk[:-1] if len(walk) > 1 else walk
-        cycles.append(cyc)
-        entry_d.append(best[0])
-    Lj = max(1, max(len(c) if len(c) > 1 else 0 for c in cycles))
+def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSolution:
+    """Return an optimal lasso for ``GF(|D_1) & ..`` over ``conj``; see the module docstring.
+
+    Raise :class:`NotApplicable` when a precondition fails and
+    :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served.
+    """
+    k = len(conj)
+    if k > MAX_CONJUNCTS:
+        raise NotApplicable("too many conjuncts")
+    rbs = [_Robot(r, conj) for r in robots]
+    zero = all(rb.ts.stay_cost == 0 for rb in rbs)
+    paid = all(rb.ts.stay_cost == rb.mu for rb in rbs)
+    if not (zero or paid):
+        raise NotApplicable("mixed stay costs")
+    served = 0
+    for rb in rbs:
+        for m in rb.masks:
+            served |= m
+    full = (1 << k) - 1
+    if served != full:
+        missing = [" | ".join(sorted(conj[j])) for j in range(k) if not served >> j & 1]
+        raise NoPlan(f"no robot can reach a cell of {', '.join(missing)}",
+                     hint="check which robots may make these propositions true and that "
+                          "their cells are reachable")
+    if len(rbs) == 1:
+        lex = _Lex(rbs[0], k, full_only=True)
+        if lex.T[full] >= _INF:
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+        walk, e = lex.entry_walk(full)
+        return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
+                         max(1, int(lex.t[full])), proven=True)
+    if zero:
+        if k > 12:
+            raise NotApplicable("too many conjuncts for the min-sum convolution")
+        tabs = [_Lex(rb, k, full_only=False) for rb in rbs]
+        sets = _combine_sum(tabs, full, k)
+        walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
+                             strict=True)
+        return _assemble(rbs, list(walks), list(entries), True, "stay-free", 1, proven=True)
+    return _solve_paid(rbs, k, full)
+
+
+def _assemble(rbs: Sequence[_Robot], walks: Sequence[list[int]], entries: Sequence[int],
+              zero: bool, case: str, L: int, *, proven: bool) -> GFSolution:
+    """Return the lasso: each robot walks to its entry, waits, then repeats its walk.
+
+    Walks shorter than the joint cycle are padded with stays at the entry;
+    with paid stays the cycle has ``L`` steps.
+    """
+    Lj = max([1] + [len(w) for w in walks if len(w) > 1])
     if not zero:
-        Lj = max(Lj, L)
-    K = max(entry_d)
+        if Lj > L:
+            raise NotApplicable("internal: a walk is longer than the cycle")
+        Lj = L
+    K = max(entries)
     prefix: list[tuple[Node, ...]] = []
     suffix: list[tuple[Node, ...]] = []
-    for rb, cyc in zip(rbs, cycles, strict=True):
-        c = cyc[0]
+    for rb, walk, e in zip(rbs, walks, entries, strict=True):
+        c = walk[0]
         to = rb.path_from_start(c)
+        if len(to) - 1 != e:
+            raise NotApplicable("internal: entry distance mismatch")
         pos = to + [c] * (K + 1 - len(to))
         prefix.append(tuple(rb.nodes[i] for i in pos[:K]))
-        full_cyc = cyc + [c] * (Lj - len(cyc)) if len(cyc) > 1 else [c] * Lj
-        suffix.append(tuple(rb.nodes[i] for i in full_cyc))
-    proven = zero or K == 0
+        cyc = walk + [c] * (Lj - len(walk)) if len(walk) > 1 else [c] * Lj
+        suffix.append(tuple(rb.nodes[i] for i in cyc))
     return GFSolution(prefix=tuple(prefix), suffix=tuple(suffix), prefix_optimal=proven,
-                      prefix_lower_bound=0, case=case)
+                      prefix_lower_bound=K, case=case)
+
+
+def _min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
+    """Return ``min over S of max(a[S], b[full ^ S])`` and an ``S`` attaining it."""
+    idx = np.arange(full + 1)
+    v = np.maximum(a, b[full ^ idx])
+    s = int(np.argmin(v))
+    return int(v[s]), s
+
+
+def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
+    """Several robots that pay for every step: least cycle ``L``, then least latest entry."""
+    K = _kernels()
+    lengths: dict[tuple[Any, ...], _Lex] = {}
+    for rb in rbs:
+        if rb.signature not in lengths:
+            lengths[rb.signature] = _Lex(rb, k, full_only=False, lengths_only=True)
+    ts = [lengths[rb.signature].T for rb in rbs]  # superset-closed t_i
+    if len(rbs) == 2:
+        Lstar, _ = _min_max_pair(ts[0], ts[1], full)
+        if Lstar >= _INF:
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+    else:
+        vals = sorted({int(x) for t in ts for x in np.unique(t) if x < _INF})
+        if not vals or not _coverable_fast([t < _INF for t in ts], full, k):
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+        Lstar = vals[_least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
+    L = max(1, Lstar)
+    n_max = max(len(rb.keys) for rb in rbs)
+    if n_max * n_max * (1 << k) > MAX_PATH_TABLE:
+        return _paid_unproven(rbs, k, full, L, ts)
+    paths: dict[tuple[Any, ...], np.ndarray] = {}
+    es: list[np.ndarray] = []
+    picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    for rb in rbs:
+        H = paths.get(rb.signature)
+        if H is None:
+            H = paths[rb.signature] = K.hamiltonian_paths(k, rb.masks_a, rb.D, L)
+        R = K.detour_table(rb.rows, rb.ds, L)
+        e, ea, eb = K.entry_of_sets(H, rb.D, R, rb.masks_a, L, k)
+        e[0] = 0  # no conjunct: the robot stays at its start
+        ec, src = K.superset_min(e, k)
+        es.append(ec)
+        picks.append((src, ea, eb))
+    if len(rbs) == 2:
+        Kstar, s0 = _min_max_pair(es[0], es[1], full)
+        if Kstar >= _INF:
+            raise NotApplicable("internal: no entry within the cycle bound")
+        sets = [s0, full ^ s0]
+    else:
+        kv = sorted({int(x) for e in es for x in np.unique(e) if x < _INF})
+        Kstar = kv[_least(len(kv), lambda i: [e <= kv[i] for e in es], full, k)]
+        sets = _recover([e <= Kstar for e in es], full, k)
+    walks: list[list[int]] = []
+    entries: list[int] = []
+    for rb, s, (src, ea, eb) in zip(rbs, sets, picks, strict=True):
+        T = int(src[s])
+        if T == 0:
+            walks.append([rb.start])
+            entries.append(0)
+            continue
+        a, b = int(ea[T]), int(eb[T])
+        H = paths[rb.signature]
+        h = int(H[a, T, b])
+        budget = L - h
+        on = ((rb.rows[a] >= 0) & (rb.rows[b] >= 0)
+              & (rb.rows[a].astype(np.int64) + rb.rows[b] <= budget) & (rb.ds >= 0))
+        cand = np.where(on, rb.ds, _INF32)
+        c = int(np.argmin(cand))
+        keyseq = _key_path(H[a], rb.masks, rb.D, T, a, b)
+        walks.append(rb.walk(keyseq, c))
+        entries.append(int(cand[c]))
+    if max(entries) != Kstar:
+        raise NotApplicable("internal: recovered entry differs from the optimum")
+    return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
+
+
+def _key_path(Ha: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int, a: int,
+              b: int) -> list[int]:
+    """Return keys ``a .. b`` of a walk covering exactly ``T`` with ``Ha[T, b]`` moves."""
+    seq = [b]
+    cur_s, cur = T, b
+    while not (cur == a and cur_s == masks[a]):
+        h = int(Ha[cur_s, cur])
+        mm = masks[cur]
+        base = cur_s & ~mm
+        found = False
+        y = (mm - 1) & mm  # proper submasks of mm, largest first
+        while True:
+            prev_s = base | y
+            col = Ha[prev_s]
+            for p in range(len(masks)):
+                if col[p] < _INF32 and int(col[p]) + int(D[p, cur]) == h:
+                    seq.append(p)
+                    cur_s, cur = prev_s, p
+                    found = True
+                    break
+            if found or y == 0:
+                break
+            y = (y - 1) & mm
+        if not found:
+            raise NotApplicable("internal: broken key path")
+    return seq[::-1]
+
+
+def _paid_unproven(rbs: Sequence[_Robot], k: int, full: int, L: int,
+                   ts: Sequence[np.ndarray]) -> GFSolution:
+    """Fallback for tables too large to prove the entry: least entries of optimal walks only."""
+    tabs = [_Lex(rb, k, full_only=False) for rb in rbs]
+    closed = [np.where(tb.t <= L, tb.d, _INF) for tb in tabs]
+    closed = [_kernels().superset_min(c, k)[0] for c in closed]
+    kv = sorted({int(x) for c in closed for x in np.unique(c) if x < _INF})
+    Kf = kv[_least(len(kv), lambda i: [c <= kv[i] for c in closed], full, k)]
+    fams = [(c <= Kf) & (t <= L) for c, t in zip(closed, ts, strict=True)]
+    sets = _recover(fams, full, k)
+    walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
+                         strict=True)
+    return _assemble(rbs, list(walks), list(entries), False, "stay-paid", L, proven=False)
+
+

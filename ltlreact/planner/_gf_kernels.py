@@ -1,0 +1,340 @@
+"""Compiled loops of the ``gf-cover`` solver (:mod:`ltlreact.planner.fast_gf`).
+
+Each function is a plain loop over integer arrays, compiled by numba
+(``cache=True``: the machine code is kept in ``__pycache__`` and reused by
+later processes). They hold no planning logic of their own: the module
+docstring of :mod:`~ltlreact.planner.fast_gf` states what they compute and
+why it is exact.
+
+Conventions: cells and key cells are integer indices; ``-1`` in a distance
+row means unreachable; a conjunct set is a bit mask over the ``k``
+conjuncts; ``INF`` marks a missing value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["INF", "bfs_rows", "key_matrices", "held_karp", "held_karp_root",
+           "held_karp_root_bits",
+           "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets"]
+
+#: Marks a missing value in int64 tables.
+INF = np.int64(1) << np.int64(60)
+
+
+@njit(cache=True)
+def bfs_rows(indptr, indices, srcs):  # type: ignore[no-untyped-def]
+    """Return BFS distances and parents (toward the source) from every source, one row each."""
+    n = indptr.shape[0] - 1
+    m = srcs.shape[0]
+    dist = np.full((m, n), -1, np.int32)
+    par = np.full((m, n), -1, np.int32)
+    queue = np.empty(n, np.int32)
+    for r in range(m):
+        s = srcs[r]
+        dist[r, s] = 0
+        head = 0
+        tail = 1
+        queue[0] = s
+        while head < tail:
+            u = queue[head]
+            head += 1
+            du = dist[r, u] + 1
+            for e in range(indptr[u], indptr[u + 1]):
+                v = indices[e]
+                if dist[r, v] < 0:
+                    dist[r, v] = du
+                    par[r, v] = u
+                    queue[tail] = v
+                    tail += 1
+    return dist, par
+
+
+@njit(cache=True)
+def key_matrices(rows, keys, ds):  # type: ignore[no-untyped-def]
+    """Return ``D`` (key-to-key distances) and ``E`` (closest start distance on a shortest path).
+
+    ``E[a, b]`` is the least ``ds[c]`` over the cells ``c`` lying on some
+    shortest path between keys ``a`` and ``b``.
+    """
+    n = keys.shape[0]
+    cells = rows.shape[1] if n else 0
+    D = np.zeros((n, n), np.int64)
+    E = np.zeros((n, n), np.int64)
+    for a in range(n):
+        for b in range(n):
+            D[a, b] = rows[a, keys[b]]
+    for a in range(n):
+        for b in range(a, n):
+            best = INF
+            dab = D[a, b]
+            for c in range(cells):
+                ra = rows[a, c]
+                if ra >= 0 and ra + rows[b, c] == dab and ds[c] < best:
+                    best = ds[c]
+            E[a, b] = best
+            E[b, a] = best
+    return D, E
+
+
+@njit(cache=True)
+def held_karp_root(k, masks, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyped-def]
+    """Fill ``H[S, j]`` for root key ``f``: the least ``(length << sh) + entry`` of a key walk.
+
+    The walk starts at ``f``, ends at ``j`` and covers exactly ``S``; only
+    keys with no conjunct below ``f``'s lowest are used (a walk is rooted
+    at a key of its set's lowest conjunct). The *entry* is the least start
+    distance of a cell on the walk (``E`` per shortest-path segment, ``dsk``
+    at the root), kept below ``2^sh``; ``inf`` marks a missing value, in
+    ``H``'s dtype. Only the rows of the sets the root can reach are written
+    (all of each such row). Pull form: row ``T`` reads only its
+    predecessors' rows, which keeps the table walk cache-friendly.
+    """
+    size = 1 << k
+    n = masks.shape[0]
+    big = np.int64(1) << sh
+    DT = D.T.copy()
+    ET = E.T.copy()
+    mf = masks[f]
+    low = mf & -mf
+    free = (size - 1) & ~mf & ~(low - 1)
+    X = 0
+    while True:  # submasks in increasing order: every set after its subsets
+        T = mf | X
+        for m in range(n):
+            mm = masks[m]
+            best = np.int64(inf)
+            if (mm & (low - 1)) == 0 and (mm & ~T) == 0:
+                base = T & ~mm
+                y = (mm - 1) & mm  # P = base | y over proper submasks y of mm
+                while True:
+                    P = base | y
+                    if (P & mf) == mf:
+                        for j in range(n):  # dense and branchless (missing: >= inf)
+                            h = np.int64(H[P, j])
+                            en = h & (big - 1)
+                            e = ET[m, j]
+                            e3 = e if e < en else en
+                            w = (((h >> sh) + DT[m, j]) << sh) + e3
+                            best = w if w < best else best
+                    if y == 0:
+                        break
+                    y = (y - 1) & mm
+            H[T, m] = best if best < inf else np.int64(inf)
+        if X == 0:
+            H[mf, f] = dsk[f]
+        if X == free:
+            break
+        X = (X - free) & free
+
+
+@njit(cache=True)
+def held_karp_root_bits(k, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyped-def]
+    """:func:`held_karp_root` when key ``m`` serves exactly conjunct ``m`` (a plain TSP).
+
+    Same table; the loops visit only the keys added to each set.
+    """
+    size = 1 << k
+    big = np.int64(1) << sh
+    DT = D.T.copy()
+    ET = E.T.copy()
+    pos = np.zeros(37, np.int64)  # bit position of a power of two, by its residue mod 37
+    for i in range(k):
+        pos[(1 << i) % 37] = i
+    mf = 1 << f
+    free = (size - 1) & ~mf & ~(mf - 1)
+    X = 0
+    while True:
+        T = mf | X
+        for j in range(k):
+            H[T, j] = inf
+        if X == 0:
+            H[mf, f] = dsk[f]
+        xs = X
+        while xs:
+            bm = xs & -xs
+            xs ^= bm
+            m = pos[bm % 37]
+            P = T ^ bm
+            best = np.int64(inf)
+            for j in range(k):  # dense and branchless: rows are reset to inf, LLVM vectorises
+                h = np.int64(H[P, j])
+                en = h & (big - 1)
+                e = ET[m, j]
+                e3 = e if e < en else en
+                w = (((h >> sh) + DT[m, j]) << sh) + e3
+                best = w if w < best else best
+            best = best if best < inf else np.int64(inf)
+            H[T, m] = best
+        if X == free:
+            break
+        X = (X - free) & free
+
+
+@njit(cache=True)
+def held_karp(k, masks, D, E, dsk, sh, roots, H, inf, bits):  # type: ignore[no-untyped-def]
+    """Return, per exact conjunct set, the least ``(length << sh) + entry`` closed walk.
+
+    Runs :func:`held_karp_root` from every key ``f`` with ``roots[f]`` (in
+    the scratch table ``H``) and closes each walk back to its root. Also
+    returns each set's root and last key.
+    """
+    size = 1 << k
+    n = masks.shape[0]
+    big = np.int64(1) << sh
+    best = np.full(size, INF, np.int64)
+    best_f = np.full(size, -1, np.int64)
+    best_v = np.full(size, -1, np.int64)
+    for f in range(n):
+        if not roots[f]:
+            continue
+        if bits:
+            held_karp_root_bits(k, D, E, dsk, sh, f, H, inf)
+        else:
+            held_karp_root(k, masks, D, E, dsk, sh, f, H, inf)
+        mf = masks[f]
+        low = mf & -mf
+        free = (size - 1) & ~mf & ~(low - 1)
+        X = 0
+        while True:
+            S = mf | X
+            for j in range(n):
+                h = np.int64(H[S, j])
+                if h >= inf:
+                    continue
+                ln = h >> sh
+                en = h & (big - 1)
+                e2 = E[j, f] if E[j, f] < en else en
+                v = ((ln + D[j, f]) << sh) + e2
+                if v < best[S]:
+                    best[S] = v
+                    best_f[S] = f
+                    best_v[S] = j
+            if X == free:
+                break
+            X = (X - free) & free
+    return best, best_f, best_v
+
+
+@njit(cache=True)
+def superset_min(vals, k):  # type: ignore[no-untyped-def]
+    """Return ``min over T >= S of vals[T]`` for every ``S``, and the ``T`` attaining it."""
+    size = 1 << k
+    out = vals.copy()
+    src = np.arange(size).astype(np.int64)
+    for b in range(k):
+        bit = 1 << b
+        for S in range(size):
+            if S & bit:
+                continue
+            T = S | bit
+            if out[T] < out[S]:
+                out[S] = out[T]
+                src[S] = src[T]
+    return out, src
+
+
+@njit(cache=True)
+def hamiltonian_paths(k, masks, D, limit):  # type: ignore[no-untyped-def]
+    """Return ``H[a, S, b]``: fewest moves of a key walk from ``a`` to ``b`` covering exactly ``S``.
+
+    Only walks that can still close into a cycle of at most ``limit`` moves
+    are kept (a partial walk ``a .. j`` of length ``h`` closes in at least
+    ``h + D[j, a]`` moves, by the triangle inequality); other entries stay
+    ``INF``. Values are int32.
+    """
+    size = 1 << k
+    n = masks.shape[0]
+    inf = np.int32(1 << 30)
+    H = np.full((n, size, n), inf, np.int32)
+    for a in range(n):
+        ma = masks[a]
+        H[a, ma, a] = 0
+        free = (size - 1) & ~ma
+        X = 0
+        while True:
+            S = ma | X
+            for j in range(n):
+                h = H[a, S, j]
+                if h >= inf:
+                    continue
+                for m in range(n):
+                    mm = masks[m]
+                    if (mm & ~S) == 0:
+                        continue
+                    w = h + D[j, m]
+                    if w + D[m, a] > limit:
+                        continue
+                    T = S | mm
+                    if w < H[a, T, m]:
+                        H[a, T, m] = w
+            if X == free:
+                break
+            X = (X - free) & free
+    return H
+
+
+@njit(cache=True)
+def detour_table(rows, ds, limit):  # type: ignore[no-untyped-def]
+    """Return ``R[a, b, r]``: least ``ds[c]`` over cells with ``d(a, c) + d(c, b) <= r``.
+
+    ``rows`` are the key cells' distance rows, ``ds`` the start's; ``r``
+    runs from 0 to ``limit``; ``INF`` where no cell qualifies.
+    """
+    n = rows.shape[0]
+    cells = rows.shape[1] if n else 0
+    R = np.full((n, n, limit + 1), INF, np.int64)
+    for a in range(n):
+        for b in range(a, n):
+            for c in range(cells):
+                ra = rows[a, c]
+                rb = rows[b, c]
+                if ra < 0 or rb < 0 or ds[c] < 0:
+                    continue
+                s = ra + rb
+                if s <= limit and ds[c] < R[a, b, s]:
+                    R[a, b, s] = ds[c]
+            for r in range(1, limit + 1):
+                if R[a, b, r - 1] < R[a, b, r]:
+                    R[a, b, r] = R[a, b, r - 1]
+            for r in range(limit + 1):
+                R[b, a, r] = R[a, b, r]
+    return R
+
+
+@njit(cache=True)
+def entry_of_sets(H, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
+    """Return, per exact set ``S``, the least entry of a closed walk of at most ``limit`` moves.
+
+    A walk ``a .. b`` covering ``S`` (``H[a, S, b]`` moves) closed through a
+    cell ``c`` back to ``a`` has ``H + d(b, c) + d(c, a)`` moves; the least
+    ``ds[c]`` with ``d(b, c) + d(c, a) <= limit - H`` is ``R[b, a, limit - H]``.
+    Also returns the ``(a, b)`` attaining it.
+    """
+    size = 1 << k
+    n = masks.shape[0]
+    inf = np.int32(1 << 30)
+    out = np.full(size, INF, np.int64)
+    oa = np.full(size, -1, np.int64)
+    ob = np.full(size, -1, np.int64)
+    for a in range(n):
+        ma = masks[a]
+        free = (size - 1) & ~ma
+        X = 0
+        while True:
+            S = ma | X
+            for b in range(n):
+                h = H[a, S, b]
+                if h >= inf or h + D[b, a] > limit:
+                    continue
+                e = R[b, a, limit - h]
+                if e < out[S]:
+                    out[S] = e
+                    oa[S] = a
+                    ob[S] = b
+            if X == free:
+                break
+            X = (X - free) & free
+    return out, oa, ob
