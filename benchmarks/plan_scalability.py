@@ -3,8 +3,11 @@
 For each of the five rows (scenarios of :mod:`ltlreact.scenarios`, files in
 examples/scalability/), plan every group for the initial sensor values with
 the ``fast`` engine and record per group and in total the median wall time
-of several runs, cold (fresh planner cache: Spot translation and distance
-tables included) and warm (cache kept, as when the manager re-plans).
+of several runs, cold (fresh planner cache and gf-cover memo: Spot
+translation, move structures and distance tables included) and warm (cache
+kept, as when the manager re-plans). An untimed first pass loads the
+compiled kernels (numba's on-disk cache), a one-time cost per process
+recorded as ``first_pass_s``.
 Targets: every row at most 1/10 of the paper's PT, with optimal plans; and
 ``fast`` at least 100x faster than ``exact`` on a 2-robot 20x20 patrol.
 
@@ -25,7 +28,7 @@ from typing import Any
 
 from ltlreact.errors import PlannerLimit
 from ltlreact.grouping import create_groups
-from ltlreact.planner import Limits, PlannerCache, plan
+from ltlreact.planner import Limits, PlannerCache, fast_gf, plan
 from ltlreact.planner.reduce import initial_sensor_values, reduced_spec
 from ltlreact.scenarios import ROWS
 from ltlreact.spec import load_spec
@@ -54,8 +57,15 @@ def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
     cold = [[0.0] * runs for _ in jobs]
     warm = [[0.0] * runs for _ in jobs]
     plans = [None] * len(jobs)
+    # One untimed pass first: it loads the compiled kernels of ltlreact.planner._gf_kernels
+    # (numba's on-disk cache; a one-time cost per process, recorded as first_pass_s).
+    t0 = time.perf_counter()
+    for _, formula, robots in jobs:
+        plan(robots, formula, engine="fast", cache=PlannerCache())
+    first_pass = time.perf_counter() - t0
     for i in range(runs):
         cache = PlannerCache()
+        fast_gf.clear_memo()  # cold: move structures and BFS tables are rebuilt too
         for j, (_, formula, robots) in enumerate(jobs):
             t0 = time.perf_counter()
             p = plan(robots, formula, engine="fast", cache=cache)
@@ -84,10 +94,12 @@ def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
     return {
         "row": name, "paper_pt_s": paper_pt, "target_s": paper_pt / 10,
         "total_cold_s_median": total, "total_warm_s_median": statistics.median(warm_totals),
+        "first_pass_s": first_pass,
         "meets_target_cold": total <= paper_pt / 10,
         "meets_target_warm": statistics.median(warm_totals) <= paper_pt / 10,
         "all_suffix_optimal": all(g["gap"] == 0.0 for g in per_group),
         "all_optimal": all(g["optimal"] for g in per_group),
+        "meets_target": total <= paper_pt / 10 and all(g["optimal"] for g in per_group),
         "groups": per_group, "runs": runs,
     }
 

@@ -29,6 +29,7 @@ Public API:
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -84,6 +85,7 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     blocked = geo.obstacles(ws)
     adj = geo.edges_of(ws) if ws.graph is not None else None
     out: dict[str, RobotTS] = {}
+    shared: dict[tuple[object, int], RobotTS] = {}  # robots with equal moves share one mapping
     for name, r in spec.robots.items():
         motion = r.motion or 4
         moves: dict[Node, list[tuple[Node, int]]] = {}
@@ -98,8 +100,12 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
         for p in pis:
             for c in cells[p]:
                 labels.setdefault(c, set()).add(p)
-        out[name] = RobotTS.build(name, moves, start=r.start, stay_cost=r.stay_cost,
-                                  labels=labels, layer=r.layer, propositions=pis)
+        ts = RobotTS.build(name, moves, start=r.start, stay_cost=r.stay_cost,
+                           labels=labels, layer=r.layer, propositions=pis)
+        first = shared.setdefault((motion, r.move_cost), ts)
+        if first is not ts:  # same grid, motion and cost: equal moves; planners memoise on it
+            ts = dataclasses.replace(ts, moves=first.moves)
+        out[name] = ts
     return out
 
 

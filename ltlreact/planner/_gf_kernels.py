@@ -237,43 +237,83 @@ def superset_min(vals, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def hamiltonian_paths(k, masks, D, limit):  # type: ignore[no-untyped-def]
+def hamiltonian_paths(k, masks, D, limit, bits):  # type: ignore[no-untyped-def]
     """Return ``H[a, S, b]``: fewest moves of a key walk from ``a`` to ``b`` covering exactly ``S``.
 
     Only walks that can still close into a cycle of at most ``limit`` moves
     are kept (a partial walk ``a .. j`` of length ``h`` closes in at least
-    ``h + D[j, a]`` moves, by the triangle inequality); other entries stay
-    ``INF``. Values are int32.
+    ``h + D[j, a]`` moves, by the triangle inequality); other entries are
+    ``2^30``. Also returns ``alive[a, S]``: whether row ``S`` of root ``a``
+    holds a value (rows of dead sets are left unwritten: read only alive
+    ones). ``bits``: key ``m`` serves exactly conjunct ``m``. Pull form, as
+    :func:`held_karp_root`.
     """
     size = 1 << k
     n = masks.shape[0]
     inf = np.int32(1 << 30)
-    H = np.full((n, size, n), inf, np.int32)
+    H = np.empty((n, size, n), np.int32)
+    alive = np.zeros((n, size), np.bool_)
+    DT = D.T.copy()
+    pos = np.zeros(37, np.int64)
+    for i in range(k):
+        pos[(1 << i) % 37] = i
+    row = np.empty(n, np.int32)
     for a in range(n):
         ma = masks[a]
-        H[a, ma, a] = 0
         free = (size - 1) & ~ma
         X = 0
         while True:
-            S = ma | X
-            for j in range(n):
-                h = H[a, S, j]
-                if h >= inf:
-                    continue
+            T = ma | X
+            for m in range(n):
+                row[m] = inf
+            live = False
+            if X == 0:
+                row[a] = 0
+                live = True
+            elif bits:
+                xs = X
+                while xs:
+                    bm = xs & -xs
+                    xs ^= bm
+                    P = T ^ bm
+                    if not alive[a, P]:
+                        continue
+                    m = pos[bm % 37]
+                    best = np.int64(inf)
+                    for j in range(n):
+                        w = np.int64(H[a, P, j]) + DT[m, j]
+                        best = w if w < best else best
+                    if best <= limit - D[m, a]:
+                        row[m] = best
+                        live = True
+            else:
                 for m in range(n):
                     mm = masks[m]
-                    if (mm & ~S) == 0:
+                    if (mm & ~T) != 0:
                         continue
-                    w = h + D[j, m]
-                    if w + D[m, a] > limit:
-                        continue
-                    T = S | mm
-                    if w < H[a, T, m]:
-                        H[a, T, m] = w
+                    best = np.int64(inf)
+                    base = T & ~mm
+                    y = (mm - 1) & mm
+                    while True:
+                        P = base | y
+                        if (P & ma) == ma and alive[a, P]:
+                            for j in range(n):
+                                w = np.int64(H[a, P, j]) + DT[m, j]
+                                best = w if w < best else best
+                        if y == 0:
+                            break
+                        y = (y - 1) & mm
+                    if best <= limit - D[m, a]:
+                        row[m] = best
+                        live = True
+            if live:  # rows of dead sets are never written (nor read: check alive)
+                alive[a, T] = True
+                for m in range(n):
+                    H[a, T, m] = row[m]
             if X == free:
                 break
             X = (X - free) & free
-    return H
+    return H, alive
 
 
 @njit(cache=True)
@@ -305,7 +345,7 @@ def detour_table(rows, ds, limit):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def entry_of_sets(H, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
+def entry_of_sets(H, alive, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
     """Return, per exact set ``S``, the least entry of a closed walk of at most ``limit`` moves.
 
     A walk ``a .. b`` covering ``S`` (``H[a, S, b]`` moves) closed through a
@@ -325,15 +365,16 @@ def entry_of_sets(H, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
         X = 0
         while True:
             S = ma | X
-            for b in range(n):
-                h = H[a, S, b]
-                if h >= inf or h + D[b, a] > limit:
-                    continue
-                e = R[b, a, limit - h]
-                if e < out[S]:
-                    out[S] = e
-                    oa[S] = a
-                    ob[S] = b
+            if alive[a, S]:
+                for b in range(n):
+                    h = H[a, S, b]
+                    if h >= inf or h + D[b, a] > limit:
+                        continue
+                    e = R[b, a, limit - h]
+                    if e < out[S]:
+                        out[S] = e
+                        oa[S] = a
+                        ob[S] = b
             if X == free:
                 break
             X = (X - free) & free

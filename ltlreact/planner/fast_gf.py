@@ -97,20 +97,22 @@ class _Graph:
     def __init__(self, ts: RobotTS) -> None:
         self.moves = ts.moves  # kept alive so that its id is not reused
         self.nodes = list(ts.moves)
-        self.index = {n: i for i, n in enumerate(self.nodes)}
-        costs = {c for succ in ts.moves.values() for _, c in succ}
+        index = self.index = {n: i for i, n in enumerate(self.nodes)}
+        succ = [ts.moves[n] for n in self.nodes]
+        costs = {c for out in succ for _, c in out}
         if len(costs) > 1 or 0 in costs:
             raise NotApplicable("non-uniform or zero move costs")
         self.mu = costs.pop() if costs else 1
-        adj = [[self.index[v] for v, _ in ts.moves[n]] for n in self.nodes]
-        nbrs = [set(vs) for vs in adj]
-        for u, vs in enumerate(adj):
-            for v in vs:
-                if u not in nbrs[v]:
-                    raise NotApplicable("directed moves")
-        self.indptr = np.zeros(len(adj) + 1, dtype=np.int32)
-        self.indptr[1:] = np.cumsum([len(vs) for vs in adj])
-        self.indices = np.asarray([v for vs in adj for v in vs], dtype=np.int32)
+        self.indices = np.fromiter((index[v] for out in succ for v, _ in out), dtype=np.int32)
+        deg = np.fromiter((len(out) for out in succ), dtype=np.int32, count=len(succ))
+        self.indptr = np.zeros(len(succ) + 1, dtype=np.int32)
+        np.cumsum(deg, out=self.indptr[1:])
+        # undirected: the edge multiset equals its reverse
+        src = np.repeat(np.arange(len(succ), dtype=np.int64), deg)
+        n = np.int64(len(succ))
+        fwd = np.sort(src * n + self.indices)
+        if not np.array_equal(fwd, np.sort(self.indices.astype(np.int64) * n + src)):
+            raise NotApplicable("directed moves")
         self._rows: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def trees(self, srcs: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -631,15 +633,16 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
     n_max = max(len(rb.keys) for rb in rbs)
     if n_max * n_max * (1 << k) > MAX_PATH_TABLE:
         return _paid_unproven(rbs, k, full, L, ts)
-    paths: dict[tuple[Any, ...], np.ndarray] = {}
+    paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
     es: list[np.ndarray] = []
     picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for rb in rbs:
-        H = paths.get(rb.signature)
-        if H is None:
-            H = paths[rb.signature] = K.hamiltonian_paths(k, rb.masks_a, rb.D, L)
+        got = paths.get(rb.signature)
+        if got is None:
+            got = paths[rb.signature] = K.hamiltonian_paths(k, rb.masks_a, rb.D, L, rb.bits)
+        H, alive = got
         R = K.detour_table(rb.rows, rb.ds, L)
-        e, ea, eb = K.entry_of_sets(H, rb.D, R, rb.masks_a, L, k)
+        e, ea, eb = K.entry_of_sets(H, alive, rb.D, R, rb.masks_a, L, k)
         e[0] = 0  # no conjunct: the robot stays at its start
         ec, src = K.superset_min(e, k)
         es.append(ec)
@@ -662,14 +665,14 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
             entries.append(0)
             continue
         a, b = int(ea[T]), int(eb[T])
-        H = paths[rb.signature]
+        H, alive = paths[rb.signature]
         h = int(H[a, T, b])
         budget = L - h
         on = ((rb.rows[a] >= 0) & (rb.rows[b] >= 0)
               & (rb.rows[a].astype(np.int64) + rb.rows[b] <= budget) & (rb.ds >= 0))
         cand = np.where(on, rb.ds, _INF32)
         c = int(np.argmin(cand))
-        keyseq = _key_path(H[a], rb.masks, rb.D, T, a, b)
+        keyseq = _key_path(H[a], alive[a], rb.masks, rb.D, T, a, b)
         walks.append(rb.walk(keyseq, c))
         entries.append(int(cand[c]))
     if max(entries) != Kstar:
@@ -677,8 +680,8 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
     return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
 
 
-def _key_path(Ha: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int, a: int,
-              b: int) -> list[int]:
+def _key_path(Ha: np.ndarray, alive: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int,
+              a: int, b: int) -> list[int]:
     """Return keys ``a .. b`` of a walk covering exactly ``T`` with ``Ha[T, b]`` moves."""
     seq = [b]
     cur_s, cur = T, b
@@ -691,7 +694,7 @@ def _key_path(Ha: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int, a: in
         while True:
             prev_s = base | y
             col = Ha[prev_s]
-            for p in range(len(masks)):
+            for p in range(len(masks) if alive[prev_s] else 0):
                 if col[p] < _INF32 and int(col[p]) + int(D[p, cur]) == h:
                     seq.append(p)
                     cur_s, cur = prev_s, p
