@@ -35,6 +35,16 @@ cost: departures already paid minus the moves still ahead); for
 prefix-independent formulas (``f == X f``, every reduced spec ``FG(..)``)
 it is then improved by entering the cycle at its cheapest real state. It is
 reported ``prefix_optimal`` only when 0.
+
+The search (Dijkstra over the abstract product, then the cycle search) runs
+in two numba kernels over flat tables of the abstraction (per robot: its
+positions and their options grouped by label; per Büchi state and joint
+letter: the hold relations, which depend on the hold bound only up to the
+relation's pre-period and then periodically). They compute the same graph,
+in the same node order, and the same cycle as the plain-Python reference
+(``solve_keys(..., compiled=False)``; tests/test_fast_keys_compiled.py
+checks that the lassos are identical). The first call in a process imports
+numba and loads the compiled kernels from numba's cache (about 0.3 s).
 """
 
 from __future__ import annotations
