@@ -89,6 +89,16 @@ class RobotTS:
                        labels=self.labels, layer=self.layer, propositions=self.propositions)
 
     def with_labels(self, labels: Mapping[Node, Iterable[str]]) -> RobotTS:
-        """Return the same system with other labels (e.g. a moved ``follow`` area)."""
-        return RobotTS.build(self.name, self.moves, start=self.start, stay_cost=self.stay_cost,
-                             labels=labels, layer=self.layer, propositions=self.propositions)
+        """Return the same system with other labels (e.g. a moved ``follow`` area).
+
+        The moves mapping is shared, not copied: planners memoise their
+        integer form of it by identity, and the manager relabels on every
+        re-plan.
+        """
+        frozen_labels = {n: frozenset(ps) for n, ps in labels.items() if ps}
+        for n in frozen_labels:
+            if n not in self.moves:
+                raise ValueError(f"robot {self.name}: label on {n!r}, which is not a node")
+        return RobotTS(name=self.name, start=self.start, moves=self.moves,
+                       stay_cost=self.stay_cost, labels=MappingProxyType(frozen_labels),
+                       layer=self.layer, propositions=self.propositions)

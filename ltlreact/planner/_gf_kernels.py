@@ -18,7 +18,8 @@ from numba import njit
 
 __all__ = ["INF", "bfs_rows", "key_matrices", "held_karp", "held_karp_root",
            "held_karp_root_bits",
-           "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets"]
+           "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets", "zeta_mod",
+           "cover_total_mod", "union_counts_mod"]
 
 #: Marks a missing value in int64 tables.
 INF = np.int64(1) << np.int64(60)
@@ -92,14 +93,16 @@ def held_karp_root(k, masks, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyp
     (all of each such row). Pull form: row ``T`` reads only its
     predecessors' rows, which keeps the table walk cache-friendly.
     """
-    size = 1 << k
     n = masks.shape[0]
     big = np.int64(1) << sh
     DT = D.T.copy()
     ET = E.T.copy()
+    served = 0
+    for m in range(n):
+        served |= masks[m]
     mf = masks[f]
     low = mf & -mf
-    free = (size - 1) & ~mf & ~(low - 1)
+    free = served & ~mf & ~(low - 1)  # conjuncts no key serves never enter a set
     X = 0
     while True:  # submasks in increasing order: every set after its subsets
         T = mf | X
@@ -131,24 +134,26 @@ def held_karp_root(k, masks, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyp
 
 
 @njit(cache=True)
-def held_karp_root_bits(k, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyped-def]
-    """:func:`held_karp_root` when key ``m`` serves exactly conjunct ``m`` (a plain TSP).
+def held_karp_root_bits(k, masks, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyped-def]
+    """:func:`held_karp_root` when every key serves one conjunct, no two the same (a TSP).
 
     Same table; the loops visit only the keys added to each set.
     """
-    size = 1 << k
+    n = masks.shape[0]
     big = np.int64(1) << sh
     DT = D.T.copy()
     ET = E.T.copy()
-    pos = np.zeros(37, np.int64)  # bit position of a power of two, by its residue mod 37
-    for i in range(k):
-        pos[(1 << i) % 37] = i
-    mf = 1 << f
-    free = (size - 1) & ~mf & ~(mf - 1)
+    keyof = np.zeros(37, np.int64)  # key serving a conjunct, by its bit's residue mod 37
+    served = 0
+    for m in range(n):
+        keyof[masks[m] % 37] = m
+        served |= masks[m]
+    mf = masks[f]
+    free = served & ~mf & ~(mf - 1)
     X = 0
     while True:
         T = mf | X
-        for j in range(k):
+        for j in range(n):
             H[T, j] = inf
         if X == 0:
             H[mf, f] = dsk[f]
@@ -156,10 +161,10 @@ def held_karp_root_bits(k, D, E, dsk, sh, f, H, inf):  # type: ignore[no-untyped
         while xs:
             bm = xs & -xs
             xs ^= bm
-            m = pos[bm % 37]
+            m = keyof[bm % 37]
             P = T ^ bm
             best = np.int64(inf)
-            for j in range(k):  # dense and branchless: rows are reset to inf, LLVM vectorises
+            for j in range(n):  # dense and branchless: rows are reset to inf, LLVM vectorises
                 h = np.int64(H[P, j])
                 en = h & (big - 1)
                 e = ET[m, j]
@@ -187,16 +192,19 @@ def held_karp(k, masks, D, E, dsk, sh, roots, H, inf, bits):  # type: ignore[no-
     best = np.full(size, INF, np.int64)
     best_f = np.full(size, -1, np.int64)
     best_v = np.full(size, -1, np.int64)
+    served = 0
+    for m in range(n):
+        served |= masks[m]
     for f in range(n):
         if not roots[f]:
             continue
         if bits:
-            held_karp_root_bits(k, D, E, dsk, sh, f, H, inf)
+            held_karp_root_bits(k, masks, D, E, dsk, sh, f, H, inf)
         else:
             held_karp_root(k, masks, D, E, dsk, sh, f, H, inf)
         mf = masks[f]
         low = mf & -mf
-        free = (size - 1) & ~mf & ~(low - 1)
+        free = served & ~mf & ~(low - 1)
         X = 0
         while True:
             S = mf | X
@@ -237,30 +245,34 @@ def superset_min(vals, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def hamiltonian_paths(k, masks, D, limit, bits):  # type: ignore[no-untyped-def]
-    """Return ``H[a, S, b]``: fewest moves of a key walk from ``a`` to ``b`` covering exactly ``S``.
+def hamiltonian_paths(k, masks, D, limit, bits, max_rows):  # type: ignore[no-untyped-def]
+    """Return the fewest moves of key walks from ``a`` to ``b`` covering exactly ``S``.
 
     Only walks that can still close into a cycle of at most ``limit`` moves
     are kept (a partial walk ``a .. j`` of length ``h`` closes in at least
-    ``h + D[j, a]`` moves, by the triangle inequality); other entries are
-    ``2^30``. Also returns ``alive[a, S]``: whether row ``S`` of root ``a``
-    holds a value (rows of dead sets are left unwritten: read only alive
-    ones). ``bits``: key ``m`` serves exactly conjunct ``m``. Pull form, as
-    :func:`held_karp_root`.
+    ``h + D[j, a]`` moves, by the triangle inequality). The table is sparse:
+    ``idx[a, S]`` is the row of ``pool`` holding ``(a, S, .)`` (``-1``: no
+    such walk), and ``pool[row, b]`` the moves (``2^30``: none). Returns
+    ``(idx, pool, used)``; ``used == -1`` when more than ``max_rows`` rows
+    would be needed (the caller then gives up). ``bits``: key ``m`` serves
+    exactly conjunct ``m``. Pull form, as :func:`held_karp_root`.
     """
     size = 1 << k
     n = masks.shape[0]
     inf = np.int32(1 << 30)
-    H = np.empty((n, size, n), np.int32)
-    alive = np.zeros((n, size), np.bool_)
+    idx = np.full((n, size), -1, np.int32)
+    pool = np.empty((max(1, min(max_rows, 1024)), n), np.int32)
+    used = 0
     DT = D.T.copy()
-    pos = np.zeros(37, np.int64)
-    for i in range(k):
-        pos[(1 << i) % 37] = i
+    keyof = np.zeros(37, np.int64)  # bits mode: the key serving a conjunct, by residue mod 37
+    served = 0
+    for m in range(n):
+        keyof[masks[m] % 37] = m
+        served |= masks[m]
     row = np.empty(n, np.int32)
     for a in range(n):
         ma = masks[a]
-        free = (size - 1) & ~ma
+        free = served & ~ma
         X = 0
         while True:
             T = ma | X
@@ -275,13 +287,13 @@ def hamiltonian_paths(k, masks, D, limit, bits):  # type: ignore[no-untyped-def]
                 while xs:
                     bm = xs & -xs
                     xs ^= bm
-                    P = T ^ bm
-                    if not alive[a, P]:
+                    r = idx[a, T ^ bm]
+                    if r < 0:
                         continue
-                    m = pos[bm % 37]
+                    m = keyof[bm % 37]
                     best = np.int64(inf)
                     for j in range(n):
-                        w = np.int64(H[a, P, j]) + DT[m, j]
+                        w = np.int64(pool[r, j]) + DT[m, j]
                         best = w if w < best else best
                     if best <= limit - D[m, a]:
                         row[m] = best
@@ -296,9 +308,10 @@ def hamiltonian_paths(k, masks, D, limit, bits):  # type: ignore[no-untyped-def]
                     y = (mm - 1) & mm
                     while True:
                         P = base | y
-                        if (P & ma) == ma and alive[a, P]:
+                        r = idx[a, P] if (P & ma) == ma else -1
+                        if r >= 0:
                             for j in range(n):
-                                w = np.int64(H[a, P, j]) + DT[m, j]
+                                w = np.int64(pool[r, j]) + DT[m, j]
                                 best = w if w < best else best
                         if y == 0:
                             break
@@ -306,14 +319,21 @@ def hamiltonian_paths(k, masks, D, limit, bits):  # type: ignore[no-untyped-def]
                     if best <= limit - D[m, a]:
                         row[m] = best
                         live = True
-            if live:  # rows of dead sets are never written (nor read: check alive)
-                alive[a, T] = True
+            if live:
+                if used == max_rows:
+                    return idx, pool, -1
+                if used == pool.shape[0]:  # grow the pool geometrically
+                    bigger = np.empty((min(max_rows, 2 * used), n), np.int32)
+                    bigger[:used] = pool[:used]
+                    pool = bigger
+                idx[a, T] = used
                 for m in range(n):
-                    H[a, T, m] = row[m]
+                    pool[used, m] = row[m]
+                used += 1
             if X == free:
                 break
             X = (X - free) & free
-    return H, alive
+    return idx, pool, used
 
 
 @njit(cache=True)
@@ -345,13 +365,14 @@ def detour_table(rows, ds, limit):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def entry_of_sets(H, alive, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
+def entry_of_sets(idx, pool, D, R, masks, limit, k):  # type: ignore[no-untyped-def]
     """Return, per exact set ``S``, the least entry of a closed walk of at most ``limit`` moves.
 
-    A walk ``a .. b`` covering ``S`` (``H[a, S, b]`` moves) closed through a
-    cell ``c`` back to ``a`` has ``H + d(b, c) + d(c, a)`` moves; the least
-    ``ds[c]`` with ``d(b, c) + d(c, a) <= limit - H`` is ``R[b, a, limit - H]``.
-    Also returns the ``(a, b)`` attaining it.
+    A walk ``a .. b`` covering ``S`` (``H = pool[idx[a, S], b]`` moves, see
+    :func:`hamiltonian_paths`) closed through a cell ``c`` back to ``a`` has
+    ``H + d(b, c) + d(c, a)`` moves; the least ``ds[c]`` with
+    ``d(b, c) + d(c, a) <= limit - H`` is ``R[b, a, limit - H]``. Also
+    returns the ``(a, b)`` attaining it.
     """
     size = 1 << k
     n = masks.shape[0]
@@ -360,22 +381,97 @@ def entry_of_sets(H, alive, D, R, masks, limit, k):  # type: ignore[no-untyped-d
     oa = np.full(size, -1, np.int64)
     ob = np.full(size, -1, np.int64)
     for a in range(n):
-        ma = masks[a]
-        free = (size - 1) & ~ma
-        X = 0
-        while True:
-            S = ma | X
-            if alive[a, S]:
-                for b in range(n):
-                    h = H[a, S, b]
-                    if h >= inf or h + D[b, a] > limit:
-                        continue
-                    e = R[b, a, limit - h]
-                    if e < out[S]:
-                        out[S] = e
-                        oa[S] = a
-                        ob[S] = b
-            if X == free:
-                break
-            X = (X - free) & free
+        for S in range(size):
+            r = idx[a, S]
+            if r < 0:
+                continue
+            for b in range(n):
+                h = pool[r, b]
+                if h >= inf or h + D[b, a] > limit:
+                    continue
+                e = R[b, a, limit - h]
+                if e < out[S]:
+                    out[S] = e
+                    oa[S] = a
+                    ob[S] = b
     return out, oa, ob
+
+
+@njit(cache=True)
+def zeta_mod(fam, k, P):  # type: ignore[no-untyped-def]
+    """Return ``z[X] = #{S <= X : fam[S]}`` modulo ``P`` for every ``X`` (``P < 2^62``)."""
+    size = 1 << k
+    z = np.empty(size, np.int64)
+    for S in range(size):
+        z[S] = 1 if fam[S] else 0
+    for b in range(k):
+        step = 1 << b
+        for base in range(0, size, 2 * step):  # blocks: S with bit b against S without it
+            for i in range(base + step, base + 2 * step):
+                v = z[i] + z[i - step]
+                z[i] = v - P if v >= P else v
+    return z
+
+
+@njit(cache=True)
+def _parity(x):  # type: ignore[no-untyped-def]
+    x ^= x >> 32
+    x ^= x >> 16
+    x ^= x >> 8
+    x ^= x >> 4
+    x ^= x >> 2
+    x ^= x >> 1
+    return x & 1
+
+
+@njit(cache=True)
+def cover_total_mod(zs, universe, P):  # type: ignore[no-untyped-def]
+    """Return, modulo ``P < 2^31``, the number of tuples (a set per family) of union ``universe``.
+
+    ``zs[i]`` is :func:`zeta_mod` of family ``i`` (downward closed), so the
+    count is ``sum over X <= universe of (-1)^|universe - X| prod_i zs[i, X]``
+    (inclusion-exclusion); it is positive iff the families can cover
+    ``universe``.
+    """
+    m = zs.shape[0]
+    total = np.int64(0)
+    X = 0
+    while True:
+        prod = np.int64(1)
+        for i in range(m):
+            prod = (prod * zs[i, X]) % P
+        if _parity(universe ^ X):
+            total -= prod
+            if total < 0:
+                total += P
+        else:
+            total += prod
+            if total >= P:
+                total -= P
+        if X == universe:
+            break
+        X = (X - universe) & universe
+    return total
+
+
+@njit(cache=True)
+def union_counts_mod(zs, k, P):  # type: ignore[no-untyped-def]
+    """Return, for every ``Y``, the number of tuples with union exactly ``Y``, modulo ``P < 2^31``.
+
+    The product of the families' zeta transforms, Möbius-inverted.
+    """
+    size = 1 << k
+    m = zs.shape[0]
+    g = np.empty(size, np.int64)
+    for X in range(size):
+        prod = np.int64(1)
+        for i in range(m):
+            prod = (prod * zs[i, X]) % P
+        g[X] = prod
+    for b in range(k):
+        step = 1 << b
+        for base in range(0, size, 2 * step):
+            for i in range(base + step, base + 2 * step):
+                v = g[i] - g[i - step]
+                g[i] = v + P if v < 0 else v
+    return g

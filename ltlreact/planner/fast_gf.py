@@ -62,9 +62,11 @@ __all__ = ["NotApplicable", "GFSolution", "solve_gf", "MAX_CONJUNCTS", "MAX_KEY_
 MAX_CONJUNCTS = 18
 #: Largest number of key cells per robot.
 MAX_KEY_NODES = 40
-#: Largest first-key x set x last-key table (int32 entries) for the stay-paid
-#: prefix proof of several robots (2^25 entries: 128 MiB); above it the prefix
-#: is the best found and the plan says so.
+#: Largest number of int32 entries in the live rows of the first-key x set x
+#: last-key path table behind the stay-paid prefix proof of several robots
+#: (2^25 entries: 128 MiB; rows of walks that cannot close within the cycle
+#: bound are not stored). Past it the prefix is the best found, and the plan
+#: says so.
 MAX_PATH_TABLE = 1 << 25
 _INF = np.int64(1) << np.int64(60)
 _INF32 = 1 << 30
@@ -179,8 +181,8 @@ class _Robot:
                 masks.append(m)
         if len(keys) > MAX_KEY_NODES:
             raise NotApplicable("too many key cells")
-        #: key m serves exactly conjunct m: Held-Karp runs as a plain TSP
-        self.bits = sorted(masks) == [1 << j for j in range(len(conj))]
+        #: every key serves one conjunct, no two the same: Held-Karp runs as a plain TSP
+        self.bits = (all(m & (m - 1) == 0 for m in masks) and len(set(masks)) == len(masks))
         order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if self.bits
                        else keys[i])
         self.keys = [keys[i] for i in order]
@@ -300,8 +302,8 @@ class _Lex:
         if self._root != f:
             rb = self.rb
             if rb.bits:
-                _kernels().held_karp_root_bits(self.k, rb.D, self.E, self.dsk, self.sh, f,
-                                               self.H, self.inf)
+                _kernels().held_karp_root_bits(self.k, rb.masks_a, rb.D, self.E, self.dsk,
+                                               self.sh, f, self.H, self.inf)
             else:
                 _kernels().held_karp_root(self.k, rb.masks_a, rb.D, self.E, self.dsk,
                                           self.sh, f, self.H, self.inf)
@@ -373,100 +375,77 @@ class _Lex:
         order = tour[si:] + tour[:si]
         return rb.walk(order, c), e
 
-_POP: dict[int, np.ndarray] = {}
+#: The eight largest primes below 2^31: residues multiply within int64, and
+#: ``n`` of them decide exactly whether a count below ``2^(30 n)`` is zero.
+_PRIMES = (2_147_483_647, 2_147_483_629, 2_147_483_587, 2_147_483_579, 2_147_483_563,
+           2_147_483_549, 2_147_483_543, 2_147_483_497)
 
 
-def _popcounts(k: int) -> np.ndarray:
-    """Return the popcount of every mask below ``2^k`` (cached)."""
-    got = _POP.get(k)
-    if got is None:
-        got = np.zeros(1 << k, dtype=np.int64)
-        for b in range(k):
-            got[1 << b:2 << b] = got[:1 << b] + 1
-        _POP[k] = got
-    return got
+def _zetas(fams: Sequence[np.ndarray], k: int, P: int) -> np.ndarray:
+    """Return the zeta transforms of ``fams`` modulo ``P`` (one row each; equal ones once)."""
+    K = _kernels()
+    seen: dict[bytes, np.ndarray] = {}
+    rows = []
+    for fam in fams:
+        key = np.packbits(fam).tobytes()
+        z = seen.get(key)
+        if z is None:
+            z = seen[key] = K.zeta_mod(fam, k, P)
+        rows.append(z)
+    return np.stack(rows) if rows else np.zeros((0, 1 << k), dtype=np.int64)
 
 
-def _zeta(z: np.ndarray, k: int) -> np.ndarray:
-    """Return ``sum_{S subset M} z[S]`` for every ``M`` (in place on a copy)."""
-    z = z.copy()
-    size = 1 << k
-    for b in range(k):
-        view = z.reshape(size >> (b + 1), 2, 1 << b)
-        view[:, 1, :] += view[:, 0, :]
-    return z
+def _primes_for(k: int, m: int) -> tuple[int, ...]:
+    """Return the primes whose product exceeds ``2^(k m)``, a bound on every count."""
+    need = (k * m) // 30 + 1
+    if need > len(_PRIMES):
+        raise NotApplicable("too many robots and conjuncts for exact cover counts")
+    return _PRIMES[:need]
 
 
-#: A prime below 2^31: counts modulo it multiply within int64.
-_P = 2_147_483_647
+def _covers(fams: Sequence[np.ndarray], universe: int, k: int, *, exact: bool) -> bool:
+    """Return whether sets, one from each family (downward closed), can cover ``universe``.
 
-
-def _coverable_mod(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
-    """Return True only if sets, one per family, can cover ``universe`` (counts mod a prime).
-
-    A nonzero count modulo ``_P`` proves a cover exists; zero is not a proof
-    of absence (the count may be a multiple of ``_P``): confirm with
-    :func:`_coverable`.
+    Counts modulo one prime first: a nonzero count proves a cover. With
+    ``exact``, a zero is confirmed modulo enough primes to rule out a
+    multiple (otherwise it may be a false "no").
     """
-    size = 1 << k
-    idx = np.arange(size)
-    sub = idx[(idx & ~universe) == 0]
-    prod: np.ndarray | None = None
-    for fam in fams:
-        zs = _zeta(fam.astype(np.int64), k)[sub]  # entries <= 2^k: exact in int64
-        prod = zs if prod is None else (prod * zs) % _P
-    if prod is None:
+    if not fams:
         return universe == 0
-    parity = (_popcounts(k)[universe & ~sub] & 1).astype(bool)
-    total = (int(prod[~parity].sum()) - int(prod[parity].sum())) % _P
-    return total != 0
-
-
-def _coverable_fast(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
-    """Return :func:`_coverable`, deciding by counts mod a prime first (exact either way)."""
-    return _coverable_mod(fams, universe, k) or _coverable(fams, universe, k)
-
-
-def _coverable(fams: Sequence[np.ndarray], universe: int, k: int) -> bool:
-    """Return whether sets, one from each family (downward closed), can cover ``universe``."""
-    size = 1 << k
-    idx = np.arange(size)
-    sub = idx[(idx & ~universe) == 0]
-    obj = len(fams) * k > 62
-    prod: np.ndarray | None = None
-    for fam in fams:
-        z = _zeta(fam.astype(object if obj else np.uint64), k)[sub]
-        prod = z if prod is None else prod * z
-    if prod is None:
-        return universe == 0
-    parity = (_popcounts(k)[universe & ~sub] & 1).astype(bool)
-    if obj:
-        return bool(sum(int(x) for x in prod[~parity]) - sum(int(x) for x in prod[parity]) != 0)
-    with np.errstate(over="ignore"):
-        total = prod[~parity].sum(dtype=np.uint64) - prod[parity].sum(dtype=np.uint64)
-    return bool(total != 0)
+    K = _kernels()
+    for P in _primes_for(k, len(fams)) if exact else _PRIMES[:1]:
+        if K.cover_total_mod(_zetas(fams, k, P), universe, P) != 0:
+            return True
+    return False
 
 
 def _recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
-    """Return one set per family covering ``universe`` (a partition of it)."""
+    """Return one set per family, disjoint, with union ``universe`` (a cover must exist)."""
+    K = _kernels()
+    size = 1 << k
+    idx = np.arange(size, dtype=np.int64)
+    pop = np.zeros(size, dtype=np.int64)
+    for b in range(k):
+        pop += (idx >> b) & 1
     out: list[int] = []
     rest = universe
-    for i, fam in enumerate(fams):
-        if i == len(fams) - 1:
-            if not fam[rest]:
-                raise NotApplicable("internal: recovery failed")
-            out.append(rest)
-            break
-        cands = [s for s in np.nonzero(fam)[0].tolist() if (s & ~rest) == 0]
-        cands.sort(key=lambda s: -bin(s).count("1"))
-        for s in cands:
-            if _coverable_mod(fams[i + 1:], rest & ~s, k) or _coverable(fams[i + 1:],
-                                                                         rest & ~s, k):
+    for i in range(len(fams) - 1):
+        later = fams[i + 1:]
+        subs = idx[(idx & ~rest) == 0]
+        cov = np.zeros(size, dtype=np.bool_)
+        for P in _primes_for(k, len(later)):
+            cov |= K.union_counts_mod(_zetas(later, k, P), k, P) != 0
+            ok = fams[i][subs] & cov[rest ^ subs]
+            if ok.any():
+                s = int(subs[np.argmax(np.where(ok, pop[subs], -1))])
                 out.append(s)
-                rest &= ~s
+                rest ^= s
                 break
         else:
             raise NotApplicable("internal: recovery failed")
+    if not fams[-1][rest]:
+        raise NotApplicable("internal: recovery failed")
+    out.append(rest)
     return out
 
 
@@ -515,23 +494,21 @@ def _combine_sum(tabs: Sequence[_Lex], full: int, k: int) -> list[int]:
 def _least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int) -> int:
     """Return the least ``i < n`` whose families cover ``full`` (monotone in ``i``; ``n - 1`` does).
 
-    Bisection on counts modulo a prime (a "yes" is a proof); the answer's
-    minimality is then confirmed by the exact count at ``i - 1``, and the
-    bisection redone exactly in the (unlikely) case a "no" was wrong.
+    Bisection on counts modulo one prime (a "yes" is a proof); the answer's
+    minimality is then confirmed exactly at ``i - 1``, and the bisection
+    redone exactly in the (unlikely) case a "no" was wrong.
     """
-    for test in (_coverable_mod, _coverable):
+    for exact in (False, True):
         lo, hi = 0, n - 1
         while lo < hi:
             mid = (lo + hi) // 2
-            if test(fams_at(mid), full, k):
+            if _covers(fams_at(mid), full, k, exact=exact):
                 hi = mid
             else:
                 lo = mid + 1
-        if lo == 0 or not _coverable(fams_at(lo - 1), full, k):
+        if lo == 0 or not _covers(fams_at(lo - 1), full, k, exact=True):
             return lo
     raise NotApplicable("internal: exact bisection inconsistent")
-
-
 
 
 def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSolution:
@@ -626,23 +603,24 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
             raise NoPlan("the robots cannot jointly serve every conjunct")
     else:
         vals = sorted({int(x) for t in ts for x in np.unique(t) if x < _INF})
-        if not vals or not _coverable_fast([t < _INF for t in ts], full, k):
+        if not vals or not _covers([t < _INF for t in ts], full, k, exact=True):
             raise NoPlan("the robots cannot jointly serve every conjunct")
         Lstar = vals[_least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
     L = max(1, Lstar)
-    n_max = max(len(rb.keys) for rb in rbs)
-    if n_max * n_max * (1 << k) > MAX_PATH_TABLE:
-        return _paid_unproven(rbs, k, full, L, ts)
     paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
     es: list[np.ndarray] = []
     picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for rb in rbs:
         got = paths.get(rb.signature)
         if got is None:
-            got = paths[rb.signature] = K.hamiltonian_paths(k, rb.masks_a, rb.D, L, rb.bits)
-        H, alive = got
+            rows = max(1, MAX_PATH_TABLE // max(1, len(rb.keys)))
+            idx, pool, used = K.hamiltonian_paths(k, rb.masks_a, rb.D, L, rb.bits, rows)
+            if used < 0:
+                return _paid_unproven(rbs, k, full, L, ts)
+            got = paths[rb.signature] = (idx, pool)
+        idx, pool = got
         R = K.detour_table(rb.rows, rb.ds, L)
-        e, ea, eb = K.entry_of_sets(H, alive, rb.D, R, rb.masks_a, L, k)
+        e, ea, eb = K.entry_of_sets(idx, pool, rb.D, R, rb.masks_a, L, k)
         e[0] = 0  # no conjunct: the robot stays at its start
         ec, src = K.superset_min(e, k)
         es.append(ec)
@@ -665,14 +643,14 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
             entries.append(0)
             continue
         a, b = int(ea[T]), int(eb[T])
-        H, alive = paths[rb.signature]
-        h = int(H[a, T, b])
+        idx, pool = paths[rb.signature]
+        h = int(pool[idx[a, T], b])
         budget = L - h
         on = ((rb.rows[a] >= 0) & (rb.rows[b] >= 0)
               & (rb.rows[a].astype(np.int64) + rb.rows[b] <= budget) & (rb.ds >= 0))
         cand = np.where(on, rb.ds, _INF32)
         c = int(np.argmin(cand))
-        keyseq = _key_path(H[a], alive[a], rb.masks, rb.D, T, a, b)
+        keyseq = _key_path(idx[a], pool, rb.masks, rb.D, T, a, b)
         walks.append(rb.walk(keyseq, c))
         entries.append(int(cand[c]))
     if max(entries) != Kstar:
@@ -680,22 +658,23 @@ def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
     return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
 
 
-def _key_path(Ha: np.ndarray, alive: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int,
+def _key_path(idx_a: np.ndarray, pool: np.ndarray, masks: Sequence[int], D: np.ndarray, T: int,
               a: int, b: int) -> list[int]:
-    """Return keys ``a .. b`` of a walk covering exactly ``T`` with ``Ha[T, b]`` moves."""
+    """Return keys ``a .. b`` of a walk covering exactly ``T`` with the table's fewest moves."""
     seq = [b]
     cur_s, cur = T, b
     while not (cur == a and cur_s == masks[a]):
-        h = int(Ha[cur_s, cur])
+        h = int(pool[idx_a[cur_s], cur])
         mm = masks[cur]
         base = cur_s & ~mm
         found = False
         y = (mm - 1) & mm  # proper submasks of mm, largest first
         while True:
             prev_s = base | y
-            col = Ha[prev_s]
-            for p in range(len(masks) if alive[prev_s] else 0):
-                if col[p] < _INF32 and int(col[p]) + int(D[p, cur]) == h:
+            r = int(idx_a[prev_s])
+            for p in range(len(masks) if r >= 0 else 0):
+                hp = int(pool[r, p])
+                if hp < _INF32 and hp + int(D[p, cur]) == h:
                     seq.append(p)
                     cur_s, cur = prev_s, p
                     found = True
