@@ -22,6 +22,8 @@ time of that plan. With ``preempt`` the plan is requested at the event, so
 Caches (Spot translations, shortest-path tables) live for the whole
 benchmark process, as they do for the manager during a long mission; the
 first run of each row pays the cold translations, later runs reuse them.
+The planner's compiled kernels are loaded once before the first run
+(:func:`load_kernels`, reported as ``kernel_load_s``), outside every PT.
 A row whose runs exceed the row's wall budget skips its remaining runs and
 says so.
 
@@ -63,6 +65,31 @@ ROW_BUDGET_S = {"ws20_4+1": 60.0, "ws20_8+2": 90.0, "ws40_4+1": 120.0, "ws40_8+2
 PLAN_TIME_LIMIT_S = 30.0
 
 _ROW_SPENT: dict[str, float] = {}
+_KERNELS_LOADED: list[float] = []
+
+
+def load_kernels() -> float:
+    """Load the planner's compiled kernels once per process; return the seconds it took.
+
+    The first gf-cover call of a process loads numba's on-disk machine code
+    (compiling it on a new machine). That is a one-time cost of the process,
+    like importing Spot, not planning work, so it is paid here, outside every
+    run's PT, and reported as ``kernel_load_s`` of the first case.
+    """
+    if _KERNELS_LOADED:
+        return 0.0
+    from ltlreact.planner import PlannerCache, plan
+    from ltlreact.ts import RobotTS
+
+    t0 = time.perf_counter()
+    line = {x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
+    for stay in (0, 1):
+        robots = [RobotTS.build(f"r{i}", line, start=i, stay_cost=stay,
+                                labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
+        for n in (1, 2, 3):
+            plan(robots[:n], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
+    _KERNELS_LOADED.append(time.perf_counter() - t0)
+    return _KERNELS_LOADED[0]
 
 
 def steps_of(name: str) -> int:
@@ -176,6 +203,7 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
         return {"row": name, "policy": p["policy"], "skipped": True,
                 "reason": f"row budget of {p['budget_s']:g} s exhausted ({spent:.1f} s spent)"}
     seed = case.seed if case.seed is not None else 1
+    kernel_load = load_kernels()
     spec = load_row(name)
     problem = problem_from_spec(spec)
     events = schedule(spec, steps_of(name), seed)
@@ -207,7 +235,7 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
         "unanswered": sum(1 for r in rts if "rt_s" not in r and not r.get("changes_nothing")),
         "changes_nothing": sum(1 for r in rts if r.get("changes_nothing")), "responses": rts,
         "responses_completed": sum(len(v) for v in res.response_times().values()),
-        "wall_s": round(wall, 6),
+        "wall_s": round(wall, 6), "kernel_load_s": round(kernel_load, 6),
     }
 
 

@@ -59,7 +59,7 @@ __all__ = ["NotApplicable", "GFSolution", "solve_gf", "MAX_CONJUNCTS", "MAX_KEY_
            "MAX_PATH_TABLE", "clear_memo"]
 
 #: Largest number of conjuncts handled (the DP is over 2^k subsets).
-MAX_CONJUNCTS = 18
+MAX_CONJUNCTS = 20
 #: Largest number of key cells per robot.
 MAX_KEY_NODES = 40
 #: Largest number of int32 entries in the live rows of the first-key x set x
