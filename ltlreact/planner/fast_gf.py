@@ -362,16 +362,15 @@ class _Lex:
         tour = self.tour(mask)
         if not tour:
             return [rb.start], 0
-        segs = [(tour[i - 1], tour[i]) for i in range(len(tour))]  # (last, first) first
-        best: tuple[int, int, int] | None = None
-        for si, (a, b) in enumerate(segs):
-            on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
-            cand = np.where(on & (rb.ds >= 0), rb.ds, _INF32)
-            c = int(np.argmin(cand))
-            if best is None or int(cand[c]) < best[0]:
-                best = (int(cand[c]), si, c)
-        assert best is not None
-        e, si, c = best
+        # the segment (last, first) of least E, then its closest cell (E is that distance)
+        si = min(range(len(tour)), key=lambda i: int(rb.E[tour[i - 1], tour[i]]))
+        a, b = tour[si - 1], tour[si]
+        on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
+        cand = np.where(on & (rb.ds >= 0), rb.ds, _INF32)
+        c = int(np.argmin(cand))
+        e = int(cand[c])
+        if e != int(rb.E[a, b]):
+            raise NotApplicable("internal: entry table mismatch")
         order = tour[si:] + tour[:si]
         return rb.walk(order, c), e
 
