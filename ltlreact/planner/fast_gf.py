@@ -45,6 +45,7 @@ al., "Set partitioning via inclusion-exclusion", 2009.
 
 from __future__ import annotations
 
+import functools
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -116,6 +117,24 @@ class _Graph:
         if not np.array_equal(fwd, np.sort(self.indices.astype(np.int64) * n + src)):
             raise NotApplicable("directed moves")
         self._rows: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        #: start-independent tables (tour lengths, path tables), a few, newest last
+        self._tables: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
+
+    def memo(self, key: tuple[Any, ...], make: Callable[[], Any]) -> Any:
+        """Return the table ``make()`` computes, kept under ``key`` for later re-plans.
+
+        Tour lengths and path tables do not depend on the robot's start, so
+        a re-plan from another cell reuses them. At most
+        :data:`_MAX_TABLES` are kept (path tables can be tens of MiB).
+        """
+        got = self._tables.get(key)
+        if got is None:
+            got = self._tables[key] = make()
+            while len(self._tables) > _MAX_TABLES:
+                self._tables.popitem(last=False)
+        else:
+            self._tables.move_to_end(key)
+        return got
 
     def trees(self, srcs: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
         """Return (distances, parents toward the source) from every source, memoised."""
@@ -133,6 +152,8 @@ class _Graph:
 #: Bounded memo of move structures (RobotTS.with_start copies share theirs).
 _GRAPHS: OrderedDict[int, _Graph] = OrderedDict()
 _MAX_GRAPHS = 64
+#: Start-independent tables kept per move structure.
+_MAX_TABLES = 12
 
 
 def clear_memo() -> None:
@@ -588,36 +609,45 @@ def _min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
     return int(v[s]), s
 
 
+def _tour_lengths(rb: _Robot, k: int) -> np.ndarray:
+    """Return the superset-closed fewest moves of a closed walk covering each set."""
+    return _Lex(rb, k, full_only=False, lengths_only=True).T
+
+
 def _solve_paid(rbs: Sequence[_Robot], k: int, full: int) -> GFSolution:
     """Several robots that pay for every step: least cycle ``L``, then least latest entry."""
     K = _kernels()
-    lengths: dict[tuple[Any, ...], _Lex] = {}
-    for rb in rbs:
-        if rb.signature not in lengths:
-            lengths[rb.signature] = _Lex(rb, k, full_only=False, lengths_only=True)
-    ts = [lengths[rb.signature].T for rb in rbs]  # superset-closed t_i
-    if len(rbs) == 2:
-        Lstar, _ = _min_max_pair(ts[0], ts[1], full)
-        if Lstar >= _INF:
-            raise NoPlan("the robots cannot jointly serve every conjunct")
-    else:
+    # superset-closed tour lengths t_i, and L, depend on keys and masks, not on starts
+    ts = [rb.g.memo(("t", k, *rb.signature[1:]), functools.partial(_tour_lengths, rb, k))
+          for rb in rbs]
+
+    def least_cycle() -> int:
+        if len(rbs) == 2:
+            got, _ = _min_max_pair(ts[0], ts[1], full)
+            return got
         vals = sorted({int(x) for t in ts for x in np.unique(t) if x < _INF})
         if not vals or not _covers([t < _INF for t in ts], full, k, exact=True):
-            raise NoPlan("the robots cannot jointly serve every conjunct")
-        Lstar = vals[_least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
+            return int(_INF)
+        return vals[_least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
+
+    # keyed by the graphs themselves (kept alive by the key), not their ids
+    Lstar = rbs[0].g.memo(("L", k, tuple((rb.g, *rb.signature[1:]) for rb in rbs)),
+                          least_cycle)
+    if Lstar >= _INF:
+        raise NoPlan("the robots cannot jointly serve every conjunct")
     L = max(1, Lstar)
     paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
     es: list[np.ndarray] = []
     picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for rb in rbs:
-        got = paths.get(rb.signature)
-        if got is None:
-            rows = max(1, MAX_PATH_TABLE // max(1, len(rb.keys)))
-            idx, pool, used = K.hamiltonian_paths(k, rb.masks_a, rb.D, L, rb.bits, rows)
-            if used < 0:
-                return _paid_unproven(rbs, k, full, L, ts)
-            got = paths[rb.signature] = (idx, pool)
-        idx, pool = got
+        rows = max(1, MAX_PATH_TABLE // max(1, len(rb.keys)))
+        got = rb.g.memo(("H", k, L, *rb.signature[1:]),
+                        functools.partial(K.hamiltonian_paths, k, rb.masks_a, rb.D, L, rb.bits,
+                                          rows))
+        if got[2] < 0:
+            return _paid_unproven(rbs, k, full, L, ts)
+        idx, pool = got[0], got[1]
+        paths[rb.signature] = (idx, pool)
         R = K.detour_table(rb.rows, rb.ds, L)
         e, ea, eb = K.entry_of_sets(idx, pool, rb.D, R, rb.masks_a, L, k)
         e[0] = 0  # no conjunct: the robot stays at its start
