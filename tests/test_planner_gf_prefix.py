@@ -50,10 +50,16 @@ def _connected(mv: dict) -> bool:
     return len(seen) == len(mv)
 
 
-def _instance(seed: int, paid: bool = False
+def _instance(seed: int, paid: bool = False, tsp: bool = False
               ) -> tuple[list[RobotTS], list[frozenset[str]]] | None:
-    """A random instance; ``paid``: several robots paying for stays (where slack matters)."""
+    """A random instance.
+
+    ``paid``: several robots paying for stays (where slack matters); ``tsp``:
+    one robot and one distinct cell per conjunct (gf-cover's tour method).
+    """
     rng = random.Random(seed)
+    if tsp:
+        return _tsp_instance(rng)
     n_robots = rng.choice([2, 2, 3]) if paid else rng.choice([1, 2, 2, 3])
     side = {1: (2, 6), 2: (2, 4), 3: (2, 3)}[n_robots]
     w, h = rng.randint(*side), rng.randint(*side)
@@ -79,6 +85,20 @@ def _instance(seed: int, paid: bool = False
         other = rng.choice(aps)
         conj.append(frozenset({p, other}) if rng.random() < 0.3 else frozenset({p}))
     return robots, conj
+
+
+def _tsp_instance(rng: random.Random) -> tuple[list[RobotTS], list[frozenset[str]]] | None:
+    w, h = rng.randint(2, 6), rng.randint(2, 6)
+    mv = _grid(w, h, {(rng.randrange(w), rng.randrange(h)) for _ in range(rng.randint(0, 3))},
+               diag=rng.random() < 0.3)
+    if len(mv) < 3 or not _connected(mv):
+        return None
+    k = rng.randint(2, min(6, len(mv)))
+    spots = rng.sample(list(mv), k)
+    labels = {c: {f"p{j}"} for j, c in enumerate(spots)}
+    robot = RobotTS.build("r0", mv, start=rng.choice(list(mv)), stay_cost=rng.choice([0, 1]),
+                          labels=labels)
+    return [robot], [frozenset({f"p{j}"}) for j in range(k)]
 
 
 def _mask(robots: list[RobotTS], joint: tuple, conj: list[frozenset[str]]) -> int:
@@ -136,11 +156,11 @@ def _cycle(robots: list[RobotTS], v: tuple, conj: list[frozenset[str]], bound: i
     return best
 
 
-@pytest.mark.parametrize("paid", [False, True])
+@pytest.mark.parametrize("kind", ["any", "paid", "tsp"])
 @pytest.mark.parametrize("seed", [*range(25), *(pytest.param(s, marks=pytest.mark.slow)
                                                for s in range(25, 150))])
-def test_proven_prefix_is_the_lasso_optimum(seed: int, paid: bool) -> None:
-    got = _instance(seed, paid)
+def test_proven_prefix_is_the_lasso_optimum(seed: int, kind: str) -> None:
+    got = _instance(seed, paid=kind == "paid", tsp=kind == "tsp")
     if got is None:
         pytest.skip("degenerate grid")
     robots, conj = got
@@ -158,3 +178,26 @@ def test_proven_prefix_is_the_lasso_optimum(seed: int, paid: bool) -> None:
     for v in cheaper:
         assert _cycle(robots, v, conj, p.cost_suffix) > p.cost_suffix, (v, d0[v])
     assert p.optimal, p.stats
+
+
+@pytest.mark.parametrize("seed", [*range(10), *(pytest.param(s, marks=pytest.mark.slow)
+                                               for s in range(10, 80))])
+def test_replans_from_other_starts_stay_optimal(seed: int) -> None:
+    """Re-plans of one robot reuse its tour tables (only the entry depends on the start)."""
+    got = _instance(seed, tsp=True)
+    if got is None:
+        pytest.skip("degenerate grid")
+    (robot,), conj = got
+    formula = " & ".join("GF(" + " | ".join(sorted(d)) + ")" for d in conj)
+    buchi = CACHE.translate(formula)
+    rng = random.Random(seed)
+    starts = [robot.start, *rng.sample(list(robot.moves), min(4, len(robot.moves)))]
+    for start in starts:
+        r = robot.with_start(start)
+        p = fast.solve([r], buchi, methods=("gf-cover",))
+        assert p.optimal and validate(p, [r], formula).ok
+        for v, d in _d0([r]).items():
+            best = _cycle([r], v, conj, p.cost_suffix)
+            assert best >= p.cost_suffix
+            if d < p.cost_prefix:
+                assert best > p.cost_suffix, (start, v, d)

@@ -19,7 +19,8 @@ from numba import njit
 __all__ = ["INF", "bfs_rows", "key_matrices", "held_karp", "held_karp_root",
            "held_karp_root_bits",
            "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets", "zeta_mod",
-           "cover_total_mod", "union_counts_mod"]
+           "cover_total_mod", "union_counts_mod", "forced_edge",
+           "optimal_edges"]
 
 #: Marks a missing value in int64 tables.
 INF = np.int64(1) << np.int64(60)
@@ -475,3 +476,82 @@ def union_counts_mod(zs, k, P):  # type: ignore[no-untyped-def]
                 v = g[i] - g[i - step]
                 g[i] = v + P if v < 0 else v
     return g
+
+
+@njit(cache=True)
+def forced_edge(H, D, k, f, a, b, sh):  # type: ignore[no-untyped-def]
+    """Return the shortest tour through the edge ``a -> b`` and the set ``X`` before it.
+
+    ``H`` is a table of :func:`held_karp_root_bits` from root ``f`` (lengths
+    ``H >> sh``), key ``m`` serving conjunct ``m``: the tour is ``f .. a`` covering
+    ``X`` (``H[X, a]``), then ``a -> b``, then ``b .. f`` covering the rest
+    and ``f`` (``H[rest, b]``, a walk from the root read backwards).
+    """
+    size = 1 << k
+    full = size - 1
+    rf = np.int64(1) << f
+    ma = np.int64(1) << a
+    mb = np.int64(1) << b
+    free = full & ~rf & ~ma & ~mb
+    inf = np.int64(1 << 30) >> sh
+    best = INF
+    bx = -1
+    X = 0
+    while True:
+        S1 = rf | ma | X
+        S2 = (full & ~S1) | rf
+        h1 = np.int64(H[S1, a]) >> sh
+        h2 = np.int64(H[S2, b]) >> sh
+        if h1 < inf and h2 < inf:
+            v = h1 + D[a, b] + h2
+            if v < best:
+                best = v
+                bx = S1
+        if X == free:
+            break
+        X = (X - free) & free
+    return best, bx
+
+
+@njit(cache=True)
+def optimal_edges(H, D, k, f, sh, L):  # type: ignore[no-untyped-def]
+    """Return ``opt[a, b]``: whether the key edge ``{a, b}`` lies on some tour of length ``L``.
+
+    ``H`` is a table of :func:`held_karp_root_bits` from root ``f`` (lengths
+    ``H >> sh``) and ``L`` the optimal tour length. Marks the *tight* states
+    (on some optimal walk) backwards from the closing ones.
+    """
+    size = 1 << k
+    n = H.shape[1]
+    full = size - 1
+    rf = 1 << f
+    inf = np.int64(1 << 30) >> sh
+    tight = np.zeros((size, n), np.bool_)
+    opt = np.zeros((n, n), np.bool_)
+    for j in range(n):
+        hj = np.int64(H[full, j]) >> sh
+        if hj < inf and hj + D[j, f] == L:
+            tight[full, j] = True
+            opt[j, f] = True
+            opt[f, j] = True
+    free = full & ~rf
+    X = free
+    while True:  # supersets before subsets
+        S = rf | X
+        for j in range(n):
+            if not tight[S, j] or j == f:
+                continue
+            hj = np.int64(H[S, j]) >> sh
+            P = S ^ (1 << j)
+            for p in range(n):
+                if not (P >> p) & 1:
+                    continue
+                hp = np.int64(H[P, p]) >> sh
+                if hp < inf and hp + D[p, j] == hj:
+                    tight[P, p] = True
+                    opt[p, j] = True
+                    opt[j, p] = True
+        if X == 0:
+            break
+        X = (X - 1) & free
+    return opt

@@ -120,6 +120,13 @@ class _Graph:
         #: start-independent tables (tour lengths, path tables), a few, newest last
         self._tables: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
 
+    def peek(self, key: tuple[Any, ...]) -> Any:
+        """Return the table kept under ``key``, or None."""
+        got = self._tables.get(key)
+        if got is not None:
+            self._tables.move_to_end(key)
+        return got
+
     def memo(self, key: tuple[Any, ...], make: Callable[[], Any]) -> Any:
         """Return the table ``make()`` computes, kept under ``key`` for later re-plans.
 
@@ -556,10 +563,17 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSol
                      hint="check which robots may make these propositions true and that "
                           "their cells are reachable")
     if len(rbs) == 1:
-        lex = _Lex(rbs[0], k, full_only=True)
+        rb = rbs[0]
+        key = ("tour", k, *rb.signature[1:])
+        tour = rb.g.peek(key) if rb.bits and k >= 2 else None
+        if tour is not None:  # a re-plan: only the entry depends on the start
+            return _solve_tour(rb, k, zero, tour)
+        lex = _Lex(rb, k, full_only=True)
         if lex.T[full] >= _INF:
             raise NoPlan("the robots cannot jointly serve every conjunct")
         walk, e = lex.entry_walk(full)
+        if rb.bits and k >= 2 and lex.H.dtype == np.int32 and lex._root == 0:
+            rb.g.memo(key, functools.partial(_Tour, lex, int(lex.t[full])))
         return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
                          max(1, int(lex.t[full])), proven=True)
     if zero:
@@ -607,6 +621,88 @@ def _min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
     v = np.maximum(a, b[full ^ idx])
     s = int(np.argmin(v))
     return int(v[s]), s
+
+
+class _Tour:
+    """One robot whose keys serve distinct single conjuncts: its optimal tours, start-free.
+
+    Built from the table of a :class:`_Lex` run (root: the key of conjunct 0),
+    whose length parts (``H >> sh``) do not depend on the start. An edge
+    ``{a, b}`` lies on some optimal tour iff it joins two *tight* states
+    (:func:`~ltlreact.planner._gf_kernels.optimal_edges`, computed on the
+    first re-plan), and the robot's least entry is the least ``E[a, b]``
+    over those edges: the optimum of the lexicographic DP, but only ``E``
+    depends on the start, so a re-plan from another cell reuses the rest.
+    """
+
+    def __init__(self, lex: _Lex, L: int) -> None:
+        self.k = lex.k
+        self.D = lex.rb.D
+        self.H = lex.H
+        self.sh = int(lex.sh)
+        self.f = 0
+        self.L = L
+        self._opt: np.ndarray | None = None
+        self._edges: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def optimal(self) -> np.ndarray:
+        if self._opt is None:
+            self._opt = _kernels().optimal_edges(self.H, self.D, self.k, self.f,
+                                                 np.int64(self.sh), self.L)
+        return self._opt
+
+    def edge(self, a: int, b: int) -> tuple[int, int]:
+        """Return (shortest tour through edge ``a -> b``, set covered up to ``a``)."""
+        got = self._edges.get((a, b))
+        if got is None:
+            v, x = _kernels().forced_edge(self.H, self.D, self.k, self.f, a, b,
+                                          np.int64(self.sh))
+            got = self._edges[(a, b)] = (int(v), int(x))
+        return got
+
+    def back(self, S: int, j: int) -> list[int]:
+        """Return the keys of the root's walk covering exactly ``S`` and ending at ``j``."""
+        H, D, sh = self.H, self.D, self.sh
+        inf = _INF32 >> sh
+        seq = [j]
+        while not (j == self.f and S == 1 << self.f):
+            h = int(H[S, j]) >> sh
+            P = S ^ (1 << j)
+            for p in range(H.shape[1]):
+                hp = int(H[P, p]) >> sh
+                if P >> p & 1 and hp < inf and hp + int(D[p, j]) == h:
+                    S, j = P, p
+                    seq.append(p)
+                    break
+            else:
+                raise NotApplicable("internal: broken tour table")
+        return seq[::-1]
+
+
+def _solve_tour(rb: _Robot, k: int, zero: bool, tour: _Tour) -> GFSolution:
+    """Re-plan one robot of the plain-TSP case from its start with the kept tour tables."""
+    opt = tour.optimal()
+    n = len(rb.keys)
+    pairs = [(int(rb.E[a, b]), a, b) for a in range(n) for b in range(a + 1, n) if opt[a, b]]
+    if not pairs:
+        raise NotApplicable("internal: no optimal edge")
+    e, a, b = min(pairs)
+    v, S1 = tour.edge(a, b)
+    if v != tour.L:
+        raise NotApplicable("internal: an optimal edge is on no optimal tour")
+    first = tour.back(S1, a)  # root .. a
+    full = (1 << k) - 1
+    second = tour.back((full & ~S1) | (1 << tour.f), b)  # root .. b, walked backwards
+    cycle = first + second[::-1][:-1]  # root .. a, b .. (back to the root)
+    at = cycle.index(b)
+    order = cycle[at:] + cycle[:at]  # b .. a: the entry lies between a and b
+    on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
+    cand = np.where(on & (rb.ds >= 0), rb.ds, _INF32)
+    c = int(np.argmin(cand))
+    if int(cand[c]) != e:
+        raise NotApplicable("internal: entry table mismatch")
+    return _assemble([rb], [rb.walk(order, c)], [e], zero, "stay-free" if zero else "stay-paid",
+                     max(1, tour.L), proven=True)
 
 
 def _tour_lengths(rb: _Robot, k: int) -> np.ndarray:
