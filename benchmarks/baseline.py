@@ -13,7 +13,9 @@ seeded starts, 4 seeded patrol points ``a1..a4`` every robot can visit, and
 Per engine and robot count the grid grows until one instance runs out of
 the time budget or the memory budget (each instance runs in a child
 process, :func:`ltlreact.bench.run_limited`: wall clock and ``RLIMIT_AS``),
-and the case records where it stopped and why. Where several engines
+and the case records where it stopped and why. An instance's ``seconds`` is
+the planning call alone: the child imports the planner and (for ``fast``)
+loads its compiled kernels first, reported as ``kernel_load_s``. Where several engines
 finish the same instance, ``exact`` and ``naive`` (the same product) must
 find the same optimal suffix cost; ``fast`` must never be dearer, and may be
 cheaper when the cheapest patrol cycle visits the points in an order the
@@ -142,14 +144,35 @@ def naive_plan(robots: list[RobotTS], formula: str) -> dict[str, Any]:
             "joint_s": round(t_joint, 6), "product_s": round(t_product, 6)}
 
 
+def _load_kernels() -> float:
+    """Load the fast engine's compiled kernels in this (child) process; return the seconds.
+
+    A one-time cost per process (numba's on-disk machine code), like
+    importing Spot; it is kept out of ``seconds`` and reported as
+    ``kernel_load_s``.
+    """
+    from ltlreact.planner import PlannerCache, plan
+    from ltlreact.ts import RobotTS
+
+    t0 = time.perf_counter()
+    line = {x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
+    robots = [RobotTS.build(f"r{i}", line, start=i, stay_cost=0,
+                            labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
+    for m in (1, 2, 3):
+        plan(robots[:m], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
+    plan([robots[0].with_start(3)], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
+    return time.perf_counter() - t0
+
+
 def _solve(engine: str, n: int, k: int, seed: int, time_s: float) -> dict[str, Any]:
     robots, formula = grid_patrol(n, k, seed)
+    load = _load_kernels() if engine == "fast" else 0.0
+    from ltlreact.planner import Limits, PlannerCache, plan  # imported before the clock starts
+
     t0 = time.perf_counter()
     if engine == "naive":
         out = naive_plan(robots, formula)
     else:
-        from ltlreact.planner import Limits, PlannerCache, plan
-
         p = plan(robots, formula, engine=engine, cache=PlannerCache(),
                  limits=Limits(max_states=50_000_000, time_limit_s=time_s,
                                translate_timeout_s=time_s))
@@ -157,6 +180,7 @@ def _solve(engine: str, n: int, k: int, seed: int, time_s: float) -> dict[str, A
                "optimal": p.optimal, "method": p.stats.get("method"),
                "product_states": p.stats.get("product_states")}
     out["seconds"] = round(time.perf_counter() - t0, 6)
+    out["kernel_load_s"] = round(load, 6)
     return out
 
 

@@ -88,6 +88,9 @@ def load_kernels() -> float:
                                 labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
         for n in (1, 2, 3):
             plan(robots[:n], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
+        # a re-plan from another cell takes the kept-table route of a lone robot
+        plan([robots[0].with_start(3)], "FG(F a & F b & F c)", engine="fast",
+             cache=PlannerCache())
     _KERNELS_LOADED.append(time.perf_counter() - t0)
     return _KERNELS_LOADED[0]
 
