@@ -32,7 +32,7 @@ import sys
 import time
 from typing import Any
 
-from ltlreact.bench import Case, Context, mean_sd, run_limited
+from ltlreact.bench import Case, Context, load_kernels, mean_sd, run_limited
 from ltlreact.ts import RobotTS
 
 NAME = "baseline"
@@ -144,29 +144,9 @@ def naive_plan(robots: list[RobotTS], formula: str) -> dict[str, Any]:
             "joint_s": round(t_joint, 6), "product_s": round(t_product, 6)}
 
 
-def _load_kernels() -> float:
-    """Load the fast engine's compiled kernels in this (child) process; return the seconds.
-
-    A one-time cost per process (numba's on-disk machine code), like
-    importing Spot; it is kept out of ``seconds`` and reported as
-    ``kernel_load_s``.
-    """
-    from ltlreact.planner import PlannerCache, plan
-    from ltlreact.ts import RobotTS
-
-    t0 = time.perf_counter()
-    line = {x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
-    robots = [RobotTS.build(f"r{i}", line, start=i, stay_cost=0,
-                            labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
-    for m in (1, 2, 3):
-        plan(robots[:m], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
-    plan([robots[0].with_start(3)], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
-    return time.perf_counter() - t0
-
-
 def _solve(engine: str, n: int, k: int, seed: int, time_s: float) -> dict[str, Any]:
     robots, formula = grid_patrol(n, k, seed)
-    load = _load_kernels() if engine == "fast" else 0.0
+    load = load_kernels() if engine == "fast" else 0.0
     from ltlreact.planner import Limits, PlannerCache, plan  # imported before the clock starts
 
     t0 = time.perf_counter()

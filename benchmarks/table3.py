@@ -23,7 +23,8 @@ Caches (Spot translations, shortest-path tables) live for the whole
 benchmark process, as they do for the manager during a long mission; the
 first run of each row pays the cold translations, later runs reuse them.
 The planner's compiled kernels are loaded once before the first run
-(:func:`load_kernels`, reported as ``kernel_load_s``), outside every PT.
+(:func:`ltlreact.bench.load_kernels`, reported as ``kernel_load_s``),
+outside every PT.
 A row whose runs exceed the row's wall budget skips its remaining runs and
 says so.
 
@@ -38,7 +39,7 @@ import sys
 import time
 from typing import Any
 
-from ltlreact.bench import Case, Context, load_row, mean_sd
+from ltlreact.bench import Case, Context, load_kernels, load_row, mean_sd
 from ltlreact.scenarios import ROWS, row
 
 NAME = "table3"
@@ -65,36 +66,6 @@ ROW_BUDGET_S = {"ws20_4+1": 60.0, "ws20_8+2": 90.0, "ws40_4+1": 120.0, "ws40_8+2
 PLAN_TIME_LIMIT_S = 30.0
 
 _ROW_SPENT: dict[str, float] = {}
-_KERNELS_LOADED: list[float] = []
-
-
-def load_kernels() -> float:
-    """Load the planner's compiled kernels once per process; return the seconds it took.
-
-    The first gf-cover call of a process loads numba's on-disk machine code
-    (compiling it on a new machine). That is a one-time cost of the process,
-    like importing Spot, not planning work, so it is paid here, outside every
-    run's PT, and reported as ``kernel_load_s`` of the first case.
-    """
-    if _KERNELS_LOADED:
-        return 0.0
-    from ltlreact.planner import PlannerCache, plan
-    from ltlreact.ts import RobotTS
-
-    t0 = time.perf_counter()
-    line = {x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
-    for stay in (0, 1):
-        robots = [RobotTS.build(f"r{i}", line, start=i, stay_cost=stay,
-                                labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
-        for n in (1, 2, 3):
-            plan(robots[:n], "FG(F a & F b & F c)", engine="fast", cache=PlannerCache())
-        # a re-plan from another cell takes the kept-table route of a lone robot
-        plan([robots[0].with_start(3)], "FG(F a & F b & F c)", engine="fast",
-             cache=PlannerCache())
-    _KERNELS_LOADED.append(time.perf_counter() - t0)
-    return _KERNELS_LOADED[0]
-
-
 def steps_of(name: str) -> int:
     """Return the run length of row ``name``: 600 steps for WS 20, 900 for WS 40.
 

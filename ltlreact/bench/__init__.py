@@ -4,7 +4,8 @@ The benchmarks themselves are files of the repository's ``benchmarks/``
 directory (``table3``, ``grouping``, ``baseline``); this package runs them
 (:func:`run_suite`), bounds the runs that may blow up
 (:func:`run_limited`), loads the Table III scenarios (:func:`load_row`) and
-computes the statistics they report (:func:`mean_sd`).
+computes the statistics they report (:func:`mean_sd`), and loads the
+planner's compiled kernels outside the clock (:func:`load_kernels`).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from ltlreact.bench.harness import (
 from ltlreact.bench.limited import Limited, run_limited
 from ltlreact.bench.specs import load_row, scenario_path
 from ltlreact.bench.stats import mean_sd
+from ltlreact.bench.warmup import load_kernels
 
 __all__ = [
     "FORMAT",
@@ -38,6 +40,7 @@ __all__ = [
     "ProgressEvent",
     "default_bench_dir",
     "discover",
+    "load_kernels",
     "load_benchmark",
     "load_row",
     "machine_info",
