@@ -30,6 +30,7 @@ Public API:
 from __future__ import annotations
 
 import dataclasses
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -85,7 +86,11 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     blocked = geo.obstacles(ws)
     adj = geo.edges_of(ws) if ws.graph is not None else None
     out: dict[str, RobotTS] = {}
-    shared: dict[tuple[object, int], RobotTS] = {}  # robots with equal moves share one mapping
+    # robots with equal moves share one (immutable) mapping, also across calls for equal
+    # workspaces: planners memoise their integer form and tables on its identity
+    geo_key: tuple[Any, ...] = (
+        tuple(free), tuple(sorted(blocked)),
+        None if adj is None else tuple((k, tuple(v)) for k, v in sorted(adj.items())))
     for name, r in spec.robots.items():
         motion = r.motion or 4
         moves: dict[Node, list[tuple[Node, int]]] = {}
@@ -102,11 +107,22 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
                 labels.setdefault(c, set()).add(p)
         ts = RobotTS.build(name, moves, start=r.start, stay_cost=r.stay_cost,
                            labels=labels, layer=r.layer, propositions=pis)
-        first = shared.setdefault((motion, r.move_cost), ts)
-        if first is not ts:  # same grid, motion and cost: equal moves; planners memoise on it
-            ts = dataclasses.replace(ts, moves=first.moves)
+        key = (geo_key, motion, r.move_cost)
+        kept = _MOVES.get(key)
+        if kept is None:
+            _MOVES[key] = ts.moves
+            while len(_MOVES) > _MAX_MOVES:
+                _MOVES.popitem(last=False)
+        else:
+            _MOVES.move_to_end(key)
+            ts = dataclasses.replace(ts, moves=kept)
         out[name] = ts
     return out
+
+
+#: Move mappings of recent workspaces, by geometry, motion and move cost.
+_MOVES: OrderedDict[tuple[Any, ...], Mapping[Node, tuple[tuple[Node, int], ...]]] = OrderedDict()
+_MAX_MOVES = 16
 
 
 @dataclass(frozen=True)

@@ -119,13 +119,7 @@ class _Graph:
         self._rows: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         #: start-independent tables (tour lengths, path tables), a few, newest last
         self._tables: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
-
-    def peek(self, key: tuple[Any, ...]) -> Any:
-        """Return the table kept under ``key``, or None."""
-        got = self._tables.get(key)
-        if got is not None:
-            self._tables.move_to_end(key)
-        return got
+        self._bytes: dict[tuple[Any, ...], int] = {}
 
     def memo(self, key: tuple[Any, ...], make: Callable[[], Any]) -> Any:
         """Return the table ``make()`` computes, kept under ``key`` for later re-plans.
@@ -137,8 +131,11 @@ class _Graph:
         got = self._tables.get(key)
         if got is None:
             got = self._tables[key] = make()
-            while len(self._tables) > _MAX_TABLES:
-                self._tables.popitem(last=False)
+            self._bytes[key] = _nbytes(got)
+            while len(self._tables) > 1 and (len(self._tables) > _MAX_TABLES
+                                             or sum(self._bytes.values()) > _MAX_TABLE_BYTES):
+                old, _ = self._tables.popitem(last=False)
+                del self._bytes[old]
         else:
             self._tables.move_to_end(key)
         return got
@@ -159,8 +156,21 @@ class _Graph:
 #: Bounded memo of move structures (RobotTS.with_start copies share theirs).
 _GRAPHS: OrderedDict[int, _Graph] = OrderedDict()
 _MAX_GRAPHS = 64
-#: Start-independent tables kept per move structure.
-_MAX_TABLES = 12
+#: Start-independent tables kept per move structure, at most this many ...
+_MAX_TABLES = 32
+#: ... and of at most this many bytes of arrays in all.
+_MAX_TABLE_BYTES = 512 << 20
+
+
+def _nbytes(obj: Any) -> int:
+    """Return the bytes of the numpy arrays in a kept table (arrays, tuples, _Tour)."""
+    if isinstance(obj, np.ndarray):
+        return int(obj.nbytes)
+    if isinstance(obj, tuple):
+        return sum(_nbytes(x) for x in obj)
+    if isinstance(obj, _Tour):
+        return int(obj.H.nbytes)
+    return 0
 
 
 def clear_memo() -> None:
@@ -564,16 +574,15 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]]) -> GFSol
                           "their cells are reachable")
     if len(rbs) == 1:
         rb = rbs[0]
-        key = ("tour", k, *rb.signature[1:])
-        tour = rb.g.peek(key) if rb.bits and k >= 2 else None
-        if tour is not None:  # a re-plan: only the entry depends on the start
+        finite = rb.D[rb.D >= 0]
+        small = (len(rb.keys) * (int(finite.max()) if finite.size else 0) + 2) < _INF32
+        if rb.bits and k >= 2 and small:  # a plain TSP: start-free tables, kept for re-plans
+            tour = rb.g.memo(("tour", k, *rb.signature[1:]), functools.partial(_Tour, rb, k))
             return _solve_tour(rb, k, zero, tour)
         lex = _Lex(rb, k, full_only=True)
         if lex.T[full] >= _INF:
             raise NoPlan("the robots cannot jointly serve every conjunct")
         walk, e = lex.entry_walk(full)
-        if rb.bits and k >= 2 and lex.H.dtype == np.int32 and lex._root == 0:
-            rb.g.memo(key, functools.partial(_Tour, lex, int(lex.t[full])))
         return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
                          max(1, int(lex.t[full])), proven=True)
     if zero:
@@ -626,22 +635,29 @@ def _min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
 class _Tour:
     """One robot whose keys serve distinct single conjuncts: its optimal tours, start-free.
 
-    Built from the table of a :class:`_Lex` run (root: the key of conjunct 0),
-    whose length parts (``H >> sh``) do not depend on the start. An edge
+    ``H`` is the length-only Held-Karp table from the key of conjunct 0 and
+    ``L`` the optimal tour length; neither depends on the start. An edge
     ``{a, b}`` lies on some optimal tour iff it joins two *tight* states
-    (:func:`~ltlreact.planner._gf_kernels.optimal_edges`, computed on the
-    first re-plan), and the robot's least entry is the least ``E[a, b]``
-    over those edges: the optimum of the lexicographic DP, but only ``E``
-    depends on the start, so a re-plan from another cell reuses the rest.
+    (:func:`~ltlreact.planner._gf_kernels.optimal_edges`), and the robot's
+    least entry is the least ``E[a, b]`` over those edges: the optimum of
+    the lexicographic DP of :class:`_Lex`, but only ``E`` depends on the
+    start, so a re-plan from another cell reuses the rest. The plan depends
+    only on the question (least ``(E, a, b)``, then fixed backtracking), not
+    on whether the tables were kept.
     """
 
-    def __init__(self, lex: _Lex, L: int) -> None:
-        self.k = lex.k
-        self.D = lex.rb.D
-        self.H = lex.H
-        self.sh = int(lex.sh)
-        self.f = 0
-        self.L = L
+    def __init__(self, rb: _Robot, k: int) -> None:
+        n = len(rb.keys)
+        self.k = k
+        self.D = rb.D
+        self.f = 0  # key m serves conjunct m: the root serves conjunct 0
+        self.sh = 0  # lengths only
+        self.H = np.empty((1 << k, n), dtype=np.int32)
+        _kernels().held_karp_root_bits(k, rb.masks_a, rb.D, np.zeros((n, n), dtype=np.int64),
+                                       np.zeros(n, dtype=np.int64), np.int64(0), self.f,
+                                       self.H, np.int32(_INF32))
+        row = self.H[(1 << k) - 1].astype(np.int64)
+        self.L = int(np.min(np.where(row < _INF32, row + rb.D[:, self.f], _INF)))
         self._opt: np.ndarray | None = None
         self._edges: dict[tuple[int, int], tuple[int, int]] = {}
 
@@ -680,7 +696,9 @@ class _Tour:
 
 
 def _solve_tour(rb: _Robot, k: int, zero: bool, tour: _Tour) -> GFSolution:
-    """Re-plan one robot of the plain-TSP case from its start with the kept tour tables."""
+    """Plan one robot of the plain-TSP case from its start with its (kept) tour tables."""
+    if tour.L >= _INF:
+        raise NoPlan("the robots cannot jointly serve every conjunct")
     opt = tour.optimal()
     n = len(rb.keys)
     pairs = [(int(rb.E[a, b]), a, b) for a in range(n) for b in range(a + 1, n) if opt[a, b]]
