@@ -19,9 +19,11 @@ paper's time scale (one step = one second: a cell move) plus the planning
 time of that plan. With ``preempt`` the plan is requested at the event, so
 ``RT_s`` is the planning time and ``RT_steps`` the latency.
 
-Caches (Spot translations, shortest-path tables) live for the whole
+Caches (Spot translations, shortest-path tables, and the planner's move
+structures and start-free tour tables of a map, which runs of one row share
+because equal workspaces share one moves mapping) live for the whole
 benchmark process, as they do for the manager during a long mission; the
-first run of each row pays the cold translations, later runs reuse them.
+first run of each row pays them cold, later runs reuse them.
 The planner's compiled kernels are loaded once before the first run
 (:func:`ltlreact.bench.load_kernels`, reported as ``kernel_load_s``),
 outside every PT.
