@@ -31,3 +31,5 @@ if ! command -v spin >/dev/null 2>&1; then
   fi
 fi
 .venv/bin/python -c "import spot, ltlreact; print('setup: ltlreact', ltlreact.__version__, 'with Spot', spot.version())"
+# numba compiles the planner's kernels on first use (once per machine, kept in __pycache__)
+.venv/bin/python -m ltlreact.planner.warmup

@@ -28,7 +28,7 @@ from ltlreact.bench.harness import (
 from ltlreact.bench.limited import Limited, run_limited
 from ltlreact.bench.specs import load_row, scenario_path
 from ltlreact.bench.stats import mean_sd
-from ltlreact.bench.warmup import load_kernels
+from ltlreact.planner.warmup import load_kernels
 
 __all__ = [
     "FORMAT",

@@ -62,11 +62,10 @@ SMALL_PRODUCT = 0
 #: ``keys`` is tried only when the robots have more joint states than this (below,
 #: exact is quick and also minimises the prefix at the product level).
 KEYS_MIN_PRODUCT = 2_500
-#: A gf-cover plan whose prefix is not proven (paid stays) is replaced by the product
-#: search's when the product has at most this many states. The subset-degeneralised
-#: automaton of k GF conjuncts has 2^k states: 400 cells and 6 conjuncts (the 20x20
-#: UAV patrol) make 25,600 product states and about 1.5 s of exact search to prove a
-#: prefix tie-break, against a few ms for gf-cover's proven suffix.
+#: A gf-cover plan whose prefix is not proven (only when several paid-stay robots need
+#: a path table past fast_gf.MAX_PATH_TABLE) is replaced by the product search's when
+#: the product has at most this many states. The subset-degeneralised automaton of k GF
+#: conjuncts has 2^k states, so this bounds that search to small instances.
 PROVE_PREFIX_PRODUCT = 10_000
 #: ... and when Spot translates the formula quickly (its automaton has 2^k edges).
 CHEAP_TRANSLATION_CONJUNCTS = 6
@@ -174,7 +173,7 @@ def _gf_plan(robots: tuple[RobotTS, ...], conj: tuple[frozenset[str], ...],
              "prefix_optimal": int(sol.prefix_optimal), "lower_bound": float(cost_suf),
              "search_s": time.monotonic() - t0}
     if not sol.prefix_optimal:
-        stats["note"] = ("suffix cost proven optimal; the prefix tie-break is the best found "
+        stats["note"] = ("suffix cost proven optimal; the prefix is the best found "
                          "(stay-paid robots with slack)")
     return Plan.build(robots=[r.name for r in robots],
                       prefix={r.name: p for r, p in zip(robots, sol.prefix, strict=True)},

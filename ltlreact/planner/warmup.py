@@ -1,0 +1,52 @@
+"""Compile or load the planner's numba kernels ahead of the first real planning call.
+
+The ``fast`` engine's inner loops (:mod:`ltlreact.planner._gf_kernels` and
+the search of :mod:`ltlreact.planner.fast_keys`) are compiled by numba on
+their first use and kept in ``__pycache__``: a new machine pays some
+seconds once, later processes load the machine code in a fraction of a
+second. :func:`load_kernels` pays that cost at a moment of the caller's
+choosing: ``scripts/setup.sh`` runs it once after installing (so that the
+first ``ltlreact run`` plans at full speed), and the benchmarks run it
+before they start their clocks. The calls below reach every compiled route:
+one robot, several robots with free and with paid stays, a lone robot's
+re-plan from another cell, and the key abstraction.
+
+Run ``python -m ltlreact.planner.warmup`` to do it from a shell.
+"""
+
+from __future__ import annotations
+
+import time
+
+__all__ = ["load_kernels"]
+
+_LOADED: list[float] = []
+
+
+def load_kernels() -> float:
+    """Compile or load the kernels once per process; return the seconds it took (0.0 after)."""
+    if _LOADED:
+        return 0.0
+    from ltlreact.planner import PlannerCache, fast, plan
+    from ltlreact.ts import Node, RobotTS
+
+    t0 = time.perf_counter()
+    line: dict[Node, list[tuple[Node, int]]] = {
+        x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
+    formula = "FG(F a & F b & F c)"
+    for stay in (0, 1):
+        robots = [RobotTS.build(f"r{i}", line, start=i, stay_cost=stay,
+                                labels={1: {"a"}, 4: {"b"}, 5: {"c"}}) for i in range(3)]
+        for n in (1, 2, 3):
+            plan(robots[:n], formula, engine="fast", cache=PlannerCache())
+        plan([robots[0].with_start(3)], formula, engine="fast", cache=PlannerCache())
+    cache = PlannerCache()
+    free = [RobotTS.build(f"k{i}", line, start=i, stay_cost=0,
+                          labels={1: {"a"}, 4: {"b"}}) for i in range(2)]
+    fast.solve(free, cache.translate("G F a & G(b -> X(!b U a))"), methods=("keys",))
+    _LOADED.append(time.perf_counter() - t0)
+    return _LOADED[0]
+
+
+if __name__ == "__main__":  # pragma: no cover - a shell entry point
+    print(f"ltlreact: planner kernels ready ({load_kernels():.1f} s)")
