@@ -200,6 +200,12 @@ class WorkerPool:
         self.cache: dict[tuple[Any, ...], PlanOutcome] = {}
         self.losses: list[dict[str, Any]] = []
         self._ctx = mp.get_context("fork")
+        if self.plan_fn is default_plan_function():
+            # forked workers inherit the planner's compiled kernels instead of each loading
+            # them (about 0.4 s) inside its first planning call
+            from ltlreact.planner.warmup import load_kernels
+
+            load_kernels()
         self._slot_of = {g: i % workers for i, g in enumerate(groups)}
         self._slots = [_Slot(i, self._spawn) for i in range(workers)]
         self._done: dict[int, PlanOutcome] = {}
