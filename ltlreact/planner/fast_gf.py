@@ -90,7 +90,6 @@ class GFSolution:
     prefix: tuple[tuple[Node, ...], ...]
     suffix: tuple[tuple[Node, ...], ...]
     prefix_optimal: bool
-    prefix_lower_bound: int
     case: str
 
 
@@ -621,7 +620,7 @@ def _assemble(rbs: Sequence[_Robot], walks: Sequence[list[int]], entries: Sequen
         cyc = walk + [c] * (Lj - len(walk)) if len(walk) > 1 else [c] * Lj
         suffix.append(tuple(rb.nodes[i] for i in cyc))
     return GFSolution(prefix=tuple(prefix), suffix=tuple(suffix), prefix_optimal=proven,
-                      prefix_lower_bound=K, case=case)
+                      case=case)
 
 
 def _min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
