@@ -760,10 +760,11 @@ _MAX_LETTERS = 1 << 16
 def _kernels() -> dict[str, Any]:
     """Return the compiled kernels (compiled, or loaded from numba's cache, once)."""
     if not _JIT:
-        global _objmode
+        global _objmode, _parent_chain
         import numba
 
         _objmode = numba.objmode
+        _parent_chain = numba.njit(cache=True)(_parent_chain)  # called by the cycle kernel
         _JIT["explore"] = numba.njit(cache=True)(_explore_kernel)
         _JIT["cycle"] = numba.njit(cache=True)(_cycle_kernel)
     return _JIT
@@ -1139,6 +1140,22 @@ def _explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_r
             ptr, dst, cst, acs)
 
 
+def _parent_chain(par, v):  # type: ignore[no-untyped-def]
+    """Return ``v, par[v], par[par[v]], ..`` up to the node whose parent is -1."""
+    n = 1
+    x = v
+    while par[x] != -1:
+        x = par[x]
+        n += 1
+    out = np.empty(n, np.int64)
+    x = v
+    out[0] = x
+    for m in range(1, n):
+        x = par[x]
+        out[m] = x
+    return out
+
+
 def _cycle_kernel(ptr, dst, cost, acc, d0, pending, tgts, fars):  # type: ignore[no-untyped-def]
     """Return the best cycle as :func:`_best_cycle` does: (found, v, v .. a, v .. b reversed).
 
@@ -1352,26 +1369,6 @@ def _cycle_kernel(ptr, dst, cost, acc, d0, pending, tgts, fars):  # type: ignore
                 best_c = c
                 best_p = pv
                 best_v = v
-                la = 1
-                x = v
-                while bpar[x] != -1:
-                    x = bpar[x]
-                    la += 1
-                res_a = np.empty(la, np.int64)
-                x = v
-                res_a[0] = x
-                for m in range(1, la):
-                    x = bpar[x]
-                    res_a[m] = x
-                lb = 1
-                x = v
-                while fpar[x] != -1:
-                    x = fpar[x]
-                    lb += 1
-                res_b = np.empty(lb, np.int64)
-                x = v
-                res_b[0] = x
-                for m in range(1, lb):
-                    x = fpar[x]
-                    res_b[m] = x
+                res_a = _parent_chain(bpar, v)
+                res_b = _parent_chain(fpar, v)
     return found, best_v, res_a, res_b
