@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from ltlreact import children
 from ltlreact.errors import LtlreactError
 
 __all__ = ["STATUSES", "Limited", "run_limited"]
@@ -112,9 +113,9 @@ def run_limited(fn: Callable[..., Any], *args: Any, timeout_s: float,
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
     # not a daemon, so that fn may start processes of its own (Spot's limited translation)
-    proc = ctx.Process(target=_child, args=(child, fn, args, memory_mb << 20), daemon=False)
     t0 = time.perf_counter()
-    proc.start()
+    proc = children.start(ctx, _child, (child, fn, args, memory_mb << 20),
+                          name="ltlreact-limited")
     child.close()
     try:
         if not parent.poll(timeout_s):

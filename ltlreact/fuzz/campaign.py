@@ -35,6 +35,7 @@ from typing import Any
 
 import yaml
 
+from ltlreact import children
 from ltlreact.errors import LtlreactError
 from ltlreact.sim import Schedule, simulate, write_atomic
 
@@ -337,10 +338,9 @@ def run_campaign(config: FuzzConfig, *, progress: Callable[[dict[str, Any]], Non
     else:
         ctx = mp.get_context("fork")
         q = ctx.Queue()
-        procs = [ctx.Process(target=_child, args=(config, i, b, q, plan_fn), daemon=True)
+        # not daemons: a campaign's planner must be able to start Spot's limited translation
+        procs = [children.start(ctx, _child, (config, i, b, q, plan_fn), name="ltlreact-fuzz")
                  for i, b in enumerate(budgets)]
-        for p in procs:
-            p.start()
         errors: list[str] = []
         try:
             ended = 0

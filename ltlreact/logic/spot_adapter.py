@@ -17,6 +17,7 @@ import re
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from ltlreact import children
 from ltlreact.errors import FormulaSyntaxError, SpotMissing, TranslationLimit
 from ltlreact.logic.buchi import Buchi, BuchiEdge, Cube, Guard
 
@@ -342,9 +343,9 @@ def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_
         return _translate_now(norm, max_states)
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(child, norm, max_states, memory_mb << 20),
-                       daemon=True)
-    proc.start()
+    # not a daemon (ltlreact.children): a planner worker may translate, and so may its child
+    proc = children.start(ctx, _child, (child, norm, max_states, memory_mb << 20),
+                          name="ltlreact-translate")
     child.close()
     try:
         if not parent.poll(timeout):

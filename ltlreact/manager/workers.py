@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ltlreact import children
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
 from ltlreact.manager.problem import Problem
 from ltlreact.ts import Node, RobotTS
@@ -214,9 +215,10 @@ class WorkerPool:
 
     def _spawn(self) -> tuple[Any, mpc.Connection]:
         parent, child = self._ctx.Pipe()
-        proc = self._ctx.Process(target=_worker_main, args=(child, self.problem, self.plan_fn,
-                                                           self.limits), daemon=True)
-        proc.start()
+        # not a daemon: a worker must be able to start Spot's limited translation (a child)
+        proc = children.start(self._ctx, _worker_main,
+                              (child, self.problem, self.plan_fn, self.limits),
+                              name="ltlreact-planner")
         child.close()
         return proc, parent
 
