@@ -15,7 +15,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 from numpy.typing import NDArray
@@ -104,8 +104,9 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
         raise fail(1, f"the first record must have type 'header', got {header.get('type')!r}")
     if header.get("format") != FORMAT:
         raise fail(1, f"format must be {FORMAT!r}, got {header.get('format')!r}")
-    if header.get("version") != VERSION:
-        raise fail(1, f"unsupported version {header.get('version')!r} (this monitor reads 1)")
+    if not _is_int(header.get("version")) or header["version"] != VERSION:
+        raise fail(1, f"unsupported version {json.dumps(header.get('version'))} (this monitor "
+                      "reads 1, a JSON integer)")
     for key in ("spec", "spec_sha256"):
         if not isinstance(header.get(key), str):
             raise fail(1, f"header key {key!r} must be a string, got {header.get(key)!r}")
@@ -122,7 +123,7 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
             body = body[:-1]
             loop_start = last.get("loop_start")
             n_steps = len(body)
-            if isinstance(loop_start, bool) or not isinstance(loop_start, int):
+            if not _is_int(loop_start):
                 raise fail(len(lines), f"loop_start must be an integer, got {loop_start!r}")
             if not 0 <= loop_start < max(n_steps, 1) or n_steps == 0:
                 raise fail(len(lines), f"loop_start {loop_start} is out of range: the trace "
@@ -173,9 +174,15 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
             if kind == "lasso":
                 raise fail(line, "a lasso record must be the last line")
             raise fail(line, f"expected a step record, got type {kind!r}")
-        if rec.get("t") != t or isinstance(rec.get("t"), bool):
+        raw_t = rec.get("t")
+        if not _is_int(raw_t):
+            raise fail(line, f"t must be a JSON integer (expected t = {t}), got "
+                             f"{'no t' if 't' not in rec else json.dumps(raw_t)}",
+                       hint="write the step number without a fraction or quotes, e.g. "
+                            f'"t": {t}')
+        if raw_t != t:
             raise fail(line, f"expected t = {t} (steps are numbered 0, 1, 2, ...), got "
-                             f"{rec.get('t')!r}")
+                             f"{raw_t}")
         sv = rec.get("sensors")
         if not isinstance(sv, dict) or sv.keys() != sensor_set:
             raise fail(line, _key_problem(sv, sensor_set, "sensors"))
@@ -205,6 +212,19 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
     return Trace(path=path, header=header, robots=robots, sensors=sensors, located=located,
                  n=n, loop_start=loop_start, sensor_values=values, robot_cells=rcells,
                  locations=locs, cells=tuple(cells))
+
+
+def _is_int(value: Any) -> TypeGuard[int]:
+    """Return whether ``value`` is a JSON integer.
+
+    ``json`` reads ``3.0`` as a float and ``true`` as a bool, and both compare
+    equal to an int (``3.0 == 3``, ``True == 1``): neither is an integer of the
+    format.
+
+    >>> _is_int(3), _is_int(3.0), _is_int(True)
+    (True, False, False)
+    """
+    return type(value) is int
 
 
 def _names(raw: Any, key: str, expected: set[str], fail: Any) -> tuple[str, ...]:

@@ -52,6 +52,12 @@ CASES = [
     ("cell wrong length", lambda ls: edit(ls, 2, robots={"r1": [0, 0, 0]}), 3, "2 integers"),
     ("t out of order", lambda ls: edit(ls, 2, t=5), 3, "expected t = 1"),
     ("t is a string", lambda ls: edit(ls, 1, t="0"), 2, "expected t = 0"),
+    # issue 13: 3.0 == 3 and True == 1 in Python, but neither is a JSON integer
+    ("t is a float", lambda ls: edit(ls, 3, t=2.0), 4, "t must be a JSON integer"),
+    ("t is a float at 0", lambda ls: edit(ls, 1, t=0.0), 2, "got 0.0"),
+    ("t is true", lambda ls: edit(ls, 2, t=True), 3, "got true"),
+    ("t is false", lambda ls: edit(ls, 1, t=False), 2, "got false"),
+    ("t missing", lambda ls: edit(ls, 2, t=None), 3, "got no t"),
     ("loop out of range", lambda ls: edit(ls, 5, loop_start=4), 6, "out of range"),
     ("loop negative", lambda ls: edit(ls, 5, loop_start=-1), 6, "out of range"),
     ("loop not int", lambda ls: edit(ls, 5, loop_start="1"), 6, "must be an integer"),
@@ -61,6 +67,9 @@ CASES = [
     ("no header", lambda ls: ls[1:], 1, "type 'header'"),
     ("wrong format", lambda ls: edit(ls, 0, format="csv"), 1, "format must be"),
     ("wrong version", lambda ls: edit(ls, 0, version=2), 1, "unsupported version"),
+    ("version a float", lambda ls: edit(ls, 0, version=1.0), 1, "unsupported version 1.0"),
+    ("version true", lambda ls: edit(ls, 0, version=True), 1, "unsupported version true"),
+    ("loop_start a float", lambda ls: edit(ls, 5, loop_start=1.0), 6, "must be an integer"),
     ("not an object", lambda ls: ls[:2] + ["[1, 2]"] + ls[3:], 3, "JSON object"),
     ("no steps", lambda ls: ls[:1], 2, "no step record"),
     ("empty", lambda ls: [], 1, "empty"),
@@ -111,3 +120,17 @@ def test_malformed_spec_names_the_key(text: str, key: str) -> None:
     with pytest.raises(MalformedSpec) as info:
         Spec.from_text(text)
     assert info.value.path == key
+
+
+@pytest.mark.parametrize("t", [2.0, True, "2"])
+def test_cli_float_or_bool_step_is_a_located_input_error(tmp_path: Path, t: object,
+                                                         capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    sp = tmp_path / "spec.yaml"
+    sp.write_text(SPEC)
+    tr = tmp_path / "t.jsonl"
+    write_trace(tr, edit(good(Spec.from_text(SPEC, str(sp))), 3, t=t))
+    assert main([str(tr), "--spec", str(sp)]) == 2
+    err = capsys.readouterr().err
+    assert f"{tr}:4: t must be a JSON integer (expected t = 2), got {json.dumps(t)}" in err
+    assert "Traceback" not in err
