@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -220,3 +221,78 @@ def test_one_group_visits_its_waypoints_in_order_or_reports_a_deadlock(starts, m
             visited = {n: set() for n in names}
     completed = d.position("g")[1] >= 1 or len(joint) == 1
     assert completed or any(rec["type"] == "deadlock" for rec in d.log)
+
+
+# -- issue 13: what no wait can repair is a bounded, logged fault, never a hang ------------
+
+
+def _count_conflicts(monkeypatch, d: Dispatcher, per_step: int) -> list[int]:
+    """Make ``d._conflict`` fail the test once called ``per_step`` times in one step."""
+    calls = [0]
+    conflict = d._conflict
+    step = d.step
+
+    def counted(want, order):
+        calls[0] += 1
+        if calls[0] > per_step:
+            raise AssertionError(f"_conflict called {calls[0]} times in one step: unbounded")
+        return conflict(want, order)
+
+    def counted_step():
+        calls[0] = 0
+        return step()
+
+    monkeypatch.setattr(d, "_conflict", counted)
+    monkeypatch.setattr(d, "step", counted_step)
+    return calls
+
+
+def _faults(d: Dispatcher) -> list[dict]:
+    return [x for x in d.log if x["type"] == "dispatcher-fault"]
+
+
+@pytest.mark.parametrize("idle", [False, True])
+def test_robots_sharing_a_start_cell_step_in_bounded_time_and_log_a_fault(
+        monkeypatch, idle: bool) -> None:
+    # the checker rejects this spec; built directly, the dispatcher must not loop forever
+    d = Dispatcher({"r1": robot("r1", (0, 0)), "r2": robot("r2", (0, 0))},
+                   {"g1": ("r1",), "g2": ("r2",)})
+    d.hold("g1", idle=idle)
+    d.hold("g2", idle=idle)
+    _count_conflicts(monkeypatch, d, per_step=2 * len(d.names) + 2)
+    for _ in range(20):
+        assert d.step() == {"r1": (0, 0), "r2": (0, 0)}   # they cannot be resolved: wait
+    faults = _faults(d)
+    assert len(faults) == 1, faults                         # one record per episode
+    assert faults[0]["reason"] == "shared-cell" and faults[0]["robots"] == ["r1", "r2"]
+    assert faults[0]["cell"] == (0, 0) and faults[0]["layer"] == "ground"
+    assert d.stats["faults"] == 1
+
+
+def test_a_robot_leaves_a_shared_cell_and_no_one_moves_onto_it(monkeypatch) -> None:
+    # r1 has a plan away from the shared cell; r3 wants to enter it and must wait
+    d = Dispatcher({"r1": robot("r1", (1, 0)), "r2": robot("r2", (1, 0)),
+                    "r3": robot("r3", (2, 0))}, {"g1": ("r1",), "g2": ("r2",), "g3": ("r3",)})
+    d.hold("g2")
+    d.load("g1", ("r1",), (), (((1, 0),), ((0, 0),)))
+    d.load("g3", ("r3",), (), (((2, 0),), ((1, 0),)))
+    _count_conflicts(monkeypatch, d, per_step=2 * len(d.names) + 2)
+    first = d.step()
+    assert first["r1"] == (0, 0) and first["r2"] == (1, 0) and first["r3"] == (2, 0)
+    for _ in range(12):
+        cells = d.step()
+        assert len(set(cells.values())) == len(cells), cells   # separated, and stays so
+        assert cells["r2"] == (1, 0)                            # holding: never pushed
+    assert [f["reason"] for f in _faults(d)] == ["shared-cell"]
+
+
+def test_the_final_pass_is_bounded_even_if_a_conflict_cannot_be_resolved(monkeypatch) -> None:
+    # a _conflict that keeps naming a robot that already waits (what caused the hang):
+    # the pass stops at its bound, logs a fault, and every robot waits
+    d = Dispatcher({"a": robot("a", (0, 0)), "b": robot("b", (2, 0))},
+                   {"g1": ("a",), "g2": ("b",)})
+    d.load("g1", ("a",), (), (((0, 0),), ((1, 0),)))
+    monkeypatch.setattr(d, "_conflict", lambda want, order: ("b", "a"))
+    assert d.step() == {"a": (0, 0), "b": (2, 0)}
+    assert [f["reason"] for f in _faults(d)] == ["conflict-bound"]
+

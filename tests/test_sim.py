@@ -235,3 +235,54 @@ def test_wait_answers_phi1_under_the_same_periodic_intruder(cache) -> None:
     wait = simulate(spec, _starvation_schedule(spec), policy="wait", steps=20000, cache=cache)
     assert wait.loop_start is not None
     assert monitor(wait, SURV, "own").verdict == "satisfied"
+
+
+SHARED_START = """\
+workspace: {grid: {size: [4, 1]}}
+robots:
+  r1: {start: [0, 0]}
+  r2: {start: [1, 0]}
+propositions:
+  p: {cells: [[3, 0]], robots: [r1]}
+sensors:
+  s: true
+queries:
+  - {name: q1, when: "s", then: "F p"}
+"""
+
+
+@pytest.mark.parametrize("events", ["random", []])
+def test_robots_sharing_a_start_cell_are_a_logged_fault_not_a_hang(
+        events, tmp_path, monkeypatch) -> None:
+    # issue 13: ltlreact check rejects two ground robots on one start cell; a spec that
+    # bypasses it (r2 moved onto r1's cell after checking) used to hang the dispatcher
+    from ltlreact.dispatcher import Dispatcher
+
+    p = tmp_path / "spec.yaml"
+    p.write_text(SHARED_START, encoding="utf-8")
+    good = load_spec(p)
+    spec = good.model_copy(update={"robots": {
+        "r1": good.robots["r1"], "r2": good.robots["r2"].model_copy(update={"start": (0, 0)})}})
+    conflict = Dispatcher._conflict
+    calls = [0]
+
+    def counted(self, want, order):
+        calls[0] += 1
+        if calls[0] > 10_000:
+            raise AssertionError("the dispatcher's conflict resolution does not terminate")
+        return conflict(self, want, order)
+
+    monkeypatch.setattr(Dispatcher, "_conflict", counted)
+    res = simulate(spec, events, steps=50, workers=0)
+    faults = [e for e in res.events if e["type"] == "dispatcher-fault"]
+    assert [(f["step"], f["reason"], f["robots"]) for f in faults] == [
+        (0, "shared-cell", ["r1", "r2"])]
+    summary = res.summary()
+    assert summary["dispatcher_faults"] == 1
+    assert summary["event_kinds"]["dispatcher-fault"] == 1
+    written = json.loads((res.write(tmp_path / "run") / "summary.json").read_text())
+    assert written["dispatcher_faults"] == 1
+    # once its plan arrives r1 walks off to p (3, 0); the robots never share a cell again
+    shared = [s["robots"]["r1"] == s["robots"]["r2"] for s in res.trace]
+    assert shared[0] and not all(shared)
+    assert not any(shared[shared.index(False):])

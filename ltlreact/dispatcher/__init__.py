@@ -5,6 +5,6 @@ See :mod:`ltlreact.dispatcher.core` and docs/closed-loop.md.
 
 from __future__ import annotations
 
-from ltlreact.dispatcher.core import Dispatcher, GroupTrack
+from ltlreact.dispatcher.core import FAULT, Dispatcher, GroupTrack
 
-__all__ = ["Dispatcher", "GroupTrack"]
+__all__ = ["FAULT", "Dispatcher", "GroupTrack"]

@@ -59,6 +59,22 @@ past each other through a free cell:
 [((1, 0), (1, 1)), ((1, 0), (0, 1)), ((1, 0), (0, 0))]
 >>> d.position("g")
 (1, 0)
+
+Every loop is bounded: the final pass forces at most one wait per robot
+that moves (each forced wait turns a mover into a stayer), and each search
+expands every space-time state ``(cell, t)``, ``t <= window``, at most once.
+What no wait can repair is a *fault* of the step, never a hang: robots of
+one layer standing on one cell (only possible when they start there, which
+``ltlreact check`` rejects) stay where they are until one of them moves off,
+and a ``dispatcher-fault`` record (``reason``: ``shared-cell``, once per
+episode; ``conflict-bound`` / ``search-bound`` if a bound is ever hit, in
+which case the robots concerned wait) is logged:
+
+>>> c = RobotTS.build("c", line, start=(0, 0), stay_cost=0, labels={})
+>>> e = RobotTS.build("e", line, start=(0, 0), stay_cost=0, labels={})
+>>> d = Dispatcher({"c": c, "e": e}, {"g": ("c", "e")})
+>>> d.step(), [(x["type"], x["reason"], x["robots"]) for x in d.log]
+({'c': (0, 0), 'e': (0, 0)}, [('dispatcher-fault', 'shared-cell', ['c', 'e'])])
 """
 
 from __future__ import annotations
@@ -72,9 +88,12 @@ from typing import Any
 from ltlreact.errors import LtlreactError
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["Dispatcher", "GroupTrack"]
+__all__ = ["Dispatcher", "GroupTrack", "FAULT"]
 
 _FAR = 1 << 30
+
+#: The ``type`` of a dispatcher record for what no wait can repair (see the module).
+FAULT = "dispatcher-fault"
 
 
 @dataclass
@@ -148,8 +167,10 @@ class Dispatcher:
         self.log: list[dict[str, Any]] = []
         #: counters (not part of the state): cooperative searches, detour steps, sidesteps
         self.stats: dict[str, int] = {"searches": 0, "detour_steps": 0, "sidesteps": 0,
-                                      "waits_forced": 0}
+                                      "waits_forced": 0, "faults": 0}
         self._reported: set[str] = set()
+        #: shared cells already reported (``(layer, cell, robots)``), one record per episode
+        self._shared: frozenset[tuple[str, Node, tuple[str, ...]]] = frozenset()
         self._dist: dict[tuple[str, Node], dict[Node, int]] = {}
         self._back: dict[str, dict[Node, list[Node]]] = {}
 
@@ -266,7 +287,12 @@ class Dispatcher:
         return best
 
     def step(self) -> dict[str, Node]:
-        """Move every robot one step (or keep it), collision-free; return the new cells."""
+        """Move every robot one step (or keep it), collision-free; return the new cells.
+
+        Always returns in bounded time; what no wait can repair is logged as a
+        ``dispatcher-fault`` record (see the module), never raised.
+        """
+        self._check_shared()
         goals = self._goals()
         order = self._priority(goals)
         occupied = {(self.robots[o].layer, c) for o, c in self.cells.items()}
@@ -293,9 +319,31 @@ class Dispatcher:
             self.turn = (self.turn + 1) % (max(1, len(self.order)) * max(1, len(self.names)))
         return dict(want)
 
+    def _fault(self, reason: str, robots: Sequence[str], **extra: Any) -> None:
+        self.stats["faults"] += 1
+        self.log.append({"type": FAULT, "reason": reason, "robots": sorted(robots),
+                         "cells": {r: self.cells[r] for r in sorted(robots)}, **extra})
+
+    def _check_shared(self) -> None:
+        """Log a fault for every new episode of robots of one layer on one cell."""
+        on: dict[tuple[str, Node], list[str]] = {}
+        for r in self.names:
+            on.setdefault((self.robots[r].layer, self.cells[r]), []).append(r)
+        shared = frozenset((layer, c, tuple(rs)) for (layer, c), rs in on.items()
+                           if len(rs) > 1)
+        for layer, c, rs in sorted(shared - self._shared, key=repr):
+            self._fault("shared-cell", rs, layer=layer, cell=c)
+        self._shared = shared
+
     def _conflict(self, want: Mapping[str, Node], order: Sequence[str]
                   ) -> tuple[str, str] | None:
-        """Return ``(loser, winner)`` of the first vertex or swap conflict of ``want``."""
+        """Return ``(loser, winner)`` of the first vertex or swap conflict of ``want``.
+
+        The loser always moves in ``want`` (so making it wait resolves the
+        conflict): robots that stay on a cell they already share are no
+        conflict here (no wait can separate them; :meth:`_check_shared`
+        reports them).
+        """
         rank = {r: i for i, r in enumerate(order)}
         low = len(order)
         at: dict[tuple[str, Node], str] = {}
@@ -308,7 +356,9 @@ class Dispatcher:
             # two robots want one cell: a mover yields to a robot that stays
             if want[r] != self.cells[r]:
                 return r, other
-            return other, r
+            if want[other] != self.cells[other]:
+                return other, r
+            # both stay on the cell they share: a fault, not a conflict a wait resolves
         for r in sorted(want, key=lambda x: (rank.get(x, low), x)):
             if want[r] == self.cells[r]:
                 continue
@@ -320,16 +370,28 @@ class Dispatcher:
         return None
 
     def _resolve(self, want: dict[str, Node], order: Sequence[str]) -> dict[str, set[str]]:
-        """Make robots wait until ``want`` is collision-free; return who blocked whom."""
+        """Make robots wait until ``want`` is collision-free; return who blocked whom.
+
+        Each forced wait turns one mover into a stayer, so at most one round
+        per mover; should a round not do so (a bug), the step is a
+        ``conflict-bound`` fault and every robot waits.
+        """
         blocked_by: dict[str, set[str]] = {}
-        while True:
+        movers = sum(1 for r, c in want.items() if c != self.cells[r])
+        for _ in range(movers + 1):
             conflict = self._conflict(want, order)
             if conflict is None:
                 return blocked_by
             loser, winner = conflict
             blocked_by.setdefault(loser, set()).add(winner)
+            if want[loser] == self.cells[loser]:
+                break                  # no progress: would loop forever
             want[loser] = self.cells[loser]
             self.stats["waits_forced"] += 1
+        stuck = sorted(r for r, c in want.items() if c != self.cells[r])
+        self._fault("conflict-bound", stuck or sorted(want), rounds=movers + 1)
+        want.update(self.cells)
+        return blocked_by
 
     def _cooperative(self, goals: Mapping[str, Node | None], order: Sequence[str]
                      ) -> dict[str, Node]:
@@ -375,9 +437,18 @@ class Dispatcher:
         heap: list[tuple[int, int, int, Node, int]] = [(dist[start], dist[start], 0, start, 0)]
         cost: dict[tuple[Node, int], int] = {(start, 0): 0}
         parent: dict[tuple[Node, int], tuple[Node, int]] = {}
+        closed: set[tuple[Node, int]] = set()
+        # every space-time state (cell, t <= w) is expanded at most once
+        bound = len(ts.moves) * (w + 1)
         tie = 0
         while heap:
             _f, _h, _tie, c, t = heapq.heappop(heap)
+            if (c, t) in closed:
+                continue               # a stale entry (the heuristic is consistent)
+            if len(closed) >= bound:
+                self._fault("search-bound", [r], expanded=len(closed))
+                return [start]
+            closed.add((c, t))
             g = cost[(c, t)]
             if t == w or (t > 0 and settled(c, t)):
                 path = [c]
@@ -464,4 +535,5 @@ class Dispatcher:
         return (tuple(sorted(self.cells.items(), key=lambda kv: kv[0])), tracks,
                 tuple(self.idle[g] for g in self.order),
                 tuple(self.waited[g] for g in self.order),
-                tuple(sorted(self._reported)), self.turn)
+                tuple(sorted(self._reported)), self.turn,
+                tuple(sorted(self._shared, key=repr)))

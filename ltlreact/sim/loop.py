@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from ltlreact.atomic import write_atomic as _write_atomic
-from ltlreact.dispatcher import Dispatcher
+from ltlreact.dispatcher import FAULT, Dispatcher
 from ltlreact.errors import LtlreactError
 from ltlreact.manager import Manager
 from ltlreact.manager.problem import Problem
@@ -127,6 +127,7 @@ class RunResult:
             "response_steps": self.response_times(),
             "event_kinds": kinds,
             "worker_losses": sum(1 for p in self.planning if p.get("outcome") == "worker-lost"),
+            "dispatcher_faults": sum(1 for e in self.events if e.get("type") == FAULT),
             "wall_s": round(self.wall_s, 6),
             "steps_per_s": round(len(self.trace) / self.wall_s, 2) if self.wall_s > 0 else None,
             "python": platform.python_version(), **self.extra,
@@ -245,7 +246,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
                           "locations": {s: _cell(v) for s, v in env.locations.items()},
                           "robots": {r: _cell(c) for r, c in cells.items()}})
             env.respond(t, cells)
-            dispatcher.step()
+            dispatcher.step()       # bounded; what it cannot repair is a logged fault
             if len(dispatcher.log) > n_disp_log:
                 for rec in dispatcher.log[n_disp_log:]:
                     env.log.append({"step": t, **rec})
