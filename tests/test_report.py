@@ -237,7 +237,7 @@ def test_cli_report_and_errors(runs: dict[str, Path], tmp_path: Path,
     assert main(["report", str(runs["warehouse"]), "--out", str(out), "--formats", "md"]) == 0
     assert "report.md" in capsys.readouterr().out
     assert (out / "report.md").is_file() and not (out / "report.html").exists()
-    assert main(["report", str(runs["warehouse"]), "--out", str(out), "--formats", "doc"]) == 1
+    assert main(["report", str(runs["warehouse"]), "--out", str(out), "--formats", "doc"]) == 2
     assert "unknown format doc" in capsys.readouterr().err
     assert main(["report", str(tmp_path), "--out", str(out)]) == 2
     assert "neither a run" in capsys.readouterr().err
@@ -252,13 +252,58 @@ def test_broken_inputs_are_located(runs: dict[str, Path], tmp_path: Path) -> Non
     with pytest.raises(ReportInputError) as exc:
         load_run(bad)
     assert exc.value.location is not None and exc.value.location.line == 2
-    (bad / "summary.json").write_text(
-        (runs["surveillance"] / "summary.json").read_text().replace('"spec_sha256": "',
-                                                                   '"spec_sha256": "00'))
     (bad / "planning.jsonl").write_text((runs["surveillance"] / "planning.jsonl").read_text())
-    with pytest.raises(ReportInputError, match="is not found"):
+    summary = json.loads((runs["surveillance"] / "summary.json").read_text())
+    (bad / "summary.json").write_text(json.dumps({**summary, "spec": "nowhere/spec.yaml"}))
+    with pytest.raises(ReportInputError, match="does not exist") as gone:
         load_run(bad)
+    assert "nowhere/spec.yaml" in str(gone.value)
     assert classify(runs["surveillance"]) == "run"
+
+
+def _run_in(tmp_path: Path) -> tuple[Path, Path]:
+    """Return a spec copied to ``tmp_path`` and a run of it on its bundled events."""
+    src = ROOT / "examples" / "surveillance"
+    spec = tmp_path / "spec.yaml"
+    spec.write_text((src / "spec.yaml").read_text())
+    (tmp_path / "events.yaml").write_text((src / "events.yaml").read_text())
+    run = tmp_path / "run"
+    assert main(["simulate", str(spec), "--out", str(run), "--workers", "0"]) == 0
+    return spec, run
+
+
+def test_a_comment_added_to_the_spec_still_reports(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    spec, run = _run_in(tmp_path)
+    spec.write_text(spec.read_text() + "# a comment added after the run\n")
+    capsys.readouterr()
+    out = tmp_path / "out"
+    assert main(["report", str(run), "--out", str(out), "--formats", "md"]) == 0
+    captured = capsys.readouterr()
+    assert "not found" not in captured.err and "does not exist" not in captured.err
+    assert f"warning: run: the spec {spec} has changed since the run" in captured.err
+    md = (out / "report.md").read_text()
+    assert "**Warning**: the spec" in md and "it agrees with everything the run recorded" in md
+    assert "**SATISFIED**" in md
+    rd = load_run(run)
+    assert rd.spec_path == spec and rd.spec_mismatch and len(rd.warnings) == 1
+
+
+def test_a_spec_whose_content_changed_is_an_error_naming_both_files(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spec, run = _run_in(tmp_path)
+    spec.write_text(spec.read_text().replace('then: "F p10"', 'then: "F p10 & F p5"'))
+    capsys.readouterr()
+    assert main(["report", str(run), "--out", str(tmp_path / "out"), "--formats", "md"]) == 2
+    err = capsys.readouterr().err
+    assert "not found" not in err
+    assert str(spec) in err and str(run / "summary.json") in err
+    assert "group omega2 planned Phi_redc 'FG(Fp10)', the spec gives 'FG(" in err, err
+    assert "--spec FILE" in err and "ltlreact simulate" in err
+    # a spec with other robots or starts is refused the same way
+    spec.write_text(spec.read_text().replace("start: p8,", "start: [0, 0],"))
+    with pytest.raises(ReportInputError, match="robot r1 starts at"):
+        load_run(run)
 
 
 def test_fuzz_campaign_with_counterexample(runs: dict[str, Path], tmp_path: Path) -> None:
@@ -379,6 +424,61 @@ def test_a_spec_given_that_differs_is_flagged(runs: dict[str, Path], tmp_path: P
                                           .read_text())
     assert load_run(runs["surveillance"], spec=spec).spec_mismatch
     assert not load_run(runs["surveillance"]).spec_mismatch
-    build_report([runs["surveillance"]], tmp_path / "out", formats=("md",), spec=spec,
-                 route="own")
-    assert "**Warning**: the spec file used" in (tmp_path / "out" / "report.md").read_text()
+    assert load_run(runs["surveillance"]).warnings == ()
+    res = build_report([runs["surveillance"]], tmp_path / "out", formats=("md",), spec=spec,
+                       route="own")
+    assert f"**Warning**: the spec {spec} has changed since the run" in \
+        (tmp_path / "out" / "report.md").read_text()
+    assert len(res.data["warnings"]) == 1
+    with pytest.raises(ReportInputError, match="given with --spec does not exist"):
+        load_run(runs["surveillance"], spec=tmp_path / "none.yaml")
+
+
+def test_report_route_defaults_to_both(runs: dict[str, Path], tmp_path: Path) -> None:
+    import argparse
+    import inspect
+
+    from ltlreact.cli import report_cmd
+    from ltlreact.report.metrics import monitor_result
+
+    parser = argparse.ArgumentParser()
+    report_cmd.add_arguments(parser)
+    assert parser.parse_args(["d", "--out", "o"]).route == "both"
+    assert inspect.signature(build_report).parameters["route"].default == "both"
+    assert inspect.signature(monitor_result).parameters["route"].default == "both"
+    res = build_report([runs["warehouse"]], tmp_path / "out", formats=("md",))
+    assert res.data["runs"]["warehouse"]["monitor"]["routes"] == ["spot", "own"]
+    assert "--route" not in res.data["commands"][-1]
+
+
+@pytest.mark.parametrize("run", EXAMPLES)
+def test_groups_are_named_as_check_lists_them(report: Any, runs: dict[str, Path],
+                                             run: str) -> None:
+    from ltlreact.grouping import create_groups
+
+    spec = load_spec(ROOT / "examples" / run / "spec.yaml")
+    groups = create_groups(spec)
+    want = [[f"omega{k + 1}", ", ".join(g.queries), ", ".join(g.robots)]
+            for k, g in enumerate(groups)]
+    md = (report.out / "report.md").read_text()
+    assert _md_table(md, f"Groups of {run}") == want
+    names = {f"omega{g.index + 1}" for g in groups}
+    group_of = {q: f"omega{g.index + 1}" for g in groups for q in g.queries}
+    rows = _md_table(md, f"Per-query results of {run}")
+    assert {r[0]: r[1] for r in rows} == group_of
+    section = md.split(f"## Run {run}")[1].split("## ")[0]
+    used = set(re.findall(r"\bomega\d+\b", section))
+    assert used and used <= names
+    planning = [json.loads(ln) for ln in (runs[run] / "planning.jsonl").read_text().splitlines()]
+    assert {p["group"] for p in planning if "group" in p} <= names
+    assert report.data["runs"][run]["groups"] == {
+        f"omega{g.index + 1}": {"queries": list(g.queries), "robots": list(g.robots)}
+        for g in groups}
+
+
+def test_sensor_changes_list_the_responses(report: Any) -> None:
+    md = (report.out / "report.md").read_text()
+    rows = _md_table(md, "Sensor changes of surveillance")
+    assert ["47", "intrusion=T", "event", "omega1"] == rows[0][:4]
+    assert any(r[1:4] == ["intrusion=F", "response complete", "omega1"] for r in rows)
+    assert any(r[1:4] == ["b3=F", "event", "omega2"] for r in rows)

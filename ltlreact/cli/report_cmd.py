@@ -43,12 +43,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="directory to write the report to")
     parser.add_argument("--formats", default=",".join(_FORMATS),
                         help=f"comma-separated subset of {','.join(_FORMATS)} (default all)")
-    parser.add_argument("--route", choices=("both", "spot", "own"), default="own",
+    parser.add_argument("--route", choices=("both", "spot", "own"), default="both",
                         help="the independent monitor's verdict route for runs without a "
-                             "monitor.json (default own; both: Spot too, they must agree)")
+                             "monitor.json (default both: Spot and the own evaluator, which "
+                             "must agree)")
     parser.add_argument("--spec", default=None,
-                        help="spec file of the runs (default: the one recorded in each run, "
-                             "found by its SHA-256)")
+                        help="spec file of the runs (default: the one recorded in each run; "
+                             "one that changed since the run is checked against the run)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,10 +59,12 @@ def run(args: argparse.Namespace) -> int:
     formats = parse_formats(args.formats)
     command = "ltlreact report " + " ".join(shlex.quote(str(i)) for i in args.inputs) + \
         f" --out {shlex.quote(args.out)} --formats {','.join(formats)}" + \
-        (f" --route {args.route}" if args.route != "own" else "") + \
+        (f" --route {args.route}" if args.route != "both" else "") + \
         (f" --spec {shlex.quote(args.spec)}" if args.spec else "")
     res = build_report(args.inputs, args.out, formats=formats, route=args.route,
                        spec=args.spec, command=command)
+    for w in res.data["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
     main = [p for p in res.files if p.name in ("report.html", "report.md")]
     print(f"report: {', '.join(str(p) for p in main) or res.out} "
           f"({len(res.files)} files in {res.out}/, {res.data['seconds']:.1f} s)")

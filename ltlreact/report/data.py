@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -36,6 +36,7 @@ __all__ = [
     "load_run",
     "read_json",
     "read_jsonl",
+    "spec_differences",
 ]
 
 RUN_FILES = ("trace.jsonl", "planning.jsonl", "events.jsonl", "summary.json")
@@ -93,7 +94,12 @@ def _cell(value: Any) -> Any:
 
 @dataclass(frozen=True)
 class RunData:
-    """One run directory, read and checked; the trace's cells are tuples."""
+    """One run directory, read and checked; the trace's cells are tuples.
+
+    ``spec_mismatch``: the spec file's SHA-256 is not the one the run recorded
+    (it changed since, in ways the run's records do not contradict);
+    ``warnings`` says so in words.
+    """
 
     path: Path
     summary: Mapping[str, Any]
@@ -106,6 +112,7 @@ class RunData:
     spec_path: Path | None = None
     spec: Any = field(default=None, compare=False, repr=False)
     spec_mismatch: bool = False
+    warnings: tuple[str, ...] = ()
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -135,26 +142,137 @@ class RunData:
         return _cell(self.steps[t].get("locations", {}).get(sensor))
 
 
-def _resolve_spec(run_dir: Path, recorded: str | None, override: str | Path | None,
-                  sha: str | None) -> Path | None:
-    candidates: list[Path] = []
-    if override is not None:
-        candidates.append(Path(override))
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _spec_candidates(run_dir: Path, recorded: str | None) -> list[Path]:
+    """Return where the run's spec may be: as recorded, then relative to the run and above."""
+    out: list[Path] = []
     if recorded:
         p = Path(recorded)
-        candidates.append(p)
+        out.append(p)
         if not p.is_absolute():
-            candidates += [run_dir / p, run_dir / p.name]
-            candidates += [parent / p for parent in run_dir.resolve().parents]
-    candidates.append(run_dir / "spec.yaml")
-    for c in candidates:
-        if c.is_file():
-            if sha and override is None:
-                digest = hashlib.sha256(c.read_bytes()).hexdigest()
-                if digest != sha:
-                    continue
-            return c
-    return None
+            out += [run_dir / p, run_dir / p.name]
+            out += [parent / p for parent in run_dir.resolve().parents]
+    out.append(run_dir / "spec.yaml")
+    seen: set[Path] = set()
+    unique = []
+    for c in out:
+        key = c.resolve()
+        if key not in seen:
+            seen.add(key)
+            unique.append(c)
+    return unique
+
+
+def _resolve_spec(run_dir: Path, recorded: str | None, override: str | Path | None,
+                  sha: str | None) -> tuple[Path | None, tuple[Path, ...]]:
+    """Return the run's spec file (or None) and the paths tried.
+
+    ``override`` is taken as it is. Otherwise the recorded path is looked up
+    (as given, then relative to the run directory and its parents); the first
+    file whose SHA-256 is the recorded one wins, else the first file found
+    (the caller checks it against the run).
+    """
+    if override is not None:
+        p = Path(override)
+        if not p.is_file():
+            raise ReportInputError(f"the spec file {p} given with --spec does not exist",
+                                   hint="name the spec file the run was made with")
+        return p, (p,)
+    tried = tuple(_spec_candidates(run_dir, recorded))
+    found = [c for c in tried if c.is_file()]
+    if sha:
+        for c in found:
+            if _sha256(c) == sha:
+                return c, tried
+    return (found[0] if found else None), tried
+
+
+def _free(spec: Any, cell: Any) -> bool:
+    from ltlreact.spec import geometry as geo
+
+    ws = spec.workspace
+    return geo.is_cell(ws, cell) and cell not in spec.obstacles
+
+
+def spec_differences(spec: Any, header: Mapping[str, Any],
+                     steps: Sequence[Mapping[str, Any]],
+                     planning: Sequence[Mapping[str, Any]],
+                     events: Sequence[Mapping[str, Any]] = (),
+                     monitor: Mapping[str, Any] | None = None) -> list[str]:
+    """Return how the loaded ``spec`` contradicts what a run recorded (empty: it agrees).
+
+    Compared: the robots, sensors and located sensors of the trace; the
+    robots' start cells and the initial sensor values at step 0; that every
+    cell a robot visits is a free cell of the workspace; per planning record,
+    that its group is a group of *creategroup* (``omega1``, ``omega2``, ...),
+    with the same robots, and that the recorded Phi_redc is the spec's for
+    the sensor values of the step it was requested at; the queries the
+    run's ``monitor.json`` judged. A change that none of these show (say, a
+    query that was never active) is not detected.
+    """
+    from ltlreact.grouping import create_groups
+    from ltlreact.planner.reduce import reduced_spec
+
+    diffs: list[str] = []
+    robots, sensors = set(header.get("robots", ())), set(header.get("sensors", ()))
+    if robots != set(spec.robots):
+        diffs.append(f"the run's robots are {sorted(robots)}, the spec's {sorted(spec.robots)}")
+    if sensors != set(spec.sensors):
+        diffs.append(f"the run's sensors are {sorted(sensors)}, the spec's "
+                     f"{sorted(spec.sensors)}")
+    if diffs or not steps:
+        return diffs
+    located = {s for s, v in spec.sensors.items() if v.location is not None} | \
+        {s for s, e in spec.environment.items() if e.location is not None}
+    in_trace = set(steps[0].get("locations", {}) or {})
+    if in_trace != located:
+        diffs.append(f"the run's located sensors are {sorted(in_trace)}, the spec's "
+                     f"{sorted(located)}")
+    first = steps[0]
+    for r, rob in spec.robots.items():
+        cell = _cell(first["robots"].get(r))
+        if cell != rob.start:
+            diffs.append(f"robot {r} starts at {cell} in the run, at {rob.start} in the spec")
+    if not any(int(e.get("step", -1)) == 0 for e in events if e.get("type") == "event"):
+        for name, sen in spec.sensors.items():
+            if bool(first["sensors"].get(name)) != sen.initial:
+                diffs.append(f"sensor {name} starts {first['sensors'].get(name)} in the run, "
+                             f"{sen.initial} in the spec")
+    bad_cell = next(((s["t"], r, _cell(c)) for s in steps for r, c in s["robots"].items()
+                     if not _free(spec, _cell(c))), None)
+    if bad_cell is not None:
+        t, r, c = bad_cell
+        diffs.append(f"robot {r} is at {c} at step {t}, not a free cell of the spec's workspace")
+    groups = {f"omega{g.index + 1}": g for g in create_groups(spec)}
+    for k, p in enumerate(planning, 1):
+        name = p.get("group")
+        if name is None:
+            continue
+        g = groups.get(name)
+        where = f"planning.jsonl record {k} (step {p.get('step')})"
+        if g is None:
+            diffs.append(f"{where}: group {name} is not a group of the spec "
+                         f"(it has {', '.join(groups)})")
+            continue
+        if "robots" in p and tuple(p["robots"]) != tuple(g.robots):
+            diffs.append(f"{where}: group {name} has robots {list(p['robots'])} in the run, "
+                         f"{list(g.robots)} in the spec")
+            continue
+        t = int(p.get("requested", p.get("step", 0)))
+        if "phi_redc" in p and 0 <= t < len(steps):
+            want = reduced_spec(spec, g, dict(steps[t]["sensors"]))
+            if want != p["phi_redc"]:
+                diffs.append(f"{where}: group {name} planned Phi_redc {p['phi_redc']!r}, "
+                             f"the spec gives {want!r}")
+    if monitor is not None and isinstance(monitor.get("queries"), Mapping):
+        judged, queries = set(monitor["queries"]), {q.name for q in spec.queries}
+        if judged != queries:
+            diffs.append(f"monitor.json judged the queries {sorted(judged)}, the spec has "
+                         f"{sorted(queries)}")
+    return diffs
 
 
 def load_run(directory: str | Path, *, spec: str | Path | None = None,
@@ -162,8 +280,12 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
     """Read the run directory ``directory``; find and load its spec unless told not to.
 
     The spec is the file named in ``summary.json`` (tried as given, then
-    relative to the run directory and its parents) whose SHA-256 matches the
-    recorded one; ``spec`` overrides it.
+    relative to the run directory and its parents; a file with the recorded
+    SHA-256 first); ``spec`` overrides it. A spec whose SHA-256 differs from
+    the recorded one (it changed since the run, e.g. a comment was added) is
+    checked against what the run recorded (:func:`spec_differences`): if it
+    agrees it is used and :attr:`RunData.warnings` says so, else
+    :class:`~ltlreact.errors.ReportInputError` names both files.
     """
     d = Path(directory)
     missing = [f for f in RUN_FILES if not (d / f).is_file()]
@@ -187,25 +309,48 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
     lasso = [r for r in trace if r.get("type") == "lasso"]
     loop_start = int(lasso[-1]["loop_start"]) if lasso else None
     monitor = read_json(d / "monitor.json") if (d / "monitor.json").is_file() else None
-    spec_path = _resolve_spec(d, summary.get("spec"), spec, summary.get("spec_sha256"))
+    planning = read_jsonl(d / "planning.jsonl")
+    events = read_jsonl(d / "events.jsonl")
+    recorded = summary.get("spec_sha256") or trace[0].get("spec_sha256")
+    spec_path, tried = _resolve_spec(d, summary.get("spec") or trace[0].get("spec"), spec,
+                                     recorded)
     spec_obj = None
-    if load_spec:
-        if spec_path is None:
-            raise ReportInputError(
-                f"{d}: the spec {summary.get('spec')!r} with SHA-256 "
-                f"{str(summary.get('spec_sha256'))[:12]}... is not found",
-                hint="run the report from where the run was made, or pass --spec FILE")
+    warnings: list[str] = []
+    if load_spec and spec_path is None:
+        raise ReportInputError(
+            f"{d}: the run's spec {summary.get('spec')!r} does not exist (tried "
+            f"{', '.join(str(t) for t in tried)})",
+            hint="run the report from where the run was made, or pass --spec FILE")
+    digest = _sha256(spec_path) if spec_path is not None else None
+    mismatch = bool(spec_path is not None and recorded and digest != recorded)
+    if load_spec and spec_path is not None:
         from ltlreact.spec import load_spec as _load
 
         spec_obj = _load(spec_path)
-    recorded = summary.get("spec_sha256")
-    mismatch = bool(spec_path is not None and recorded and
-                    hashlib.sha256(spec_path.read_bytes()).hexdigest() != recorded)
+        if mismatch:
+            what = (f"the spec {spec_path} has changed since the run in {d} was made: its "
+                    "SHA-256 is "
+                    f"{str(digest)[:12]}…, {d / 'summary.json'} records "
+                    f"{str(recorded)[:12]}…")
+            diffs = spec_differences(spec_obj, trace[0], steps, planning, events, monitor)
+            if diffs:
+                shown = "; ".join(diffs[:5]) + (f"; and {len(diffs) - 5} more"
+                                                if len(diffs) > 5 else "")
+                raise ReportInputError(
+                    f"{what}, and its content differs from the run's: {shown}",
+                    hint=f"re-run the run with the current spec (`ltlreact simulate "
+                         f"{spec_path} --events EVENTS --policy {summary.get('policy')} "
+                         f"--seed {summary.get('seed')} --out {d}`, EVENTS the event file "
+                         "the run was made with), or pass --spec FILE naming the version "
+                         "of the spec the run was made with")
+            warnings.append(f"{what}; it agrees with everything the run recorded (robots, "
+                            "sensors, start cells, cells visited, groups, every plan's "
+                            "Phi_redc), so the report uses it")
     return RunData(path=d, summary=_freeze(summary), header=_freeze(trace[0]), steps=steps,
-                   loop_start=loop_start, planning=read_jsonl(d / "planning.jsonl"),
-                   events=read_jsonl(d / "events.jsonl"),
+                   loop_start=loop_start, planning=planning, events=events,
                    monitor=_freeze(monitor) if monitor is not None else None,
-                   spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch)
+                   spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch,
+                   warnings=tuple(warnings))
 
 
 @dataclass(frozen=True)

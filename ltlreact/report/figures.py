@@ -30,6 +30,7 @@ from ltlreact.report.data import RunData  # noqa: E402
 from ltlreact.report.metrics import (  # noqa: E402
     PHASES,
     epochs,
+    group_key,
     groups_of,
     robot_phases,
     suffix_restarts,
@@ -351,7 +352,7 @@ def _panel_title(k: int, step: int, changed: Sequence[str],
     tag = chr(97 + k) if k < 26 else str(k)
     who = ", ".join(changed) if len(changed) <= 2 else f"{len(changed)} groups"
     active = "; ".join(f"{g}: {', '.join(plans.get(g, {}).get('active', ())) or 'idle'}"
-                       for g in sorted(changed))
+                       for g in sorted(changed, key=group_key))
     first = f"({tag}) t = {step}: {who} re-planned"
     if len(active) > width:
         active = active[: max(width - 1, 1)] + "…"

@@ -37,6 +37,7 @@ __all__ = [
     "activations",
     "epochs",
     "event_responses",
+    "group_key",
     "groups_of",
     "monitor_result",
     "query_rows",
@@ -59,15 +60,29 @@ class GroupInfo:
     robots: tuple[str, ...]
 
 
+def group_key(name: str) -> tuple[int, str]:
+    """Return the sort key of a group name: ``omega2`` before ``omega10``.
+
+    >>> sorted(["omega10", "omega2", "omega1"], key=group_key)
+    ['omega1', 'omega2', 'omega10']
+    """
+    digits = name[len(name.rstrip("0123456789")):]
+    return (int(digits) if digits else 0, name)
+
+
 def groups_of(run: RunData) -> tuple[GroupInfo, ...]:
-    """Return the groups of the run's spec, named ``omega1``, ``omega2``, ... as the manager."""
+    """Return the groups of the run's spec, named ``omega1``, ``omega2``, ... as the manager.
+
+    The order and the numbers are those of :func:`ltlreact.grouping.create_groups`
+    (``omega{index + 1}``), the order ``ltlreact check`` lists them in.
+    """
     if run.spec is None:
         seen: dict[str, GroupInfo] = {}
         for p in run.planning:
             if "group" in p and p["group"] not in seen:
                 seen[p["group"]] = GroupInfo(p["group"], tuple(p.get("active", ())),
                                              tuple(p.get("robots", ())))
-        return tuple(seen.values())
+        return tuple(sorted(seen.values(), key=lambda g: group_key(g.name)))
     from ltlreact.grouping import create_groups
 
     return tuple(GroupInfo(f"omega{g.index + 1}", tuple(g.queries), tuple(g.robots))
@@ -120,7 +135,7 @@ class QueryRow:
     planning_s: Mapping[str, float | None]
 
 
-def monitor_result(run: RunData, route: str = "own") -> dict[str, Any]:
+def monitor_result(run: RunData, route: str = "both") -> dict[str, Any]:
     """Return the independent monitor's report of the run (``monitor.json`` if present).
 
     The monitor (``monitors``, which never imports ltlreact) is run on the
@@ -270,7 +285,8 @@ def epochs(run: RunData) -> tuple[Epoch, ...]:
     for step in sorted(by_step):
         for p in by_step[step]:
             current[p["group"]] = p
-        out.append(Epoch(step=step, changed=tuple(p["group"] for p in by_step[step]),
+        out.append(Epoch(step=step, changed=tuple(sorted((p["group"] for p in by_step[step]),
+                                                         key=group_key)),
                          plans=dict(current)))
     return tuple(out)
 
@@ -288,30 +304,43 @@ def _groups_touched(run: RunData, before: Mapping[str, bool], after: Mapping[str
     return out
 
 
-def event_responses(run: RunData) -> list[dict[str, Any]]:
+def event_responses(run: RunData, *, responses: bool = False) -> list[dict[str, Any]]:
     """Return per sensor event: its step, the groups whose queries it switched, the paper's RT.
 
     RT is the steps from the event to the first plan of an affected group
-    computed for the new sensor values (None if no such plan follows).
+    computed for the new sensor values (None if no such plan follows). Each
+    change is judged on its own: the sensors the event sets, from their values
+    at the step before. With ``responses``, the sensors that the environment
+    model set back to normal (``response-complete`` records) are included
+    too, ``"by": "response"`` (events are ``"by": "event"``).
     """
     out = []
     for e in run.events:
-        if e.get("type") != "event" or not e.get("set"):
+        if e.get("type") == "event" and e.get("set"):
+            change, by = dict(e["set"]), "event"
+        elif responses and e.get("type") == "response-complete" and "sensor" in e:
+            change, by = {str(e["sensor"]): bool(e.get("value"))}, "response"
+        else:
             continue
         t = int(e["step"])
         if t >= len(run.steps):
             continue
-        before = dict(run.steps[t - 1]["sensors"]) if t > 0 else dict(run.steps[0]["sensors"])
-        after = dict(run.steps[t]["sensors"])
-        touched = _groups_touched(run, before, after)
+        if t > 0:
+            before = dict(run.steps[t - 1]["sensors"])
+        elif run.spec is not None:
+            before = {k: bool(v.initial) for k, v in run.spec.sensors.items()}
+        else:
+            before = dict(run.steps[0]["sensors"])
+        touched = _groups_touched(run, before, {**before, **change})
         rt = None
-        for g in sorted(touched):
+        for g in sorted(touched, key=group_key):
             nxt = next((int(p["step"]) for p in run.planning if p.get("group") == g
                         and p.get("outcome") in ("planned", "idle")
                         and int(p.get("requested", p["step"])) >= t), None)
             if nxt is not None:
                 rt = max(rt or 0, nxt - t)
-        out.append({"step": t, "set": dict(e["set"]), "groups": sorted(touched), "rt": rt})
+        out.append({"step": t, "set": change, "by": by,
+                    "groups": sorted(touched, key=group_key), "rt": rt})
     return out
 
 

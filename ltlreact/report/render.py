@@ -154,7 +154,8 @@ class _Builder:
         self.route = route
         self.blocks: list[_Block] = []
         self.files: list[Path] = []
-        self.data: dict[str, Any] = {"runs": {}, "fuzz": [], "benchmarks": [], "table3": []}
+        self.data: dict[str, Any] = {"runs": {}, "fuzz": [], "benchmarks": [], "table3": [],
+                                     "warnings": []}
         self.tex: list[str] = []
         self.commands: list[str] = []
 
@@ -194,6 +195,11 @@ class _Builder:
             self.write(f"tables/{tex_name}.tex", body)
             self.tex.append(f"\\input{{tables/{tex_name}.tex}}\n")
 
+    def warn(self, label: str, run: RunData) -> None:
+        for w in run.warnings:
+            self.p(f"**Warning**: {w}.")
+            self.data["warnings"].append(f"{label}: {w}")
+
     def h(self, level: int, text: str) -> None:
         self.blocks.append(_Heading(level, text))
 
@@ -229,10 +235,7 @@ class _Builder:
                f"{verdicts}. Safety monitors: "
                + ("ok (motion, collisions, environment model)." if not safety
                   else f"{len(safety)} violation(s), listed below."))
-        if run.spec_mismatch:
-            self.p(f"**Warning**: the spec file used for this report, `{run.spec_path}`, is "
-                   "not the one the run was made with (its SHA-256 differs from the "
-                   "recorded one); figures and tables may not match the run.")
+        self.warn(label, run)
         ev = [e for e in run.events if e.get("type") == "event"]
         self.p(f"**Run**: {len(run.steps)} steps, {loop}; policy `{s.get('policy')}`, planner "
                f"engine `{s.get('engine')}`, seed {s.get('seed')}, plan latency "
@@ -241,6 +244,11 @@ class _Builder:
                f"({s.get('plans_failed')} failed, {s.get('plans_cached')} from the cache), "
                f"planning time {float(s.get('planning_s', {}).get('total', 0.0)):.3f} s in total."
                " Time is in simulation steps.")
+        groups = met.groups_of(run)
+        self.table(("group", "queries", "robots"),
+                   [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
+                   f"Groups of {label} (the paper's creategroup, numbered in the order "
+                   "`ltlreact check` lists them)")
         header = ("query", "group", "ψ (when)", "φ (then)", "activations", "verdict",
                   "monitor response min/med/max", "plan RT min/med/max", "re-plans",
                   "PT per re-plan mean/max (ms)")
@@ -262,14 +270,17 @@ class _Builder:
                         for v in safety[:20]],
                        f"Safety monitor findings of {label}"
                        + (f" (first 20 of {len(safety)})" if len(safety) > 20 else ""))
-        resp = met.event_responses(run)
+        resp = met.event_responses(run, responses=True)
         if resp:
             self.h(3, "Sensor events")
-            self.table(("step", "set", "groups re-planned", "RT (steps)"),
+            self.table(("step", "set", "by", "groups re-planned", "RT (steps)"),
                        [(str(e["step"]), ", ".join(f"{k}={'T' if v else 'F'}"
                                                    for k, v in e["set"].items()),
+                         "event" if e["by"] == "event" else "response complete",
                          ", ".join(e["groups"]) or "none", _fmt(e["rt"])) for e in resp],
-                       f"Sensor events of {label} and the plan response time (RT) to each")
+                       f"Sensor changes of {label}: the events, and the sensors the "
+                       "environment model set back to normal when the robots' response was "
+                       "complete, with the plan response time (RT) to each")
         envr = s.get("response_steps", {}) or {}
         if envr:
             self.table(("sensor", "responses completed", "steps min/med/max"),
@@ -308,7 +319,10 @@ class _Builder:
                                  "plan_response": dict(q.plan_response),
                                  "replans": q.replans, "planning_s": dict(q.planning_s)}
                         for q in rows},
-            "events": resp, "epochs": [ep.step for ep in eps]}
+            "events": resp, "epochs": [ep.step for ep in eps],
+            "groups": {g.name: {"queries": list(g.queries), "robots": list(g.robots)}
+                       for g in groups},
+            "warnings": list(run.warnings)}
         self._events_file(run, label)
 
     def _events_file(self, run: RunData, label: str) -> None:
@@ -358,6 +372,7 @@ class _Builder:
         for cex in fz.counterexamples:
             run = load_run(cex)
             label = _label(cex, taken)
+            self.warn(label, run)
             self.p(f"Counterexample `{cex}`: {len(run.steps)} steps"
                    + (f", lasso from step {run.loop_start}" if run.loop_start is not None
                       else "") + ".")
@@ -512,7 +527,7 @@ def _html(blocks: Iterable[_Block], title: str) -> str:
 
 
 def build_report(inputs: Sequence[str | Path], out: str | Path, *,
-                 formats: Sequence[str] = DEFAULT_FORMATS, route: str = "own",
+                 formats: Sequence[str] = DEFAULT_FORMATS, route: str = "both",
                  spec: str | Path | None = None, command: str | None = None) -> ReportResult:
     """Read ``inputs`` (run, fuzz and benchmark paths) and write the report to ``out``.
 
@@ -558,7 +573,7 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
         b.bench_section(benches, runs)
     cmd = command or ("ltlreact report " + " ".join(shlex.quote(str(i)) for i in inputs)
                       + f" --out {shlex.quote(str(out_dir))} --formats {','.join(formats)}"
-                      + (f" --route {route}" if route != "own" else "")
+                      + (f" --route {route}" if route != "both" else "")
                       + (f" --spec {shlex.quote(str(spec))}" if spec else ""))
     b.repro_section(runs, cmd)
     if "md" in formats:
