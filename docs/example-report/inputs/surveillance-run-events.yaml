@@ -7,8 +7,5 @@ events:
 - step: 60
   location:
     intrusion: [0, 9]
-- step: 72
-  set: {intrusion: false}
-  location: {intrusion: null}
 - step: 78
   set: {b3: false}
