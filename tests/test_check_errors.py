@@ -348,3 +348,107 @@ def test_unreadable_file_is_reported_not_raised(tmp_path: Path) -> None:
     p.write_bytes(b"\xff\xfe\x00bad")
     e = only_error(check_file(p))
     assert "UTF-8" in e.message
+
+
+# -- issue 13: shared start cells; "did you mean" for unknown names -----------------------
+
+SHARED_START = """\
+workspace: {grid: {size: [4, 1]}}
+robots:
+  r1: {start: [0, 0]}
+  r2: {start: [0, 0]}
+propositions:
+  p: {cells: [[3, 0]], robots: [r1]}
+sensors:
+  s: true
+queries:
+  - {name: q1, when: "s", then: "F p"}
+"""
+
+
+def test_ground_robots_sharing_a_start_cell_are_rejected(tmp_path: Path) -> None:
+    e = only_error(check_text_file(tmp_path, SHARED_START))
+    assert "r1" in e.message and "r2" in e.message and "[0, 0]" in e.message
+    assert where(e) == (*pos(SHARED_START, "[0, 0]", 1), "robots.r2.start")
+    assert e.location is not None and e.location.file == str(tmp_path / "spec.yaml")
+    assert e.hint is not None and "start cell of its own" in e.hint
+
+
+def test_a_start_given_as_a_proposition_is_compared_by_its_cell(tmp_path: Path) -> None:
+    text = SHARED_START.replace("r2: {start: [0, 0]}", "r2: {start: home}").replace(
+        "  p: {", "  home: {cells: [[0, 0]], robots: [r2]}\n  p: {")
+    e = only_error(check_text_file(tmp_path, text))
+    assert "robots r1 and r2" in e.message and "'home'" in e.message
+    assert where(e)[2] == "robots.r2.start"
+
+
+def test_robots_of_different_layers_may_share_a_start_cell(tmp_path: Path) -> None:
+    text = SHARED_START.replace("r2: {start: [0, 0]}", "r2: {start: [0, 0], layer: air}")
+    r = check_text_file(tmp_path, text)
+    assert r.valid, [str(e) for e in r.errors]
+
+
+def test_unknown_proposition_in_a_formula_suggests_the_closest(tmp_path: Path) -> None:
+    text = BASE.replace("  a: {cells: [[0, 3]], robots: [r1]}",
+                        "  alpha: {cells: [[0, 3]], robots: [r1]}").replace(
+        'then: "F a & F b"', 'then: "F alpah & F b"')
+    e = only_error(check_text_file(tmp_path, text))
+    assert "unknown name 'alpah'" in e.message
+    assert e.hint is not None and e.hint.startswith("did you mean 'alpha'?")
+    assert where(e) == (*pos(text, '"F alpah & F b"'), "queries[0].then")
+
+
+def test_unknown_key_suggests_the_closest(tmp_path: Path) -> None:
+    text = BASE.replace("motion: 4}", "motoin: 4}")
+    e = only_error(check_text_file(tmp_path, text))
+    assert e.message == "unknown key 'motoin'"
+    assert e.hint is not None and e.hint.startswith("did you mean 'motion'?")
+    assert where(e) == (*pos(text, "motoin"), "robots.r1.motoin")
+
+
+def test_unknown_names_elsewhere_suggest_the_closest(tmp_path: Path) -> None:
+    text = BASE.replace("robots: [r1, r2]}", "robots: [r1, rr2]}").replace(
+        "  t: {initial: false}", "  t: {initial: false}\n  smoke: false") + (
+        "environment:\n  smokey: {normal: false}\n")
+    r = check_text_file(tmp_path, text)
+    hints = {where(e)[2]: e.hint for e in r.errors}
+    assert hints["propositions.b.robots[1]"].startswith("did you mean 'r2'?")
+    assert hints["environment.smokey"].startswith("did you mean 'smoke'?")
+
+
+def test_unknown_sensor_in_an_event_file_suggests_the_closest(tmp_path: Path) -> None:
+    from ltlreact.errors import SpecErrors
+    from ltlreact.spec import load_event_file
+
+    text = BASE.replace("  t: {initial: false}", "  t: {initial: false}\n  smoke: false")
+    r = check_text_file(tmp_path, text)
+    assert r.valid and r.spec is not None, [str(e) for e in r.errors]
+    p = tmp_path / "ev.yaml"
+    ev = "events:\n  - {step: 3, set: {smoek: true}}\n"
+    p.write_text(ev, encoding="utf-8")
+    with pytest.raises(SpecErrors) as info:
+        load_event_file(p, r.spec)
+    e = only_one(info.value.errors)
+    assert e.message == "unknown sensor 'smoek'"
+    assert e.location is not None and e.location.file == str(p)
+    assert where(e) == (*pos(ev, "smoek"), "events[0].set.smoek")
+    assert e.hint is not None and e.hint.startswith("did you mean 'smoke'?")
+    # an unknown key of an event file, too
+    p.write_text("events:\n  - {step: 3, sett: {s: true}}\n", encoding="utf-8")
+    with pytest.raises(SpecErrors) as info:
+        load_event_file(p, r.spec)
+    e = only_one(info.value.errors)
+    assert e.message == "unknown key 'sett'" and where(e)[2] == "events[0].sett"
+    assert e.hint is not None and e.hint.startswith("did you mean 'set'?")
+
+
+def only_one(errors: list[SpecError]) -> SpecError:
+    assert len(errors) == 1, [str(e) for e in errors]
+    return errors[0]
+
+
+def test_unknown_query_name_suggests_the_closest(tmp_path: Path) -> None:
+    r = check_text_file(tmp_path, BASE)
+    assert r.spec is not None
+    with pytest.raises(KeyError, match=r"unknown query 'q11'; did you mean 'q1'\?"):
+        r.spec.query("q11")

@@ -72,7 +72,7 @@ workspace:
     nodes: [dock, a, b]
     edges: [[dock, a, 2], [a, b, 3]]
 robots:
-  r1: {start: dock, move_cost: 2}
+  r1: {start: a, move_cost: 2}
   r2: {start: d0, stay_cost: 1}
 propositions:
   d0: {cells: [dock], robots: [r2]}

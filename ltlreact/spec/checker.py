@@ -25,6 +25,7 @@ column, and key path such as ``queries[2].then``.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import importlib
 import importlib.util
@@ -64,7 +65,22 @@ from ltlreact.spec.yamlloc import KeyPath as Path_
 from ltlreact.spec.yamlloc import Locations, format_path, load_located
 
 __all__ = ["Limits", "check_text", "load_spec", "load_events", "load_event_file",
-           "split_conjunction"]
+           "split_conjunction", "did_you_mean"]
+
+
+def did_you_mean(name: str, known: Iterable[str], hint: str = "") -> str:
+    """Return ``hint`` led by the names of ``known`` closest to ``name`` (difflib), if any.
+
+    >>> did_you_mean("sensro", ["sensor", "robot"], "sensors are: sensor")
+    "did you mean 'sensor'? sensors are: sensor"
+    >>> did_you_mean("zz", ["sensor"], "sensors are: sensor")
+    'sensors are: sensor'
+    """
+    close = difflib.get_close_matches(name, sorted(set(known)), n=3, cutoff=0.6)
+    if not close:
+        return hint
+    lead = "did you mean " + " or ".join(repr(c) for c in close) + "?"
+    return f"{lead} {hint}" if hint else lead
 
 
 
@@ -111,9 +127,9 @@ def _unwrap(tp: Any) -> list[Any]:
     return [tp]
 
 
-def _model_at(path: Path_) -> type[BaseModel] | None:
-    """Return the model class that describes the mapping at ``path`` of a spec file."""
-    cur: list[Any] = [SpecFile]
+def _model_at(path: Path_, root: type[BaseModel] = SpecFile) -> type[BaseModel] | None:
+    """Return the model class that describes the mapping at ``path`` of a ``root`` file."""
+    cur: list[Any] = [root]
     for part in path:
         nxt: list[Any] = []
         for tp in cur:
@@ -167,15 +183,16 @@ def _structure(ctx: _Ctx, data: Any, model: type[BaseModel], root: Path_ = ()) -
             path = root + path
             kind = e["type"]
             if kind == "extra_forbidden":
-                owner = _model_at(path[len(root):-1]) if model is SpecFile else None
+                owner = _model_at(path[len(root):-1], model)
                 allowed = sorted(owner.model_fields) if owner is not None else []
                 key = (path, kind)
                 if key in seen:
                     continue
                 seen.add(key)
                 ctx.err(path, f"unknown key {path[-1]!r}",
-                        f"allowed keys here: {', '.join(allowed)}" if allowed
-                        else "remove it or check its spelling", at_key=True)
+                        did_you_mean(str(path[-1]), allowed,
+                                     f"allowed keys here: {', '.join(allowed)}" if allowed
+                                     else "remove it or check its spelling"), at_key=True)
             elif kind == "missing" or not complete:
                 parent = path[:-1]
                 key = (path, "missing")
@@ -306,7 +323,7 @@ def _workspace(ctx: _Ctx, f: SpecFile, lim: Limits) -> bool:
             for j, x in ((0, u), (1, v)):
                 if x not in seen:
                     ctx.err(("workspace", "graph", "edges", i, j), f"unknown node {x!r}",
-                            "list it under nodes first")
+                            did_you_mean(x, seen, "list it under nodes first"))
                     ok = False
             if cost < 1:
                 ctx.err(("workspace", "graph", "edges", i, 2), f"edge cost {cost} is not positive",
@@ -339,6 +356,7 @@ def _robots(ctx: _Ctx, f: SpecFile, lim: Limits) -> dict[str, Robot]:
     ws = f.workspace
     blocked = geo.obstacles(ws)
     out: dict[str, Robot] = {}
+    starts: dict[tuple[str, Any], str] = {}
     if len(f.robots) > lim.max_robots:
         ctx.err(("robots",), f"{len(f.robots)} robots, over the limit of {lim.max_robots}",
                 "split the system into several specs")
@@ -361,8 +379,10 @@ def _robots(ctx: _Ctx, f: SpecFile, lim: Limits) -> dict[str, Robot]:
         if isinstance(start, str) and not (ws.graph is not None and start in ws.graph.nodes):
             prop = f.propositions.get(start)
             if prop is None:
+                known = [*f.propositions, *(ws.graph.nodes if ws.graph is not None else ())]
                 ctx.err(spath, f"start {start!r} is neither a cell nor a proposition",
-                        "give a cell [x, y] or the name of a proposition with one cell")
+                        did_you_mean(start, known, "give a cell [x, y] or the name of a "
+                                     "proposition with one cell"))
                 continue
             if prop.cells is None or len(prop.cells) != 1:
                 ctx.err(spath, f"start proposition {start!r} must have exactly one cell",
@@ -378,8 +398,26 @@ def _robots(ctx: _Ctx, f: SpecFile, lim: Limits) -> dict[str, Robot]:
             ctx.err(spath, f"robot {name} starts on the obstacle {_short(start)}",
                     "move the start to a free cell or remove the obstacle")
             continue
+        first = starts.get((r.layer, start))
+        if first is not None:
+            # the dispatcher keeps robots of one layer on distinct cells (it keys
+            # (layer, cell, t)); two that start on one cell are a collision at step 0
+            via = f" (its start {r.start!r})" if r.start != start else ""
+            at = ctx.locs.value(("robots", first, "start"))
+            there = f" ({first}'s start is at line {at[0]})" if at is not None else ""
+            ctx.err(spath, f"robots {first} and {name} of layer {r.layer!r} both start on "
+                    f"the cell {_cell_text(start)}{via}{there}",
+                    f"give {name} a free start cell of its own: robots of one layer may not "
+                    "share a cell (robots of different layers, e.g. ground and air, may)")
+            continue
+        starts[(r.layer, start)] = name
         out[name] = r.model_copy(update={"start": start, "motion": motion})
     return out
+
+
+def _cell_text(c: Any) -> str:
+    """Return a cell as written in a spec file: ``[x, y]`` or a node name."""
+    return f"[{', '.join(map(str, c))}]" if isinstance(c, tuple) else repr(c)
 
 
 # ------------------------------------------------------------- propositions
@@ -399,13 +437,14 @@ def _propositions(ctx: _Ctx, f: SpecFile, robots: Mapping[str, Robot], lim: Limi
         for i, rn in enumerate(p.robots):
             if rn not in f.robots:
                 ctx.err(base + ("robots", i), f"unknown robot {rn!r}",
-                        f"robots are: {', '.join(f.robots)}")
+                        did_you_mean(rn, f.robots, f"robots are: {', '.join(f.robots)}"))
                 ok = False
         if p.near_sensor is not None:
             s = f.sensors.get(p.near_sensor)
             if s is None:
                 ctx.err(base + ("near_sensor",), f"unknown sensor {p.near_sensor!r}",
-                        f"sensors are: {', '.join(f.sensors) or '(none)'}")
+                        did_you_mean(p.near_sensor, f.sensors,
+                                     f"sensors are: {', '.join(f.sensors) or '(none)'}"))
             elif s.location is None and not (
                     p.near_sensor in f.environment
                     and f.environment[p.near_sensor].location is not None):
@@ -634,7 +673,8 @@ def _queries(ctx: _Ctx, f: SpecFile, lim: Limits) -> list[tuple[Query, Path_]]:
                 ok = False
             elif a not in sensors:
                 ctx.err(ppath, f"psi of {rq.name} uses the unknown name {a!r}",
-                        f"sensors are: {', '.join(sorted(sensors)) or '(none)'}")
+                        did_you_mean(a, sensors,
+                                     f"sensors are: {', '.join(sorted(sensors)) or '(none)'}"))
                 ok = False
         for a in sorted(sa.atoms(phi)):
             if a in sensors:
@@ -644,7 +684,8 @@ def _queries(ctx: _Ctx, f: SpecFile, lim: Limits) -> list[tuple[Query, Path_]]:
                 ok = False
             elif a not in props:
                 ctx.err(tpath, f"phi of {rq.name} uses the unknown name {a!r}",
-                        "declare it under propositions, or fix its spelling")
+                        did_you_mean(a, props,
+                                     "declare it under propositions, or fix its spelling"))
                 ok = False
         if not ok:
             continue
@@ -674,7 +715,8 @@ def _environment(ctx: _Ctx, f: SpecFile) -> None:
     for name, env in f.environment.items():
         base: Path_ = ("environment", name)
         if name not in f.sensors:
-            ctx.err(base, f"unknown sensor {name!r}", f"sensors are: {', '.join(f.sensors)}",
+            ctx.err(base, f"unknown sensor {name!r}",
+                    did_you_mean(name, f.sensors, f"sensors are: {', '.join(f.sensors)}"),
                     at_key=True)
             continue
         for i, step in enumerate(env.response):
@@ -682,12 +724,13 @@ def _environment(ctx: _Ctx, f: SpecFile) -> None:
             prop = f.propositions.get(step.prop)
             if prop is None:
                 ctx.err(sp + ("prop",), f"unknown proposition {step.prop!r}",
-                        "a response step names a proposition the robots make true")
+                        did_you_mean(step.prop, f.propositions, "a response step names a "
+                                     "proposition the robots make true"))
                 continue
             for j, rn in enumerate(step.robots or ()):
                 if rn not in f.robots:
                     ctx.err(sp + ("robots", j), f"unknown robot {rn!r}",
-                            f"robots are: {', '.join(f.robots)}")
+                            did_you_mean(rn, f.robots, f"robots are: {', '.join(f.robots)}"))
                 elif rn not in prop.robots:
                     ctx.err(sp + ("robots", j), f"robot {rn} cannot make {step.prop} true",
                             f"{step.prop} is served by {', '.join(prop.robots)}")
@@ -950,11 +993,13 @@ def load_event_file(path: str | Path, spec: Spec, *, limits: Limits | None = Non
         for s in ev.set:
             if s not in spec.sensors:
                 ctx.err(base + ("set", s), f"unknown sensor {s!r}",
-                        f"sensors are: {', '.join(spec.sensors)}", at_key=True)
+                        did_you_mean(s, spec.sensors, f"sensors are: {', '.join(spec.sensors)}"),
+                        at_key=True)
         for s, c in ev.location.items():
             if s not in spec.sensors:
                 ctx.err(base + ("location", s), f"unknown sensor {s!r}",
-                        f"sensors are: {', '.join(spec.sensors)}", at_key=True)
+                        did_you_mean(s, spec.sensors, f"sensors are: {', '.join(spec.sensors)}"),
+                        at_key=True)
             elif s not in located:
                 ctx.err(base + ("location", s), f"sensor {s!r} has no location",
                         "give the sensor a location in the spec", at_key=True)

@@ -15,6 +15,7 @@ True
 
 from __future__ import annotations
 
+import difflib
 import json
 import re
 from pathlib import Path
@@ -295,11 +296,14 @@ class Spec(BaseModel):
         return obstacles(self.workspace)
 
     def query(self, name: str) -> Query:
-        """Return the query called ``name``."""
+        """Return the query called ``name``; raise KeyError naming the closest ones."""
         for q in self.queries:
             if q.name == name:
                 return q
-        raise KeyError(name)
+        known = [q.name for q in self.queries]
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        lead = f"did you mean {' or '.join(map(repr, close))}? " if close else ""
+        raise KeyError(f"unknown query {name!r}; {lead}queries are: {', '.join(known)}")
 
 
 class Event(BaseModel):
