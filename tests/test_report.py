@@ -482,3 +482,18 @@ def test_sensor_changes_list_the_responses(report: Any) -> None:
     assert ["47", "intrusion=T", "event", "omega1"] == rows[0][:4]
     assert any(r[1:4] == ["intrusion=F", "response complete", "omega1"] for r in rows)
     assert any(r[1:4] == ["b3=F", "event", "omega2"] for r in rows)
+
+
+@pytest.mark.parametrize("run", EXAMPLES)
+def test_the_runs_own_spec_agrees_with_its_records(runs: dict[str, Path], run: str) -> None:
+    from ltlreact.report.data import spec_differences
+
+    rd = load_run(runs[run])
+    assert not rd.spec_mismatch and rd.warnings == ()
+    assert spec_differences(rd.spec, rd.header, rd.steps, rd.planning, rd.events) == []
+    # a visited cell that became an obstacle is a difference
+    blocked = rd.spec.model_copy(update={"workspace": rd.spec.workspace.model_copy(
+        update={"grid": rd.spec.workspace.grid.model_copy(
+            update={"obstacles": (tuple(rd.steps[0]["robots"][rd.robots[0]]),)})})})
+    found = spec_differences(blocked, rd.header, rd.steps, rd.planning, rd.events)
+    assert any("not a free cell" in d for d in found), found

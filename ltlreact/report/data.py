@@ -190,11 +190,21 @@ def _resolve_spec(run_dir: Path, recorded: str | None, override: str | Path | No
     return (found[0] if found else None), tried
 
 
-def _free(spec: Any, cell: Any) -> bool:
+def _first_unfree_cell(spec: Any, steps: Sequence[Mapping[str, Any]]
+                       ) -> tuple[int, str, Any] | None:
+    """Return the first ``(step, robot, cell)`` whose cell is not free in ``spec``."""
     from ltlreact.spec import geometry as geo
 
-    ws = spec.workspace
-    return geo.is_cell(ws, cell) and cell not in spec.obstacles
+    blocked, ok = spec.obstacles, set()
+    for s in steps:
+        for r, c in s["robots"].items():
+            cell = _cell(c)
+            if cell in ok:
+                continue
+            if not geo.is_cell(spec.workspace, cell) or cell in blocked:
+                return int(s["t"]), str(r), cell
+            ok.add(cell)
+    return None
 
 
 def spec_differences(spec: Any, header: Mapping[str, Any],
@@ -241,11 +251,11 @@ def spec_differences(spec: Any, header: Mapping[str, Any],
             if bool(first["sensors"].get(name)) != sen.initial:
                 diffs.append(f"sensor {name} starts {first['sensors'].get(name)} in the run, "
                              f"{sen.initial} in the spec")
-    bad_cell = next(((s["t"], r, _cell(c)) for s in steps for r, c in s["robots"].items()
-                     if not _free(spec, _cell(c))), None)
-    if bad_cell is not None:
-        t, r, c = bad_cell
-        diffs.append(f"robot {r} is at {c} at step {t}, not a free cell of the spec's workspace")
+    bad = _first_unfree_cell(spec, steps)
+    if bad is not None:
+        t, r, cell = bad
+        diffs.append(f"robot {r} is at {cell} at step {t}, not a free cell of the spec's "
+                     "workspace")
     groups = {f"omega{g.index + 1}": g for g in create_groups(spec)}
     for k, p in enumerate(planning, 1):
         name = p.get("group")
