@@ -18,6 +18,7 @@ __all__ = [
     "FormulaSyntaxError",
     "SpotMissing",
     "TranslationLimit",
+    "InternalError",
     "NoPlan",
     "PlannerLimit",
     "ReportInputError",
@@ -54,6 +55,9 @@ class LtlreactError(Exception):
     """
 
     hint: str | None = None
+    #: The command line's exit code for this error (docs/cli.md): 2, an input or usage
+    #: error, unless the error is a negative result (1) or a fault of ltlreact (4).
+    exit_code: int = 2
 
     def __init__(self, message: str, *, hint: str | None = None,
                  location: Location | None = None) -> None:
@@ -123,6 +127,8 @@ class TranslationLimit(LtlreactError):
     (``--translate-timeout``).
     """
 
+    exit_code = 1
+
 
 class NoPlan(LtlreactError):
     """No run of the robots' joint transition system satisfies the formula.
@@ -130,6 +136,8 @@ class NoPlan(LtlreactError):
     Fix: the message names the queries whose conjunction has no run and why
     (for instance a proposition that no robot serving it can reach).
     """
+
+    exit_code = 1
 
     def __init__(self, message: str, *, queries: tuple[str, ...] = (),
                  hint: str | None = None) -> None:
@@ -145,10 +153,22 @@ class PlannerLimit(LtlreactError):
     proven lower bound.
     """
 
+    exit_code = 1
+
     def __init__(self, message: str, *, best: object | None = None,
                  hint: str | None = None) -> None:
         super().__init__(message, hint=hint)
         self.best = best
+
+
+class InternalError(LtlreactError):
+    """ltlreact failed where it should not: a worker crashed, two checks that must agree differ.
+
+    Fix: none on your side; report it with the command and its input.
+    """
+
+    exit_code = 4
+    hint = "this is a bug of ltlreact: please report it with the command and its input"
 
 
 class ReportInputError(LtlreactError):

@@ -15,8 +15,8 @@ def test_check_examples_valid(capsys: pytest.CaptureFixture[str]) -> None:
     rc = main(["check", "examples/surveillance/spec.yaml", "examples/warehouse/spec.yaml"])
     out = capsys.readouterr().out
     assert rc == 0
-    assert "group 1: {phi1, phi3, phi4, phi5}" in out and "group 2: {phi2, phi6}" in out
-    assert "group 3: {phi9, phi10}" in out
+    assert "omega1 {phi1, phi3, phi4, phi5}" in out and "omega2 {phi2, phi6}" in out
+    assert "omega3 {phi9, phi10}  robots {r3}" in out
 
 
 def test_check_json_single_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

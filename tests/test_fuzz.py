@@ -21,8 +21,9 @@ def test_clean_spec_campaign_passes_and_writes_results(tmp_path: Path) -> None:
     out = tmp_path / "c"
     code = main(["fuzz", TINY, "--examples", "12", "--seed", "3", "--out", str(out),
                  "--no-progress"])
-    assert code == 0
     summary = json.loads((out / "summary.json").read_text())
+    # docs/cli.md: 3 when some example found no lasso within the horizon, else 0
+    assert code == (3 if summary["verdicts"].get("inconclusive") else 0)
     assert summary["examples"] == 12 and summary["counterexample"] is None
     assert summary["verdicts"].get("violated", 0) == 0
     assert len(list((out / "results").glob("*.json"))) == 12

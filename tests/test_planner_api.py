@@ -74,7 +74,8 @@ def test_cli_plan_json_and_plot(tmp_path, capsys):
     code = main(["plan", "examples/surveillance/spec.yaml", "--json", "--plot", str(out)])
     assert code == 0
     groups = json.loads(capsys.readouterr().out)
-    assert [g["group"] for g in groups] == [["phi1", "phi3", "phi4", "phi5"], ["phi2", "phi6"]]
+    assert [g["group"] for g in groups] == ["omega1", "omega2"]
+    assert [g["queries"] for g in groups] == [["phi1", "phi3", "phi4", "phi5"], ["phi2", "phi6"]]
     assert groups[0]["active"] == ["phi1"] and groups[1]["active"] == ["phi2"]
     for g in groups:
         assert g["optimal"] and g["gap"] == 0.0 and set(g["cost"]) == {"prefix", "suffix"}
@@ -86,7 +87,7 @@ def test_cli_plan_sensors_and_bad_values(capsys):
     assert main(["plan", "examples/surveillance/spec.yaml", "--sensors", "b3=0", "--json"]) == 0
     groups = json.loads(capsys.readouterr().out)
     assert groups[1]["active"] == ["phi6"] and groups[1]["cost"]["suffix"] == 1  # UAV charges
-    assert main(["plan", "examples/surveillance/spec.yaml", "--sensors", "b3=maybe"]) == 1
+    assert main(["plan", "examples/surveillance/spec.yaml", "--sensors", "b3=maybe"]) == 2
     assert "NAME=1" in capsys.readouterr().err
 
 
@@ -100,4 +101,4 @@ def test_cli_plan_locations_give_follow_its_cells(capsys):
     # the suffix passes next to the intruder at (0, 9): follow is served
     cells = {tuple(c) for path in g1["suffix"].values() for c in path}
     assert cells & {(1, 9), (0, 8), (0, 10)}
-    assert main(["plan", "examples/surveillance/spec.yaml", "--locations", "nope=1,2"]) == 1
+    assert main(["plan", "examples/surveillance/spec.yaml", "--locations", "nope=1,2"]) == 2

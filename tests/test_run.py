@@ -36,4 +36,4 @@ def test_run_checks_simulates_monitors_and_summarises(tmp_path, capsys) -> None:
 
 def test_simulate_rejects_a_bad_rate(tmp_path, capsys) -> None:
     code = main(["simulate", str(SURV), "--events", "random:x", "--out", str(tmp_path)])
-    assert code == 1 and "RATE" in capsys.readouterr().err
+    assert code == 2 and "RATE" in capsys.readouterr().err

@@ -50,10 +50,20 @@ def test_surveillance_events() -> None:
     spec = load_spec("examples/surveillance/spec.yaml")
     assert spec.events_path is not None
     ev = load_events(spec.events_path, spec)
-    assert [e.step for e in ev] == [47, 60, 72, 78]
+    # the bundled events keep the environment assumption: the intruder is lost through the
+    # model's own response, not by an event (docs/closed-loop.md)
+    assert [e.step for e in ev] == [47, 60, 78]
     # the intruder enters at the open corner (0, 10) (an entry) and moves to (0, 9)
     assert ev[0].set == {"intrusion": True} and ev[0].location == {"intrusion": (0, 10)}
     assert ev[1].set == {} and ev[1].location == {"intrusion": (0, 9)}
+    assert ev[2].set == {"b3": False}
+
+
+def test_the_papers_literal_events() -> None:
+    spec = load_spec("examples/surveillance/spec.yaml")
+    ev = load_events(spec.source.parent / "events-paper.yaml", spec)
+    assert [e.step for e in ev] == [47, 60, 72, 78]
+    # step 72: "r2 assumes that the intruder is lost" (Sec. IV-A), an event of its own
     assert ev[2].set == {"intrusion": False} and ev[2].location == {"intrusion": None}
     assert ev[3].set == {"b3": False}
 

@@ -15,14 +15,12 @@ import json
 import sys
 from pathlib import Path
 
+from ltlreact.cli.common import DEFAULT_SPEC, default_spec, group_label, group_name
 from ltlreact.spec import CheckResult, check_file
 
 __all__ = ["HELP", "add_arguments", "run"]
 
 HELP = "check spec files: fragment, names, cells, reachability, satisfiability; print the groups"
-
-#: Run ``ltlreact check`` with no FILE on the bundled example.
-DEFAULT_SPEC = Path("examples/surveillance/spec.yaml")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,15 +41,21 @@ def _text(r: CheckResult) -> str:
     n = sum(len(g) for g in r.groups)
     lines = [f"{r.file}: valid, {n} quer{'ies' if n != 1 else 'y'} in {len(r.groups)} "
              f"group{'s' * (len(r.groups) != 1)}"]
-    for k, (qs, robots) in enumerate(zip(r.groups, r.group_robots, strict=True), 1):
-        lines.append(f"  group {k}: {{{', '.join(qs)}}}  robots: {{{', '.join(robots)}}}")
+    for k, (qs, robots) in enumerate(zip(r.groups, r.group_robots, strict=True)):
+        lines.append(f"  {group_label(k, qs, robots)}")
     lines += [f"  note: {x}" for x in r.notes]
     return "\n".join(lines)
 
 
+def _json(r: CheckResult) -> dict[str, object]:
+    doc = r.to_json()
+    doc["group_names"] = [group_name(k) for k in range(len(r.groups))]
+    return doc
+
+
 def run(args: argparse.Namespace) -> int:
     """Check the files; print text or JSON; return the exit code."""
-    files: list[Path] = list(args.files) or [DEFAULT_SPEC]
+    files: list[Path] = list(args.files) or [default_spec()]
     for f in files:
         if not f.exists():
             print(f"ltlreact check: no such file: {f}", file=sys.stderr)
@@ -62,8 +66,8 @@ def run(args: argparse.Namespace) -> int:
     results = [check_file(f, product=not args.no_product) for f in files]
     valid = all(r.valid for r in results)
     if args.json:
-        obj = (results[0].to_json() if len(results) == 1 else
-               {"valid": valid, "files": [r.to_json() for r in results]})
+        docs = [_json(r) for r in results]
+        obj = docs[0] if len(docs) == 1 else {"valid": valid, "files": docs}
         print(json.dumps(obj, indent=2))
     else:
         print("\n".join(_text(r) for r in results))

@@ -7,11 +7,17 @@ and exits 1 with ``DIR/counterexample.yaml`` (replay with ``ltlreact
 simulate SPEC --events DIR/counterexample.yaml``) and its trace when a run
 fails. ``DIR/hypothesis`` is the example database: a rerun tries past failures
 first. Ctrl-C keeps the database and the finished results (exit 130).
+
+Exit codes (docs/cli.md): 0 no counterexample and every example concluded;
+1 a counterexample; 2 bad input; 3 some examples were inconclusive (no lasso
+within ``--steps``: raise it); 4 a worker failed; 130 interrupted. ``--json``
+prints the campaign summary (``DIR/summary.json``) as one object.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from ltlreact.errors import LtlreactError
@@ -43,6 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "throughput)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--out", required=True, help="campaign directory to write")
+    parser.add_argument("--json", action="store_true",
+                        help="print the campaign summary as one JSON object")
 
 
 def format_summary(s: dict[str, object]) -> str:
@@ -77,6 +85,10 @@ def run(args: argparse.Namespace) -> int:
     if bar:
         bar.close()
     s = result.summary()
+    if args.json:
+        print(json.dumps({**s, "out": str(args.out), "exit_code": result.exit_code},
+                         indent=2, default=list))
+        return result.exit_code
     print(format_summary(s))
     cex = result.counterexample
     if cex:
@@ -87,6 +99,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {cex['file']} and {cex['trace']}")
         print(f"replay: ltlreact simulate {args.spec} --events {cex['file']} --policy "
               f"{args.policy} --steps {args.steps} --out RUN")
+    elif result.inconclusive:
+        print(f"INCONCLUSIVE: {result.inconclusive} of {s['examples']} examples found no "
+              f"lasso within --steps {args.steps}, so no verdict covers them; raise --steps "
+              f"(the closed loop repeats once every group's plan has cycled); wrote "
+              f"{args.out}/summary.json")
     else:
-        print(f"no counterexample; wrote {args.out}/summary.json")
+        print(f"no counterexample; every example concluded; wrote {args.out}/summary.json")
     return result.exit_code

@@ -15,6 +15,7 @@ propositions and every robot's prefix (dashed) and suffix (solid).
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import sys
 from pathlib import Path
@@ -78,6 +79,70 @@ def parse_locations(text: str | None) -> dict[str, tuple[int, ...] | str]:
     return out
 
 
+def _closest(word: str, known: Any) -> str:
+    close = difflib.get_close_matches(word, list(known), n=3)
+    return f"did you mean {' or '.join(close)}? " if close else ""
+
+
+def check_sensors(spec: Any, values: dict[str, bool], source: Path) -> None:
+    """Raise unless every name of ``--sensors`` is a sensor of ``spec``."""
+    for name in values:
+        if name not in spec.sensors:
+            raise LtlreactError(f"--sensors: {name!r} is not a sensor of {source}",
+                                hint=_closest(name, spec.sensors)
+                                + f"sensors are: {', '.join(spec.sensors) or 'none'}")
+
+
+def located_sensors(spec: Any) -> set[str]:
+    """Return the sensors of ``spec`` that have a location (e.g. an intruder)."""
+    out = {n for n, s in spec.sensors.items() if s.location is not None}
+    out |= {n for n, e in spec.environment.items() if e.location is not None}
+    out |= {p.near_sensor for p in spec.propositions.values() if p.near_sensor}
+    return out
+
+
+def check_locations(spec: Any, locations: dict[str, tuple[int, ...] | str],
+                    source: Path) -> None:
+    """Raise unless each ``--locations`` entry names a located sensor and a workspace cell."""
+    from ltlreact.spec import geometry as geo
+
+    located = located_sensors(spec)
+    for name, cell in locations.items():
+        if name not in spec.sensors:
+            raise LtlreactError(f"--locations: {name!r} is not a sensor of {source}",
+                                hint=_closest(name, spec.sensors)
+                                + f"sensors are: {', '.join(spec.sensors) or 'none'}")
+        if name not in located:
+            raise LtlreactError(
+                f"--locations: sensor {name!r} of {source} has no location",
+                hint=(f"located sensors are: {', '.join(sorted(located))}" if located else
+                      "no sensor of this spec has a location (give one a `location` or a "
+                      "near_sensor proposition)"))
+        if not geo.is_cell(spec.workspace, cell):
+            shown = ",".join(map(str, cell)) if isinstance(cell, tuple) else cell
+            grid = spec.workspace.grid
+            where = (f"cells are 0..{grid.size[0] - 1} x 0..{grid.size[1] - 1}"
+                     if grid is not None and len(grid.size) == 2 else
+                     "give a cell (X,Y) of the grid" if grid is not None else
+                     "give a node of the graph")
+            raise LtlreactError(f"--locations: {name}={shown} is not in the workspace of "
+                                f"{source}", hint=where)
+
+
+def check_plottable(spec: Any, path: Path) -> None:
+    """Raise, before any planning, when ``--plot`` cannot draw ``spec`` to ``path``."""
+    grid = spec.workspace.grid
+    if grid is not None and len(grid.size) != 2:
+        raise LtlreactError("--plot draws 2-D grids and graphs, not 3-D workspaces",
+                            hint="drop --plot, or plan a 2-D projection of the workspace")
+    if path.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise LtlreactError(f"--plot {path}: unknown format {path.suffix or '(none)'!r}",
+                            hint="end the file name in .png, .svg or .pdf")
+    if not path.parent.is_dir():
+        raise LtlreactError(f"--plot {path}: the folder {path.parent} does not exist",
+                            hint="create it first, or write the plot elsewhere")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``plan``."""
     parser.add_argument("spec", type=Path, metavar="SPEC", help="the spec file (YAML)")
@@ -108,10 +173,10 @@ def _cells(path: tuple[Any, ...]) -> list[Any]:
     return [list(n) if isinstance(n, tuple) else n for n in path]
 
 
-def _group_json(names: tuple[str, ...], active: tuple[str, ...], formula: str,
+def _group_json(name: str, queries: tuple[str, ...], active: tuple[str, ...], formula: str,
                 robots: tuple[str, ...], p: Plan | None, error: str | None) -> dict[str, Any]:
-    out: dict[str, Any] = {"group": list(names), "active": list(active), "formula": formula,
-                           "robots": list(robots)}
+    out: dict[str, Any] = {"group": name, "queries": list(queries), "active": list(active),
+                           "formula": formula, "robots": list(robots)}
     if p is not None:
         out.update({
             "cost": {"prefix": p.cost_prefix, "suffix": p.cost_suffix},
@@ -119,18 +184,32 @@ def _group_json(names: tuple[str, ...], active: tuple[str, ...], formula: str,
             "suffix": {r: _cells(p.suffix[r]) for r in p.robots},
             "engine": p.engine, "objective": p.objective, "optimal": p.optimal,
             "gap": p.gap, "time_s": round(p.time_s, 6),
+            "unproven": _unproven(p),
         })
     if error is not None:
         out["error"] = error
     return out
 
 
+def _unproven(p: Plan) -> str | None:
+    """Return what is not proven optimal about ``p`` in words, or None when it is optimal."""
+    if p.optimal:
+        return None
+    if p.gap > 0:
+        return f"the objective value is at most {p.gap:g} above the optimum (proven bound)"
+    # gap 0: the objective's value (the suffix cost, or the weighted sum) is proven optimal;
+    # what is unproven is the tie-break on the prefix, whose only proven lower bound is 0
+    return (f"the {'suffix cost' if p.objective == 'suffix-then-prefix' else 'objective value'}"
+            f" is proven optimal; the prefix cost {p.cost_prefix} is the best found, not "
+            f"proven minimal (proven lower bound 0)")
+
+
 def _text(g: dict[str, Any]) -> str:
-    head = (f"group {{{', '.join(g['group'])}}}  active: {{{', '.join(g['active'])}}}  "
-            f"robots: {{{', '.join(g['robots'])}}}")
+    head = (f"{g['group']} {{{', '.join(g['queries'])}}}  active: {{{', '.join(g['active'])}}}"
+            f"  robots: {{{', '.join(g['robots'])}}}")
     lines = [head, f"  formula: {g['formula']}"]
     if "cost" in g:
-        opt = "optimal" if g["optimal"] else f"not proven optimal (gap {g['gap']:g})"
+        opt = "optimal" if g["optimal"] else f"not proven optimal: {g['unproven']}"
         lines.append(f"  cost: prefix {g['cost']['prefix']}, suffix {g['cost']['suffix']} "
                      f"({g['objective']}, {opt}, engine {g['engine']}, {g['time_s']:.3f} s)")
         for r in g["robots"]:
@@ -151,10 +230,11 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
 
     from ltlreact.workspace import proposition_cells
 
+    check_plottable(spec, path)
+    if spec.workspace.graph is not None:
+        _plot_graph(spec, ts, plans, path)
+        return
     grid = spec.workspace.grid
-    if grid is None or len(grid.size) != 2:
-        raise LtlreactError("--plot draws 2-D grid workspaces only",
-                            hint="drop --plot for graph or 3-D workspaces")
     w, h = grid.size
     fig, ax = plt.subplots(figsize=(max(6.0, w * 0.35), max(6.0, h * 0.35)))
     ax.set_xlim(-0.5, w - 0.5)
@@ -199,6 +279,57 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
     plt.close(fig)
 
 
+def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> None:
+    """Draw a roadmap workspace (a seeded layout), its propositions and the plans' walks."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import networkx as nx
+
+    from ltlreact.workspace import proposition_cells
+
+    g = spec.workspace.graph
+    graph = nx.Graph()
+    graph.add_nodes_from(g.nodes)
+    graph.add_edges_from((u, v) for u, v, _ in g.edges)
+    pos = nx.spring_layout(graph, seed=0)
+    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    nx.draw_networkx_edges(graph, pos, ax=ax, edge_color="0.8", width=1.0)
+    labelled = {c for cells in proposition_cells(spec).values() for c in cells}
+    nx.draw_networkx_nodes(graph, pos, ax=ax, node_size=220,
+                           node_color=["#ffe9a8" if n in labelled else "0.93" for n in graph])
+    names: dict[Any, list[str]] = {}
+    for name, cells in proposition_cells(spec).items():
+        for c in cells:
+            names.setdefault(c, []).append(name)
+    nx.draw_networkx_labels(graph, pos, ax=ax, font_size=7,
+                            labels={n: "\n".join([str(n), *names.get(n, [])]) for n in graph})
+    colours = plt.get_cmap("tab10")
+    k = 0
+    for p in plans:
+        for r in p.robots:
+            pre, suf = p.path_of(r)
+            col = colours(k % 10)
+            k += 1
+            start = ts[r].start
+            ax.plot(*pos[start], "o", color=col, markersize=11, fillstyle="none",
+                    markeredgewidth=2, zorder=4, label=f"{r} start")
+            if pre:
+                walk = [start, *pre, suf[0]] if pre[0] != start else [*pre, suf[0]]
+                ax.plot([pos[n][0] for n in walk], [pos[n][1] for n in walk], "--", color=col,
+                        linewidth=1.2, zorder=2)
+            loop = [*suf, suf[0]]
+            ax.plot([pos[n][0] for n in loop], [pos[n][1] for n in loop], "-", color=col,
+                    linewidth=2.2, alpha=0.8, zorder=3, label=f"{r} suffix")
+    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan every group; print text or JSON; return the exit code."""
     from ltlreact.grouping import create_groups
@@ -214,16 +345,17 @@ def run(args: argparse.Namespace) -> int:
     objective = Objective(args.objective, beta=args.beta)
     limits = Limits(max_states=args.max_states, time_limit_s=args.time_limit,
                     translate_timeout_s=args.translate_timeout)
+    check_sensors(spec, values, args.spec)
     locations = parse_locations(args.locations)
-    for name in locations:
-        if name not in spec.sensors:
-            raise LtlreactError(f"--locations: {name!r} is not a sensor of {args.spec}",
-                                hint=f"sensors are: {', '.join(spec.sensors)}")
+    check_locations(spec, locations, args.spec)
+    if args.plot is not None:
+        check_plottable(spec, args.plot)
     ts = transition_systems(spec, locations or None)
     results: list[dict[str, Any]] = []
     plans: list[Plan] = []
     failed = False
     for group in create_groups(spec):
+        name = f"omega{group.index + 1}"
         active = active_queries(spec, group, values)
         formula = reduced_spec(spec, group, values)
         robots = tuple(ts[r] for r in group.robots)
@@ -245,7 +377,8 @@ def run(args: argparse.Namespace) -> int:
             if isinstance(exc.best, Plan):
                 p = exc.best
                 plans.append(p)
-        results.append(_group_json(group.queries, active, formula, group.robots, p, error))
+        results.append(_group_json(name, group.queries, active, formula, group.robots, p,
+                                   error))
     if args.json:
         print(json.dumps(results, indent=2))
     else:
@@ -257,7 +390,6 @@ def run(args: argparse.Namespace) -> int:
     if failed:
         for g in results:
             if "error" in g:
-                print(f"ltlreact plan: group {{{', '.join(g['group'])}}}: {g['error']}",
-                      file=sys.stderr)
+                print(f"ltlreact plan: {g['group']}: {g['error']}", file=sys.stderr)
         return 1
     return 0

@@ -3,9 +3,14 @@
 With no SPEC it runs examples/surveillance/spec.yaml. The outputs go to
 ``--out`` (default ``runs/<spec name>-<YYYYmmdd-HHMMSS>/``): the run
 directory of ``simulate`` plus ``monitor.json`` (the independent monitor's
-report). Exit code 1 when Phi is violated or the monitor finds a robot-side
-safety violation (motion, collision, ...); findings about the events breaking
-the environment assumption are printed but do not fail. The job is a list
+report). Exit codes (docs/cli.md): 0 Phi satisfied and the robots safe; 1 an
+invalid spec, Phi violated or a robot-side safety violation (motion,
+collision, ...); 2 bad input; 3 inconclusive (no lasso within ``--steps``); 4
+an internal error. Findings about the events breaking the environment
+assumption are printed as the monitor prints them and do not fail. Failed
+plans are printed with their group, reason and what to try. ``--json``
+prints one object (spec, groups, the run's summary, the monitor's verdicts,
+outputs, exit code) instead of the text. The job is a list
 of stages (:data:`STAGES`), each a function of the shared :class:`Job`; a
 later stage (e.g. writing a report) is added by appending one function there.
 """
@@ -20,8 +25,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ltlreact.cli.simulate_cmd import add_loop_arguments, load_inputs, simulate_args
-from ltlreact.errors import LtlreactError
+from ltlreact.cli.common import DEFAULT_SPEC, default_spec, group_label, group_name
+from ltlreact.cli.simulate_cmd import (
+    add_loop_arguments,
+    failed_plans,
+    failure_lines,
+    load_inputs,
+    simulate_args,
+)
+from ltlreact.errors import InternalError, LtlreactError
 
 __all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC", "ENVIRONMENT_KINDS"]
 
@@ -31,8 +43,10 @@ HELP = "check a spec, simulate its bundled events, monitor the trace and summari
 #: but they do not make ``run`` fail.
 ENVIRONMENT_KINDS = frozenset({"environment", "location"})
 
-#: The spec ``ltlreact run`` uses without an argument.
-DEFAULT_SPEC = "examples/surveillance/spec.yaml"
+class InvalidSpec(LtlreactError):
+    """The spec given to ``run`` is not valid (the check stage's verdict, exit 1)."""
+
+    exit_code = 1
 
 
 @dataclass
@@ -47,6 +61,7 @@ class Job:
     report: Any = None
     lines: list[str] = field(default_factory=list)
     exit_code: int = 0
+    doc: dict[str, Any] = field(default_factory=dict)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -59,18 +74,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="event file or random[:RATE] instead of the bundled one")
     parser.add_argument("--route", choices=("both", "spot", "own"), default="both",
                         help="the monitor's verdict route (default both; they must agree)")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object instead of the text summary")
     add_loop_arguments(parser)
-
-
-def _default_spec() -> Path:
-    here = Path(DEFAULT_SPEC)
-    if here.exists():
-        return here
-    repo = Path(__file__).resolve().parents[2] / DEFAULT_SPEC
-    if repo.exists():
-        return repo
-    raise LtlreactError(f"the default spec {DEFAULT_SPEC} is not here",
-                        hint="pass a SPEC, or run from the repository's root")
 
 
 def stage_check(job: Job) -> None:
@@ -78,12 +84,19 @@ def stage_check(job: Job) -> None:
     from ltlreact.spec import check_file
 
     res = check_file(job.spec_path)
+    job.doc["spec"] = str(job.spec_path)
+    job.doc["valid"] = res.valid
     if not res.valid:
         for e in res.errors:
             job.lines.append(str(e))
-        raise LtlreactError(f"{job.spec_path} is not a valid spec ({len(res.errors)} errors)",
-                            hint=f"run `ltlreact check {job.spec_path}` for details")
-    groups = "; ".join("{" + ", ".join(g) + "}" for g in res.groups)
+        job.doc["errors"] = [str(e) for e in res.errors]
+        raise InvalidSpec(f"{job.spec_path} is not a valid spec ({len(res.errors)} errors)",
+                          hint=f"run `ltlreact check {job.spec_path}` for details")
+    job.doc["groups"] = [{"group": group_name(k), "queries": list(qs), "robots": list(rs)}
+                         for k, (qs, rs) in enumerate(zip(res.groups, res.group_robots,
+                                                          strict=True))]
+    groups = "; ".join(group_label(k, qs, rs) for k, (qs, rs)
+                       in enumerate(zip(res.groups, res.group_robots, strict=True)))
     job.lines.append(f"spec {job.spec_path}: valid; groups {groups}")
 
 
@@ -99,6 +112,9 @@ def stage_simulate(job: Job) -> None:
                      f"{s['plans']} plans ({s['plans_failed']} failed, {s['plans_cached']} "
                      f"cached), planning {s['planning_s']['total']:.3f} s total, "
                      f"max {s['planning_s']['max']:.3f} s")
+    job.lines.extend(failure_lines(job.result))
+    job.doc["simulation"] = s
+    job.doc["failed_plans"] = failed_plans(job.result)
     kinds = s["event_kinds"]
     notes = [f"{kinds[k]} {k}" for k in ("assumption-broken", "deadlock") if kinds.get(k)]
     if s["worker_losses"]:
@@ -113,9 +129,13 @@ def stage_monitor(job: Job) -> None:
     # existed sees ``monitors`` as a namespace package
     from ltlreact.sim import write_atomic
     from monitors.check import check_files
+    from monitors.errors import MonitorError
 
-    report = check_files(job.out / "trace.jsonl", job.spec_path,
-                                  route=job.args.route)
+    try:
+        report = check_files(job.out / "trace.jsonl", job.spec_path, route=job.args.route)
+    except MonitorError as exc:
+        err = (InternalError if exc.exit_code >= 3 else LtlreactError)
+        raise err(f"the monitor failed on {job.out / 'trace.jsonl'}: {exc}") from None
     job.report = report
     write_atomic(job.out / "monitor.json", json.dumps(report.as_dict(), indent=2) + "\n")
     robot_side = [v for v in report.safety if v.kind not in ENVIRONMENT_KINDS]
@@ -136,8 +156,16 @@ def stage_monitor(job: Job) -> None:
                 if r.get("answered") else "no answered activation")
         acts = f"{q.activations} activation" + ("" if q.activations == 1 else "s")
         job.lines.append(f"  {q.name}: {q.verdict} ({acts}, {resp})")
-    failed = report.verdict == "violated" or bool(robot_side)
-    job.exit_code = max(job.exit_code, 1 if failed else 0)
+    job.doc["monitor"] = report.as_dict()
+    if report.verdict == "violated" or robot_side:
+        code = 1
+    elif report.verdict == "inconclusive":
+        code = 3
+        job.lines.append(f"  inconclusive: no lasso within --steps {job.args.steps}; raise "
+                         "--steps so that the closed loop can repeat")
+    else:
+        code = 0
+    job.exit_code = code if job.exit_code == 0 else job.exit_code
 
 
 # -- report stage (owned by ltlreact/report/, docs/report.md) ---------------------------------
@@ -158,19 +186,31 @@ STAGES: list[Callable[[Job], None]] = [stage_check, stage_simulate, stage_monito
 
 def run(args: argparse.Namespace) -> int:
     """Run every stage; print the summary and where the outputs went."""
-    spec_path = Path(args.spec) if args.spec else _default_spec()
+    spec_path = Path(args.spec) if args.spec else default_spec()
     if args.out:
         out = Path(args.out)
     else:
         stem = spec_path.parent.name if spec_path.stem == "spec" else spec_path.stem
         out = Path("runs") / f"{stem}-{time.strftime('%Y%m%d-%H%M%S')}"
     job = Job(args=args, spec_path=spec_path, out=out)
+    want_json = bool(getattr(args, "json", False))
     try:
         for stage in STAGES:
             stage(job)
+    except LtlreactError as exc:
+        if not want_json:
+            raise
+        job.exit_code = exc.exit_code
+        job.doc["error"] = str(exc)
     finally:
-        print("\n".join(job.lines))
+        if not want_json:
+            print("\n".join(job.lines))
         job.lines.clear()
+    if want_json:
+        job.doc["out"] = str(out)
+        job.doc["exit_code"] = job.exit_code
+        print(json.dumps(job.doc, indent=2, default=list))
+        return job.exit_code
     print(f"outputs: {out}/ (trace.jsonl, planning.jsonl, events.jsonl, summary.json, "
           "monitor.json)")
     return job.exit_code

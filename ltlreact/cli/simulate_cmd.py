@@ -6,11 +6,17 @@ probability per step that a sensor at its normal value changes, default
 0.01; events stop at ``--random-last``, default half of ``--steps``).
 Without ``--events`` the spec's bundled event file (its ``events:`` key) is
 used, or no events at all.
+
+Exit codes (docs/cli.md): 0 the run was written and every plan was made; 1
+some plan failed or the dispatcher logged a fault (each is printed with its
+group, reason and what to try); 2 bad input. ``--json`` prints the run's
+summary (``summary.json``) plus ``out`` and ``failed_plans`` as one object.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -19,7 +25,7 @@ from ltlreact.errors import LtlreactError
 from ltlreact.manager import POLICIES
 
 __all__ = ["HELP", "add_arguments", "run", "add_loop_arguments", "load_inputs", "simulate_args",
-           "progress_line"]
+           "progress_line", "failed_plans", "failure_lines"]
 
 HELP = "simulate the closed loop (manager, dispatcher, robots, sensors) and write a trace"
 
@@ -51,6 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="event file, or random / random:RATE (default: the spec's "
                              "bundled event file)")
     parser.add_argument("--out", required=True, help="run directory to write")
+    parser.add_argument("--json", action="store_true",
+                        help="print the run's summary as one JSON object")
     add_loop_arguments(parser)
 
 
@@ -105,15 +113,67 @@ def simulate_args(args: argparse.Namespace, spec: Any, events: Any, rate: float 
     return result
 
 
+#: What to try when a plan fails, by the planning record's outcome.
+_ADVICE = {
+    "no-plan": "the active queries together have no run from the robots' cells; see why with "
+               "`ltlreact plan SPEC --sensors ...` for these sensor values, then relax or "
+               "split the queries",
+    "limit": "a planner bound stopped it; raise --time-limit or --translate-timeout of "
+             "`ltlreact plan`, or split the query into smaller ones",
+    "error": "the planner failed; rerun with --workers 0 to see the error in this process, "
+             "and report it",
+}
+
+
+def failed_plans(result: Any) -> list[dict[str, Any]]:
+    """Return one record per failed plan of ``result``: step, group, active, reason, advice."""
+    out = []
+    for p in result.planning:
+        kind = p.get("outcome")
+        if kind in ("planned", "idle", "worker-lost", None) or "group" not in p:
+            continue
+        message = str(p.get("message") or "")
+        out.append({"step": p.get("step"), "group": p["group"],
+                    "active": list(p.get("active", ())), "outcome": kind,
+                    "reason": message.splitlines()[0] if message else str(kind),
+                    "try": _ADVICE.get(str(kind), _ADVICE["error"])})
+    return out
+
+
+def failure_lines(result: Any, shown: int = 5) -> list[str]:
+    """Return terminal lines for the failed plans and dispatcher faults of ``result``."""
+    lines = []
+    fails = failed_plans(result)
+    for f in fails[:shown]:
+        lines.append(f"  plan failed at step {f['step']}: {f['group']} "
+                     f"{{{', '.join(f['active'])}}}: {f['outcome']}: {f['reason']}")
+        lines.append(f"    try: {f['try']}")
+    if len(fails) > shown:
+        lines.append(f"  ... and {len(fails) - shown} more failed plans (planning.jsonl)")
+    faults = [e for e in result.events if e.get("type") == "dispatcher-fault"]
+    for e in faults[:shown]:
+        lines.append(f"  dispatcher fault at step {e.get('step')}: {e.get('message', e)}")
+    if len(faults) > shown:
+        lines.append(f"  ... and {len(faults) - shown} more dispatcher faults (events.jsonl)")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
-    """Simulate and write the run directory; return 0."""
+    """Simulate and write the run directory; return 1 when a plan failed, else 0."""
     spec, events, rate = load_inputs(args.spec, args.events)
     result = simulate_args(args, spec, events, rate)
     out = result.write(args.out)
     s = result.summary()
+    failed = bool(s["plans_failed"] or s.get("dispatcher_faults"))
+    if args.json:
+        print(json.dumps({**s, "out": str(out), "failed_plans": failed_plans(result),
+                          "exit_code": int(failed)}, indent=2, default=list))
+        return int(failed)
     end = (f"lasso from step {s['loop_start']}" if s["lasso"]
            else "no repetition within the horizon (finite trace)")
     print(f"{s['steps']} steps ({end}), {s['plans']} plans ({s['plans_failed']} failed), "
           f"policy {s['policy']}")
+    for line in failure_lines(result):
+        print(line)
     print(f"wrote {out / 'trace.jsonl'}, planning.jsonl, events.jsonl, summary.json")
-    return 0
+    return int(failed)

@@ -36,7 +36,7 @@ from typing import Any
 import yaml
 
 from ltlreact import children
-from ltlreact.errors import LtlreactError
+from ltlreact.errors import InternalError, LtlreactError
 from ltlreact.sim import Schedule, simulate, write_atomic
 
 __all__ = ["FuzzConfig", "Judgement", "CampaignResult", "judge", "run_campaign",
@@ -144,9 +144,23 @@ class CampaignResult:
     workers: list[dict[str, Any]] = field(default_factory=list)
 
     @property
+    def inconclusive(self) -> int:
+        """Return how many examples ended without a verdict (no lasso within the horizon)."""
+        return int(self.verdicts.get("inconclusive", 0))
+
+    @property
     def exit_code(self) -> int:
-        """Return 1 when a counterexample was found, 130 when interrupted, else 0."""
-        return 1 if self.counterexample else (130 if self.interrupted else 0)
+        """Return the exit code of docs/cli.md.
+
+        1 when a counterexample was found, 130 when interrupted, 3 when some
+        example did not conclude (a campaign that cannot conclude proves
+        nothing about those examples), else 0.
+        """
+        if self.counterexample:
+            return 1
+        if self.interrupted:
+            return 130
+        return 3 if self.inconclusive else 0
 
     def summary(self) -> dict[str, Any]:
         """Return the campaign summary (``DIR/summary.json``)."""
@@ -369,8 +383,9 @@ def run_campaign(config: FuzzConfig, *, progress: Callable[[dict[str, Any]], Non
                     p.terminate()
                     p.join()
         if errors and not interrupted:
-            raise LtlreactError("fuzz worker failed: " + "; ".join(errors),
-                                hint="rerun with --jobs 1 to see the error in this process")
+            raise InternalError("fuzz worker failed: " + "; ".join(errors),
+                                hint="rerun with --jobs 1 to see the error in this process, "
+                                     "and report it")
     result = _collect(config, sorted(outcomes, key=lambda o: o["worker"]),
                       time.perf_counter() - t0, interrupted)
     write_atomic(out / "summary.json", json.dumps(result.summary(), indent=2, default=list)
