@@ -172,14 +172,17 @@ def _gf_plan(robots: tuple[RobotTS, ...], conj: tuple[frozenset[str], ...],
     stats = {"method": "gf-cover", "gf_case": sol.case, "conjuncts": len(conj),
              "prefix_optimal": int(sol.prefix_optimal), "lower_bound": float(cost_suf),
              "search_s": time.monotonic() - t0}
-    if not sol.prefix_optimal:
+    # a prefix of cost 0 meets its only proven lower bound (0): it is optimal
+    prefix_optimal = bool(sol.prefix_optimal) or cost_pre == 0
+    if not prefix_optimal:
+        stats["prefix_lower_bound"] = 0
         stats["note"] = ("suffix cost proven optimal; the prefix is the best found "
-                         "(stay-paid robots with slack)")
+                         "(stay-paid robots with slack), proven lower bound 0")
     return Plan.build(robots=[r.name for r in robots],
                       prefix={r.name: p for r, p in zip(robots, sol.prefix, strict=True)},
                       suffix={r.name: s for r, s in zip(robots, sol.suffix, strict=True)},
                       cost_prefix=cost_pre, cost_suffix=cost_suf, objective=objective.kind,
-                      engine=ENGINE, optimal=sol.prefix_optimal, gap=0.0,
+                      engine=ENGINE, optimal=prefix_optimal, gap=0.0,
                       time_s=time.monotonic() - t0, stats=stats, beta=objective.beta)
 
 
@@ -198,13 +201,17 @@ def _keys_plan(robots: tuple[RobotTS, ...], buchi: Buchi, objective: Objective,
         "method": "keys", "abstract_states": sol.abstract_states,
         "abstract_edges": sol.abstract_edges, "prefix_optimal": int(sol.prefix_optimal),
         "lower_bound": float(cost_suf), "search_s": time.monotonic() - t0}
-    if not sol.prefix_optimal:
-        stats["note"] = "suffix cost proven optimal; the prefix is the best entry found"
+    # a prefix of cost 0 meets its only proven lower bound (0): it is optimal
+    prefix_optimal = bool(sol.prefix_optimal) or cost_pre == 0
+    if not prefix_optimal:
+        stats["prefix_lower_bound"] = 0
+        stats["note"] = ("suffix cost proven optimal; the prefix is the best entry found, "
+                         "proven lower bound 0")
     return Plan.build(robots=[r.name for r in robots],
                       prefix={r.name: p for r, p in zip(robots, sol.prefix, strict=True)},
                       suffix={r.name: s for r, s in zip(robots, sol.suffix, strict=True)},
                       cost_prefix=cost_pre, cost_suffix=cost_suf, objective=objective.kind,
-                      engine=ENGINE, optimal=sol.prefix_optimal, gap=0.0,
+                      engine=ENGINE, optimal=prefix_optimal, gap=0.0,
                       time_s=time.monotonic() - t0, stats=stats, beta=objective.beta)
 
 
