@@ -50,7 +50,7 @@ from monitors.errors import MonitorError
 from monitors.lasso import Word
 from monitors.ltl import Formula, to_spot
 
-__all__ = ["available", "spot_version", "compress", "satisfies", "is_valid",
+__all__ = ["available", "require", "spot_version", "compress", "satisfies", "is_valid",
            "is_unsatisfiable"]
 
 try:  # pragma: no cover - exercised by the environment
@@ -74,7 +74,8 @@ def spot_version() -> str | None:
     return str(spot.version()) if spot is not None else None
 
 
-def _require() -> None:
+def require() -> None:
+    """Raise :class:`MonitorError` (exit 2, with the fix) when Spot does not import."""
     if spot is None:
         raise MonitorError(f"Spot's Python bindings are not installed ({_SPOT_ERROR})",
                            hint="install spottl, or run with --route own")
@@ -82,7 +83,7 @@ def _require() -> None:
 
 @functools.lru_cache(maxsize=256)
 def _formula(text: str) -> Any:
-    _require()
+    require()
     return spot.formula(text)
 
 
@@ -189,7 +190,7 @@ def satisfies(f: Formula, word: Word, *, memo: dict[Formula, bool] | None = None
     ``memo`` keeps the verdicts found on this ``word`` (pass the same dict for
     the same word only), so Phi after its queries costs nothing.
     """
-    _require()
+    require()
     if word.loop_start is None:
         raise MonitorError("Spot's route needs a lasso word")
     if memo is not None and f in memo:
@@ -237,13 +238,18 @@ def _satisfies_one(f: Formula, word: Word) -> bool:
 
 def is_valid(f: Formula) -> bool:
     """Return whether every infinite word satisfies ``f`` (a conjunction: every conjunct)."""
-    _require()
+    require()
     if f.op == "and":
         return all(is_valid(g) for g in f.args)
     return bool(_negated_automaton(f).is_empty())
 
 
 def is_unsatisfiable(f: Formula) -> bool:
-    """Return whether no infinite word satisfies ``f``."""
-    _require()
+    """Return whether no infinite word satisfies ``f`` (translated once per formula)."""
+    require()
+    return _unsatisfiable(f)
+
+
+@functools.lru_cache(maxsize=512)
+def _unsatisfiable(f: Formula) -> bool:
     return bool(spot.translate(_formula(to_spot(f))).is_empty())
