@@ -4,10 +4,19 @@ On a lasso trace every query ``Phi_i`` and ``Phi`` itself get an exact
 verdict from route (b), :mod:`monitors.lasso`, and from route (a),
 :mod:`monitors.spot_route`; the two must agree, or
 :class:`~monitors.errors.RouteDisagreement` is raised with the formula and the
-trace. On a finite trace the verdict is the three-valued (LTL3) one: Phi is
-prefix-independent (``G(psi -> F(phi W !psi))`` is ``FG psi -> FG phi``), so
-a finite prefix decides it only when Phi is valid (satisfied) or
-unsatisfiable (violated); otherwise it is ``inconclusive``.
+trace. On a finite trace the verdict is the three-valued (LTL3) one
+(:mod:`monitors.finite`): Phi is prefix-independent (``G(psi -> F(phi W
+!psi))`` is ``FG psi -> FG phi``), so a finite prefix decides it only when Phi
+is valid (satisfied) or unsatisfiable (violated, even when every query alone
+is satisfiable); otherwise it is ``inconclusive``. Satisfiability is decided
+on the same routes: Spot, the own tableau (:mod:`monitors.tableau`), or both,
+which must agree.
+
+The safety monitors' findings are split: :attr:`Report.safety` holds the
+robots' faults (start, cell, move, collision, swap), :attr:`Report.environment`
+the steps where the events break the environment's own assumption
+(``environment``, ``location``); those are not robot faults and do not change
+:attr:`Report.exit_code`.
 
 The response time of an activation (``psi_i`` true at ``t``, false at ``t-1``
 or ``t = 0``) is the least ``j - t``, ``j >= t``, with ``phi_i W !psi_i``
@@ -26,12 +35,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from monitors import spot_route
+from monitors import finite, spot_route
 from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
 from monitors.labels import label_word
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
-from monitors.safety import Violation, check_safety
+from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety
 from monitors.spec import Query, Spec, load_spec
 from monitors.trace import Trace, read_trace
 
@@ -64,7 +73,14 @@ class QueryResult:
 
 @dataclass(frozen=True)
 class Report:
-    """Everything the monitor found on one trace."""
+    """Everything the monitor found on one trace.
+
+    ``safety`` holds the robots' faults only (kinds ``start``, ``cell``,
+    ``move``, ``collision``, ``swap``); ``environment`` holds the events'
+    breaks of the environment's own assumption (kinds ``environment`` and
+    ``location``, :data:`monitors.safety.ENVIRONMENT_KINDS`), which are not
+    robot faults. ``explanation`` says why Phi is violated on a finite trace.
+    """
 
     trace: str
     spec: str
@@ -75,20 +91,31 @@ class Report:
     queries: tuple[QueryResult, ...]
     safety: tuple[Violation, ...]
     warnings: tuple[str, ...] = field(default=())
+    environment: tuple[Violation, ...] = field(default=())
+    explanation: str | None = None
 
     @property
     def exit_code(self) -> int:
-        """Return 1 when Phi is violated or a safety monitor fired, else 0."""
-        return 1 if self.verdict == "violated" or self.safety else 0
+        """Return the exit code of docs/cli.md.
+
+        1 when Phi is violated or a robot-side safety monitor fired, else 3
+        when the verdict is inconclusive (a finite trace), else 0. Environment
+        findings never change it.
+        """
+        if self.verdict == "violated" or self.safety:
+            return 1
+        return 3 if self.verdict == "inconclusive" else 0
 
     def as_dict(self) -> dict[str, Any]:
         """Return the report as JSON-ready data (the ``--json`` output)."""
         return {"verdict": self.verdict, "trace": self.trace, "spec": self.spec,
                 "steps": self.steps, "loop_start": self.loop_start,
-                "routes": list(self.routes),
+                "routes": list(self.routes), "explanation": self.explanation,
                 "queries": {q.name: q.as_dict() for q in self.queries},
                 "safety": [v.as_dict() for v in self.safety],
-                "safety_ok": not self.safety, "warnings": list(self.warnings)}
+                "safety_ok": not self.safety,
+                "environment": [v.as_dict() for v in self.environment],
+                "exit_code": self.exit_code, "warnings": list(self.warnings)}
 
 
 def check_files(trace_path: str | Path, spec_path: str | Path, *, route: str = "both",
@@ -115,28 +142,20 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
         raise MonitorError(f"unknown route {route!r}", hint=f"use one of {', '.join(ROUTES)}")
     word = label_word(spec, trace)
     lasso = trace.loop_start is not None
-    routes: tuple[str, ...] = ("own",)
-    use_spot = route in ("both", "spot") or not lasso
-    if use_spot and not spot_route.available():
-        if route != "both" and lasso:
-            spot_route.satisfies(spec.phi, word)  # raises the "Spot missing" error
-        use_spot = False
+    routes = {"both": ("spot", "own"), "spot": ("spot",), "own": ("own",)}[route]
+    if "spot" in routes and not spot_route.available():
+        if route == "spot":
+            spot_route.require()  # raises the "Spot missing" error
+        routes = ("own",)
         warnings = warnings + ("Spot is not installed: verdicts from the own evaluator only",)
-    if lasso:
-        routes = {"both": ("spot", "own"), "spot": ("spot",), "own": ("own",)}[route]
-        if not use_spot:
-            routes = ("own",)
     values = evaluate(spec.phi, word)
-    memo: dict[Formula, bool] = {}  # Spot's verdicts on this word: Phi reuses its queries'
     results = []
-    for q in spec.queries:
-        f = q.formula
-        if lasso:
-            verdict = _lasso_verdict(f, word, values, routes, trace, memo)
-        else:
-            verdict = _ltl3(f, use_spot)
-        results.append(_query_result(q, verdict, word, values, trace))
+    why: str | None = None
     if lasso:
+        memo: dict[Formula, bool] = {}  # Spot's verdicts on this word: Phi reuses its queries'
+        for q in spec.queries:
+            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo)
+            results.append(_query_result(q, verdict, word, values, trace))
         phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace, memo)
         mine = all(r.verdict == "satisfied" for r in results)
         if (phi_verdict == "satisfied") != mine:
@@ -144,12 +163,19 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
                 f"the verdict of Phi ({phi_verdict}) is not the conjunction of the query "
                 f"verdicts; formula {to_spot(spec.phi)}", file=trace.path)
     else:
-        vs = {r.verdict for r in results}
-        phi_verdict = ("violated" if "violated" in vs else
-                       "inconclusive" if "inconclusive" in vs else "satisfied")
+        decider = finite.Decider(routes, trace.path)
+        found = [finite.query_verdict(q, decider) for q in spec.queries]
+        for q, (verdict, reason) in zip(spec.queries, found, strict=True):
+            results.append(_query_result(q, verdict, word, values, trace, reason))
+        phi_verdict, why = finite.phi_verdict(spec.queries, [v for v, _ in found], decider)
+        warnings = warnings + tuple(w for w in decider.warnings if w not in warnings)
+    findings = check_safety(spec, trace)
     return Report(trace=trace.path, spec=spec.path, steps=trace.n, loop_start=trace.loop_start,
                   verdict=phi_verdict, routes=routes, queries=tuple(results),
-                  safety=tuple(check_safety(spec, trace)), warnings=warnings)
+                  safety=tuple(v for v in findings if v.kind not in ENVIRONMENT_KINDS),
+                  warnings=warnings,
+                  environment=tuple(v for v in findings if v.kind in ENVIRONMENT_KINDS),
+                  explanation=why)
 
 
 def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.bool_]],
@@ -168,17 +194,9 @@ def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.b
     return "satisfied" if own else "violated"
 
 
-def _ltl3(f: Formula, use_spot: bool) -> str:
-    if use_spot:
-        if spot_route.is_valid(f):
-            return "satisfied"
-        if spot_route.is_unsatisfiable(f):
-            return "violated"
-    return "inconclusive"
-
-
 def _query_result(q: Query, verdict: str, word: Word,
-                  values: Mapping[Formula, NDArray[np.bool_]], trace: Trace) -> QueryResult:
+                  values: Mapping[Formula, NDArray[np.bool_]], trace: Trace,
+                  explanation: str | None = None) -> QueryResult:
     psi = values[q.psi]
     weak = q.formula.args[0].args[1].args[0]  # phi W !psi
     act = psi.copy()
@@ -199,7 +217,6 @@ def _query_result(q: Query, verdict: str, word: Word,
         "unanswered": [int(t) for t in starts[~answered][:_MAX_LISTED]],
         "unanswered_count": int((~answered).sum()),
     }
-    explanation = None
     env: tuple[Mapping[str, bool], ...] = ()
     if verdict == "violated" and word.loop_start is not None:
         k = word.loop_start

@@ -1,20 +1,25 @@
 """The monitor's command line: ``python -m monitors TRACE --spec SPEC [--json]``.
 
-Exit codes: 0 satisfied (or inconclusive, printed as such), 1 violated or a
-safety violation, 2 a malformed trace or spec (with the line at fault), 3 an
-internal error (the two routes disagree).
+Exit codes (docs/cli.md): 0 satisfied; 1 violated or a robot-side safety
+violation; 2 a malformed trace or spec (with the line at fault); 3
+inconclusive (a finite trace); 4 an internal error (the two routes disagree).
+Environment findings (the events break the environment's own assumption) are
+listed but do not change the code. A closed stdout (``... | head -1``) ends
+the command quietly with code 0.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from typing import TextIO
 
 from monitors.check import ROUTES, Report, check_files
-from monitors.errors import MonitorError
+from monitors.errors import MonitorError, RouteDisagreement
+from monitors.safety import Violation
 
 __all__ = ["add_arguments", "run", "main", "render", "HELP"]
 
@@ -46,6 +51,8 @@ def render(report: Report) -> str:
         word += (" (a finite trace cannot decide Phi, a pure liveness property: add a lasso "
                  "record to get satisfied or violated)")
     lines.append(f"Phi: {word}  [routes: {', '.join(report.routes)}]")
+    if report.explanation:
+        lines.append(f"  why: {report.explanation}")
     for q in report.queries:
         r = q.response
         stats = (f"response min {r['min']} median {r['median']} max {r['max']}"
@@ -57,17 +64,25 @@ def render(report: Report) -> str:
             for env in q.loop_environment[:5]:
                 shown = ", ".join(f"{k}={'T' if v else 'F'}" for k, v in env.items())
                 lines.append(f"    environment on the loop: {shown}")
-    if report.safety:
-        lines.append(f"safety: {len(report.safety)} violation(s)")
-        for v in report.safety[:_SHOWN]:
-            lines.append(f"  step {v.step}: {v.kind}: {v.message}")
-        if len(report.safety) > _SHOWN:
-            lines.append(f"  ... and {len(report.safety) - _SHOWN} more (see --json)")
-    else:
-        lines.append("safety: ok (motion, collisions, environment model)")
+    lines += _findings("safety", "violation(s)", report.safety,
+                       "ok (start, cells, moves, collisions of the robots)")
+    lines += _findings("environment", "assumption break(s) (not robot faults; Theorem III.3 "
+                       "says nothing about the steps after one)", report.environment,
+                       "ok (the events keep the environment model)")
     for w in report.warnings:
         lines.append(f"warning: {w}")
     return "\n".join(lines)
+
+
+def _findings(title: str, what: str, found: tuple[Violation, ...], ok: str) -> list[str]:
+    if not found:
+        return [f"{title}: {ok}"]
+    lines = [f"{title}: {len(found)} {what}"]
+    for v in found[:_SHOWN]:
+        lines.append(f"  step {v.step}: {v.kind}: {v.message}")
+    if len(found) > _SHOWN:
+        lines.append(f"  ... and {len(found) - _SHOWN} more (see --json)")
+    return lines
 
 
 def run(args: argparse.Namespace, out: TextIO | None = None,
@@ -79,14 +94,30 @@ def run(args: argparse.Namespace, out: TextIO | None = None,
         report = check_files(args.trace, args.spec, route=args.route,
                              hash_check=args.hash_check)
     except MonitorError as exc:
-        label = "INTERNAL ERROR" if exc.exit_code == 3 else "error"
+        label = "INTERNAL ERROR" if isinstance(exc, RouteDisagreement) else "error"
         print(f"monitor: {label}: {exc}", file=err)
         return exc.exit_code
-    if args.json:
-        print(json.dumps(report.as_dict(), indent=2), file=out)
-    else:
-        print(render(report), file=out)
+    text = json.dumps(report.as_dict(), indent=2) if args.json else render(report)
+    try:
+        print(text, file=out)
+        out.flush()
+    except BrokenPipeError:  # the reader went away (``| head -1``): what it read is enough
+        _silence(out)
+        return 0
     return report.exit_code
+
+
+def _silence(out: TextIO) -> None:
+    """Point ``out``'s descriptor at /dev/null, so the interpreter's last flush cannot fail."""
+    try:
+        fd = out.fileno()
+    except (OSError, ValueError):  # a stream without a descriptor (tests, StringIO)
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -83,5 +83,5 @@ class RouteDisagreement(MonitorError):
     message) to the ltlreact developers. Neither verdict can be trusted.
     """
 
-    exit_code = 3
+    exit_code = 4  # docs/cli.md: 4 internal error (3 is an inconclusive verdict)
     hint = "this is a bug of the monitor: please report it with the trace and spec"

@@ -32,7 +32,13 @@ from monitors.spec import Cell, Spec
 from monitors.trace import Trace
 
 __all__ = ["Violation", "check_safety", "check_motion", "check_collisions",
-           "check_environment"]
+           "check_environment", "ENVIRONMENT_KINDS", "ROBOT_KINDS"]
+
+#: Kinds of the robots' faults: :attr:`monitors.check.Report.safety`, exit code 1.
+ROBOT_KINDS = frozenset({"start", "cell", "move", "collision", "swap"})
+#: Kinds of the events' breaks of the environment's own assumption (docs/monitor.md):
+#: :attr:`monitors.check.Report.environment`, not a robot fault, no effect on the exit code.
+ENVIRONMENT_KINDS = frozenset({"environment", "location"})
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from monitors.check import check, check_files
-from monitors.cli import main
+from monitors.cli import main, render
 from monitors.spec import Cell, Spec, load_spec
 from monitors.trace import parse_trace
 from monitors.tracefile import align_lasso, shortest_path, trace_lines, write_trace
@@ -99,9 +99,19 @@ def test_battery_back_without_charging_breaks_the_environment_model(surv: Spec) 
     sensors = [NORMAL] * len(robots)
     sensors[k + 2] = dict(NORMAL, b1=False)  # b1 drops and comes back at once
     rep = check(surv, parse_trace(lines_for(surv, robots, k, sensors), surv))
-    env = [v for v in rep.safety if v.kind == "environment"]
-    assert env and env[0].sensor == "b1" and env[0].step == k + 3
-    assert rep.exit_code == 1
+    env = list(rep.environment)
+    assert env and env[0].kind == "environment" and env[0].sensor == "b1"
+    assert env[0].step == k + 3
+    # an environment finding is not a robot fault (docs/cli.md): no robot-side safety
+    # violation, and the exit code is the verdict's
+    assert rep.safety == () and rep.verdict == "satisfied" and rep.exit_code == 0
+    data = rep.as_dict()
+    assert data["safety"] == [] and data["safety_ok"] is True
+    assert [(v["kind"], v["sensor"], v["step"]) for v in data["environment"]] == [
+        ("environment", "b1", k + 3)]
+    text = render(rep)
+    assert "safety: ok" in text and "environment: 1 assumption break(s)" in text
+    assert f"step {k + 3}: environment: sensor b1" in text
 
 
 def test_charging_response_allows_the_return(surv: Spec) -> None:
@@ -111,10 +121,11 @@ def test_charging_response_allows_the_return(surv: Spec) -> None:
     for i in (1, 2, 3):  # b1 drops at step 1, r1 charges at steps 1-3, b1 back at 4
         sensors[i] = dict(NORMAL, b1=False)
     rep = check(surv, parse_trace(lines_for(surv, robots, k, sensors), surv))
-    assert [v for v in rep.safety if v.kind == "environment"] == []
+    assert rep.environment == () and rep.safety == ()
     sensors[3] = NORMAL  # back after 2 charging steps: too early
     rep = check(surv, parse_trace(lines_for(surv, robots, k, sensors), surv))
-    assert [(v.sensor, v.step) for v in rep.safety if v.kind == "environment"] == [("b1", 3)]
+    assert [(v.sensor, v.step) for v in rep.environment] == [("b1", 3)]
+    assert rep.safety == ()
 
 
 def test_collision_swap_and_illegal_moves(surv: Spec) -> None:
@@ -154,8 +165,9 @@ def test_intruder_location_rules(surv: Spec) -> None:
     locs[3] = {"intrusion": (5, 5)}  # appears in the middle: not an entry
     locs[4] = {"intrusion": (9, 9)}  # jumps
     rep = check(surv, parse_trace(lines_for(surv, robots, k, None, locs), surv))
-    found = {(v.kind, v.step) for v in rep.safety}
+    found = {(v.kind, v.step) for v in rep.environment}
     assert ("location", 3) in found and ("location", 4) in found
+    assert rep.safety == ()
 
 
 def test_follow_is_adjacent_to_the_intruder(surv: Spec) -> None:
@@ -176,12 +188,13 @@ def test_follow_is_adjacent_to_the_intruder(surv: Spec) -> None:
 def test_finite_trace_is_inconclusive(surv: Spec, tmp_path: Path) -> None:
     robots, k = surveillance_patrol(surv, ["p2", "p3", "p4"])
     rep = check(surv, parse_trace(lines_for(surv, robots, None), surv))
-    assert rep.verdict == "inconclusive" and rep.exit_code == 0
+    assert rep.verdict == "inconclusive" and rep.exit_code == 3  # docs/cli.md
     assert all(q.verdict == "inconclusive" for q in rep.queries)
+    assert rep.routes == ("spot", "own") and rep.explanation is None
     path = tmp_path / "t.jsonl"
     write_trace(path, lines_for(surv, robots, None))
     code = main([str(path), "--spec", str(SURV)])
-    assert code == 0
+    assert code == 3
 
 
 def warehouse_lasso(spec: Spec, stay_twice: bool) -> tuple[list[dict[str, Cell]], int]:

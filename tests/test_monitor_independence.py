@@ -30,7 +30,8 @@ def _imports(path: Path) -> set[str]:
 def test_every_module_is_scanned() -> None:
     files = sorted(ROOT.glob("*.py"))
     assert {p.name for p in files} >= {"__init__.py", "__main__.py", "lasso.py", "spot_route.py",
-                                       "spec.py", "trace.py", "check.py", "safety.py"}
+                                       "spec.py", "trace.py", "check.py", "safety.py",
+                                       "finite.py", "tableau.py"}
 
 
 def test_no_module_imports_ltlreact() -> None:
