@@ -17,10 +17,12 @@ def test_simulate_writes_a_monitorable_run(tmp_path, capsys) -> None:
                  "--steps", "300", "--workers", "0", "--out", str(out)]) == 0
     assert "steps" in capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["seed"] == 5 and summary["steps"] <= 300
+    # past --steps 300 only to close the lasso, which the plans say happens within --max-steps
+    assert summary["seed"] == 5 and (summary["steps"] <= 300 or summary["lasso"])
+    assert summary["lasso"]
     from monitors.check import check_files
     report = check_files(out / "trace.jsonl", SURV, route="own")
-    assert report.verdict in ("satisfied", "inconclusive")
+    assert report.verdict == "satisfied"
     assert not [v for v in report.safety if v.kind not in ("environment", "location")]
 
 

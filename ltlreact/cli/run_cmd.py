@@ -161,8 +161,11 @@ def stage_monitor(job: Job) -> None:
         code = 1
     elif report.verdict == "inconclusive":
         code = 3
-        job.lines.append(f"  inconclusive: no lasso within --steps {job.args.steps}; raise "
-                         "--steps so that the closed loop can repeat")
+        need = job.result.extra.get("horizon_needed") if job.result is not None else None
+        job.lines.append(
+            f"  inconclusive: no lasso within {job.result.summary()['steps']} steps; "
+            + (f"the plans repeat together only after about {need} steps: raise --max-steps"
+               if need else "the closed loop had not settled: raise --steps"))
     else:
         code = 0
     job.exit_code = code if job.exit_code == 0 else job.exit_code

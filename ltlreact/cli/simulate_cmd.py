@@ -38,8 +38,12 @@ def add_loop_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of a random schedule "
                         "(default 0)")
     parser.add_argument("--steps", type=int, default=2000,
-                        help="horizon: stop after this many steps without a lasso "
-                             "(default 2000)")
+                        help="horizon: stop after this many steps without a lasso, unless "
+                             "the plans say the loop closes within --max-steps (default 2000)")
+    parser.add_argument("--max-steps", type=int, default=200_000,
+                        help="how far the horizon may grow to close the lasso: the last "
+                             "event's step plus the least common multiple of the groups' "
+                             "suffix lengths (default 200000)")
     parser.add_argument("--engine", choices=("exact", "fast"), default=None,
                         help="planner engine (default fast when installed)")
     parser.add_argument("--workers", type=int, default=2,
@@ -103,11 +107,14 @@ def simulate_args(args: argparse.Namespace, spec: Any, events: Any, rate: float 
 
     if args.workers < 0:
         raise LtlreactError(f"--workers {args.workers} is invalid", hint="pass 0 or more")
+    if args.steps < 1:
+        raise LtlreactError(f"--steps {args.steps} is invalid", hint="pass 1 or more")
+    max_steps = max(args.max_steps, args.steps)
     show = progress_line("simulate")
     result = simulate(spec, events, policy=args.policy, seed=args.seed, steps=args.steps,
                       engine=args.engine, workers=args.workers, plan_latency=args.plan_latency,
                       random_rate=rate if rate is not None else 0.01,
-                      random_last=args.random_last, progress=show)
+                      random_last=args.random_last, progress=show, max_steps=max_steps)
     if show is not None:
         print(file=sys.stderr)
     return result

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 import os
 import platform
 import time
@@ -159,7 +160,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
              random_last: int | None = None,
              progress: Callable[[int, int], None] | None = None,
              deadlock_after: int = 8, kill_worker_at: int | None = None,
-             detect_lasso: bool = True) -> RunResult:
+             detect_lasso: bool = True, max_steps: int | None = None) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
@@ -171,9 +172,22 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     shared between runs if given); ``workers >= 1`` plans in that many worker
     processes. ``kill_worker_at`` kills the first worker at that step (fault
     injection). ``detect_lasso=False`` runs all ``steps`` (to test lassos).
+
+    ``max_steps`` (at least ``steps``) lets the horizon grow from the plans:
+    after the last event the joint state repeats once every group has run
+    its suffix a whole number of times, i.e. within the least common
+    multiple of the suffix lengths in use. While that bound (plus the
+    longest suffix and the deadlock window, for groups still finishing a
+    loop) stays within ``max_steps``, the run goes on past ``steps`` until
+    the lasso closes; ``extra["horizon_needed"]`` records the bound of a run
+    that stopped without a lasso.
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise LtlreactError(f"steps={steps!r} is invalid", hint="pass an integer >= 1")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
+                                  or max_steps < steps):
+        raise LtlreactError(f"max_steps={max_steps!r} is invalid",
+                            hint=f"pass an integer >= steps ({steps})")
     problem = _problem(spec)
     engine = engine or default_engine()
     schedule: RandomSchedule | None = None
@@ -220,8 +234,22 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     loop_start: int | None = None
     t0 = time.perf_counter()
     n_disp_log = 0
+    limit = steps
+    needed: int | None = None
+    cycles: tuple[int, ...] = ()
     try:
-        for t in range(steps):
+        t = -1
+        while t + 1 < limit:
+            t += 1
+            if detect_lasso and max_steps is not None and t > last_event:
+                lengths = _suffix_lengths(dispatcher) + (
+                    (periodic.repeat[1],) if periodic.repeat is not None else ())
+                if lengths != cycles:
+                    cycles = lengths
+                    needed = t + math.lcm(*lengths) + max(lengths) + deadlock_after + 1 \
+                        if lengths else None
+                    if needed is not None and limit < needed <= max_steps:
+                        limit = needed
             if detect_lasso and t > last_event:
                 key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot(),
                        periodic.phase(t))
@@ -252,15 +280,26 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
                     env.log.append({"step": t, **rec})
                 n_disp_log = len(dispatcher.log)
             if progress is not None:
-                progress(t + 1, steps)
+                progress(t + 1, limit)
     finally:
         backend.close()
     wall = time.perf_counter() - t0
-    extra = {"repeat": list(periodic.repeat)} if periodic.repeat is not None else {}
+    extra: dict[str, Any] = {"repeat": list(periodic.repeat)} if periodic.repeat is not None \
+        else {}
+    if max_steps is not None:
+        extra["max_steps"] = max_steps
+        if loop_start is None and needed is not None:
+            extra["horizon_needed"] = needed
     return RunResult(problem=problem, policy=policy, seed=seed, steps=steps,
                      plan_latency=plan_latency, engine=engine, header=header, trace=trace,
                      loop_start=loop_start, planning=manager.planning_log, events=env.log,
                      wall_s=wall, last_event_step=last_event, extra=extra)
+
+
+def _suffix_lengths(dispatcher: Dispatcher) -> tuple[int, ...]:
+    """Return the suffix lengths of the plans the dispatcher is executing, in group order."""
+    return tuple(len(tr.seq) - tr.loop_start for tr in dispatcher.tracks.values()
+                 if tr is not None)
 
 
 class _PeriodicSteps:
