@@ -47,6 +47,7 @@ from ltlreact.manager.problem import Problem
 from ltlreact.manager.workers import InProcessPlanner, PlanFunction, WorkerPool
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
 from ltlreact.sim.schedule import Schedule
+from ltlreact.sim.settle import any_collision, planned_cycles
 from ltlreact.ts import Node
 
 __all__ = ["RunResult", "simulate", "default_engine", "write_atomic", "TRACE_FORMAT"]
@@ -90,11 +91,16 @@ class RunResult:
     wall_s: float
     last_event_step: int
     extra: dict[str, Any] = field(default_factory=dict)
+    #: Robot -> cycle length of a product lasso (None: a joint lasso, or no lasso).
+    periods: dict[str, int] | None = None
 
     def trace_lines(self) -> list[dict[str, Any]]:
         """Return the trace records: header, steps, and the lasso record if any."""
         out = [self.header, *self.trace]
-        if self.loop_start is not None:
+        if self.loop_start is not None and self.periods is not None:
+            out.append({"type": "lasso-product", "loop_start": self.loop_start,
+                        "periods": dict(self.periods)})
+        elif self.loop_start is not None:
             out.append({"type": "lasso", "loop_start": self.loop_start})
         return out
 
@@ -118,7 +124,10 @@ class RunResult:
             "name": self.problem.name, "policy": self.policy, "seed": self.seed,
             "engine": self.engine, "plan_latency": self.plan_latency,
             "steps_limit": self.steps, "steps": len(self.trace), "loop_start": self.loop_start,
-            "lasso": self.loop_start is not None, "last_event_step": self.last_event_step,
+            "lasso": self.loop_start is not None,
+            "lasso_kind": None if self.loop_start is None else (
+                "product" if self.periods is not None else "joint"),
+            "lasso_periods": self.periods, "last_event_step": self.last_event_step,
             "plans": len(made),
             "plans_failed": sum(1 for p in made if p.get("outcome") != "planned"),
             "plans_cached": sum(1 for p in made if p.get("cached")),
@@ -160,7 +169,8 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
              random_last: int | None = None,
              progress: Callable[[int, int], None] | None = None,
              deadlock_after: int = 8, kill_worker_at: int | None = None,
-             detect_lasso: bool = True, max_steps: int | None = None) -> RunResult:
+             detect_lasso: bool = True, max_steps: int | None = None,
+             product_lasso: bool = False) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
@@ -181,6 +191,12 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     loop) stays within ``max_steps``, the run goes on past ``steps`` until
     the lasso closes; ``extra["horizon_needed"]`` records the bound of a run
     that stopped without a lasso.
+
+    ``product_lasso`` closes the trace earlier, once the run has settled into
+    independent robot cycles (:mod:`ltlreact.sim.settle`) whose joint period
+    is longer than the longest of them: after one longest cycle has been
+    checked against the prediction, the trace ends with a ``lasso-product``
+    record giving each robot's period (docs/trace-format.md).
     """
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise LtlreactError(f"steps={steps!r} is invalid", hint="pass an integer >= 1")
@@ -237,10 +253,18 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     limit = steps
     needed: int | None = None
     cycles: tuple[int, ...] = ()
+    periods: dict[str, int] | None = None
+    watch = _ProductWatch(env, manager, dispatcher) if detect_lasso and product_lasso \
+        and not periodic.periodic else None
     try:
         t = -1
         while t + 1 < limit:
             t += 1
+            if watch is not None and t > last_event:
+                closed = watch.step(t)
+                if closed is not None:
+                    loop_start, periods = closed
+                    break
             if detect_lasso and max_steps is not None and t > last_event:
                 lengths = _suffix_lengths(dispatcher) + (
                     (periodic.repeat[1],) if periodic.repeat is not None else ())
@@ -293,7 +317,56 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
     return RunResult(problem=problem, policy=policy, seed=seed, steps=steps,
                      plan_latency=plan_latency, engine=engine, header=header, trace=trace,
                      loop_start=loop_start, planning=manager.planning_log, events=env.log,
-                     wall_s=wall, last_event_step=last_event, extra=extra)
+                     wall_s=wall, last_event_step=last_event, extra=extra, periods=periods)
+
+
+class _ProductWatch:
+    """Find the step from which every robot cycles on its own, and confirm it for one cycle."""
+
+    def __init__(self, env: Environment, manager: Manager, dispatcher: Dispatcher) -> None:
+        self.env, self.manager, self.dispatcher = env, manager, dispatcher
+        self.start: int | None = None
+        self.cycles: dict[str, tuple[Node, ...]] = {}
+        self.refused: set[Any] = set()
+
+    def _key(self, t: int) -> Any:
+        """Return what decides :func:`robot_cycles` up to a common shift of time."""
+        out = []
+        for g in self.dispatcher.order:
+            tr = self.dispatcher.tracks[g]
+            if tr is not None:
+                n = len(tr.seq) - tr.loop_start
+                out.append((g, tr.seq, tr.loop_start, (t - (tr.index - tr.loop_start)) % n))
+        held = tuple(sorted((r, c) for r, c in self.dispatcher.cells.items()
+                            if self.dispatcher.group_of.get(r) is None
+                            or self.dispatcher.tracks[self.dispatcher.group_of[r]] is None))
+        return tuple(out), held
+
+    def step(self, t: int) -> tuple[int, dict[str, int]] | None:
+        """Return ``(loop start, periods)`` once the product lasso is confirmed at ``t``."""
+        cells = self.dispatcher.cells
+        if self.start is not None:
+            k = t - self.start
+            if any(cells[r] != c[k % len(c)] for r, c in self.cycles.items()):
+                self.start = None           # the prediction failed: look again
+            elif k >= max(len(c) for c in self.cycles.values()):
+                return self.start, {r: len(c) for r, c in self.cycles.items()}
+            else:
+                return None
+        cycles = planned_cycles(self.env, self.manager, self.dispatcher)
+        if cycles is None:
+            return None
+        key = self._key(t)                  # the same cycles up to a shift of time
+        if key in self.refused:
+            return None
+        lengths = [len(c) for c in cycles.values()]
+        layers = {r: self.dispatcher.robots[r].layer for r in cycles}
+        if math.lcm(*lengths) <= max(lengths) or any_collision(cycles, layers):
+            # the joint lasso closes as early, or the dispatcher will have to step in
+            self.refused.add(key)
+            return None
+        self.start, self.cycles = t, cycles
+        return None
 
 
 def _suffix_lengths(dispatcher: Dispatcher) -> tuple[int, ...]:
