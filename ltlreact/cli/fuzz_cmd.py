@@ -40,7 +40,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=1,
                         help="parallel worker processes, one Hypothesis run each (default 1)")
     parser.add_argument("--steps", type=int, default=500,
-                        help="horizon of one run (default 500)")
+                        help="horizon of one run that has not settled (default 500)")
+    parser.add_argument("--max-steps", type=int, default=20_000,
+                        help="how far a run's horizon may grow, sized from its plans, so "
+                             "that its lasso closes (default 20000)")
     parser.add_argument("--engine", choices=("exact", "fast"), default=None,
                         help="planner engine (default fast when installed)")
     parser.add_argument("--keep-going", action="store_true",
@@ -78,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
                             hint="pass positive numbers")
     config = FuzzConfig(spec=args.spec, out=args.out, examples=args.examples, seed=args.seed,
                         policy=args.policy, schedules=args.schedules, jobs=args.jobs,
-                        steps=args.steps, engine=args.engine,
+                        steps=args.steps, engine=args.engine, max_steps=args.max_steps,
                         keep_going=args.keep_going)
     bar = None if args.no_progress or not sys.stderr.isatty() else ProgressBar(args.examples)
     result = run_campaign(config, progress=bar.update if bar else None)

@@ -64,6 +64,9 @@ class FuzzConfig:
     plan_latency: int = 1
     max_events: int = 8
     keep_going: bool = False
+    #: How far a run's horizon may grow past ``steps`` so that its lasso closes (the
+    #: simulator sizes it from the plans: docs/closed-loop.md, "Lasso detection").
+    max_steps: int = 20_000
 
     def __post_init__(self) -> None:
         if self.examples < 1 or self.jobs < 1 or self.steps < 1:
@@ -217,7 +220,8 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
         t0 = time.perf_counter()
         res = simulate(problem, schedule, policy=config.policy, seed=config.seed,
                        steps=config.steps, engine=config.engine, workers=0,
-                       plan_latency=config.plan_latency, plan_fn=plan_fn, cache=cache)
+                       plan_latency=config.plan_latency, plan_fn=plan_fn, cache=cache,
+                       max_steps=max(config.steps, config.max_steps))
         j = judge(mspec, res)
         wall = time.perf_counter() - t0
         shrinking = state["fail"] is not None
