@@ -1,0 +1,258 @@
+"""The acceptance suite's machinery: the installed command, ``cli``, the examples.
+
+Every command is a subprocess of the installed console script (found next to
+``sys.executable``, i.e. in the venv's ``bin/``) or of ``python -m monitors``,
+with its default flags (no ``--workers``: the default two planner worker
+processes), its output piped, and absolute spec paths, so that each rule of
+docs/cli.md is checked the way a script would meet it.
+
+The expensive commands (``run`` and ``simulate`` of every example, and the
+``monitor``/``report`` of each simulated run) are done once per session by
+:class:`Runner`, which starts all the ones the selected tests need in two
+background threads as soon as the session starts; tests wait for the result
+they read. Each command has a timeout; one that does not finish in it fails
+its test (the process group is killed, planner workers included).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+EXAMPLES = REPO / "examples"
+DATA = HERE / "data"
+BIN = Path(sys.executable).parent
+LTLREACT = BIN / "ltlreact"
+POLICIES = ("wait", "preempt")
+
+SURVEILLANCE = EXAMPLES / "surveillance" / "spec.yaml"
+WAREHOUSE = EXAMPLES / "warehouse" / "spec.yaml"
+REGRESSIONS = EXAMPLES / "regressions"
+SCALABILITY = EXAMPLES / "scalability"
+
+#: Seconds for a command that should take a few seconds (check, plan, errors).
+QUICK = 90.0
+
+
+class CommandTimeout(AssertionError):
+    """A command did not finish within its timeout (its process group was killed)."""
+
+
+def _exec(argv: Sequence[str], *, cwd: Path | str | None, timeout: float,
+          env: Mapping[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    """``subprocess.run(argv, capture_output=True, text=True, timeout=...)``, except that
+    on a timeout the whole process group (the command's planner workers too) is killed."""
+    argv = [str(a) for a in argv]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            stdin=subprocess.DEVNULL, text=True, cwd=cwd,
+                            env=dict(env) if env is not None else None,
+                            start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        out, err = proc.communicate()
+        raise CommandTimeout(f"did not finish within {timeout:.0f} s: {' '.join(argv)}\n"
+                             f"--- stdout (tail)\n{out[-2000:]}\n--- stderr (tail)\n"
+                             f"{err[-2000:]}") from None
+    return subprocess.CompletedProcess(argv, proc.returncode, out, err)
+
+
+def cli(*args: object, cwd: Path | str | None = None,
+        timeout: float = QUICK) -> subprocess.CompletedProcess[str]:
+    """Run the installed ``ltlreact ARGS...`` and return the finished process."""
+    return _exec([str(LTLREACT), *map(str, args)], cwd=cwd, timeout=timeout)
+
+
+def monitors_cli(*args: object, cwd: Path | str | None = None,
+                 timeout: float = QUICK) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m monitors ARGS...`` (the monitor without the planner)."""
+    return _exec([sys.executable, "-m", "monitors", *map(str, args)], cwd=cwd,
+                 timeout=timeout)
+
+
+def bash(script: str, *, cwd: Path | str | None = None,
+         timeout: float = QUICK) -> subprocess.CompletedProcess[str]:
+    """Run ``bash -c SCRIPT`` (no ``pipefail``), with the venv's ``bin`` first on PATH."""
+    env = dict(os.environ)
+    env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
+    return _exec(["bash", "-c", script], cwd=cwd, timeout=timeout, env=env)
+
+
+def show(proc: subprocess.CompletedProcess[str]) -> str:
+    """A failure message: the command, its exit code, and the tails of its output."""
+    cmd = " ".join(proc.args) if isinstance(proc.args, list) else str(proc.args)
+    return (f"\n$ {cmd}\nexit {proc.returncode}\n--- stdout (tail)\n{proc.stdout[-3000:]}"
+            f"\n--- stderr (tail)\n{proc.stderr[-3000:]}")
+
+
+def no_traceback(proc: subprocess.CompletedProcess[str]) -> None:
+    """Assert that neither stream carries a Python traceback."""
+    for name, text in (("stderr", proc.stderr), ("stdout", proc.stdout)):
+        assert "Traceback (most recent call last)" not in text, f"traceback on {name}" + show(proc)
+
+
+def one_json(proc: subprocess.CompletedProcess[str]) -> Any:
+    """Parse stdout as exactly one JSON value (docs/cli.md: ``--json`` prints one object)."""
+    try:
+        return json.loads(proc.stdout)
+    except json.JSONDecodeError as exc:
+        raise AssertionError(f"stdout is not one JSON value: {exc}" + show(proc)) from None
+
+
+def omegas(n: int) -> list[str]:
+    """``['omega1', ..., 'omegaN']``: the names of creategroup's groups (docs/cli.md)."""
+    return [f"omega{i}" for i in range(1, n + 1)]
+
+
+# --------------------------------------------------------------------------- the examples
+
+
+@dataclass(frozen=True)
+class Case:
+    """One example: a spec (and event file), its documented outcome per policy.
+
+    ``outcome``: the exit code of ``run``/``monitor`` per policy (0 Phi satisfied, 1
+    violated). ``route``: the monitor route passed to ``run``, ``monitor`` and ``report``
+    (``both`` unless the example's formulas are too large for Spot's route to finish in
+    the suite's time; see tests/acceptance/README.md). ``check_plan``: whether
+    ``check``/``plan`` are run on the spec (the regressions reuse the surveillance
+    spec, already checked as its own case).
+    """
+
+    id: str
+    spec: Path
+    events: Path | None = None
+    outcome: Mapping[str, int] = field(default_factory=lambda: {"wait": 0, "preempt": 0})
+    route: str = "both"
+    check_plan: bool = True
+    timeout: float = 420.0
+
+    def event_args(self) -> list[str]:
+        return ["--events", str(self.events)] if self.events is not None else []
+
+    def route_args(self) -> list[str]:
+        return [] if self.route == "both" else ["--route", self.route]
+
+
+CASES: tuple[Case, ...] = (
+    Case("surveillance", SURVEILLANCE),
+    Case("warehouse", WAREHOUSE),
+    # examples/regressions/README.md: fixed, satisfied under both policies
+    Case("regression-swap-deadlock", SURVEILLANCE,
+         REGRESSIONS / "surveillance-swap-deadlock.yaml", check_plan=False),
+    # examples/regressions/README.md: open under preempt (phi1 violated), satisfied under wait
+    Case("regression-preempt-starvation", SURVEILLANCE,
+         REGRESSIONS / "surveillance-preempt-periodic-starvation.yaml",
+         outcome={"wait": 0, "preempt": 1}, check_plan=False),
+    # examples/scalability/*.yaml: Table III rows, no event file (no sensor changes)
+    Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml"),
+    Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml"),
+    # WS 40: patrol_uav has 16 F conjuncts; Spot's route does not finish (README.md)
+    Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", route="own"),
+    Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", route="own"),
+    Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", route="own"),
+    # our own: 6x6 grid, 2 UGVs + 1 UAV, 3 queries, one formula of > 20 syntax nodes
+    Case("grid6", DATA / "grid6.yaml"),
+    Case("one-robot-large", REPO / "tests" / "data" / "one-robot-large.yaml"),
+)
+CASE_IDS = [c.id for c in CASES]
+BY_ID = {c.id: c for c in CASES}
+
+
+def scalability_files() -> list[Path]:
+    return sorted(SCALABILITY.glob("*.yaml"))
+
+
+class Runner:
+    """The session's shared, memoised runs of the examples, prefetched in two threads.
+
+    Keys: ``("run", case, policy)`` and ``("run-json", case, policy)`` give a
+    CompletedProcess of ``ltlreact run``; ``("sim", case, policy)`` gives a dict with
+    ``simulate``, ``monitor`` and (for ``wait``) ``report``, run in that order on the
+    simulated run directory.
+    """
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.cwd = root / "cwd"  # every command runs from here, outside the repository
+        self.cwd.mkdir(parents=True, exist_ok=True)
+        self._pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="acceptance")
+        self._jobs: dict[tuple[str, str, str], Future[Any]] = {}
+        self._lock = threading.Lock()
+
+    # directories
+    def run_dir(self, case: Case, policy: str, fmt: str = "text") -> Path:
+        return self.root / f"{case.id}-run-{policy}-{fmt}"
+
+    def sim_dir(self, case: Case, policy: str) -> Path:
+        return self.root / f"{case.id}-sim-{policy}"
+
+    def report_dir(self, case: Case) -> Path:
+        return self.root / f"{case.id}-report"
+
+    # the commands
+    def _run(self, case: Case, policy: str, fmt: str) -> subprocess.CompletedProcess[str]:
+        args: list[object] = ["run", case.spec, *case.event_args(), "--policy", policy,
+                              "--out", self.run_dir(case, policy, fmt), *case.route_args()]
+        if fmt == "json":
+            args.append("--json")
+        return cli(*args, cwd=self.cwd, timeout=case.timeout)
+
+    def _sim(self, case: Case, policy: str) -> dict[str, Any]:
+        out = self.sim_dir(case, policy)
+        res: dict[str, Any] = {"dir": out}
+        res["simulate"] = cli("simulate", case.spec, *case.event_args(), "--policy", policy,
+                              "--out", out, cwd=self.cwd, timeout=case.timeout)
+        trace = out / "trace.jsonl"
+        if trace.exists():
+            res["monitor"] = cli("monitor", trace, "--spec", case.spec, "--route", case.route,
+                                 cwd=self.cwd, timeout=case.timeout)
+            if policy == "wait":
+                res["report"] = cli("report", out, "--out", self.report_dir(case),
+                                    *case.route_args(), cwd=self.cwd, timeout=case.timeout)
+        return res
+
+    def _submit(self, key: tuple[str, str, str], fn: Callable[[], Any]) -> Future[Any]:
+        with self._lock:
+            fut = self._jobs.get(key)
+            if fut is None:
+                fut = self._jobs[key] = self._pool.submit(fn)
+            return fut
+
+    def prefetch(self, case: Case) -> None:
+        for policy in POLICIES:
+            self._submit(("sim", case.id, policy), lambda p=policy: self._sim(case, p))
+            for fmt in ("text", "json"):
+                key = ("run" if fmt == "text" else "run-json", case.id, policy)
+                self._submit(key, lambda p=policy, f=fmt: self._run(case, p, f))
+
+    def run(self, case: Case, policy: str, fmt: str = "text") -> subprocess.CompletedProcess[str]:
+        self.prefetch(case)
+        return self._jobs[("run" if fmt == "text" else "run-json", case.id, policy)].result()
+
+    def sim(self, case: Case, policy: str) -> dict[str, Any]:
+        self.prefetch(case)
+        return self._jobs[("sim", case.id, policy)].result()
+
+    def close(self) -> None:
+        with self._lock:
+            for fut in self._jobs.values():
+                fut.cancel()
+        self._pool.shutdown(wait=True)
