@@ -11,11 +11,13 @@ the command quietly with code 0.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
+import re
 import sys
 from collections.abc import Sequence
-from typing import TextIO
+from typing import NoReturn, TextIO
 
 from monitors.check import ROUTES, Report, check_files
 from monitors.errors import MonitorError, RouteDisagreement
@@ -120,9 +122,25 @@ def _silence(out: TextIO) -> None:
         os.close(devnull)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors name the closest flag (docs/cli.md)."""
+
+    def error(self, message: str) -> NoReturn:
+        text = f"{self.prog}: error: {message}"
+        m = re.match(r"unrecognized arguments: (\S+)", message)
+        if m:
+            known = [o for a in self._actions for o in a.option_strings]
+            close = difflib.get_close_matches(m.group(1).split("=", 1)[0], known, n=3,
+                                              cutoff=0.6)
+            if close:
+                text += f"\n  hint: did you mean {' or '.join(close)}?"
+        self.print_usage(sys.stderr)
+        self.exit(2, text + "\n")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``python -m monitors`` with ``argv``; return the exit code."""
-    parser = argparse.ArgumentParser(prog="python -m monitors", description=HELP)
+    parser = _Parser(prog="python -m monitors", description=HELP)
     add_arguments(parser)
     args = parser.parse_args(argv)
     try:

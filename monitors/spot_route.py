@@ -252,4 +252,7 @@ def is_unsatisfiable(f: Formula) -> bool:
 
 @functools.lru_cache(maxsize=512)
 def _unsatisfiable(f: Formula) -> bool:
-    return bool(spot.translate(_formula(to_spot(f))).is_empty())
+    # a generalized Büchi automaton, little simplification: emptiness needs no more, and
+    # FG b & GF !(F u1 & ... & F u16) then takes milliseconds, not the 43 s of a
+    # degeneralized ("Buchi") or the 145 s of a fully simplified translation
+    return bool(spot.translate(_formula(to_spot(f)), "low", "any").is_empty())

@@ -46,15 +46,16 @@ from monitors.ltl import Formula, to_spot
 
 __all__ = ["satisfiable", "witness", "BUDGET", "Undecided"]
 
-#: Vertices (states and nodes) the search may visit before it gives up.
-BUDGET = 200_000
+#: Steps (partial expansions and vertices visited) the search may take before it gives
+#: up: about 5 s of the worst random formulas seen, far beyond what fragment specs need.
+BUDGET = 100_000
 
 # NNF node kinds (a node is a tuple; its id is its index in ``_Nnf.nodes``)
 _TRUE, _FALSE, _LIT, _AND, _OR, _X, _U, _R = range(8)
 
 
 class Undecided(MonitorError):
-    """The tableau needed more than :data:`BUDGET` vertices; no answer.
+    """The tableau needed more than :data:`BUDGET` steps; no answer.
 
     Fix: nothing is wrong with the input; the caller falls back to Spot, or to
     ``inconclusive`` without it.
@@ -190,6 +191,15 @@ class _Tableau:
         self.bit = {u: 1 << j for j, u in enumerate(untils)}
         self.all = (1 << len(untils)) - 1
         self._forced: dict[int, frozenset[int]] = {}
+        self.work = 0
+        self.budget = BUDGET
+
+    def step(self) -> None:
+        """Count one step of work; raise :class:`Undecided` past the budget."""
+        self.work += 1
+        if self.work > self.budget:
+            raise Undecided(f"the own satisfiability check of a formula over "
+                            f"{len(self.atoms)} atoms needs more than {self.budget} steps")
 
     def forced(self, g: int) -> frozenset[int]:
         """Return the formulas that ``g`` puts in the current expansion without a branch."""
@@ -240,6 +250,7 @@ class _Tableau:
         stack: list[tuple[list[int], set[int], dict[str, bool], set[int], set[int]]] = [
             (sorted(state), set(), {}, set(), set())]
         while stack:
+            self.step()
             todo, old, lits, nxt, pend = stack.pop()
             later: list[int] = []
             dead = False
@@ -310,8 +321,9 @@ class _Tableau:
 
     def search(self, budget: int) -> Word | None:
         """Return a witness lasso of the formula, or None when there is none."""
+        self.work, self.budget = 0, budget
         init = self.normal({self.root})
-        # vertices: ("S", next-set) states and ("N", node) expansions
+        # vertices: states (frozensets of NNF ids) and their expansions (_Node)
         index: dict[object, int] = {}
         dead = -1
         roots: list[tuple[int, int]] = []  # (index of the root, acceptance bits so far)
@@ -330,9 +342,7 @@ class _Tableau:
                 yield n
 
         def push(v: object) -> None:
-            if len(index) >= budget:
-                raise Undecided(f"the own satisfiability check of a formula over "
-                                f"{len(self.atoms)} atoms needs more than {budget} vertices")
+            self.step()
             index[v] = len(index)
             roots.append((index[v], self.acc(v) if isinstance(v, _Node) else 0))
             active.append(v)
@@ -434,7 +444,7 @@ def _bfs(here: object, members: set[object], children: dict[object, list[object]
 def witness(f: Formula, budget: int = BUDGET) -> Word | None:
     """Return a lasso word satisfying ``f``, or None when ``f`` is unsatisfiable.
 
-    Raises :class:`Undecided` when the search needs more than ``budget`` vertices.
+    Raises :class:`Undecided` when the search needs more than ``budget`` steps.
     """
     return _Tableau(f).search(budget)
 
@@ -442,7 +452,7 @@ def witness(f: Formula, budget: int = BUDGET) -> Word | None:
 def satisfiable(f: Formula, budget: int = BUDGET) -> bool:
     """Return whether some infinite word satisfies ``f`` (checked on the witness).
 
-    Raises :class:`Undecided` when the search needs more than ``budget`` vertices.
+    Raises :class:`Undecided` when the search needs more than ``budget`` steps.
     """
     w = witness(f, budget)
     if w is None:

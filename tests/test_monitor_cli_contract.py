@@ -146,3 +146,11 @@ def test_pipe_into_head_1(files, tmp_path: Path) -> None:
                           "--json"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert res.stdout == "first\n"
     assert "Traceback" not in res.stderr and "Broken pipe" not in res.stderr, res.stderr
+
+
+def test_unknown_flag_exits_2_with_did_you_mean(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["trace.jsonl", "--spec", "spec.yaml", "--jsno"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "unrecognized arguments: --jsno" in err and "did you mean --json?" in err
