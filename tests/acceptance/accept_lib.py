@@ -28,8 +28,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pytest
-
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 EXAMPLES = REPO / "examples"
@@ -123,6 +121,12 @@ def omegas(n: int) -> list[str]:
 
 # --------------------------------------------------------------------------- the examples
 
+BOTH_FORMATS = {"wait": ("text", "json"), "preempt": ("text", "json")}
+#: A spec without events never re-plans, so ``wait`` and ``preempt`` run the same
+#: closed loop; the expensive Table III rows run ``run`` once per policy, in text
+#: under ``wait`` and with ``--json`` under ``preempt`` (tests/acceptance/README.md).
+ONE_FORMAT = {"wait": ("text",), "preempt": ("json",)}
+
 
 @dataclass(frozen=True)
 class Case:
@@ -130,10 +134,12 @@ class Case:
 
     ``outcome``: the exit code of ``run``/``monitor`` per policy (0 Phi satisfied, 1
     violated). ``route``: the monitor route passed to ``run``, ``monitor`` and ``report``
-    (``both`` unless the example's formulas are too large for Spot's route to finish in
-    the suite's time; see tests/acceptance/README.md). ``check_plan``: whether
-    ``check``/``plan`` are run on the spec (the regressions reuse the surveillance
-    spec, already checked as its own case).
+    (``both``, the default, unless Spot's route does not finish on the example's
+    formulas in the suite's time: then ``own``, and the default route is still run on
+    the trace, with a short timeout, by ``test_monitor_default_route_finishes``).
+    ``check_plan``: whether ``check``/``plan`` are run on the spec (the regressions
+    reuse the surveillance spec, checked as its own case). ``formats``: per policy,
+    which of ``run``'s outputs (text, ``--json``) are run.
     """
 
     id: str
@@ -142,6 +148,7 @@ class Case:
     outcome: Mapping[str, int] = field(default_factory=lambda: {"wait": 0, "preempt": 0})
     route: str = "both"
     check_plan: bool = True
+    formats: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: BOTH_FORMATS)
     timeout: float = 420.0
 
     def event_args(self) -> list[str]:
@@ -161,32 +168,48 @@ CASES: tuple[Case, ...] = (
     Case("regression-preempt-starvation", SURVEILLANCE,
          REGRESSIONS / "surveillance-preempt-periodic-starvation.yaml",
          outcome={"wait": 0, "preempt": 1}, check_plan=False),
-    # examples/scalability/*.yaml: Table III rows, no event file (no sensor changes)
-    Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml"),
-    Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml"),
-    # WS 40: patrol_uav has 16 F conjuncts; Spot's route does not finish (README.md)
-    Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", route="own"),
-    Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", route="own"),
-    Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", route="own"),
+    # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
+    Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
+    Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
+    # WS 40: patrol_uav has 16 F conjuncts; Spot's route does not finish on it
+    Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", route="own", formats=ONE_FORMAT),
+    Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", route="own", formats=ONE_FORMAT),
+    Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", route="own", formats=ONE_FORMAT),
     # our own: 6x6 grid, 2 UGVs + 1 UAV, 3 queries, one formula of > 20 syntax nodes
     Case("grid6", DATA / "grid6.yaml"),
     Case("one-robot-large", REPO / "tests" / "data" / "one-robot-large.yaml"),
 )
-CASE_IDS = [c.id for c in CASES]
 BY_ID = {c.id: c for c in CASES}
 
+#: Seconds the default route (both) gets on a trace of a case whose route is ``own``;
+#: probed on these cases' ``wait`` traces (a finite one and a lasso).
+DEFAULT_ROUTE_TIMEOUT = 45.0
+DEFAULT_ROUTE_PROBES = ("ws40_4+1", "ws40_12+4")
 
-def scalability_files() -> list[Path]:
-    return sorted(SCALABILITY.glob("*.yaml"))
+
+def _attempt(fn: Callable[[], subprocess.CompletedProcess[str]]) -> Any:
+    """The finished process, or the :class:`CommandTimeout` it raised (kept for the test)."""
+    try:
+        return fn()
+    except CommandTimeout as exc:
+        return exc
+
+
+def result(value: Any) -> subprocess.CompletedProcess[str]:
+    """A process recorded by :class:`Runner`; a recorded timeout fails the reading test."""
+    if isinstance(value, BaseException):
+        raise value
+    return value
 
 
 class Runner:
     """The session's shared, memoised runs of the examples, prefetched in two threads.
 
-    Keys: ``("run", case, policy)`` and ``("run-json", case, policy)`` give a
-    CompletedProcess of ``ltlreact run``; ``("sim", case, policy)`` gives a dict with
-    ``simulate``, ``monitor`` and (for ``wait``) ``report``, run in that order on the
-    simulated run directory.
+    ``run(case, policy, fmt)``: the CompletedProcess of ``ltlreact run`` (``fmt`` text or
+    json). ``sim(case, policy)``: a dict with ``dir`` and the processes ``simulate``,
+    ``monitor`` (route ``case.route``), for ``wait`` also ``report``, and for the cases
+    of :data:`DEFAULT_ROUTE_PROBES` also ``monitor-default`` (no ``--route``, timeout
+    :data:`DEFAULT_ROUTE_TIMEOUT`), run in that order on the simulated run directory.
     """
 
     def __init__(self, root: Path) -> None:
@@ -208,25 +231,33 @@ class Runner:
         return self.root / f"{case.id}-report"
 
     # the commands
-    def _run(self, case: Case, policy: str, fmt: str) -> subprocess.CompletedProcess[str]:
+    def _run(self, case: Case, policy: str, fmt: str) -> Any:
         args: list[object] = ["run", case.spec, *case.event_args(), "--policy", policy,
                               "--out", self.run_dir(case, policy, fmt), *case.route_args()]
         if fmt == "json":
             args.append("--json")
-        return cli(*args, cwd=self.cwd, timeout=case.timeout)
+        return _attempt(lambda: cli(*args, cwd=self.cwd, timeout=case.timeout))
 
     def _sim(self, case: Case, policy: str) -> dict[str, Any]:
         out = self.sim_dir(case, policy)
         res: dict[str, Any] = {"dir": out}
-        res["simulate"] = cli("simulate", case.spec, *case.event_args(), "--policy", policy,
-                              "--out", out, cwd=self.cwd, timeout=case.timeout)
+        res["simulate"] = _attempt(lambda: cli(
+            "simulate", case.spec, *case.event_args(), "--policy", policy, "--out", out,
+            cwd=self.cwd, timeout=case.timeout))
         trace = out / "trace.jsonl"
-        if trace.exists():
-            res["monitor"] = cli("monitor", trace, "--spec", case.spec, "--route", case.route,
-                                 cwd=self.cwd, timeout=case.timeout)
-            if policy == "wait":
-                res["report"] = cli("report", out, "--out", self.report_dir(case),
-                                    *case.route_args(), cwd=self.cwd, timeout=case.timeout)
+        if not trace.exists():
+            return res
+        res["monitor"] = _attempt(lambda: cli(
+            "monitor", trace, "--spec", case.spec, "--route", case.route, cwd=self.cwd,
+            timeout=case.timeout))
+        if policy == "wait":
+            res["report"] = _attempt(lambda: cli(
+                "report", out, "--out", self.report_dir(case), *case.route_args(),
+                cwd=self.cwd, timeout=case.timeout))
+            if case.id in DEFAULT_ROUTE_PROBES:
+                res["monitor-default"] = _attempt(lambda: cli(
+                    "monitor", trace, "--spec", case.spec, cwd=self.cwd,
+                    timeout=DEFAULT_ROUTE_TIMEOUT))
         return res
 
     def _submit(self, key: tuple[str, str, str], fn: Callable[[], Any]) -> Future[Any]:
@@ -238,14 +269,15 @@ class Runner:
 
     def prefetch(self, case: Case) -> None:
         for policy in POLICIES:
+            for fmt in case.formats[policy]:
+                self._submit(("run", case.id, f"{policy}-{fmt}"),
+                             lambda p=policy, f=fmt: self._run(case, p, f))
             self._submit(("sim", case.id, policy), lambda p=policy: self._sim(case, p))
-            for fmt in ("text", "json"):
-                key = ("run" if fmt == "text" else "run-json", case.id, policy)
-                self._submit(key, lambda p=policy, f=fmt: self._run(case, p, f))
 
     def run(self, case: Case, policy: str, fmt: str = "text") -> subprocess.CompletedProcess[str]:
+        assert fmt in case.formats[policy], f"{case.id}: no {fmt} run under {policy}"
         self.prefetch(case)
-        return self._jobs[("run" if fmt == "text" else "run-json", case.id, policy)].result()
+        return result(self._jobs[("run", case.id, f"{policy}-{fmt}")].result())
 
     def sim(self, case: Case, policy: str) -> dict[str, Any]:
         self.prefetch(case)

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
 from accept_lib import CASES, Case, Runner
 
 

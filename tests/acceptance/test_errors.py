@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-
 from accept_lib import (
     DATA,
     SURVEILLANCE,

@@ -12,8 +12,19 @@ import json
 import re
 
 import pytest
-
-from accept_lib import CASES, POLICIES, Case, cli, no_traceback, omegas, one_json, show
+from accept_lib import (
+    CASES,
+    DEFAULT_ROUTE_PROBES,
+    EXAMPLES,
+    POLICIES,
+    Case,
+    cli,
+    no_traceback,
+    omegas,
+    one_json,
+    result,
+    show,
+)
 
 CHECKED = [c for c in CASES if c.check_plan]
 VERDICT = {0: "SATISFIED", 1: "VIOLATED"}
@@ -21,6 +32,23 @@ VERDICT = {0: "SATISFIED", 1: "VIOLATED"}
 
 def _ids(cases: list[Case] | tuple[Case, ...]) -> list[str]:
     return [c.id for c in cases]
+
+
+def _runs(fmt: str) -> list:
+    return [pytest.param(c, p, id=f"{c.id}-{p}") for c in CASES for p in POLICIES
+            if fmt in c.formats[p]]
+
+
+def test_every_example_is_a_case() -> None:
+    """A new spec or event file under examples/ must be added to CASES."""
+    specs = {c.spec.resolve() for c in CASES}
+    events = {c.events.resolve() for c in CASES if c.events is not None}
+    for path in sorted(EXAMPLES.rglob("*.yaml")):
+        if path.name.startswith("events") and path.parent.name != "regressions":
+            continue  # an example's bundled event file, run with its spec
+        assert path.resolve() in specs | events, f"{path} is not in tests/acceptance CASES"
+    for c in CASES:  # each case runs under both policies, in both formats overall
+        assert {f for p in POLICIES for f in c.formats[p]} == {"text", "json"}, c.id
 
 
 @pytest.mark.parametrize("case", CHECKED, ids=_ids(CHECKED))
@@ -56,8 +84,7 @@ def test_plan_json_plans_every_group(case: Case, elsewhere) -> None:
             assert {"prefix", "suffix", "cost"} <= set(p), f"{p['group']} has no plan" + show(proc)
 
 
-@pytest.mark.parametrize("policy", POLICIES)
-@pytest.mark.parametrize("case", CASES, ids=_ids(CASES))
+@pytest.mark.parametrize(("case", "policy"), _runs("text"))
 def test_run_text(case: Case, policy: str, runner) -> None:
     proc = runner.run(case, policy)
     want = case.outcome[policy]
@@ -71,8 +98,7 @@ def test_run_text(case: Case, policy: str, runner) -> None:
         assert (out / name).is_file(), f"{name} missing in {out}" + show(proc)
 
 
-@pytest.mark.parametrize("policy", POLICIES)
-@pytest.mark.parametrize("case", CASES, ids=_ids(CASES))
+@pytest.mark.parametrize(("case", "policy"), _runs("json"))
 def test_run_json(case: Case, policy: str, runner) -> None:
     proc = runner.run(case, policy, "json")
     want = case.outcome[policy]
@@ -90,7 +116,7 @@ def test_run_json(case: Case, policy: str, runner) -> None:
 @pytest.mark.parametrize("case", CASES, ids=_ids(CASES))
 def test_simulate_writes_the_run(case: Case, policy: str, runner) -> None:
     res = runner.sim(case, policy)
-    proc = res["simulate"]
+    proc = result(res["simulate"])
     assert proc.returncode == 0, show(proc)
     no_traceback(proc)
     summary = res["dir"] / "summary.json"
@@ -103,8 +129,8 @@ def test_simulate_writes_the_run(case: Case, policy: str, runner) -> None:
 @pytest.mark.parametrize("case", CASES, ids=_ids(CASES))
 def test_monitor_the_simulated_trace(case: Case, policy: str, runner) -> None:
     res = runner.sim(case, policy)
-    assert "monitor" in res, "simulate wrote no trace" + show(res["simulate"])
-    proc = res["monitor"]
+    assert "monitor" in res, "simulate wrote no trace" + show(result(res["simulate"]))
+    proc = result(res["monitor"])
     want = case.outcome[policy]
     assert proc.returncode == want, f"want exit {want}" + show(proc)
     no_traceback(proc)
@@ -116,10 +142,26 @@ def test_monitor_the_simulated_trace(case: Case, policy: str, runner) -> None:
 @pytest.mark.parametrize("case", CASES, ids=_ids(CASES))
 def test_report_of_the_wait_run(case: Case, runner) -> None:
     res = runner.sim(case, "wait")
-    assert "report" in res, "simulate wrote no trace" + show(res["simulate"])
-    proc = res["report"]
+    assert "report" in res, "simulate wrote no trace" + show(result(res["simulate"]))
+    proc = result(res["report"])
     assert proc.returncode == case.outcome["wait"], show(proc)
     no_traceback(proc)
     md = runner.report_dir(case) / "report.md"
     assert md.is_file() and md.stat().st_size > 0, show(proc)
     assert "omega1" in md.read_text(), "the report does not name the groups omega1, ..."
+
+
+PROBED = [c for c in CASES if c.id in DEFAULT_ROUTE_PROBES]
+
+
+@pytest.mark.parametrize("case", PROBED, ids=_ids(PROBED))
+def test_monitor_default_route_finishes(case: Case, runner) -> None:
+    """The cases run with ``--route own`` because the default route (both: Spot and the
+    own evaluator) did not finish on them; it must (docs/cli.md: the route defaults to
+    both in run, monitor and report) within DEFAULT_ROUTE_TIMEOUT s, where the own route
+    takes a few seconds. Probed on a finite trace (ws40_4+1) and a lasso (ws40_12+4)."""
+    res = runner.sim(case, "wait")
+    assert "monitor-default" in res, "simulate wrote no trace" + show(result(res["simulate"]))
+    proc = result(res["monitor-default"])  # fails on a timeout of DEFAULT_ROUTE_TIMEOUT s
+    assert proc.returncode == result(res["monitor"]).returncode, show(proc)
+    assert "[routes: spot, own]" in proc.stdout, show(proc)

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-
 from accept_lib import DATA, REPO, SURVEILLANCE, cli, no_traceback, show
 
 CLI_MD = REPO / "docs" / "cli.md"

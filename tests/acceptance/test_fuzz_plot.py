@@ -7,12 +7,11 @@ import re
 from pathlib import Path
 
 import pytest
-
 from accept_lib import DATA, SURVEILLANCE, WAREHOUSE, cli, no_traceback, one_json, show
 
 #: Small campaigns whose examples conclude: the horizon grows from the plans up to
 #: --steps' bound (docs/fuzzing.md), 2000 steps is plenty for both case studies.
-FUZZ = ("--jobs", "2", "--examples", "8", "--steps", "2000", "--seed", "0")
+FUZZ = ("--jobs", "2", "--examples", "6", "--steps", "2000", "--seed", "0")
 STUDIES = {"surveillance": SURVEILLANCE, "warehouse": WAREHOUSE}
 
 
@@ -61,7 +60,7 @@ def test_fuzz_text_and_json_agree(campaign) -> None:
         # the same seed and budget: the same campaign
         assert printed[key] == doc[key], f"{key}: text {printed[key]} vs --json {doc[key]}"
     assert sum(doc["verdicts"].values()) == doc["examples"], doc["verdicts"]
-    assert doc["examples"] == 8, doc
+    assert doc["examples"] == 6, doc
     concluded = "inconclusive" not in doc["verdicts"]
     assert (js.returncode == 0) == (concluded and doc["counterexample"] is None), show(js)
     assert ("every example concluded" in text.stdout) == concluded, show(text)

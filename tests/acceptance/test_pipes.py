@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from accept_lib import BY_ID, LTLREACT, SURVEILLANCE, WAREHOUSE, bash, show
 
 
