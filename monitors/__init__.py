@@ -3,8 +3,11 @@
 Reads a spec file and a trace file (docs/trace-format.md) on its own, and
 gives the verdict of Phi and of every query on a lasso trace by two routes
 that must agree: Spot (:mod:`monitors.spot_route`) and an own evaluator of
-LTL on ultimately periodic words (:mod:`monitors.lasso`). It also runs the
-safety monitors (:mod:`monitors.safety`) and measures response times. See
+LTL on ultimately periodic words (:mod:`monitors.lasso`); on a finite trace,
+whether Phi can still be satisfied (:mod:`monitors.finite`, with the own
+tableau :mod:`monitors.tableau`). It also runs the safety monitors
+(:mod:`monitors.safety`: the robots' faults, and apart from them the events'
+breaks of the environment assumption) and measures response times. See
 docs/monitor.md.
 """
 
@@ -20,11 +23,13 @@ from monitors.errors import (
 )
 from monitors.lasso import Word, evaluate, holds
 from monitors.ltl import Formula, parse
-from monitors.safety import Violation
+from monitors.safety import ENVIRONMENT_KINDS, ROBOT_KINDS, Violation
 from monitors.spec import Spec, load_spec
 from monitors.trace import Trace, parse_trace, read_trace
 
 __all__ = [
+    "ENVIRONMENT_KINDS",
+    "ROBOT_KINDS",
     "ROUTES",
     "Formula",
     "FormulaError",

@@ -50,8 +50,9 @@ def render(report: Report) -> str:
     lines.append(f"trace {report.trace}: {report.steps} steps ({where}); spec {report.spec}")
     word = report.verdict.upper()
     if report.verdict == "inconclusive":
-        word += (" (a finite trace cannot decide Phi, a pure liveness property: add a lasso "
-                 "record to get satisfied or violated)")
+        word += (" (some continuation of this finite trace satisfies Phi, a pure liveness "
+                 "property, and some does not: add a lasso record to get satisfied or "
+                 "violated)")
     lines.append(f"Phi: {word}  [routes: {', '.join(report.routes)}]")
     if report.explanation:
         lines.append(f"  why: {report.explanation}")

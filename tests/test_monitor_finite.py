@@ -235,3 +235,25 @@ def test_finite_verdict_is_exactly_phis_satisfiability(pairs, routes) -> None:
         f = spot.formula(to_spot(q.formula))
         assert (v == "violated") == spot.translate(f).is_empty()
         assert (v == "satisfied") == spot.translate(spot.formula.Not(f)).is_empty()
+
+
+# -- the bundled specs: satisfiable, decided in milliseconds ---------------------------------
+
+ROOT = Path(__file__).resolve().parent.parent
+BUNDLED = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").rglob("*.yaml")
+                 if "workspace:" in p.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize("path", BUNDLED)
+def test_bundled_specs_are_inconclusive_on_a_short_finite_trace(path: str) -> None:
+    # ws40_12+4's patrol_uav made Spot's default translation of FG psi & GF !phi take 145 s
+    from monitors.spec import load_spec
+
+    spec = load_spec(ROOT / path)
+    sensors = [{s: v.initial for s, v in spec.sensors.items()}] * 3
+    locs = [{s: v.location for s, v in spec.sensors.items() if v.has_location}] * 3
+    robots = [{r: v.start for r, v in spec.robots.items()}] * 3
+    trace = parse_trace(trace_lines(spec, sensors, locs, robots, None), spec)
+    for route in ROUTES:
+        rep = check(spec, trace, route=route)
+        assert rep.verdict == "inconclusive" and rep.exit_code == 3 and not rep.warnings
