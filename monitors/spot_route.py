@@ -89,8 +89,13 @@ def _formula(text: str) -> Any:
 
 @functools.lru_cache(maxsize=256)
 def _negated_automaton(f: Formula) -> Any:
-    """Return a Büchi automaton of ``!f``, translated once per formula."""
-    return spot.translate(spot.formula.Not(_formula(to_spot(f))), "Buchi", "low")
+    """Return a generalized Büchi automaton of ``!f``, translated once per formula.
+
+    Little simplification and no degeneralization: the product with a word
+    needs neither, and ``"Buchi"`` took 14 s on ws40_12+4's ``patrol_uav``
+    (sixteen ``F``), against 10 ms.
+    """
+    return spot.translate(spot.formula.Not(_formula(to_spot(f))), "low", "any")
 
 
 @functools.lru_cache(maxsize=256)
