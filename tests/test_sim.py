@@ -48,7 +48,7 @@ def test_case_studies_satisfy_phi(path, route, policy, cache, tmp_path) -> None:
     assert robot_side == [], robot_side
     # whatever the monitor blames on the environment, the simulator logged as such
     broken = [e for e in res.events if e["type"] == "assumption-broken"]
-    assert len(broken) >= len([v for v in report.safety if v.kind in ENV_KINDS])
+    assert len(broken) >= len(report.environment)
 
 
 @pytest.mark.parametrize("policy", ["wait", "preempt"])
@@ -58,7 +58,7 @@ def test_surveillance_with_admissible_events_is_clean(policy, cache) -> None:
               {"step": 78, "set": {"b3": False}}]
     res = simulate(spec, events, policy=policy, steps=3000, cache=cache)
     report = monitor(res, SURV, "both")
-    assert report.verdict == "satisfied" and report.safety == ()
+    assert report.verdict == "satisfied" and report.safety == () and report.environment == ()
     assert not [e for e in res.events if e["type"] == "assumption-broken"]
     # the response to the intrusion (a UGV next to the intruder for one step) completes, so
     # intrusion is back to normal and the loop no longer needs to follow: phi1 patrols again

@@ -37,7 +37,7 @@ QUICK = settings(max_examples=10, deadline=None, database=None,
 def _env_findings(res):
     lines = [json.dumps(r) for r in res.trace_lines()]
     report = monitors.check(MSPEC, monitors.parse_trace(lines, MSPEC), route="own")
-    return [v for v in report.safety if v.kind in ("environment", "location")]
+    return list(report.environment)
 
 
 @QUICK

@@ -1,9 +1,11 @@
 """``ltlreact monitor TRACE --spec SPEC [--json]``: the independent trace monitor.
 
 A thin wrapper over :mod:`monitors` (the only ltlreact module that imports it);
-``python -m monitors`` takes the same arguments. Exit codes: 0 satisfied or
-inconclusive, 1 violated or a safety violation, 2 a malformed trace or spec,
-3 an internal error (the two verdict routes disagree).
+``python -m monitors`` takes the same arguments. Exit codes (docs/cli.md): 0
+satisfied, 1 violated or a robot-side safety violation, 2 a malformed trace
+or spec, 3 inconclusive (a finite trace), 4 an internal error (the two
+verdict routes disagree). Environment assumption breaks are listed apart and
+do not change the code.
 """
 
 from __future__ import annotations

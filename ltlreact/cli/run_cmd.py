@@ -138,18 +138,18 @@ def stage_monitor(job: Job) -> None:
         raise err(f"the monitor failed on {job.out / 'trace.jsonl'}: {exc}") from None
     job.report = report
     write_atomic(job.out / "monitor.json", json.dumps(report.as_dict(), indent=2) + "\n")
-    robot_side = [v for v in report.safety if v.kind not in ENVIRONMENT_KINDS]
-    env_side = [v for v in report.safety if v.kind in ENVIRONMENT_KINDS]
+    robot_side = list(report.safety)        # the monitor keeps the two apart (docs/monitor.md)
+    env_side = list(report.environment)
     job.lines.append(f"monitor: Phi {report.verdict.upper()} "
                      f"[routes: {', '.join(report.routes)}]; robot safety "
                      + ("ok" if not robot_side else f"{len(robot_side)} violation(s)"))
     for v in robot_side[:10]:
         job.lines.append(f"  step {v.step}: {v.kind}: {v.message}")
     if env_side:
-        job.lines.append(f"  the events break the environment assumption {len(env_side)} "
-                         "time(s) (Theorem III.3 does not cover such steps):")
+        job.lines.append(f"environment: {len(env_side)} assumption break(s) (the events, not "
+                         "the robots; Theorem III.3 does not cover the steps after them):")
         for v in env_side[:5]:
-            job.lines.append(f"    step {v.step}: {v.message}")
+            job.lines.append(f"  step {v.step}: {v.kind}: {v.message}")
     for q in report.queries:
         r = q.response
         resp = (f"response steps min {r['min']:g} median {r['median']:g} max {r['max']:g}"

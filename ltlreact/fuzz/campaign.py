@@ -121,8 +121,8 @@ def judge(mspec: Any, result: Any) -> Judgement:
     if report.verdict == "violated":
         bad = [q for q in report.queries if q.verdict == "violated"]
         failures += [f"{q.name} violated: {q.explanation or q.formula}" for q in bad]
-    robot = [v for v in report.safety if v.kind not in ENVIRONMENT_KINDS]
-    env = [v for v in report.safety if v.kind in ENVIRONMENT_KINDS]
+    robot = list(report.safety)             # the monitor keeps the two apart (docs/monitor.md)
+    env = list(report.environment)
     failures += [f"safety ({v.kind}) at step {v.step}: {v.message}" for v in robot]
     failures += [f"inadmissible schedule (strategy bug) at step {v.step}: {v.message}"
                  for v in env]

@@ -145,7 +145,7 @@ def monitor_result(run: RunData, route: str = "both") -> dict[str, Any]:
     if run.monitor is not None:
         return _thaw(run.monitor)
     if run.spec_path is None:
-        return {"verdict": "unknown", "routes": [], "queries": {}, "safety": [],
+        return {"verdict": "unknown", "routes": [], "queries": {}, "safety": [], "environment": [],
                 "warnings": ["the spec was not found; the monitor did not run"]}
     import monitors
     from ltlreact.errors import ReportInputError

@@ -215,7 +215,8 @@ class _Builder:
             rows.append((label, str(run.summary.get("spec")),
                          str(mon.get("verdict", "unknown")).upper(),
                          f"{ok} of {len(qs)} satisfied", str(len(run.steps)),
-                         "-" if run.loop_start is None else str(run.loop_start),
+                         "-" if run.loop_start is None else str(run.loop_start)
+                         + (" (product)" if run.periods is not None else ""),
                          "ok" if not mon.get("safety") else f"{len(mon['safety'])} finding(s)"))
         self.table(("run", "spec", "Phi (monitor)", "queries", "steps", "loop from",
                     "safety"), rows, "Overview: the independent monitor's verdict per run")
@@ -224,17 +225,18 @@ class _Builder:
         s = run.summary
         rows = met.query_rows(run, monitor)
         self.h(2, f"Run {label}: {run.name}")
-        loop = (f"a lasso: the loop starts at step {run.loop_start} "
-                f"(loop length {len(run.steps) - run.loop_start} steps)"
-                if run.loop_start is not None else "finite (no repetition within the horizon)")
+        loop = run.lasso_text()
         verdicts = ", ".join(f"{q.name} {q.verdict}" for q in rows)
         safety = monitor.get("safety", [])
         self.p(f"**Spec** `{s.get('spec')}` (SHA-256 `{str(s.get('spec_sha256'))[:16]}…`). "
                f"**Independent monitor**: Phi is **{str(monitor.get('verdict')).upper()}** "
                f"(routes: {', '.join(monitor.get('routes', [])) or 'none'}); per query: "
-               f"{verdicts}. Safety monitors: "
-               + ("ok (motion, collisions, environment model)." if not safety
-                  else f"{len(safety)} violation(s), listed below."))
+               f"{verdicts}. Robot safety: "
+               + ("ok (motion, collisions)." if not safety
+                  else f"{len(safety)} violation(s), listed below.")
+               + (" Environment: the events break its assumption "
+                  f"{len(monitor['environment'])} time(s) (not a robot fault)."
+                  if monitor.get("environment") else " Environment: within its model."))
         self.warn(label, run)
         ev = [e for e in run.events if e.get("type") == "event"]
         self.p(f"**Run**: {len(run.steps)} steps, {loop}; policy `{s.get('policy')}`, planner "
@@ -374,8 +376,8 @@ class _Builder:
             label = _label(cex, taken)
             self.warn(label, run)
             self.p(f"Counterexample `{cex}`: {len(run.steps)} steps"
-                   + (f", lasso from step {run.loop_start}" if run.loop_start is not None
-                      else "") + ".")
+                   + (f", {'product ' if run.periods is not None else ''}lasso from step "
+                      f"{run.loop_start}" if run.loop_start is not None else "") + ".")
             monitor = met.monitor_result(run, self.route)
             bad = [f"{k} {v.get('verdict')}" for k, v in monitor.get("queries", {}).items()
                    if v.get("verdict") != "satisfied"]
