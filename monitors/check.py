@@ -18,16 +18,33 @@ the steps where the events break the environment's own assumption
 (``environment``, ``location``); those are not robot faults and do not change
 :attr:`Report.exit_code`.
 
+On a product lasso (``Trace.periods``: from ``loop_start = k`` on the
+sensors and locations are constant and robot ``r`` repeats its own cycle of
+``P_r`` steps) each query is decided on its own lasso: its atoms are sensors
+and propositions of some robots (the ``robots`` of its propositions), so its
+word from ``k`` on is periodic with ``L_q = lcm(P_r)`` over those robots,
+and the query's lasso is the prefix ``0 .. k-1`` and a loop of ``L_q``
+positions where robot ``r`` is at its recorded cell of step
+``k + (i mod P_r)``. Queries with the same robots share one word. Phi is the
+conjunction of the queries. A query whose ``L_q`` exceeds
+:data:`MAX_QUERY_LOOP` is refused with a :class:`~monitors.errors.MonitorError`
+(exit 2).
+
 The response time of an activation (``psi_i`` true at ``t``, false at ``t-1``
 or ``t = 0``) is the least ``j - t``, ``j >= t``, with ``phi_i W !psi_i``
 holding at ``j``; on a finite trace it uses the finite-trace semantics of
 :mod:`monitors.lasso`, so there it reads "answered within the recorded steps".
+Activations are those of the recorded steps ``0 .. n-1``; on a lasso the
+response is looked up on the infinite word (on a product lasso: on the
+query's own lasso, where recorded step ``t >= k`` is position
+``k + (t - k) mod L_q``).
 """
 
 from __future__ import annotations
 
+import math
 import statistics
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,23 +54,31 @@ from numpy.typing import NDArray
 
 from monitors import finite, spot_route
 from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
-from monitors.labels import label_word
+from monitors.labels import label_word, robot_prop
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
 from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety
 from monitors.spec import Query, Spec, load_spec
 from monitors.trace import Trace, read_trace
 
-__all__ = ["ROUTES", "QueryResult", "Report", "check", "check_files", "explain"]
+__all__ = ["ROUTES", "MAX_QUERY_LOOP", "QueryResult", "Report", "check", "check_files",
+           "explain", "query_robots", "query_loop_length"]
 
 #: ``both`` (default): Spot and the own evaluator, which must agree.
 ROUTES = ("both", "spot", "own")
+#: On a product lasso, the longest loop of one query's own lasso (positions).
+MAX_QUERY_LOOP = 10**6
 _MAX_LISTED = 50
 
 
 @dataclass(frozen=True)
 class QueryResult:
-    """The verdict of one query, its activations and response times."""
+    """The verdict of one query, its activations and response times.
+
+    ``loop_length``: the loop of the lasso the query was decided on (``n -
+    loop_start`` on a joint lasso, ``L_q`` on a product lasso, None on a
+    finite trace).
+    """
 
     name: str
     formula: str
@@ -62,13 +87,15 @@ class QueryResult:
     response: Mapping[str, Any]
     explanation: str | None = None
     loop_environment: tuple[Mapping[str, bool], ...] = ()
+    loop_length: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """Return the result as JSON-ready data."""
         return {"verdict": self.verdict, "formula": self.formula,
                 "activations": self.activations, "response": dict(self.response),
                 "explanation": self.explanation,
-                "loop_environment": [dict(v) for v in self.loop_environment]}
+                "loop_environment": [dict(v) for v in self.loop_environment],
+                "loop_length": self.loop_length}
 
 
 @dataclass(frozen=True)
@@ -80,6 +107,7 @@ class Report:
     breaks of the environment's own assumption (kinds ``environment`` and
     ``location``, :data:`monitors.safety.ENVIRONMENT_KINDS`), which are not
     robot faults. ``explanation`` says why Phi is violated on a finite trace.
+    ``periods`` is the robots' periods of a product lasso (None otherwise).
     """
 
     trace: str
@@ -93,6 +121,14 @@ class Report:
     warnings: tuple[str, ...] = field(default=())
     environment: tuple[Violation, ...] = field(default=())
     explanation: str | None = None
+    periods: Mapping[str, int] | None = None
+
+    @property
+    def lasso_kind(self) -> str | None:
+        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        if self.loop_start is None:
+            return None
+        return "joint" if self.periods is None else "product"
 
     @property
     def exit_code(self) -> int:
@@ -110,6 +146,8 @@ class Report:
         """Return the report as JSON-ready data (the ``--json`` output)."""
         return {"verdict": self.verdict, "trace": self.trace, "spec": self.spec,
                 "steps": self.steps, "loop_start": self.loop_start,
+                "lasso_kind": self.lasso_kind,
+                "periods": dict(self.periods) if self.periods is not None else None,
                 "routes": list(self.routes), "explanation": self.explanation,
                 "queries": {q.name: q.as_dict() for q in self.queries},
                 "safety": [v.as_dict() for v in self.safety],
@@ -140,7 +178,6 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
     """Return the report of ``trace`` against ``spec``."""
     if route not in ROUTES:
         raise MonitorError(f"unknown route {route!r}", hint=f"use one of {', '.join(ROUTES)}")
-    word = label_word(spec, trace)
     lasso = trace.loop_start is not None
     routes = {"both": ("spot", "own"), "spot": ("spot",), "own": ("own",)}[route]
     if "spot" in routes and not spot_route.available():
@@ -148,21 +185,29 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
             spot_route.require()  # raises the "Spot missing" error
         routes = ("own",)
         warnings = warnings + ("Spot is not installed: verdicts from the own evaluator only",)
-    values = evaluate(spec.phi, word)
     results = []
     why: str | None = None
-    if lasso:
+    if trace.periods is not None:
+        results = _product_results(spec, trace, routes)
+        phi_verdict = "satisfied" if all(r.verdict == "satisfied" for r in results) \
+            else "violated"
+    elif lasso:
+        word = label_word(spec, trace)
+        values = evaluate(spec.phi, word)
+        where = f"trace {trace.path}, {trace.n} steps, loop from step {trace.loop_start}"
         memo: dict[Formula, bool] = {}  # Spot's verdicts on this word: Phi reuses its queries'
         for q in spec.queries:
-            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo)
+            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo, where)
             results.append(_query_result(q, verdict, word, values, trace))
-        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace, memo)
+        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace, memo, where)
         mine = all(r.verdict == "satisfied" for r in results)
         if (phi_verdict == "satisfied") != mine:
             raise RouteDisagreement(
                 f"the verdict of Phi ({phi_verdict}) is not the conjunction of the query "
                 f"verdicts; formula {to_spot(spec.phi)}", file=trace.path)
     else:
+        word = label_word(spec, trace)
+        values = evaluate(spec.phi, word)
         decider = finite.Decider(routes, trace.path)
         found = [finite.query_verdict(q, decider) for q in spec.queries]
         for q, (verdict, reason) in zip(spec.queries, found, strict=True):
@@ -175,12 +220,99 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
                   safety=tuple(v for v in findings if v.kind not in ENVIRONMENT_KINDS),
                   warnings=warnings,
                   environment=tuple(v for v in findings if v.kind in ENVIRONMENT_KINDS),
-                  explanation=why)
+                  explanation=why, periods=trace.periods)
+
+
+def query_robots(spec: Spec, f: Formula) -> frozenset[str]:
+    """Return the robots whose cells decide ``f``: the ``robots`` of its propositions."""
+    return frozenset(r for a in f.atoms() if a in spec.propositions
+                     for r in spec.propositions[a].robots)
+
+
+def query_loop_length(periods: Mapping[str, int], robots: frozenset[str]) -> int:
+    """Return the period of a query's word on a product lasso: ``lcm`` of its robots' periods.
+
+    >>> query_loop_length({"r1": 4, "r2": 6, "r3": 5}, frozenset({"r1", "r2"}))
+    12
+    >>> query_loop_length({"r1": 4}, frozenset())
+    1
+    """
+    return math.lcm(1, *(periods[r] for r in robots))
+
+
+def _product_results(spec: Spec, trace: Trace, routes: tuple[str, ...]) -> list[QueryResult]:
+    """Return the query results of a product-lasso trace, each query on its own lasso."""
+    assert trace.periods is not None and trace.loop_start is not None
+    periods, k = trace.periods, trace.loop_start
+    robots_of = {q.name: query_robots(spec, q.formula) for q in spec.queries}
+    lengths = {q.name: query_loop_length(periods, robots_of[q.name]) for q in spec.queries}
+    for q in spec.queries:
+        if lengths[q.name] > MAX_QUERY_LOOP:
+            shown = ", ".join(f"{r} {periods[r]}" for r in sorted(robots_of[q.name]))
+            raise MonitorError(
+                f"{trace.path}: query {q.name}'s word on the product lasso repeats only every "
+                f"{lengths[q.name]:,} steps (the lcm of the periods of its robots: {shown}), "
+                f"more than the monitor's bound of {MAX_QUERY_LOOP:,} positions",
+                hint="the monitor decides each query on a lasso with that loop; check a "
+                     "trace with shorter cycles, or a finite trace")
+    columns: dict[tuple[str, str], NDArray[np.bool_]] = {}
+    by_robots: dict[frozenset[str], list[Query]] = {}
+    for q in spec.queries:
+        by_robots.setdefault(robots_of[q.name], []).append(q)
+    out: dict[str, QueryResult] = {}
+    for rs, queries in by_robots.items():
+        length = lengths[queries[0].name]
+        word = _product_word(spec, trace, [q.formula for q in queries], length, columns)
+        values: dict[Formula, NDArray[np.bool_]] = {}
+        for q in queries:
+            values.update(evaluate(q.formula, word))
+        shown = ", ".join(f"{r} {periods[r]}" for r in sorted(rs)) or "none"
+        where = (f"trace {trace.path}, {trace.n} steps, a product lasso from step {k}; the "
+                 f"query's own lasso: loop of {length} steps, steps {k}..{k + length - 1} "
+                 f"(periods of its robots: {shown})")
+        memo: dict[Formula, bool] = {}
+        pos = np.arange(trace.n, dtype=np.int64)
+        pos[k:] = k + (pos[k:] - k) % length
+        for q in queries:
+            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo, where)
+            out[q.name] = _query_result(q, verdict, word, values, trace, pos=pos,
+                                        periods_shown=shown)
+    return [out[q.name] for q in spec.queries]
+
+
+def _product_word(spec: Spec, trace: Trace, formulas: Sequence[Formula], length: int,
+                  columns: dict[tuple[str, str], NDArray[np.bool_]]) -> Word:
+    """Return the lasso of ``formulas``' atoms: prefix ``0..k-1``, a loop of ``length`` steps.
+
+    Loop position ``k + i`` has the sensors of step ``k`` and robot ``r`` at
+    its cell of step ``k + (i mod P_r)``. ``columns`` caches what robot makes
+    which proposition true at each recorded step.
+    """
+    assert trace.periods is not None and trace.loop_start is not None
+    k = trace.loop_start
+    prefix = np.arange(k, dtype=np.int64)
+    loop = np.arange(length, dtype=np.int64)
+    env = np.concatenate((prefix, np.full(length, k, dtype=np.int64)))
+    atoms = sorted(set().union(*(f.atoms() for f in formulas)))
+    values: dict[str, NDArray[np.bool_]] = {}
+    for a in atoms:
+        if a in trace.sensors:
+            values[a] = np.ascontiguousarray(trace.sensor_values[env, trace.sensors.index(a)])
+        elif a in spec.propositions:
+            acc = np.zeros(k + length, dtype=np.bool_)
+            for r in sorted(spec.propositions[a].robots):
+                col = columns.get((a, r))
+                if col is None:
+                    col = columns[(a, r)] = robot_prop(spec, trace, a, r)
+                idx = np.concatenate((prefix, k + loop % trace.periods[r]))
+                acc |= col[idx]
+            values[a] = acc
+    return Word(k + length, k, values)
 
 
 def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.bool_]],
                    routes: tuple[str, ...], trace: Trace,
-                   memo: dict[Formula, bool] | None = None) -> str:
+                   memo: dict[Formula, bool] | None = None, where: str = "") -> str:
     own = bool(values[f][0])
     if "spot" in routes:
         theirs = spot_route.satisfies(f, word, memo=memo)
@@ -188,16 +320,23 @@ def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.b
             raise RouteDisagreement(
                 f"Spot says the trace {'satisfies' if theirs else 'violates'} "
                 f"{to_spot(f)}, the own evaluator says it "
-                f"{'satisfies' if own else 'violates'} it (trace {trace.path}, "
-                f"{trace.n} steps, loop from step {trace.loop_start})", file=trace.path)
+                f"{'satisfies' if own else 'violates'} it ({where})", file=trace.path)
         own = theirs
     return "satisfied" if own else "violated"
 
 
 def _query_result(q: Query, verdict: str, word: Word,
                   values: Mapping[Formula, NDArray[np.bool_]], trace: Trace,
-                  explanation: str | None = None) -> QueryResult:
-    psi = values[q.psi]
+                  explanation: str | None = None, *, pos: NDArray[np.int64] | None = None,
+                  periods_shown: str | None = None) -> QueryResult:
+    """Return the result of ``q``; ``pos[t]``: the word's position of recorded step ``t``.
+
+    ``pos`` None: the word's positions are the recorded steps (a joint lasso
+    or a finite trace).
+    """
+    if pos is None:
+        pos = np.arange(trace.n, dtype=np.int64)
+    psi = values[q.psi][pos]  # on the recorded steps
     weak = q.formula.args[0].args[1].args[0]  # phi W !psi
     act = psi.copy()
     act[1:] &= ~psi[:-1]
@@ -206,8 +345,9 @@ def _query_result(q: Query, verdict: str, word: Word,
     if word.loop_start is not None:
         w = np.concatenate((w, w[word.loop_start:]))
     nxt = next_true(w)[: word.n]
-    times = nxt[starts] - starts
-    answered = nxt[starts] < len(w)
+    at = pos[starts]
+    times = nxt[at] - at
+    answered = nxt[at] < len(w)
     ans = times[answered].tolist()
     response: dict[str, Any] = {
         "count": int(len(starts)), "answered": len(ans),
@@ -225,10 +365,15 @@ def _query_result(q: Query, verdict: str, word: Word,
                     for row in sensor_rows)
         phi_vals = values[q.phi]
         bad = int(np.nonzero(~phi_vals[k:])[0][0]) + k
-        explanation = (f"{q.psi} holds at every step of the loop (steps {k}..{word.n - 1}), "
-                       f"but {q.phi} fails at step {bad}: {explain(q.phi, bad, word, values)}")
+        own = "" if periods_shown is None else (
+            f" of the query's own lasso (a product lasso: its robots' cycles, periods "
+            f"{periods_shown}, repeat together every {word.n - k} steps)")
+        explanation = (f"{q.psi} holds at every step of the loop{own} (steps "
+                       f"{k}..{word.n - 1}), but {q.phi} fails at step {bad}: "
+                       f"{explain(q.phi, bad, word, values)}")
     return QueryResult(q.name, to_spot(q.formula), verdict, int(len(starts)), response,
-                       explanation, env)
+                       explanation, env,
+                       None if word.loop_start is None else word.n - word.loop_start)
 
 
 def _order(word: Word, i: int) -> list[int]:

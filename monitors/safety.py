@@ -4,6 +4,20 @@ Each check returns :class:`Violation` records (step, robots or sensor, what
 happened). Transitions are the steps ``t -> t+1`` and, on a lasso, the
 closing edge ``n-1 -> k``, checked like any other.
 
+On a product lasso (``Trace.periods``: from ``k`` on robot ``r`` repeats its
+cycle ``c_r`` of ``P_r`` steps, the sensors and locations stay those of
+``k``) the infinite future is checked on the cycles: motion on every
+recorded step and on each cycle's wrap ``c_r[P_r - 1] -> c_r[0]`` (at step
+``k + P_r`` of the infinite word); collisions of two robots ``r, s`` of one
+layer by the Chinese remainder theorem: phases ``i`` of ``c_r`` and ``a`` of
+``c_s`` occur at a common step iff ``i = a (mod gcd(P_r, P_s))``, and then
+at exactly one step ``k + x``, ``0 <= x < lcm(P_r, P_s)``, in each period of
+the pair (:func:`cycle_conflicts`). A loop collision is reported at its
+first step ``k + x`` (steps of the infinite word, possibly past the recorded
+ones; it recurs every ``lcm`` steps); the recorded steps before ``k`` are
+checked as on any trace. The environment model needs nothing more: on the
+loop the sensors and locations are constant, so no sensor returns there.
+
 - motion: every robot starts at its spec start, occupies a free cell of the
   workspace at every step, and moves by one allowed action (stay, or a move of
   its neighbourhood / a graph edge);
@@ -21,6 +35,8 @@ closing edge ``n-1 -> k``, checked like any other.
 from __future__ import annotations
 
 import itertools
+import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,13 +48,16 @@ from monitors.spec import Cell, Spec
 from monitors.trace import Trace
 
 __all__ = ["Violation", "check_safety", "check_motion", "check_collisions",
-           "check_environment", "ENVIRONMENT_KINDS", "ROBOT_KINDS"]
+           "check_environment", "cycle_conflicts", "crt_step", "ENVIRONMENT_KINDS",
+           "ROBOT_KINDS"]
 
 #: Kinds of the robots' faults: :attr:`monitors.check.Report.safety`, exit code 1.
 ROBOT_KINDS = frozenset({"start", "cell", "move", "collision", "swap"})
 #: Kinds of the events' breaks of the environment's own assumption (docs/monitor.md):
 #: :attr:`monitors.check.Report.environment`, not a robot fault, no effect on the exit code.
 ENVIRONMENT_KINDS = frozenset({"environment", "location"})
+#: On a product lasso, the loop collisions (or swaps) listed per pair of robots.
+MAX_CYCLE_CONFLICTS = 50
 
 
 @dataclass(frozen=True)
@@ -58,10 +77,14 @@ class Violation:
 
 
 def _transitions(trace: Trace) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Return ``(src, dst)`` step indices of every transition of the trace."""
+    """Return ``(src, dst)`` step indices of every transition of the trace.
+
+    On a product lasso: the recorded transitions only (each robot's wrap is
+    its own, see :func:`check_motion`).
+    """
     src = np.arange(trace.n - 1, dtype=np.int64)
     dst = src + 1
-    if trace.loop_start is not None:
+    if trace.loop_start is not None and trace.periods is None:
         src = np.append(src, trace.n - 1)
         dst = np.append(dst, trace.loop_start)
     return src, dst
@@ -72,11 +95,23 @@ def _show(cell: Cell) -> str:
 
 
 def check_motion(spec: Spec, trace: Trace) -> list[Violation]:
-    """Return start, cell and move violations."""
+    """Return start, cell and move violations.
+
+    On a product lasso each robot's wrap ``k + P_r - 1 -> k + P_r`` (its cell
+    of step ``k + P_r`` is that of step ``k``) is checked too, when the
+    recorded steps do not hold it.
+    """
     out: list[Violation] = []
-    src, dst = _transitions(trace)
     free = [spec.is_free(c) for c in trace.cells]
     for j, r in enumerate(trace.robots):
+        src, dst = _transitions(trace)
+        dst_cell = dst  # the recorded step holding the cell of step ``dst``
+        if trace.periods is not None and trace.loop_start is not None:
+            wrap = trace.loop_start + trace.periods[r]
+            if wrap >= trace.n:  # not recorded: step ``wrap`` is step ``k`` again
+                src = np.append(src, wrap - 1)
+                dst = np.append(dst, wrap)
+                dst_cell = np.append(dst_cell, trace.loop_start)
         robot = spec.robots[r]
         col = trace.robot_cells[:, j]
         c0 = trace.cells[int(col[0])]
@@ -88,7 +123,7 @@ def check_motion(spec: Spec, trace: Trace) -> list[Violation]:
             c = trace.cells[int(col[t])]
             why = "an obstacle" if spec.is_cell(c) else "outside the workspace"
             out.append(Violation("cell", t, f"{r} is at {_show(c)}, {why}", (r,)))
-        a, b = col[src], col[dst]
+        a, b = col[src], col[dst_cell]
         pair = a.astype(np.int64) * len(trace.cells) + b
         uniq, first = np.unique(pair, return_index=True)
         illegal = set()
@@ -100,37 +135,146 @@ def check_motion(spec: Spec, trace: Trace) -> list[Violation]:
         if illegal:
             for i in np.nonzero(np.isin(pair, list(illegal)))[0].tolist():
                 u, v = trace.cells[int(a[i])], trace.cells[int(b[i])]
+                wrapped = "" if dst[i] == dst_cell[i] else (
+                    f" (the wrap of its cycle of {int(dst[i] - dst_cell[i])} steps: step "
+                    f"{int(dst[i])} is step {int(dst_cell[i])} again)")
                 out.append(Violation(
                     "move", int(dst[i]), f"{r} moves {_show(u)} -> {_show(v)} between steps "
-                    f"{int(src[i])} and {int(dst[i])}, not an action of motion {robot.motion}",
-                    (r,)))
+                    f"{int(src[i])} and {int(dst[i])}{wrapped}, not an action of motion "
+                    f"{robot.motion}", (r,)))
     return out
 
 
 def check_collisions(spec: Spec, trace: Trace) -> list[Violation]:
-    """Return same-cell and swap collisions of robots of one layer."""
+    """Return same-cell and swap collisions of robots of one layer.
+
+    On a product lasso: the recorded steps before ``loop_start`` and the
+    transitions from them as on any trace, then the robots' cycles from
+    ``loop_start`` on (:func:`cycle_conflicts`).
+    """
     out: list[Violation] = []
     src, dst = _transitions(trace)
     rc = trace.robot_cells
+    vertex = trace.n  # the steps whose vertex collisions are read off the recorded cells
+    if trace.periods is not None and trace.loop_start is not None:
+        vertex = trace.loop_start
+        src, dst = src[:vertex], dst[:vertex]
     for (i, r1), (j, r2) in itertools.combinations(enumerate(trace.robots), 2):
         if spec.robots[r1].layer != spec.robots[r2].layer:
             continue
-        for t in np.nonzero(rc[:, i] == rc[:, j])[0].tolist():
+        for t in np.nonzero(rc[:vertex, i] == rc[:vertex, j])[0].tolist():
             out.append(Violation("collision", t, f"{r1} and {r2} are both on "
                                  f"{_show(trace.cells[int(rc[t, i])])}", (r1, r2)))
         swap = (rc[src, i] == rc[dst, j]) & (rc[src, j] == rc[dst, i]) & \
             (rc[src, i] != rc[src, j])
-        for k in np.nonzero(swap)[0].tolist():
-            s, d = int(src[k]), int(dst[k])
+        for e in np.nonzero(swap)[0].tolist():
+            s, d = int(src[e]), int(dst[e])
             out.append(Violation(
                 "swap", d, f"{r1} and {r2} swap {_show(trace.cells[int(rc[s, i])])} <-> "
                 f"{_show(trace.cells[int(rc[s, j])])} between steps {s} and {d}", (r1, r2)))
+        if trace.periods is not None:
+            out += _cycle_collisions(trace, r1, r2)
     out.sort(key=lambda v: v.step)
     return out
 
 
+def crt_step(i: int, p: int, a: int, q: int) -> int | None:
+    """Return the least ``x >= 0`` with ``x = i (mod p)`` and ``x = a (mod q)``, or None.
+
+    A solution exists iff ``i = a (mod gcd(p, q))``; it is unique below ``lcm(p, q)``.
+
+    >>> crt_step(1, 2, 2, 3), crt_step(0, 2, 1, 4), crt_step(3, 4, 1, 6)
+    (5, None, 7)
+    """
+    g = math.gcd(p, q)
+    if (a - i) % g:
+        return None
+    m = q // g
+    t = ((a - i) // g * pow(p // g, -1, m)) % m if m > 1 else 0
+    return (i + p * t) % (p * m)
+
+
+def cycle_conflicts(c1: Sequence[object], c2: Sequence[object]
+                    ) -> Iterator[tuple[str, int]]:
+    """Yield ``(kind, x)``: the conflicts of two robots on cycles ``c1``, ``c2`` forever.
+
+    Robot 1 is at ``c1[x mod len(c1)]`` and robot 2 at ``c2[x mod len(c2)]``
+    at every ``x >= 0``. ``("collision", x)``: one cell at ``x``;
+    ``("swap", x)``: they swap cells across one edge between ``x`` and
+    ``x + 1``. Every ``x`` yielded is below ``lcm(len(c1), len(c2))``, and the
+    conflicts recur with that period; the order is not specified. Phases
+    ``i``, ``a`` meet iff ``i = a (mod gcd)`` (:func:`crt_step`), so the cost
+    is linear in the cycles' lengths plus the number of conflicts.
+
+    >>> sorted(cycle_conflicts(["A", "B"], ["B", "C", "A"]))
+    [('collision', 2), ('collision', 3), ('swap', 5)]
+    >>> sorted(cycle_conflicts(["A", "B"], ["B", "A"]))
+    [('swap', 0), ('swap', 1)]
+    """
+    p, q = len(c1), len(c2)
+    g = math.gcd(p, q)
+    at: dict[tuple[object, int], list[int]] = {}
+    for a, c in enumerate(c2):
+        at.setdefault((c, a % g), []).append(a)
+    for i, c in enumerate(c1):
+        for a in at.get((c, i % g), ()):
+            x = crt_step(i, p, a, q)
+            assert x is not None
+            yield "collision", x
+    moves: dict[tuple[object, object, int], list[int]] = {}
+    for a in range(q):  # robot 2 moves c2[a] -> c2[a + 1]
+        u, v = c2[a], c2[(a + 1) % q]
+        if u != v:
+            moves.setdefault((v, u, a % g), []).append(a)
+    for i in range(p):  # robot 1 moves c1[i] -> c1[i + 1]: a swap when robot 2 moves back
+        u, v = c1[i], c1[(i + 1) % p]
+        if u != v:
+            for a in moves.get((u, v, i % g), ()):
+                x = crt_step(i, p, a, q)
+                assert x is not None
+                yield "swap", x
+
+
+def _cycle_collisions(trace: Trace, r1: str, r2: str) -> list[Violation]:
+    """Return the collisions and swaps of ``r1`` and ``r2`` on their cycles of a product lasso."""
+    assert trace.periods is not None and trace.loop_start is not None
+    k = trace.loop_start
+    p, q = trace.periods[r1], trace.periods[r2]
+    c1 = trace.robot_cells[k:k + p, trace.robots.index(r1)].tolist()
+    c2 = trace.robot_cells[k:k + q, trace.robots.index(r2)].tolist()
+    period = math.lcm(p, q)
+    found: dict[str, list[int]] = {"collision": [], "swap": []}
+    for kind, x in cycle_conflicts(c1, c2):
+        found[kind].append(x)
+    out = []
+    again = (f"on the cycles (periods {p} and {q}) this recurs every {period} steps")
+    for kind, xs in found.items():
+        xs.sort()
+        shown = xs[:MAX_CYCLE_CONFLICTS]
+        for n, x in enumerate(shown):
+            t = k + x
+            more = "" if n + 1 < len(shown) or len(xs) == len(shown) else (
+                f"; {len(xs) - len(shown)} more such step(s) in each period are not listed")
+            a, b = c1[x % p], c2[x % q]
+            if kind == "collision":
+                msg = (f"{r1} and {r2} are both on {_show(trace.cells[a])} at step {t} "
+                       f"({again}{more})")
+                out.append(Violation("collision", t, msg, (r1, r2)))
+            else:
+                msg = (f"{r1} and {r2} swap {_show(trace.cells[a])} <-> "
+                       f"{_show(trace.cells[b])} between steps {t} and {t + 1} ({again}{more})")
+                out.append(Violation("swap", t + 1, msg, (r1, r2)))
+    return out
+
+
 def _unroll(trace: Trace, arr: NDArray[np.generic]) -> NDArray[np.generic]:
-    if trace.loop_start is None:
+    """Return ``arr`` unrolled by one loop lap (a joint lasso; else as it is).
+
+    On a product lasso the sensors and locations are constant from
+    ``loop_start`` on, so its closing transition changes nothing (and the
+    robots' columns are not periodic with ``n - loop_start``).
+    """
+    if trace.loop_start is None or trace.periods is not None:
         return arr
     return np.concatenate((arr, arr[trace.loop_start:]))
 

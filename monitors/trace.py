@@ -1,7 +1,11 @@
 """Read a trace file (JSON Lines, docs/trace-format.md) into compact arrays.
 
 Line 1 is the header, lines ``2 .. n+1`` the steps ``t = 0 .. n-1``, and an
-optional last line declares the lasso. Every defect raises
+optional last line declares the lasso: a joint lasso (``lasso``: steps
+``loop_start .. n-1`` repeat) or a product lasso (``lasso-product``: from
+``loop_start`` on the sensors and locations stay those of ``loop_start`` and
+each robot ``r`` repeats its own cycle of ``periods[r]`` steps; see
+:attr:`Trace.periods` and :meth:`Trace.source_step`). Every defect raises
 :class:`~monitors.errors.MalformedTrace` naming the line at fault. Cells are
 interned: ``robot_cells[t, r]`` and ``locations[t, s]`` are indices into
 ``cells`` (``-1`` for a null location). A robot outside the workspace or on an
@@ -12,9 +16,10 @@ wrong shape is.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, TypeGuard
 
 import numpy as np
@@ -23,7 +28,8 @@ from numpy.typing import NDArray
 from monitors.errors import MalformedTrace
 from monitors.spec import Cell, Spec
 
-__all__ = ["Trace", "read_trace", "parse_trace", "FORMAT", "VERSION", "RESERVED_KEYS"]
+__all__ = ["Trace", "read_trace", "parse_trace", "FORMAT", "VERSION", "RESERVED_KEYS",
+           "LASSO_TYPES"]
 
 FORMAT = "ltlreact-trace"
 VERSION = 1
@@ -32,12 +38,25 @@ RESERVED_KEYS = {
     "header": ("type", "format", "version", "spec", "spec_sha256", "robots", "sensors"),
     "step": ("type", "t", "sensors", "locations", "robots"),
     "lasso": ("type", "loop_start"),
+    "lasso-product": ("type", "loop_start", "periods"),
 }
+#: The record types that close a trace (the last line only).
+LASSO_TYPES = ("lasso", "lasso-product")
 
 
 @dataclass(frozen=True, eq=False)
 class Trace:
-    """A read trace: per-step arrays over the spec's robots and sensors."""
+    """A read trace: per-step arrays over the spec's robots and sensors.
+
+    ``loop_start`` is None for a finite trace. With ``periods`` None it is a
+    joint lasso: step ``n - 1`` is followed by step ``loop_start``. With
+    ``periods`` (robot -> period, from a ``lasso-product`` record) it is a
+    product lasso: at every step ``t >= loop_start`` of the infinite word
+    the sensors and locations are those of step ``loop_start`` and robot
+    ``r`` is at its recorded cell of step
+    ``loop_start + (t - loop_start) mod periods[r]`` (validated when read:
+    the recorded steps agree with it, and ``n - loop_start >= max(periods)``).
+    """
 
     path: str
     header: dict[str, Any] = field(repr=False)
@@ -50,6 +69,32 @@ class Trace:
     robot_cells: NDArray[np.int32] = field(repr=False)  # (n, len(robots))
     locations: NDArray[np.int32] = field(repr=False)  # (n, len(located)), -1 = null
     cells: tuple[Cell, ...] = field(repr=False)
+    periods: Mapping[str, int] | None = None  # a product lasso: robot -> period
+
+    @property
+    def lasso_kind(self) -> str | None:
+        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        if self.loop_start is None:
+            return None
+        return "joint" if self.periods is None else "product"
+
+    def source_step(self, t: int, robot: str | None = None) -> int:
+        """Return the recorded step whose value the infinite word has at step ``t``.
+
+        ``robot`` None: the sensors and locations (on a product lasso they
+        are those of ``loop_start`` from there on); else that robot's cell.
+        A finite trace has only its recorded steps.
+        """
+        k = self.loop_start
+        if t < 0 or (k is None and t >= self.n):
+            raise IndexError(f"step {t} is not a step of the trace")
+        if k is None or t < k:
+            return t
+        if self.periods is None:
+            return k + (t - k) % (self.n - k)
+        if robot is None:
+            return k
+        return k + (t - k) % self.periods[robot]
 
     def line_of_step(self, t: int) -> int:
         """Return the line of the trace file holding step ``t``."""
@@ -117,9 +162,10 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
 
     body = lines[1:]
     loop_start: int | None = None
+    periods: dict[str, int] | None = None
     if body:
         last = record(len(lines) - 1)
-        if last.get("type") == "lasso":
+        if last.get("type") in LASSO_TYPES:
             body = body[:-1]
             loop_start = last.get("loop_start")
             n_steps = len(body)
@@ -129,6 +175,18 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
                 raise fail(len(lines), f"loop_start {loop_start} is out of range: the trace "
                                        f"has steps 0..{n_steps - 1}",
                            hint="the loop starts at an existing step")
+            if last["type"] == "lasso-product":
+                periods = _periods(last.get("periods"), robots, len(lines), fail)
+                need = max(periods.values(), default=1)
+                if n_steps - loop_start < need:
+                    longest = max(periods, key=periods.__getitem__)
+                    raise fail(len(lines), f"a product lasso needs at least max(periods) = "
+                                           f"{need} steps from loop_start {loop_start} (the "
+                                           f"period of {longest}), but the trace has "
+                                           f"{n_steps - loop_start} (steps {loop_start}.."
+                                           f"{n_steps - 1})",
+                               hint="record every robot's whole cycle once: at least "
+                                    "loop_start + max(periods) steps")
     n = len(body)
     if n == 0:
         raise fail(len(lines) + 1, "the trace has no step record",
@@ -171,8 +229,8 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
             raise fail(line, f"expected a JSON object, got {type(rec).__name__}")
         if rec.get("type") != "step":
             kind = rec.get("type")
-            if kind == "lasso":
-                raise fail(line, "a lasso record must be the last line")
+            if kind in LASSO_TYPES:
+                raise fail(line, f"a {kind} record must be the last line")
             raise fail(line, f"expected a step record, got type {kind!r}")
         raw_t = rec.get("t")
         if not _is_int(raw_t):
@@ -209,9 +267,68 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
         for j, rname in enumerate(robots):
             rcells[t, j] = intern(rv[rname], line, f"robot {rname}")
 
+    if periods is not None and loop_start is not None:
+        _check_product(loop_start, periods, robots, values, locs, rcells, cells, fail)
     return Trace(path=path, header=header, robots=robots, sensors=sensors, located=located,
                  n=n, loop_start=loop_start, sensor_values=values, robot_cells=rcells,
-                 locations=locs, cells=tuple(cells))
+                 locations=locs, cells=tuple(cells),
+                 periods=MappingProxyType(periods) if periods is not None else None)
+
+
+def _periods(raw: Any, robots: tuple[str, ...], line: int, fail: Any) -> dict[str, int]:
+    """Return the ``periods`` of a ``lasso-product`` record, checked against the header."""
+    if not isinstance(raw, dict):
+        raise fail(line, f"periods must be an object mapping every robot to its period, got "
+                         f"{'no periods' if raw is None else json.dumps(raw)}",
+                   hint='e.g. "periods": {"r1": 4, "r2": 6}')
+    unknown = sorted(set(raw) - set(robots))
+    if unknown:
+        raise fail(line, f"periods: unknown robot {', '.join(unknown)} (the header has "
+                         f"{', '.join(robots)})")
+    missing = [r for r in robots if r not in raw]
+    if missing:
+        raise fail(line, f"periods: missing {', '.join(missing)}",
+                   hint="a product lasso gives a period for every robot of the header")
+    out: dict[str, int] = {}
+    for r in robots:
+        p = raw[r]
+        if not _is_int(p) or p < 1:
+            raise fail(line, f"periods: the period of {r} must be an integer >= 1, got "
+                             f"{json.dumps(p)}")
+        out[r] = p
+    return out
+
+
+def _check_product(k: int, periods: Mapping[str, int], robots: tuple[str, ...],
+                   values: NDArray[np.bool_], locs: NDArray[np.int32],
+                   rcells: NDArray[np.int32], cells: list[Cell], fail: Any) -> None:
+    """Check that the recorded steps ``k .. n-1`` agree with the product lasso."""
+    for what, arr in (("sensors", values), ("locations", locs)):
+        if not arr.shape[1]:
+            continue
+        diff = np.nonzero((arr[k:] != arr[k]).any(axis=1))[0]
+        if len(diff):
+            t = k + int(diff[0])
+            raise fail(t + 2, f"step {t}: the {what} differ from those of step {k}, but a "
+                              f"product lasso from step {k} keeps the {what} constant",
+                       hint="a product lasso starts after the last change of the "
+                            "environment; write a joint lasso or a finite trace otherwise")
+    for i, r in enumerate(robots):
+        p = periods[r]
+        col = rcells[k:, i]
+        if p >= len(col):
+            continue
+        bad = np.nonzero(col[p:] != col[:-p])[0]
+        if len(bad):
+            t = k + p + int(bad[0])
+            raise fail(t + 2, f"step {t}: {r} is at {json.dumps(_show(cells[int(col[t - k])]))}"
+                              f", but its period {p} puts it where it was at step {t - p}, "
+                              f"{json.dumps(_show(cells[int(col[t - k - p])]))}",
+                       hint=f"the cells of {r} from step {k} on must repeat every {p} steps")
+
+
+def _show(cell: Cell) -> Any:
+    return cell if isinstance(cell, str) else list(cell)
 
 
 def _is_int(value: Any) -> TypeGuard[int]:

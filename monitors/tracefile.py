@@ -41,8 +41,25 @@ def cell_json(cell: Cell | None) -> object:
 def trace_lines(spec: Spec, sensors: Sequence[Mapping[str, bool]],
                 locations: Sequence[Mapping[str, Cell | None]],
                 robots: Sequence[Mapping[str, Cell]], loop_start: int | None, *,
-                spec_path: str | None = None) -> list[str]:
-    """Return the lines of the trace with the given per-step values."""
+                spec_path: str | None = None,
+                periods: Mapping[str, int] | None = None) -> list[str]:
+    """Return the lines of the trace with the given per-step values.
+
+    ``loop_start`` closes the trace with a joint lasso, or, with ``periods``
+    (robot -> period), with a product lasso (docs/trace-format.md).
+
+    >>> spec = Spec.from_text('''
+    ... workspace: {grid: {size: [3, 1]}}
+    ... robots: {r1: {start: [0, 0]}}
+    ... propositions: {p: {cells: [[2, 0]], robots: [r1]}}
+    ... sensors: {b: true}
+    ... queries: [{name: q1, when: b, then: F p}]
+    ... ''')
+    >>> cells = [(0, 0), (1, 0), (2, 0), (1, 0)]
+    >>> trace_lines(spec, [{"b": True}] * 4, [{}] * 4, [{"r1": c} for c in cells], 1,
+    ...             periods={"r1": 2})[-1]
+    '{"type": "lasso-product", "loop_start": 1, "periods": {"r1": 2}}'
+    """
     if not len(sensors) == len(locations) == len(robots):
         raise MonitorError("sensors, locations and robots need one entry per step")
     located = [s for s in spec.sensors if spec.sensors[s].has_location]
@@ -54,8 +71,13 @@ def trace_lines(spec: Spec, sensors: Sequence[Mapping[str, bool]],
             "type": "step", "t": t, "sensors": {s: bool(sv[s]) for s in spec.sensors},
             "locations": {s: cell_json(lv.get(s)) for s in located},
             "robots": {r: cell_json(rv[r]) for r in spec.robots}}))
-    if loop_start is not None:
+    if loop_start is not None and periods is not None:
+        out.append(json.dumps({"type": "lasso-product", "loop_start": loop_start,
+                               "periods": {r: periods[r] for r in spec.robots}}))
+    elif loop_start is not None:
         out.append(json.dumps({"type": "lasso", "loop_start": loop_start}))
+    elif periods is not None:
+        raise MonitorError("periods need a loop_start")
     return out
 
 

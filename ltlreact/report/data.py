@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -98,7 +99,9 @@ class RunData:
 
     ``spec_mismatch``: the spec file's SHA-256 is not the one the run recorded
     (it changed since, in ways the run's records do not contradict);
-    ``warnings`` says so in words.
+    ``warnings`` says so in words. ``loop_start`` and ``periods`` come from the
+    trace's last record: a joint lasso (``lasso``, ``periods`` None) or a
+    product lasso (``lasso-product``: robot -> period, docs/trace-format.md).
     """
 
     path: Path
@@ -113,6 +116,34 @@ class RunData:
     spec: Any = field(default=None, compare=False, repr=False)
     spec_mismatch: bool = False
     warnings: tuple[str, ...] = ()
+    periods: Mapping[str, int] | None = None
+
+    @property
+    def lasso_kind(self) -> str | None:
+        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        if self.loop_start is None:
+            return None
+        return "joint" if self.periods is None else "product"
+
+    def lasso_text(self) -> str:
+        """Return how the trace closes, in words (for tables and captions).
+
+        >>> run = RunData(Path("r"), {}, {}, (), 3, (), (), periods={"a": 2, "b": 3})
+        >>> run.lasso_text().split(": ")[0]
+        'a product lasso from step 3'
+        >>> run.lasso_text().split("(")[1].split(")")[0]
+        'periods a 2, b 3; together every 6 steps'
+        """
+        if self.loop_start is None:
+            return "finite (no repetition within the horizon)"
+        if self.periods is None:
+            return (f"a lasso: the loop starts at step {self.loop_start} (loop length "
+                    f"{len(self.steps) - self.loop_start} steps)")
+        shown = ", ".join(f"{r} {p}" for r, p in self.periods.items())
+        together = math.lcm(1, *self.periods.values())
+        return (f"a product lasso from step {self.loop_start}: each robot repeats its own "
+                f"cycle (periods {shown}; together every {together:,} steps), the sensors "
+                "stay")
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -316,8 +347,18 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
             raise ReportInputError(f"step record {k} has t={s.get('t')!r}",
                                    location=Location(str(d / "trace.jsonl"), k + 2, 1),
                                    hint="steps are numbered 0, 1, 2, ... without gaps")
-    lasso = [r for r in trace if r.get("type") == "lasso"]
+    lasso = [r for r in trace if r.get("type") in ("lasso", "lasso-product")]
     loop_start = int(lasso[-1]["loop_start"]) if lasso else None
+    periods = None
+    if lasso and lasso[-1]["type"] == "lasso-product":
+        raw = lasso[-1].get("periods")
+        if not isinstance(raw, dict) or not all(type(p) is int and p >= 1
+                                                for p in raw.values()):
+            raise ReportInputError("the lasso-product record's periods are not robot -> "
+                                   "period (an integer >= 1)",
+                                   location=Location(str(d / "trace.jsonl"), len(trace), 1),
+                                   hint="docs/trace-format.md describes the record")
+        periods = {str(r): int(p) for r, p in raw.items()}
     monitor = read_json(d / "monitor.json") if (d / "monitor.json").is_file() else None
     planning = read_jsonl(d / "planning.jsonl")
     events = read_jsonl(d / "events.jsonl")
@@ -357,7 +398,8 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
                             "sensors, start cells, cells visited, groups, every plan's "
                             "Phi_redc), so the report uses it")
     return RunData(path=d, summary=_freeze(summary), header=_freeze(trace[0]), steps=steps,
-                   loop_start=loop_start, planning=planning, events=events,
+                   loop_start=loop_start, periods=_freeze(periods) if periods is not None else None,
+                   planning=planning, events=events,
                    monitor=_freeze(monitor) if monitor is not None else None,
                    spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch,
                    warnings=tuple(warnings))

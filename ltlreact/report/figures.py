@@ -156,8 +156,10 @@ def _timeline(run: RunData) -> Figure:
                Line2D([], [], marker="v", color="black", linestyle="none", markersize=4,
                       label="plan dispatched")]
     if run.loop_start is not None:
+        what = ("product lasso: each robot on its cycle" if run.periods is not None
+                else "lasso: loop")
         handles.append(Line2D([], [], color="black", linestyle=":", linewidth=1.0,
-                              label=f"lasso: loop from t = {run.loop_start}"))
+                              label=f"{what} from t = {run.loop_start}"))
     handles.append(Line2D([], [], color=OKABE_ITO["purple"], linewidth=0.8,
                           label="sensor event"))
     used = {ph for r in run.robots for ph in phases[r]}
