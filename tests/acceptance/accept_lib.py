@@ -22,6 +22,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -187,12 +188,19 @@ DEFAULT_ROUTE_TIMEOUT = 45.0
 DEFAULT_ROUTE_PROBES = ("ws40_4+1", "ws40_12+4")
 
 
-def _attempt(fn: Callable[[], subprocess.CompletedProcess[str]]) -> Any:
-    """The finished process, or the :class:`CommandTimeout` it raised (kept for the test)."""
+def _attempt(fn: Callable[[], subprocess.CompletedProcess[str]],
+             times: list[tuple[str, float, str]] | None = None, label: str = "") -> Any:
+    """The finished process, or the :class:`CommandTimeout` it raised (kept for the test);
+    ``(label, wall seconds, exit code or 'timeout')`` is appended to ``times``."""
+    t0 = time.perf_counter()
     try:
-        return fn()
+        out: Any = fn()
+        code = str(out.returncode)
     except CommandTimeout as exc:
-        return exc
+        out, code = exc, "timeout"
+    if times is not None:
+        times.append((label, time.perf_counter() - t0, code))
+    return out
 
 
 def result(value: Any) -> subprocess.CompletedProcess[str]:
@@ -219,6 +227,8 @@ class Runner:
         self._pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="acceptance")
         self._jobs: dict[tuple[str, str, str], Future[Any]] = {}
         self._lock = threading.Lock()
+        #: (case and command, wall seconds, exit code): printed by ``pytest -v``
+        self.times: list[tuple[str, float, str]] = []
 
     # directories
     def run_dir(self, case: Case, policy: str, fmt: str = "text") -> Path:
@@ -236,28 +246,32 @@ class Runner:
                               "--out", self.run_dir(case, policy, fmt), *case.route_args()]
         if fmt == "json":
             args.append("--json")
-        return _attempt(lambda: cli(*args, cwd=self.cwd, timeout=case.timeout))
+        return _attempt(lambda: cli(*args, cwd=self.cwd, timeout=case.timeout), self.times,
+                        f"{case.id}: run --policy {policy}" + (" --json" if fmt == "json" else ""))
 
     def _sim(self, case: Case, policy: str) -> dict[str, Any]:
         out = self.sim_dir(case, policy)
         res: dict[str, Any] = {"dir": out}
         res["simulate"] = _attempt(lambda: cli(
             "simulate", case.spec, *case.event_args(), "--policy", policy, "--out", out,
-            cwd=self.cwd, timeout=case.timeout))
+            cwd=self.cwd, timeout=case.timeout),
+            self.times, f"{case.id}: simulate --policy {policy}")
         trace = out / "trace.jsonl"
         if not trace.exists():
             return res
         res["monitor"] = _attempt(lambda: cli(
             "monitor", trace, "--spec", case.spec, "--route", case.route, cwd=self.cwd,
-            timeout=case.timeout))
+            timeout=case.timeout),
+            self.times, f"{case.id}: monitor ({policy}) --route {case.route}")
         if policy == "wait":
             res["report"] = _attempt(lambda: cli(
                 "report", out, "--out", self.report_dir(case), *case.route_args(),
-                cwd=self.cwd, timeout=case.timeout))
+                cwd=self.cwd, timeout=case.timeout), self.times, f"{case.id}: report (wait)")
             if case.id in DEFAULT_ROUTE_PROBES:
                 res["monitor-default"] = _attempt(lambda: cli(
                     "monitor", trace, "--spec", case.spec, cwd=self.cwd,
-                    timeout=DEFAULT_ROUTE_TIMEOUT))
+                    timeout=DEFAULT_ROUTE_TIMEOUT), self.times,
+                    f"{case.id}: monitor (wait), default route")
         return res
 
     def _submit(self, key: tuple[str, str, str], fn: Callable[[], Any]) -> Future[Any]:

@@ -18,6 +18,8 @@ from typing import Any
 import pytest
 from accept_lib import CASES, Case, Runner
 
+_RUNNER: Runner | None = None
+
 
 def _selected_cases(items: Sequence[pytest.Item]) -> list[Case]:
     """The cases the selected tests read through the ``runner`` (in CASES order)."""
@@ -35,7 +37,8 @@ def _selected_cases(items: Sequence[pytest.Item]) -> list[Case]:
 @pytest.fixture(scope="session")
 def runner(request: pytest.FixtureRequest,
            tmp_path_factory: pytest.TempPathFactory) -> Any:
-    r = Runner(tmp_path_factory.mktemp("acceptance-runs"))
+    global _RUNNER
+    r = _RUNNER = Runner(tmp_path_factory.mktemp("acceptance-runs"))
     for case in _selected_cases(request.session.items):
         r.prefetch(case)
     yield r
@@ -55,3 +58,13 @@ def elsewhere(tmp_path: Path) -> Path:
     d = tmp_path / "elsewhere"
     d.mkdir()
     return d
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pytest.Config) -> None:
+    """With ``-v``: the wall time of every shared example command (two run at a time)."""
+    if _RUNNER is None or not _RUNNER.times or config.option.verbose < 1:
+        return
+    tr = terminalreporter
+    tr.section("acceptance: example commands (wall s, exit code; two at a time)")
+    for label, secs, code in sorted(_RUNNER.times):
+        tr.write_line(f"{secs:8.1f}  exit {code:>7}  {label}")

@@ -222,3 +222,24 @@ def test_monitor_malformed_trace_exits_2_naming_the_line(tmp_path: Path,
     proc = cli("monitor", trace, "--spec", SURVEILLANCE)
     _exit2_naming(proc, str(trace))
     assert ":4" in proc.stderr or "line 4" in proc.stderr, "the message names no line" + show(proc)
+
+
+def test_check_unsatisfiable_phi_exits_1() -> None:
+    spec = DATA / "unsat.yaml"
+    proc = cli("check", spec)
+    assert proc.returncode == 1, show(proc)
+    no_traceback(proc)
+    assert "unsatisfiable" in proc.stdout + proc.stderr and "queries[0].then" in proc.stdout, \
+        show(proc)
+
+
+def test_run_without_spec_from_another_directory(elsewhere: Path) -> None:
+    """``run`` with no SPEC runs the bundled surveillance example into ./runs/."""
+    proc = cli("run", cwd=elsewhere, timeout=180)
+    assert proc.returncode == 0, show(proc)
+    no_traceback(proc)
+    assert "Phi SATISFIED" in proc.stdout, show(proc)
+    runs = sorted((elsewhere / "runs").glob("surveillance-*"))
+    assert len(runs) == 1 and (runs[0] / "summary.json").is_file(), show(proc)
+    assert Path(json.loads((runs[0] / "summary.json").read_text())["spec"]).resolve() \
+        == SURVEILLANCE.resolve()

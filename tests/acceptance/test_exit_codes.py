@@ -1,7 +1,8 @@
 """The exit-code table of docs/cli.md, parsed from the document and checked verb by verb.
 
-Each verb is run on a valid, an invalid (or bad-input), a violated and an
-inconclusive input where it has such a case. The expected code of each case is
+Each verb (check, plan, simulate, run, monitor, fuzz, and report) is run on a valid,
+an invalid (or bad-input), a violated and an inconclusive input where it has such a
+case. The expected code of each case is
 looked up in the table itself (by the case's kind), and the table must list the
 verb on that code's row, so the document and the behaviour cannot drift apart.
 """
@@ -19,6 +20,8 @@ from accept_lib import DATA, REPO, SURVEILLANCE, cli, no_traceback, show
 CLI_MD = REPO / "docs" / "cli.md"
 ALL_VERBS = ("check", "plan", "simulate", "run", "monitor", "fuzz", "report", "bench",
              "prove", "schema")
+# docs/report.md: "Exit codes: 0 written, 1 a run's Phi is violated (the report is still
+# written), 2 an input cannot be read ...": the report rows below check that too.
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,9 @@ CASES = [
     ("monitor", "violated", ["monitor", "{trace:violated}", "--spec", MEET]),
     ("monitor", "usage", ["monitor", "{trace:malformed}", "--spec", SURVEILLANCE]),
     ("monitor", "inconclusive", ["monitor", "{trace:inconclusive}", "--spec", SURVEILLANCE]),
+    ("report", "satisfied", ["report", "{run:satisfied}", "--out", "{tmp}/o"]),
+    ("report", "violated", ["report", "{run:violated}", "--out", "{tmp}/o"]),
+    ("report", "usage", ["report", "{tmp}/no-such-run", "--out", "{tmp}/o"]),
     ("fuzz", "no-counterexample", ["fuzz", TINY, "--out", "{tmp}/o", "--examples", "4", *FUZZ]),
     ("fuzz", "counterexample", ["fuzz", MEET, "--out", "{tmp}/o", "--examples", "4", *FUZZ]),
     ("fuzz", "usage", ["fuzz", TINY, "--out", "{tmp}/o", "--examples", "-1", *FUZZ]),
@@ -133,6 +139,8 @@ def test_exit_code_is_the_documented_one(verb: str, kind: str, argv: list, tmp_p
         s = str(a)
         if s.startswith("{trace:"):
             return str(traces[s[len("{trace:"):-1]])
+        if s.startswith("{run:"):  # the run directory of that trace
+            return str(traces[s[len("{run:"):-1]].parent)
         return s.format(tmp=tmp_path)
 
     proc = cli(*map(fill, argv), cwd=tmp_path, timeout=180)
