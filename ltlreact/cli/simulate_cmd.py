@@ -7,9 +7,10 @@ probability per step that a sensor at its normal value changes, default
 Without ``--events`` the spec's bundled event file (its ``events:`` key) is
 used, or no events at all.
 
-Exit codes (docs/cli.md): 0 the run was written and every plan was made; 1
-some plan failed or the dispatcher logged a fault (each is printed with its
-group, reason and what to try); 2 bad input. ``--json`` prints the run's
+Exit codes (docs/cli.md): 0 the run was written, every plan was made and the
+trace is a lasso; 1 some plan failed or the dispatcher logged a fault (each
+is printed with its group, reason and what to try); 2 bad input; 3 the trace
+is finite (no lasso within the horizon: no monitor can decide it). ``--json`` prints the run's
 summary (``summary.json``) plus ``out`` and ``failed_plans`` as one object.
 """
 
@@ -172,15 +173,21 @@ def run(args: argparse.Namespace) -> int:
     out = result.write(args.out)
     s = result.summary()
     failed = bool(s["plans_failed"] or s.get("dispatcher_faults"))
+    code = 1 if failed else (0 if s["lasso"] else 3)
     if args.json:
         print(json.dumps({**s, "out": str(out), "failed_plans": failed_plans(result),
-                          "exit_code": int(failed)}, indent=2, default=list))
-        return int(failed)
+                          "exit_code": code}, indent=2, default=list))
+        return code
     end = (f"lasso from step {s['loop_start']}" if s["lasso"]
            else "no repetition within the horizon (finite trace)")
     print(f"{s['steps']} steps ({end}), {s['plans']} plans ({s['plans_failed']} failed), "
           f"policy {s['policy']}")
     for line in failure_lines(result):
         print(line)
+    if not s["lasso"] and not failed:
+        need = s.get("horizon_needed")
+        print("  finite trace: " + (f"the plans repeat together only after about {need} "
+                                    "steps: raise --max-steps" if need else
+                                    "the closed loop had not settled: raise --steps"))
     print(f"wrote {out / 'trace.jsonl'}, planning.jsonl, events.jsonl, summary.json")
-    return int(failed)
+    return code
