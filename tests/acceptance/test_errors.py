@@ -192,7 +192,8 @@ def test_run_violated_exits_1(tmp_path: Path) -> None:
 
 
 def test_run_with_a_short_horizon_is_inconclusive_exit_3(tmp_path: Path) -> None:
-    proc = cli("run", SURVEILLANCE, "--steps", "5", "--out", tmp_path / "run", cwd=tmp_path,
+    proc = cli("run", SURVEILLANCE, "--steps", "5", "--max-steps", "5", "--out", tmp_path / "run",
+               cwd=tmp_path,
                timeout=180)
     assert proc.returncode == 3, show(proc)
     no_traceback(proc)

@@ -113,7 +113,7 @@ CASES = [
     ("run", "violated", ["run", MEET, "--out", "{tmp}/o"]),
     ("run", "usage", ["run", SURVEILLANCE, "--out", "{tmp}/o", "--policy", "sometimes"]),
     ("run", "inconclusive", ["run", SURVEILLANCE, "--out", "{tmp}/o", "--steps", "5",
-                        "--max-steps", "5"]),
+                             "--max-steps", "5"]),
     ("monitor", "satisfied", ["monitor", "{trace:satisfied}", "--spec", SURVEILLANCE]),
     ("monitor", "violated", ["monitor", "{trace:violated}", "--spec", MEET]),
     ("monitor", "usage", ["monitor", "{trace:malformed}", "--spec", SURVEILLANCE]),
@@ -155,7 +155,8 @@ def test_exit_code_is_the_documented_one(verb: str, kind: str, argv: list, tmp_p
 def test_json_exit_code_matches_the_process_exit_code(tmp_path: Path) -> None:
     """``run --json`` and ``simulate --json`` report the exit code they exit with."""
     for args in (["run", MEET, "--out", tmp_path / "r", "--json"],
-                 ["run", SURVEILLANCE, "--steps", "5", "--out", tmp_path / "i", "--json"],
+                 ["run", SURVEILLANCE, "--steps", "5", "--max-steps", "5", "--out",
+                  tmp_path / "i", "--json"],
                  ["simulate", NOPLAN, "--out", tmp_path / "s", "--json"]):
         proc = cli(*args, cwd=tmp_path, timeout=180)
         doc = json.loads(proc.stdout)
