@@ -142,8 +142,8 @@ class RunData:
         shown = ", ".join(f"{r} {p}" for r, p in self.periods.items())
         together = math.lcm(1, *self.periods.values())
         return (f"a product lasso from step {self.loop_start}: each robot repeats its own "
-                f"cycle (periods {shown}; together every {together:,} steps), the sensors "
-                "stay")
+                f"cycle (periods {shown}; together every {together:,} steps) and the "
+                f"sensors stay those of step {self.loop_start}")
 
     @property
     def robots(self) -> tuple[str, ...]:

@@ -156,8 +156,7 @@ def _timeline(run: RunData) -> Figure:
                Line2D([], [], marker="v", color="black", linestyle="none", markersize=4,
                       label="plan dispatched")]
     if run.loop_start is not None:
-        what = ("product lasso: each robot on its cycle" if run.periods is not None
-                else "lasso: loop")
+        what = "product lasso" if run.periods is not None else "lasso: loop"
         handles.append(Line2D([], [], color="black", linestyle=":", linewidth=1.0,
                               label=f"{what} from t = {run.loop_start}"))
     handles.append(Line2D([], [], color=OKABE_ITO["purple"], linewidth=0.8,

@@ -247,10 +247,21 @@ class _Builder:
                f"planning time {float(s.get('planning_s', {}).get('total', 0.0)):.3f} s in total."
                " Time is in simulation steps.")
         groups = met.groups_of(run)
-        self.table(("group", "queries", "robots"),
-                   [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
-                   f"Groups of {label} (the paper's creategroup, numbered in the order "
-                   "`ltlreact check` lists them)")
+        if run.periods is None:
+            self.table(("group", "queries", "robots"),
+                       [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
+                       f"Groups of {label} (the paper's creategroup, numbered in the order "
+                       "`ltlreact check` lists them)")
+        else:
+            periods = run.periods
+            self.table(("group", "queries", "robots", f"period from step {run.loop_start}"),
+                       [(g.name, ", ".join(g.queries), ", ".join(g.robots),
+                         ", ".join(f"{r} {periods[r]}" for r in g.robots if r in periods))
+                        for g in groups],
+                       f"Groups of {label} (the paper's creategroup, numbered in the order "
+                       "`ltlreact check` lists them) and, the trace being a product lasso, "
+                       f"each robot's period: from step {run.loop_start} on it repeats its "
+                       "own cycle of that many steps")
         header = ("query", "group", "ψ (when)", "φ (then)", "activations", "verdict",
                   "monitor response min/med/max", "plan RT min/med/max", "re-plans",
                   "PT per re-plan mean/max (ms)")
