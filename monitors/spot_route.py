@@ -109,11 +109,21 @@ def _stutter_invariant(g: Formula) -> bool:
     return bool(spot.is_stutter_invariant(f))
 
 
+#: Formulas with more temporal operators than this are not tried for prefix
+#: independence: ``are_equivalent`` translates ``g`` and ``X g`` both ways, which for
+#: ws40_4+1's sixteen-``F`` ``patrol_uav`` did not finish in 15 minutes. The test is only
+#: a shortcut (the prefix can then be dropped); without it the word keeps its prefix.
+PREFIX_TEST_MAX_TEMPORAL = 8
+
+
 @functools.lru_cache(maxsize=256)
 def _prefix_independent(g: Formula) -> bool:
     """Return whether Spot proves ``g == X g`` (then ``u w |= g`` iff ``w |= g``)."""
     if g.op == "and":
         return all(_prefix_independent(a) for a in g.args)
+    temporal = sum(1 for h in g.subformulas() if not h.is_boolean())
+    if temporal > PREFIX_TEST_MAX_TEMPORAL:
+        return False
     f = _formula(to_spot(g))
     return bool(spot.are_equivalent(f, spot.formula.X(f)))
 
