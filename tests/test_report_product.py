@@ -61,8 +61,9 @@ def test_report_of_a_product_run(product_run: Path, tmp_path: Path) -> None:
     assert re.search(rf"^\| run \| .* \| {k} \(product\) \| ok \|$", md, re.M)
     assert f"a product lasso from step {k}" in md
     assert f"| period from step {k} |" in md
+    assert f"Product lasso of run: from step {k} on each robot repeats its own cycle" in md
     for r, p in periods.items():
-        assert re.search(rf"\| [^|]*\b{r}\b[^|]* \| [^|]*\b{r} {p}\b", md), r
+        assert re.search(rf"^\| {r} \| omega\d+ \| {p} \|$", md, re.M), r
     assert "Phi is **SATISFIED**" in md
     assert (out / "figures" / "run-timeline.png").is_file()
     assert "product lasso" in (out / "report.html").read_text()

@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 import platform
 import re
 import shlex
@@ -247,21 +248,20 @@ class _Builder:
                f"planning time {float(s.get('planning_s', {}).get('total', 0.0)):.3f} s in total."
                " Time is in simulation steps.")
         groups = met.groups_of(run)
-        if run.periods is None:
-            self.table(("group", "queries", "robots"),
-                       [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
-                       f"Groups of {label} (the paper's creategroup, numbered in the order "
-                       "`ltlreact check` lists them)")
-        else:
+        self.table(("group", "queries", "robots"),
+                   [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
+                   f"Groups of {label} (the paper's creategroup, numbered in the order "
+                   "`ltlreact check` lists them)")
+        if run.periods is not None:
             periods = run.periods
-            self.table(("group", "queries", "robots", f"period from step {run.loop_start}"),
-                       [(g.name, ", ".join(g.queries), ", ".join(g.robots),
-                         ", ".join(f"{r} {periods[r]}" for r in g.robots if r in periods))
-                        for g in groups],
-                       f"Groups of {label} (the paper's creategroup, numbered in the order "
-                       "`ltlreact check` lists them) and, the trace being a product lasso, "
-                       f"each robot's period: from step {run.loop_start} on it repeats its "
-                       "own cycle of that many steps")
+            group_of = {r: g.name for g in groups for r in g.robots}
+            self.table(("robot", "group", f"period from step {run.loop_start}"),
+                       [(r, group_of.get(r, "-"), str(p)) for r, p in periods.items()],
+                       f"Product lasso of {label}: from step {run.loop_start} on each robot "
+                       "repeats its own cycle of that many steps, and the sensors stay; the "
+                       f"whole state repeats only every {math.lcm(1, *periods.values()):,} "
+                       "steps (the monitor decides each query on the lcm of its robots' "
+                       "periods)")
         header = ("query", "group", "ψ (when)", "φ (then)", "activations", "verdict",
                   "monitor response min/med/max", "plan RT min/med/max", "re-plans",
                   "PT per re-plan mean/max (ms)")
