@@ -292,11 +292,11 @@ def test_the_horizon_grows_from_the_plans_to_close_the_lasso() -> None:
     # ws20_8+2's five groups cycle with suffixes whose least common multiple is past 2,000
     # steps: a fixed horizon of 2,000 left the trace finite (Phi inconclusive)
     spec = load_spec("examples/scalability/ws20_8+2.yaml")
-    fixed = simulate(spec, (), steps=2000)
-    grown = simulate(spec, (), steps=2000, max_steps=20_000)
+    fixed = simulate(spec, (), steps=2000, product_lasso=False)
+    grown = simulate(spec, (), steps=2000, max_steps=20_000, product_lasso=False)
     assert fixed.loop_start is None
     assert grown.loop_start is not None and len(grown.trace) > 2000
     assert grown.trace[:2000] == fixed.trace
-    capped = simulate(spec, (), steps=500, max_steps=600)
+    capped = simulate(spec, (), steps=500, max_steps=600, product_lasso=False)
     assert capped.loop_start is None and len(capped.trace) == 500
     assert capped.extra["horizon_needed"] > 600

@@ -170,7 +170,7 @@ def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | N
              progress: Callable[[int, int], None] | None = None,
              deadlock_after: int = 8, kill_worker_at: int | None = None,
              detect_lasso: bool = True, max_steps: int | None = None,
-             product_lasso: bool = False) -> RunResult:
+             product_lasso: bool = True) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
