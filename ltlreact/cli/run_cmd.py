@@ -83,6 +83,10 @@ def stage_check(job: Job) -> None:
     """Check the spec (every located error, or the groups)."""
     from ltlreact.spec import check_file
 
+    if not job.spec_path.is_file():
+        raise LtlreactError(f"no such spec file: {job.spec_path}",
+                            hint="pass the path of a spec file (docs/spec-format.md), or no "
+                                 "SPEC for the bundled surveillance example")
     res = check_file(job.spec_path)
     job.doc["spec"] = str(job.spec_path)
     job.doc["valid"] = res.valid

@@ -172,10 +172,11 @@ CASES: tuple[Case, ...] = (
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
-    # WS 40: patrol_uav has 16 F conjuncts; Spot's route does not finish on it
-    Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", route="own", formats=ONE_FORMAT),
-    Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", route="own", formats=ONE_FORMAT),
-    Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", route="own", formats=ONE_FORMAT),
+    # WS 40: patrol_uav has 16 F conjuncts; the default route (both) finishes on it since
+    # the Spot route skips its prefix-independence shortcut on large formulas
+    Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", formats=ONE_FORMAT),
+    Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", formats=ONE_FORMAT),
+    Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", formats=ONE_FORMAT),
     # our own: 6x6 grid, 2 UGVs + 1 UAV, 3 queries, one formula of > 20 syntax nodes
     Case("grid6", DATA / "grid6.yaml"),
     Case("one-robot-large", REPO / "tests" / "data" / "one-robot-large.yaml"),

@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from accept_lib import CASES, Case, Runner
+
+from acceptance.accept_lib import CASES, Case, Runner
 
 _RUNNER: Runner | None = None
 

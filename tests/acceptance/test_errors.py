@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-from accept_lib import (
+
+from acceptance.accept_lib import (
     DATA,
     SURVEILLANCE,
     cli,

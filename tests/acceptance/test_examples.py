@@ -12,7 +12,8 @@ import json
 import re
 
 import pytest
-from accept_lib import (
+
+from acceptance.accept_lib import (
     CASES,
     DEFAULT_ROUTE_PROBES,
     EXAMPLES,

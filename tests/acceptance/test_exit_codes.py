@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from accept_lib import DATA, REPO, SURVEILLANCE, cli, no_traceback, show
+
+from acceptance.accept_lib import DATA, REPO, SURVEILLANCE, cli, no_traceback, show
 
 CLI_MD = REPO / "docs" / "cli.md"
 ALL_VERBS = ("check", "plan", "simulate", "run", "monitor", "fuzz", "report", "bench",

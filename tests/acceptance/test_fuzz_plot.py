@@ -7,7 +7,8 @@ import re
 from pathlib import Path
 
 import pytest
-from accept_lib import DATA, SURVEILLANCE, WAREHOUSE, cli, no_traceback, one_json, show
+
+from acceptance.accept_lib import DATA, SURVEILLANCE, WAREHOUSE, cli, no_traceback, one_json, show
 
 #: Small campaigns whose examples conclude: the horizon grows from the plans up to
 #: --steps' bound (docs/fuzzing.md), 2000 steps is plenty for both case studies.

@@ -14,7 +14,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from accept_lib import BY_ID, LTLREACT, SURVEILLANCE, WAREHOUSE, bash, show
+
+from acceptance.accept_lib import BY_ID, LTLREACT, SURVEILLANCE, WAREHOUSE, bash, show
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,1 @@
+"""The acceptance suite: the installed ``ltlreact`` run as a user runs it (README.md here)."""
