@@ -45,8 +45,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def render(report: Report) -> str:
     """Return the report as text for a terminal."""
     lines = []
-    where = ("lasso: loop from step " + str(report.loop_start)) if report.loop_start is not None \
-        else "finite, no lasso"
+    if report.loop_start is None:
+        where = "finite, no lasso"
+    elif report.periods is None:
+        where = f"lasso: loop from step {report.loop_start}"
+    else:
+        where = (f"product lasso from step {report.loop_start}: each robot repeats its own "
+                 f"cycle of {min(report.periods.values())}-{max(report.periods.values())} "
+                 "steps")
     lines.append(f"trace {report.trace}: {report.steps} steps ({where}); spec {report.spec}")
     word = report.verdict.upper()
     if report.verdict == "inconclusive":

@@ -111,7 +111,10 @@ def stage_simulate(job: Job) -> None:
     job.result = simulate_args(job.args, spec, events, rate)
     job.result.write(job.out)
     s = job.result.summary()
-    end = (f"lasso from step {s['loop_start']}" if s["lasso"] else "finite (no repetition)")
+    end = ("finite (no repetition)" if not s["lasso"] else
+           f"lasso from step {s['loop_start']}" if s.get("lasso_kind") != "product" else
+           f"product lasso from step {s['loop_start']}: robot cycles of "
+           f"{min(s['lasso_periods'].values())}-{max(s['lasso_periods'].values())} steps")
     job.lines.append(f"simulated {s['steps']} steps ({end}), policy {s['policy']}, "
                      f"{s['plans']} plans ({s['plans_failed']} failed, {s['plans_cached']} "
                      f"cached), planning {s['planning_s']['total']:.3f} s total, "
