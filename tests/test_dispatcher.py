@@ -252,6 +252,7 @@ def _faults(d: Dispatcher) -> list[dict]:
 
 
 @pytest.mark.parametrize("idle", [False, True])
+@pytest.mark.timeout(60)  # the unbounded dispatcher hung here: fail, not hang
 def test_robots_sharing_a_start_cell_step_in_bounded_time_and_log_a_fault(
         monkeypatch, idle: bool) -> None:
     # the checker rejects this spec; built directly, the dispatcher must not loop forever
@@ -269,6 +270,7 @@ def test_robots_sharing_a_start_cell_step_in_bounded_time_and_log_a_fault(
     assert d.stats["faults"] == 1
 
 
+@pytest.mark.timeout(60)  # the unbounded dispatcher hung here: fail, not hang
 def test_a_robot_leaves_a_shared_cell_and_no_one_moves_onto_it(monkeypatch) -> None:
     # r1 has a plan away from the shared cell; r3 wants to enter it and must wait
     d = Dispatcher({"r1": robot("r1", (1, 0)), "r2": robot("r2", (1, 0)),
@@ -286,6 +288,7 @@ def test_a_robot_leaves_a_shared_cell_and_no_one_moves_onto_it(monkeypatch) -> N
     assert [f["reason"] for f in _faults(d)] == ["shared-cell"]
 
 
+@pytest.mark.timeout(60)  # the unbounded dispatcher hung here: fail, not hang
 def test_the_final_pass_is_bounded_even_if_a_conflict_cannot_be_resolved(monkeypatch) -> None:
     # a _conflict that keeps naming a robot that already waits (what caused the hang):
     # the pass stops at its bound, logs a fault, and every robot waits

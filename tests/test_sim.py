@@ -252,6 +252,7 @@ queries:
 
 
 @pytest.mark.parametrize("events", ["random", []])
+@pytest.mark.timeout(120)  # the unbounded dispatcher hung here: fail, not hang
 def test_robots_sharing_a_start_cell_are_a_logged_fault_not_a_hang(
         events, tmp_path, monkeypatch) -> None:
     # issue 13: ltlreact check rejects two ground robots on one start cell; a spec that

@@ -204,7 +204,7 @@ def test_run_with_a_short_horizon_is_inconclusive_exit_3(tmp_path: Path) -> None
 def test_monitor_trace_without_lasso_is_inconclusive_exit_3(tmp_path: Path,
                                                              surveillance_run: Path) -> None:
     lines = (surveillance_run / "trace.jsonl").read_text().splitlines()
-    kept = [ln for ln in lines if json.loads(ln).get("type") != "lasso"]
+    kept = [ln for ln in lines if json.loads(ln).get("type") not in ("lasso", "lasso-product")]
     assert len(kept) == len(lines) - 1, "the surveillance run has no lasso record"
     trace = tmp_path / "finite.jsonl"
     trace.write_text("\n".join(kept) + "\n")

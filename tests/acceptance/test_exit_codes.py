@@ -82,7 +82,8 @@ def traces(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         out[kind] = root / kind / "trace.jsonl"
     lines = out["satisfied"].read_text().splitlines()
     finite = root / "finite.jsonl"
-    finite.write_text("\n".join(ln for ln in lines if json.loads(ln).get("type") != "lasso")
+    finite.write_text("\n".join(ln for ln in lines
+                                if json.loads(ln).get("type") not in ("lasso", "lasso-product"))
                       + "\n")
     out["inconclusive"] = finite
     broken = root / "broken.jsonl"
