@@ -181,8 +181,12 @@ def match_fragment(text: str) -> tuple[str, str] | None:
 
     Matches up to Spot's parsing normalisation (``G(!psi | F(...))`` too).
 
-    >>> match_fragment("G((b1 & b2) -> F((F p1 & F p2) W !(b1 & b2)))")
-    ('b1 & b2', 'Fp1 & Fp2')
+    Spot orders the operands of ``&`` by when the process first built them, so
+    the order below may vary between processes:
+
+    >>> psi, phi = match_fragment("G((b1 & b2) -> F((F p1 & F p2) W !(b1 & b2)))")
+    >>> psi, sorted(phi.split(" & "))
+    ('b1 & b2', ['Fp1', 'Fp2'])
     >>> match_fragment("G(b -> F p)") is None
     True
     """
