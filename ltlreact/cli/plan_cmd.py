@@ -93,17 +93,10 @@ def check_sensors(spec: Any, values: dict[str, bool], source: Path) -> None:
                                 + f"sensors are: {', '.join(spec.sensors) or 'none'}")
 
 
-def located_sensors(spec: Any) -> set[str]:
-    """Return the sensors of ``spec`` that have a location (e.g. an intruder)."""
-    out = {n for n, s in spec.sensors.items() if s.location is not None}
-    out |= {n for n, e in spec.environment.items() if e.location is not None}
-    out |= {p.near_sensor for p in spec.propositions.values() if p.near_sensor}
-    return out
-
-
 def check_locations(spec: Any, locations: dict[str, tuple[int, ...] | str],
                     source: Path) -> None:
     """Raise unless each ``--locations`` entry names a located sensor and a workspace cell."""
+    from ltlreact.sim.problem import located_sensors
     from ltlreact.spec import geometry as geo
 
     located = located_sensors(spec)

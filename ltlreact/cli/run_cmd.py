@@ -35,13 +35,10 @@ from ltlreact.cli.simulate_cmd import (
 )
 from ltlreact.errors import InternalError, LtlreactError
 
-__all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC", "ENVIRONMENT_KINDS"]
+__all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC"]
 
 HELP = "check a spec, simulate its bundled events, monitor the trace and summarise"
 
-#: Monitor findings about the environment (the events), not about the robots: reported,
-#: but they do not make ``run`` fail.
-ENVIRONMENT_KINDS = frozenset({"environment", "location"})
 
 class InvalidSpec(LtlreactError):
     """The spec given to ``run`` is not valid (the check stage's verdict, exit 1)."""

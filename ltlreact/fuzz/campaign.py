@@ -38,12 +38,13 @@ import yaml
 from ltlreact import children
 from ltlreact.errors import InternalError, LtlreactError
 from ltlreact.sim import Schedule, simulate, write_atomic
+from monitors.safety import ENVIRONMENT_KINDS as _MONITOR_ENVIRONMENT_KINDS
 
 __all__ = ["FuzzConfig", "Judgement", "CampaignResult", "judge", "run_campaign",
            "worker_seed", "ENVIRONMENT_KINDS", "SCHEDULE_KINDS"]
 
-#: Monitor findings about the events (not the robots).
-ENVIRONMENT_KINDS = frozenset({"environment", "location"})
+#: Monitor findings about the events (not the robots): the monitor's own set.
+ENVIRONMENT_KINDS = _MONITOR_ENVIRONMENT_KINDS
 #: The schedule classes of ``--schedules``.
 SCHEDULE_KINDS = ("finite", "periodic", "both")
 

@@ -21,7 +21,15 @@ from ltlreact.spec.model import Spec
 from ltlreact.ts import Node
 from ltlreact.workspace import transition_systems
 
-__all__ = ["problem_from_spec"]
+__all__ = ["problem_from_spec", "located_sensors"]
+
+
+def located_sensors(spec: Spec) -> set[str]:
+    """Return the sensors of ``spec`` that have a location (e.g. an intruder)."""
+    out = {n for n, s in spec.sensors.items() if s.location is not None}
+    out |= {n for n, e in spec.environment.items() if e.location is not None}
+    out |= {p.near_sensor for p in spec.propositions.values() if p.near_sensor}
+    return out
 
 
 def problem_from_spec(spec: Spec) -> Problem:
@@ -53,9 +61,7 @@ def problem_from_spec(spec: Spec) -> Problem:
         env[s] = EnvRule(sensor=s, normal=e.normal, response=steps,
                          entries=tuple(loc.entries) if loc else (),
                          moves=int(loc.moves) if loc else 0)
-    located = {n for n, s in spec.sensors.items() if s.location is not None}
-    located |= {n for n, e in spec.environment.items() if e.location is not None}
-    located |= {p.near_sensor for p in props.values() if p.near_sensor}
+    located = located_sensors(spec)
     return Problem(name=spec.name or (spec.source.stem if spec.source else "spec"),
                    robots=robots, props=props, neighbours=neighbours,
                    sensors={n: s.initial for n, s in spec.sensors.items()},
