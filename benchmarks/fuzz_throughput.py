@@ -33,7 +33,8 @@ def _split(n: int) -> dict[str, float]:
     """Return the seconds spent simulating and monitoring ``n`` random-schedule examples."""
     import monitors
     from ltlreact.fuzz import judge
-    from ltlreact.sim import problem_from_spec, simulate
+    from ltlreact.problem import problem_from_spec
+    from ltlreact.sim import simulate
     from ltlreact.spec import load_spec
     problem = problem_from_spec(load_spec(SPEC))
     mspec = monitors.load_spec(SPEC)

@@ -140,11 +140,14 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
                 "grouped_total_s": round(sum(g["seconds"] for g in grouped), 6),
                 "grouped_states_total": sum(g["states"] for g in done),
                 "monolithic_limit_hit": monolithic["status"] != "ok"}
-    from ltlreact.planner.reduce import initial_sensor_values, reduced_spec
+    from ltlreact.problem import GroupDef, problem_from_spec, query_status, reduced_spec
 
-    values = initial_sensor_values(spec)
-    jobs = [(list(g.robots), reduced_spec(spec, g, values)) for g in groups]
-    mono_job = [(list(mono.robots), reduced_spec(spec, mono, values))]
+    pb = problem_from_spec(spec)
+    whole = GroupDef(name="monolithic", queries=pb.queries, robots=tuple(spec.robots))
+    values = dict(pb.sensors)
+    jobs = [(list(g.robots), reduced_spec(g.queries, query_status(g, values)))
+            for g in pb.groups]
+    mono_job = [(list(whole.robots), reduced_spec(whole.queries, query_status(whole, values)))]
     limit = p["plan_timeout_s"]
     got_g = run_limited(_plan_groups, p["row"], jobs, limit, timeout_s=limit * len(jobs) + 5,
                         memory_mb=p["memory_mb"])

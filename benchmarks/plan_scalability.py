@@ -27,13 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from ltlreact.errors import PlannerLimit
-from ltlreact.grouping import create_groups
 from ltlreact.planner import Limits, PlannerCache, fast_gf, plan
-from ltlreact.planner.reduce import initial_sensor_values, reduced_spec
+from ltlreact.problem import problem_from_spec, query_status, reduced_spec
 from ltlreact.scenarios import ROWS
 from ltlreact.spec import load_spec
 from ltlreact.ts import RobotTS
-from ltlreact.workspace import transition_systems
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_info  # noqa: E402
@@ -44,16 +42,16 @@ OUT = ROOT / "benchmarks" / "results" / "plan_scalability.json"
 
 def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
     spec = load_spec(ROOT / "examples" / "scalability" / f"{name}.yaml")
-    ts = transition_systems(spec)
-    values = initial_sensor_values(spec)
+    pb = problem_from_spec(spec)
+    values = dict(pb.sensors)
     groups = []
     cold_totals: list[float] = []
     warm_totals: list[float] = []
     per_group: list[dict[str, Any]] = []
     jobs = []
-    for g in create_groups(spec):
-        formula = reduced_spec(spec, g, values)
-        jobs.append((g, formula, [ts[r] for r in g.robots]))
+    for g in pb.groups:
+        formula = reduced_spec(g.queries, query_status(g, values))
+        jobs.append((g, formula, [pb.robots[r] for r in g.robots]))
     cold = [[0.0] * runs for _ in jobs]
     warm = [[0.0] * runs for _ in jobs]
     plans = [None] * len(jobs)
@@ -81,7 +79,8 @@ def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
         p = plans[j]
         assert p is not None
         per_group.append({
-            "queries": list(g.queries), "robots": [r.name for r in robots], "formula": formula,
+            "queries": [q.name for q in g.queries], "robots": [r.name for r in robots],
+            "formula": formula,
             "method": p.stats.get("method"), "gf_case": p.stats.get("gf_case"),
             "cost_suffix": p.cost_suffix, "cost_prefix": p.cost_prefix,
             "optimal": p.optimal, "gap": p.gap,

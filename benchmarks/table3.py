@@ -170,7 +170,8 @@ def cases(quick: bool) -> list[Case]:
 def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     """Run one closed-loop run and return its #Events, PT, RT and plan statistics."""
     from ltlreact.planner import Limits
-    from ltlreact.sim import problem_from_spec, simulate
+    from ltlreact.problem import problem_from_spec
+    from ltlreact.sim import simulate
 
     p = case.params
     name = p["row"]

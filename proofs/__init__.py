@@ -4,7 +4,7 @@ Four checks, each a function returning a :class:`CheckResult`:
 
 1. :func:`check_fragment`: ``G(psi -> F(phi W !psi))`` is ``FG psi -> FG phi`` (Spot).
 2. :func:`check_reduction`: once the environment is constant, ``Phi`` is the
-   manager's ``Phi_redc`` (Spot; and ``ltlreact.planner.reduce`` on the examples).
+   manager's ``Phi_redc`` (Spot; and ``ltlreact.problem.reduced_spec`` on the examples).
 3. :func:`check_grouping`: groups with disjoint robots plan separately, under
    the side condition on shared propositions (Spot; ``ltlreact.grouping``).
 4. :func:`check_protocol`: Algorithm 1 as a Promela model (``manager.pml``),

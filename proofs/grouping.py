@@ -43,6 +43,8 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from ltlreact.grouping import create_groups as ltlreact_groups
+from ltlreact.spec import load_spec
 from proofs import _examples, _spot
 from proofs._result import FAIL, PASS, SKIP, CheckResult, Step, run_step
 
@@ -116,13 +118,8 @@ def _owners_of(spec: Any) -> dict[str, frozenset[str]]:
 
 
 def _examples_step(create_groups: GroupFn | None) -> tuple[str, str]:
-    try:
-        from ltlreact.spec import load_spec
-        if create_groups is None:
-            from ltlreact.grouping import create_groups as found
-            create_groups = found
-    except ImportError as exc:
-        return SKIP, f"ltlreact.grouping / ltlreact.spec not importable yet ({exc})"
+    if create_groups is None:
+        create_groups = ltlreact_groups
     paths = _examples.example_paths()
     if not paths:
         return SKIP, "no example specs in this checkout"

@@ -22,10 +22,11 @@ Steps:
     phi`` from the re-planning instant on is sound.
 ``manager``
     on the example specs: for every group and sensor valuation (all of them,
-    or a seeded sample), ``ltlreact.planner.reduce.reduced_spec`` is
-    equivalent (Spot) to the conjunction of ``FG(phi_k)`` over the group's
-    queries whose ``psi_k`` holds, evaluated here independently. Skips, with
-    the reason, until ``ltlreact.planner.reduce`` exists.
+    or a seeded sample), what the manager plans for,
+    ``ltlreact.problem.reduced_spec(group.queries, query_status(group,
+    values))`` (the only builder of ``Phi_redc``), is equivalent (Spot) to
+    the conjunction of ``FG(phi_k)`` over the group's queries whose ``psi_k``
+    holds, evaluated here independently.
 ``instance``
     the lemma itself on the real formulas of the example specs, one query at
     a time, for every valuation (or a seeded sample) of the sensors its
@@ -43,6 +44,8 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from ltlreact.problem import problem_from_spec, query_status, reduced_spec
+from ltlreact.spec import load_spec
 from proofs import _examples, _spot
 from proofs._result import FAIL, PASS, SKIP, CheckResult, Step, run_step
 from proofs.fragment import QUERY
@@ -51,8 +54,8 @@ __all__ = ["Selection", "ReducedSpec", "paper_selection", "check_reduction"]
 
 #: Which queries enter ``Phi_redc`` at valuation ``v`` (tuple of psi values): query ``k`` or not.
 Selection = Callable[[Sequence[bool], int], bool]
-#: The signature of ``ltlreact.planner.reduce.reduced_spec(spec, group, sensor_values)``.
-ReducedSpec = Callable[[Any, Any, dict[str, bool]], str]
+#: The signature of ``ltlreact.problem.reduced_spec(queries, status)``.
+ReducedSpec = Callable[[Sequence[Any], Sequence[bool]], str]
 
 
 def paper_selection(v: Sequence[bool], k: int) -> bool:
@@ -98,32 +101,21 @@ def _paper_box(n_max: int) -> tuple[str, str]:
 
 
 def _load_examples() -> list[tuple[str, Any, Any]] | str:
-    try:
-        from ltlreact.grouping import create_groups
-        from ltlreact.spec import load_spec
-    except ImportError as exc:
-        return f"ltlreact.spec / ltlreact.grouping not importable yet ({exc})"
     paths = _examples.example_paths()
     if not paths:
         return "no example specs in this checkout"
-    return [(p.parent.name, spec, create_groups(spec))
+    return [(p.parent.name, spec, problem_from_spec(spec).groups)
             for p in paths for spec in [load_spec(p)]]
 
 
-def _expected(spec: Any, group: Any, values: dict[str, bool]) -> str:
+def _expected(group: Any, values: dict[str, bool]) -> str:
     true = {k for k, b in values.items() if b}
-    active = [spec.query(q).phi for q in group.queries if _examples.holds(spec.query(q).psi, true)]
+    active = [q.phi for q in group.queries if _examples.holds(q.psi, true)]
     return _conj([f"FG({phi})" for phi in active])
 
 
 def _manager(limit: int, seed: int, impl: ReducedSpec | None) -> tuple[str, str]:
-    if impl is None:
-        try:
-            from ltlreact.planner.reduce import reduced_spec as found
-        except ImportError as exc:
-            return SKIP, f"ltlreact.planner.reduce is not there yet ({exc}); nothing compared"
-        impl = found
-    reduced_spec: ReducedSpec = impl
+    reduced: ReducedSpec = reduced_spec if impl is None else impl
     loaded = _load_examples()
     if isinstance(loaded, str):
         return SKIP, loaded
@@ -132,11 +124,12 @@ def _manager(limit: int, seed: int, impl: ReducedSpec | None) -> tuple[str, str]
         sensors = sorted(spec.sensors)
         for values in _examples.valuations(sensors, limit, seed):
             for g in groups:
-                got = reduced_spec(spec, g, values)
-                want = _expected(spec, g, values)
+                got = reduced(g.queries, query_status(g, values))
+                want = _expected(g, values)
                 if not _spot.equivalent(got, want):
-                    return FAIL, (f"{name}, group {g.index} {g.queries}, sensors {values}: "
-                                  f"reduced_spec gives {got!r}, the lemma asks {want!r}")
+                    return FAIL, (f"{name}, group {g.name} {[q.name for q in g.queries]}, "
+                                  f"sensors {values}: the manager plans {got!r}, the lemma "
+                                  f"asks {want!r}")
                 compared += 1
     return PASS, f"{compared} (spec, group, valuation) triples agree"
 

@@ -172,7 +172,7 @@ def test_naive_product_agrees_with_exact_and_fast_is_never_dearer() -> None:
 def test_table3_response_times_read_the_answering_plan() -> None:
     t3 = load_benchmark(BENCH / "table3.py").module
     from ltlreact.bench import load_row
-    from ltlreact.sim import problem_from_spec
+    from ltlreact.problem import problem_from_spec
 
     problem = problem_from_spec(load_row("ws20_4+1"))
     events = [{"step": 10, "type": "event", "set": {"b1_1": False}}]

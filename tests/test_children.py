@@ -12,8 +12,8 @@ import pytest
 
 from ltlreact import children
 from ltlreact.logic import spot_adapter
-from ltlreact.manager.workers import PlanRequest, WorkerPool
-from ltlreact.sim.problem import problem_from_spec
+from ltlreact.manager.workers import WorkerPool
+from ltlreact.problem import PlanRequest, problem_from_spec
 from ltlreact.spec import load_spec
 
 DATA = Path(__file__).parent / "data"

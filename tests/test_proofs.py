@@ -38,7 +38,7 @@ def test_fragment_quick() -> None:
 def test_reduction_quick_compares_with_the_manager() -> None:
     r = check_reduction(quick=True)
     _assert_passed(r)
-    # ltlreact.planner.reduce exists now: the comparison must really have run
+    # the comparison with ltlreact.problem.reduced_spec must really have run
     assert r.step("manager").status == PASS
     assert r.step("instance").status == PASS
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from ltlreact.grouping import Group, create_groups
-from ltlreact.planner.reduce import reduced_spec
+from ltlreact.problem import reduced_spec
 from proofs import check_fragment, check_grouping, check_protocol, check_reduction
 from proofs.grouping import SHARED_OWNERS
 
@@ -50,17 +50,16 @@ def test_reduction_with_a_weaker_reduced_formula_fails() -> None:
 
 
 def test_reduction_catches_a_manager_that_drops_a_query() -> None:
-    def drops_last(spec: object, group: object, values: dict[str, bool]) -> str:
-        s = reduced_spec(spec, group, values)  # type: ignore[arg-type]
+    def drops_last(queries, status) -> str:
+        s = reduced_spec(queries, status)
         return s.rsplit(" & FG(", 1)[0] if " & FG(" in s else s
 
     _failed(check_reduction(reduced_spec=drops_last, quick=True), "manager")
 
 
 def test_reduction_catches_a_manager_that_ignores_psi() -> None:
-    def always_all(spec: object, group: object, values: dict[str, bool]) -> str:
-        qs = group.queries  # type: ignore[attr-defined]
-        return " & ".join(f"FG({spec.query(q).phi})" for q in qs)  # type: ignore[attr-defined]
+    def always_all(queries, status) -> str:
+        return reduced_spec(queries, (True,) * len(queries))
 
     _failed(check_reduction(reduced_spec=always_all, quick=True), "manager")
 

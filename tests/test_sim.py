@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from ltlreact.sim import problem_from_spec, simulate
+from ltlreact.problem import problem_from_spec
+from ltlreact.sim import simulate
 from ltlreact.spec import load_events, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -169,18 +170,18 @@ def test_response_restores_the_sensor(cache) -> None:
 
 @pytest.mark.parametrize("path", [SURV, WARE])
 def test_logged_phi_redc_is_the_planners_reduced_spec(path, cache) -> None:
-    from ltlreact.grouping import create_groups
-    from ltlreact.planner.reduce import reduced_spec
+    from ltlreact.problem import query_status, reduced_spec
     spec = load_spec(path)
     res = simulate(spec, load_events(spec.events_path, spec), steps=3000, cache=cache)
-    groups = {f"omega{g.index + 1}": g for g in create_groups(spec)}
+    groups = {g.name: g for g in problem_from_spec(spec).groups}
     checked = 0
     for p in res.planning:
         if p.get("group") is None:
             continue
         values = res.trace[p["requested"]]["sensors"] if p.get("requested") is not None \
             else res.trace[p["step"]]["sensors"]
-        assert p["phi_redc"] == reduced_spec(spec, groups[p["group"]], values)
+        g = groups[p["group"]]
+        assert p["phi_redc"] == reduced_spec(g.queries, query_status(g, values))
         checked += 1
     assert checked >= 4
 

@@ -13,7 +13,8 @@ import monitors
 from ltlreact.errors import NoPlan
 from ltlreact.planner import plan
 from ltlreact.planner.validate import lasso_word
-from ltlreact.sim import Schedule, problem_from_spec, simulate
+from ltlreact.problem import problem_from_spec
+from ltlreact.sim import Schedule, simulate
 from ltlreact.spec import load_spec
 from ltlreact.testing import (
     environment_model,

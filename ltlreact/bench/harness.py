@@ -36,8 +36,8 @@ from pathlib import Path
 from types import MappingProxyType, ModuleType
 from typing import Any
 
-from ltlreact.atomic import write_atomic
 from ltlreact.errors import LtlreactError
+from ltlreact.fileio import write_atomic
 
 __all__ = [
     "FORMAT",

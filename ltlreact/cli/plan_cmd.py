@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
-from ltlreact.planner import ENGINES, Limits, Objective, Plan, plan
+from ltlreact.planner import ENGINES, Limits, Objective, Plan, PlannerCache
 
 __all__ = ["HELP", "add_arguments", "run", "parse_sensors", "parse_locations", "plot_plans"]
 
@@ -96,7 +96,7 @@ def check_sensors(spec: Any, values: dict[str, bool], source: Path) -> None:
 def check_locations(spec: Any, locations: dict[str, tuple[int, ...] | str],
                     source: Path) -> None:
     """Raise unless each ``--locations`` entry names a located sensor and a workspace cell."""
-    from ltlreact.sim.problem import located_sensors
+    from ltlreact.problem import located_sensors
     from ltlreact.spec import geometry as geo
 
     located = located_sensors(spec)
@@ -325,10 +325,15 @@ def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) ->
 
 def run(args: argparse.Namespace) -> int:
     """Plan every group; print text or JSON; return the exit code."""
-    from ltlreact.grouping import create_groups
-    from ltlreact.planner.reduce import active_queries, reduced_spec
+    from ltlreact.problem import (
+        active_names,
+        plan_group,
+        plan_request,
+        problem_from_spec,
+        query_status,
+        sensor_values,
+    )
     from ltlreact.spec import load_spec
-    from ltlreact.workspace import transition_systems
 
     if not args.spec.is_file():
         print(f"ltlreact plan: no such file: {args.spec}", file=sys.stderr)
@@ -343,19 +348,22 @@ def run(args: argparse.Namespace) -> int:
     check_locations(spec, locations, args.spec)
     if args.plot is not None:
         check_plottable(spec, args.plot)
-    ts = transition_systems(spec, locations or None)
+    problem = problem_from_spec(spec)
+    values = sensor_values(problem, values)
     results: list[dict[str, Any]] = []
     plans: list[Plan] = []
     failed = False
-    for group in create_groups(spec):
-        name = f"omega{group.index + 1}"
-        active = active_queries(spec, group, values)
-        formula = reduced_spec(spec, group, values)
-        robots = tuple(ts[r] for r in group.robots)
+    cache = PlannerCache()
+    for group in problem.groups:
+        status = query_status(group, values)
+        active = active_names(group, status)
+        request = plan_request(problem, group, status, locations=locations, engine=args.engine,
+                               starts=[problem.robots[r].start for r in group.robots])
+        formula = request.formula
         p: Plan | None = None
         error = None
         try:
-            p = plan(robots, formula, engine=args.engine, objective=objective, limits=limits)
+            p = plan_group(problem, request, objective=objective, limits=limits, cache=cache)
             plans.append(p)
         except NoPlan as exc:
             failed = True
@@ -370,14 +378,14 @@ def run(args: argparse.Namespace) -> int:
             if isinstance(exc.best, Plan):
                 p = exc.best
                 plans.append(p)
-        results.append(_group_json(name, group.queries, active, formula, group.robots, p,
-                                   error))
+        results.append(_group_json(group.name, tuple(q.name for q in group.queries), active,
+                                   formula, group.robots, p, error))
     if args.json:
         print(json.dumps(results, indent=2))
     else:
         print("\n".join(_text(g) for g in results))
     if args.plot is not None:
-        plot_plans(spec, ts, plans, args.plot)
+        plot_plans(spec, dict(problem.robots), plans, args.plot)
         if not args.json:
             print(f"plot written to {args.plot}")
     if failed:

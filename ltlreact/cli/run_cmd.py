@@ -131,7 +131,7 @@ def stage_monitor(job: Job) -> None:
     """Check the trace with the independent monitor; write ``monitor.json``."""
     # the submodule, not the package: an editable install made before monitors/__init__.py
     # existed sees ``monitors`` as a namespace package
-    from ltlreact.sim import write_atomic
+    from ltlreact.fileio import write_atomic
     from monitors.check import check_files
     from monitors.errors import MonitorError
 

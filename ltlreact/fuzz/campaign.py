@@ -37,7 +37,8 @@ import yaml
 
 from ltlreact import children
 from ltlreact.errors import InternalError, LtlreactError
-from ltlreact.sim import Schedule, simulate, write_atomic
+from ltlreact.fileio import write_atomic
+from ltlreact.sim import Schedule, simulate
 from monitors.safety import ENVIRONMENT_KINDS as _MONITOR_ENVIRONMENT_KINDS
 
 __all__ = ["FuzzConfig", "Judgement", "CampaignResult", "judge", "run_campaign",
@@ -211,7 +212,7 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     spec = load_spec(config.spec)
     mspec = monitors.load_spec(config.spec)
     model = environment_model(spec)
-    from ltlreact.sim import problem_from_spec
+    from ltlreact.problem import problem_from_spec
     problem = problem_from_spec(spec)
     cache: dict[Any, Any] = {}
     state: dict[str, Any] = {"n": 0, "shrink": 0, "fail": None}

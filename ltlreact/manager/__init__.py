@@ -1,34 +1,18 @@
 """The manager of Singh & Saha's framework (Algorithm 1) and its planning backends.
 
-See :mod:`ltlreact.manager.core` and docs/closed-loop.md.
+- :mod:`ltlreact.manager.core`: :class:`Manager`, Algorithm 1 per group in
+  discrete time, with the ``wait`` and ``preempt`` re-planning policies;
+- :mod:`ltlreact.manager.workers`: the backends that answer its planning
+  requests, in-process or in worker processes.
+
+May import: ``ltlreact.errors``, ``ltlreact.children``, ``ltlreact.ts``,
+``ltlreact.problem``, ``ltlreact.planner`` and ``ltlreact.dispatcher``.
+See docs/closed-loop.md.
 """
 
 from __future__ import annotations
 
-from ltlreact.manager.core import POLICIES, GroupState, Manager, compute_spec_for_planning
-from ltlreact.manager.problem import EnvRule, GroupDef, Problem, PropDef, QueryDef, ResponseRule
-from ltlreact.manager.workers import (
-    InProcessPlanner,
-    PlanOutcome,
-    PlanRequest,
-    WorkerPool,
-    solve,
-)
+from ltlreact.manager.core import POLICIES, Backend, GroupState, Manager
+from ltlreact.manager.workers import InProcessPlanner, WorkerPool
 
-__all__ = [
-    "EnvRule",
-    "GroupDef",
-    "GroupState",
-    "InProcessPlanner",
-    "Manager",
-    "POLICIES",
-    "PlanOutcome",
-    "PlanRequest",
-    "Problem",
-    "PropDef",
-    "QueryDef",
-    "ResponseRule",
-    "WorkerPool",
-    "compute_spec_for_planning",
-    "solve",
-]
+__all__ = ["Backend", "GroupState", "InProcessPlanner", "Manager", "POLICIES", "WorkerPool"]

@@ -5,7 +5,8 @@ of each query's condition ``psi``), ``replan_p`` and ``ready_p``
 (``update_flags``, lines 23-32). When the group is ready and must re-plan it
 computes ``Phi_p^redc``, the conjunction of ``F G phi_k`` over the active
 queries (``compute_spec_for_planning``, lines 33-39; the paper's
-``◇□ phi``), asks the planner for a plan of the group's robots from their
+``◇□ phi``; built by :func:`ltlreact.problem.reduced_spec` through
+:func:`ltlreact.problem.plan_request`), asks the planner for a plan of the group's robots from their
 current cells, and hands the prefix and then the suffix to the dispatcher,
 which repeats the suffix while nothing changes (lines 11-16).
 
@@ -34,11 +35,19 @@ from typing import Any, Protocol
 
 from ltlreact.dispatcher import Dispatcher
 from ltlreact.errors import LtlreactError
-from ltlreact.manager.problem import GroupDef, Problem, QueryDef
-from ltlreact.manager.workers import PlanOutcome, PlanRequest
+from ltlreact.problem import (
+    GroupDef,
+    PlanOutcome,
+    PlanRequest,
+    Problem,
+    active_names,
+    near_sensors,
+    plan_request,
+    query_status,
+)
 from ltlreact.ts import Node
 
-__all__ = ["POLICIES", "Backend", "compute_spec_for_planning", "GroupState", "Manager"]
+__all__ = ["POLICIES", "Backend", "GroupState", "Manager"]
 
 #: The re-planning policies.
 POLICIES = ("wait", "preempt")
@@ -54,20 +63,6 @@ class Backend(Protocol):
     def result(self, rid: int) -> PlanOutcome: ...
 
     def close(self) -> None: ...
-
-
-def compute_spec_for_planning(queries: tuple[QueryDef, ...], status: tuple[bool, ...]) -> str:
-    """Return ``Phi^redc``: the conjunction of ``F G (phi_k)`` over the active queries.
-
-    >>> q1 = QueryDef.build("phi1", "b1", "F p1 & F p2", {"p1", "p2"})
-    >>> q2 = QueryDef.build("phi3", "i", "F follow", {"follow"})
-    >>> compute_spec_for_planning((q1, q2), (True, True))
-    'FG(F p1 & F p2) & FG(F follow)'
-    >>> compute_spec_for_planning((q1, q2), (False, False))
-    'true'
-    """
-    parts = [f"FG({q.phi})" for q, on in zip(queries, status, strict=False) if on]
-    return " & ".join(parts) if parts else "true"
 
 
 @dataclass
@@ -114,26 +109,17 @@ class Manager:
         self._losses_seen = 0
 
     # -- Algorithm 1 -----------------------------------------------------------------------
-    def _near_sensors(self, gs: GroupState) -> frozenset[str]:
-        on = zip(gs.group.queries, gs.status, strict=False)
-        props = set().union(*(q.props for q, active in on if active))
-        return frozenset(s for p in props
-                         if (s := self.problem.props[p].near_sensor) is not None)
-
     def update_flags(self, gs: GroupState, values: Mapping[str, bool],
                      locations: Mapping[str, Node | None]) -> None:
         """Update ``status``, ``replan`` and ``ready`` of one group from the sensors."""
-        status = list(gs.status)
-        for k, q in enumerate(gs.group.queries):
-            v = q.condition(values)
-            if v != status[k]:
-                status[k] = v
-                gs.replan = True
-        gs.status = tuple(status)
+        status = query_status(gs.group, values)
+        if status != gs.status:
+            gs.status = status
+            gs.replan = True
         if gs.phase in ("executing", "planning"):
             used = dict(gs.locs_used if gs.phase == "executing" else gs.pending[2].locations
                         if gs.pending else ())
-            for s in self._near_sensors(gs):
+            for s in near_sensors(self.problem, gs.group, gs.status):
                 if locations.get(s) != used.get(s):
                     gs.replan = True
         gs.ready = gs.pending is None and (self.policy == "preempt"
@@ -156,20 +142,16 @@ class Manager:
     def _replan(self, gs: GroupState, t: int, locations: Mapping[str, Node | None]) -> None:
         g = gs.group
         gs.replan = False
-        active = [q.name for q, on in zip(g.queries, gs.status, strict=False) if on]
-        formula = compute_spec_for_planning(g.queries, gs.status)
-        if not active:
+        if not any(gs.status):
             self.dispatcher.hold(g.name, idle=True)
             gs.phase, gs.plan_key, gs.locs_used = "idle", None, ()
             self.planning_log.append({"step": t, "group": g.name, "active": [],
                                       "phi_redc": "true", "outcome": "idle",
                                       "robots": list(g.robots)})
             return
-        near = sorted(self._near_sensors(gs))
-        locs = tuple((s, locations.get(s)) for s in near)
-        starts = tuple(self.dispatcher.cells[r] for r in g.robots)
-        request = PlanRequest(group=g.name, robots=g.robots, starts=starts, formula=formula,
-                              locations=locs, engine=self.engine)
+        request = plan_request(self.problem, g, gs.status,
+                               starts=[self.dispatcher.cells[r] for r in g.robots],
+                               locations=locations, engine=self.engine)
         self._rid += 1
         self.backend.submit(self._rid, request)
         self.dispatcher.hold(g.name)
@@ -186,7 +168,7 @@ class Manager:
         g = gs.group
         record: dict[str, Any] = {
             "step": t, "requested": t - self.plan_latency, "group": g.name,
-            "active": [q.name for q, on in zip(g.queries, gs.status, strict=False) if on],
+            "active": list(active_names(g, gs.status)),
             "phi_redc": request.formula, "robots": list(request.robots),
             "starts": [list(s) if isinstance(s, tuple) else s for s in request.starts],
             "locations": {s: (list(v) if isinstance(v, tuple) else v)

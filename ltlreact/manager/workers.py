@@ -9,123 +9,37 @@ start-up, plans cached by formula, robot starts and ``near_sensor``
 locations). :class:`WorkerPool` gives every group slot its own forked worker
 process, so one group's long planning runs beside the others; a worker that
 dies is restarted, its requests resubmitted, and the loss recorded in
-:attr:`WorkerPool.losses`.
-
->>> req = PlanRequest(group="g", robots=("r1",), starts=((0, 0),), formula="F G p",
-...                   locations=(), engine="exact")
->>> req.key[0]
-'F G p'
+:attr:`WorkerPool.losses`. Each backend owns the
+:class:`~ltlreact.planner.PlannerCache` its planning calls share (one per
+worker process), so re-plans reuse translations and distance tables.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import multiprocessing.connection as mpc
-import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 from ltlreact import children
-from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
-from ltlreact.manager.problem import Problem
-from ltlreact.ts import Node, RobotTS
+from ltlreact.errors import LtlreactError
+from ltlreact.planner import PlannerCache
+from ltlreact.problem import PlanFunction, PlanOutcome, PlanRequest, Problem, solve
 
-__all__ = ["PlanRequest", "PlanOutcome", "PlanFunction", "default_plan_function",
-           "solve", "InProcessPlanner", "WorkerPool"]
-
-#: ``plan_fn(robots, formula, engine=..., limits=...)`` returns a planner ``Plan``.
-PlanFunction = Callable[..., Any]
-
-
-@dataclass(frozen=True)
-class PlanRequest:
-    """One planning call: a group's robots from ``starts`` for ``formula``."""
-
-    group: str
-    robots: tuple[str, ...]
-    starts: tuple[Node, ...]
-    formula: str
-    locations: tuple[tuple[str, Node | None], ...]
-    engine: str
-
-    @property
-    def key(self) -> tuple[Any, ...]:
-        """Return the cache key: formula, robot starts, labels (via locations), engine."""
-        return (self.formula, self.robots, self.starts, self.locations, self.engine)
-
-
-@dataclass(frozen=True)
-class PlanOutcome:
-    """What a planning call gave: a plan as joint states, or why there is none.
-
-    ``kind`` is ``ok``, ``no-plan``, ``limit`` or ``error``.
-    """
-
-    kind: str
-    robots: tuple[str, ...] = ()
-    joint_prefix: tuple[tuple[Node, ...], ...] = ()
-    joint_suffix: tuple[tuple[Node, ...], ...] = ()
-    cost_prefix: int = 0
-    cost_suffix: int = 0
-    engine: str = ""
-    optimal: bool = True
-    seconds: float = 0.0
-    message: str = ""
-    cached: bool = field(default=False, compare=False)
-
-
-def default_plan_function() -> PlanFunction:
-    """Return :func:`ltlreact.planner.plan`, or raise when the planner is missing."""
-    try:
-        from ltlreact.planner import plan
-    except ImportError as exc:  # pragma: no cover - depends on the checkout
-        raise LtlreactError(f"the planner cannot be imported ({exc})",
-                            hint="install ltlreact completely (scripts/setup.sh)") from exc
-    return plan
-
-
-def solve(problem: Problem, request: PlanRequest, plan_fn: PlanFunction,
-          limits: Any = None) -> PlanOutcome:
-    """Plan ``request`` now and return its outcome (planner errors become outcomes)."""
-    locs = dict(request.locations)
-    robots: list[RobotTS] = [problem.robot_at(r, s, locs)
-                             for r, s in zip(request.robots, request.starts, strict=False)]
-    t0 = time.perf_counter()
-    try:
-        kwargs: dict[str, Any] = {"engine": request.engine}
-        if limits is not None:
-            kwargs["limits"] = limits
-        plan = plan_fn(robots, request.formula, **kwargs)
-    except NoPlan as exc:
-        return PlanOutcome("no-plan", robots=request.robots, engine=request.engine,
-                           seconds=time.perf_counter() - t0, message=exc.message)
-    except PlannerLimit as exc:
-        return PlanOutcome("limit", robots=request.robots, engine=request.engine,
-                           seconds=time.perf_counter() - t0, message=exc.message)
-    except LtlreactError as exc:
-        return PlanOutcome("error", robots=request.robots, engine=request.engine,
-                           seconds=time.perf_counter() - t0, message=str(exc))
-    seconds = time.perf_counter() - t0
-    order = tuple(plan.robots)
-    idx = [order.index(r) for r in request.robots]
-    pre = tuple(tuple(js[i] for i in idx) for js in plan.joint_prefix)
-    suf = tuple(tuple(js[i] for i in idx) for js in plan.joint_suffix)
-    return PlanOutcome("ok", robots=request.robots, joint_prefix=pre, joint_suffix=suf,
-                       cost_prefix=int(plan.cost_prefix), cost_suffix=int(plan.cost_suffix),
-                       engine=str(plan.engine), optimal=bool(plan.optimal), seconds=seconds)
+__all__ = ["InProcessPlanner", "WorkerPool"]
 
 
 class InProcessPlanner:
     """Plan in the calling process when a result is collected; cache outcomes."""
 
     def __init__(self, problem: Problem, plan_fn: PlanFunction | None = None, *,
-                 limits: Any = None, cache: dict[tuple[Any, ...], PlanOutcome] | None = None
-                 ) -> None:
+                 limits: Any = None, cache: dict[tuple[Any, ...], PlanOutcome] | None = None,
+                 planner_cache: PlannerCache | None = None) -> None:
         self.problem = problem
-        self.plan_fn = plan_fn or default_plan_function()
+        self.plan_fn = plan_fn
         self.limits = limits
         self.cache: dict[tuple[Any, ...], PlanOutcome] = {} if cache is None else cache
+        self.planner_cache = PlannerCache() if planner_cache is None else planner_cache
         self._pending: dict[int, PlanRequest] = {}
         self.losses: list[dict[str, Any]] = []
 
@@ -139,7 +53,7 @@ class InProcessPlanner:
         hit = self.cache.get(request.key)
         if hit is not None:
             return PlanOutcome(**{**hit.__dict__, "cached": True})
-        out = solve(self.problem, request, self.plan_fn, self.limits)
+        out = solve(self.problem, request, self.plan_fn, self.limits, self.planner_cache)
         self.cache[request.key] = out
         return out
 
@@ -148,8 +62,9 @@ class InProcessPlanner:
         self._pending.clear()
 
 
-def _worker_main(conn: mpc.Connection, problem: Problem, plan_fn: PlanFunction,
+def _worker_main(conn: mpc.Connection, problem: Problem, plan_fn: PlanFunction | None,
                  limits: Any) -> None:  # pragma: no cover - runs in a child process
+    cache = PlannerCache()
     while True:
         try:
             msg = conn.recv()
@@ -159,7 +74,7 @@ def _worker_main(conn: mpc.Connection, problem: Problem, plan_fn: PlanFunction,
             return
         rid, request = msg
         try:
-            out = solve(problem, request, plan_fn, limits)
+            out = solve(problem, request, plan_fn, limits, cache)
         except Exception as exc:  # noqa: BLE001 - reported to the parent, not lost
             out = PlanOutcome("error", robots=request.robots, engine=request.engine,
                               message=f"{type(exc).__name__}: {exc}")
@@ -196,12 +111,12 @@ class WorkerPool:
         if workers < 1:
             raise LtlreactError(f"workers={workers} is invalid", hint="pass workers >= 1")
         self.problem = problem
-        self.plan_fn = plan_fn or default_plan_function()
+        self.plan_fn = plan_fn
         self.limits = limits
         self.cache: dict[tuple[Any, ...], PlanOutcome] = {}
         self.losses: list[dict[str, Any]] = []
         self._ctx = mp.get_context("fork")
-        if self.plan_fn is default_plan_function():
+        if plan_fn is None:
             # forked workers inherit the planner's compiled kernels instead of each loading
             # them (about 0.4 s) inside its first planning call
             from ltlreact.planner.warmup import load_kernels

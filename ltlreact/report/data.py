@@ -254,8 +254,7 @@ def spec_differences(spec: Any, header: Mapping[str, Any],
     run's ``monitor.json`` judged. A change that none of these show (say, a
     query that was never active) is not detected.
     """
-    from ltlreact.grouping import create_groups
-    from ltlreact.planner.reduce import reduced_spec
+    from ltlreact.problem import group_defs, query_status, reduced_spec
 
     diffs: list[str] = []
     robots, sensors = set(header.get("robots", ())), set(header.get("sensors", ()))
@@ -287,7 +286,7 @@ def spec_differences(spec: Any, header: Mapping[str, Any],
         t, r, cell = bad
         diffs.append(f"robot {r} is at {cell} at step {t}, not a free cell of the spec's "
                      "workspace")
-    groups = {f"omega{g.index + 1}": g for g in create_groups(spec)}
+    groups = {g.name: g for g in group_defs(spec)}
     for k, p in enumerate(planning, 1):
         name = p.get("group")
         if name is None:
@@ -304,7 +303,8 @@ def spec_differences(spec: Any, header: Mapping[str, Any],
             continue
         t = int(p.get("requested", p.get("step", 0)))
         if "phi_redc" in p and 0 <= t < len(steps):
-            want = reduced_spec(spec, g, dict(steps[t]["sensors"]))
+            values = {s: bool(steps[t]["sensors"].get(s)) for s in spec.sensors}
+            want = reduced_spec(g.queries, query_status(g, values))
             if want != p["phi_redc"]:
                 diffs.append(f"{where}: group {name} planned Phi_redc {p['phi_redc']!r}, "
                              f"the spec gives {want!r}")

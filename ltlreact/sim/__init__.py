@@ -5,7 +5,7 @@ Public API (docs/closed-loop.md):
 - :func:`simulate` ``(spec, events, *, policy, seed, steps, engine, workers,
   plan_latency, ...) -> RunResult``: ``spec`` is a checked
   :class:`~ltlreact.spec.model.Spec` (or a
-  :class:`~ltlreact.manager.problem.Problem`); ``events`` the events of an
+  :class:`~ltlreact.problem.Problem`); ``events`` the events of an
   event file, or ``"random"``.
 - :meth:`RunResult.write` ``(dir)``: ``trace.jsonl`` (the monitor's format,
   docs/trace-format.md), ``planning.jsonl``, ``events.jsonl``,
@@ -17,8 +17,7 @@ Public API (docs/closed-loop.md):
 from __future__ import annotations
 
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
-from ltlreact.sim.loop import RunResult, default_engine, simulate, write_atomic
-from ltlreact.sim.problem import problem_from_spec
+from ltlreact.sim.loop import RunResult, default_engine, simulate
 from ltlreact.sim.schedule import Schedule
 
 __all__ = [
@@ -29,7 +28,5 @@ __all__ = [
     "TimedEvent",
     "as_timed_events",
     "default_engine",
-    "problem_from_spec",
     "simulate",
-    "write_atomic",
 ]

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ltlreact.errors import LtlreactError
-from ltlreact.manager.problem import Problem
+from ltlreact.problem import Problem
 from ltlreact.ts import Node
 
 __all__ = ["TimedEvent", "Environment", "RandomSchedule", "as_timed_events"]

@@ -39,18 +39,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ltlreact.atomic import write_atomic as _write_atomic
 from ltlreact.dispatcher import FAULT, Dispatcher
 from ltlreact.errors import LtlreactError
+from ltlreact.fileio import write_atomic
 from ltlreact.manager import Manager
-from ltlreact.manager.problem import Problem
-from ltlreact.manager.workers import InProcessPlanner, PlanFunction, WorkerPool
+from ltlreact.manager.workers import InProcessPlanner, WorkerPool
+from ltlreact.problem import PlanFunction, Problem, problem_from_spec
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
 from ltlreact.sim.schedule import Schedule
 from ltlreact.sim.settle import any_collision, planned_cycles
 from ltlreact.ts import Node
 
-__all__ = ["RunResult", "simulate", "default_engine", "write_atomic", "TRACE_FORMAT"]
+__all__ = ["RunResult", "simulate", "default_engine", "TRACE_FORMAT"]
 
 TRACE_FORMAT = "ltlreact-trace"
 
@@ -62,11 +62,6 @@ def default_engine() -> str:
 
 def _cell(c: Node | None) -> Any:
     return list(c) if isinstance(c, tuple) else c
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (see :mod:`ltlreact.atomic`)."""
-    _write_atomic(path, text)
 
 
 def _jsonl(records: Iterable[Mapping[str, Any]]) -> str:
@@ -158,7 +153,6 @@ class RunResult:
 def _problem(spec: Any) -> Problem:
     if isinstance(spec, Problem):
         return spec
-    from ltlreact.sim.problem import problem_from_spec
     return problem_from_spec(spec)
 
 

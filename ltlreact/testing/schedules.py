@@ -40,7 +40,7 @@ from typing import Any
 from hypothesis import strategies as st
 
 from ltlreact.errors import LtlreactError
-from ltlreact.manager.problem import Problem
+from ltlreact.problem import Problem
 from ltlreact.sim.environment import TimedEvent
 from ltlreact.sim.schedule import Schedule
 from ltlreact.ts import Node
@@ -80,7 +80,7 @@ def environment_model(spec: Any) -> EnvironmentModel:
     if isinstance(spec, Problem):
         problem = spec
     else:
-        from ltlreact.sim.problem import problem_from_spec
+        from ltlreact.problem import problem_from_spec
         problem = problem_from_spec(spec)
     cells: set[Node] = set()
     for ts in problem.robots.values():

@@ -4,7 +4,7 @@
 the robots' transition systems, the propositions (with ``near_sensor``
 areas that move with a sensor's location), the queries split into the groups
 of *creategroup* (Singh & Saha, Sec. III-A1) and the environment's response
-rules (Sec. II-A3). :func:`ltlreact.sim.problem_from_spec` builds one from a
+rules (Sec. II-A3). :func:`ltlreact.problem.problem_from_spec` builds one from a
 checked :class:`~ltlreact.spec.model.Spec`; tests build small ones directly.
 """
 

@@ -1,4 +1,4 @@
-"""Build the closed loop's :class:`~ltlreact.manager.problem.Problem` from a checked spec.
+"""Build the :class:`~ltlreact.problem.model.Problem` of a checked spec.
 
 Uses :func:`ltlreact.workspace.transition_systems` for the robots,
 :func:`ltlreact.grouping.create_groups` for *creategroup* (groups named
@@ -15,13 +15,13 @@ from __future__ import annotations
 
 from ltlreact.grouping import create_groups
 from ltlreact.logic import spot_adapter
-from ltlreact.manager.problem import EnvRule, GroupDef, Problem, PropDef, QueryDef, ResponseRule
+from ltlreact.problem.model import EnvRule, GroupDef, Problem, PropDef, QueryDef, ResponseRule
 from ltlreact.spec import geometry as geo
 from ltlreact.spec.model import Spec
 from ltlreact.ts import Node
 from ltlreact.workspace import transition_systems
 
-__all__ = ["problem_from_spec", "located_sensors"]
+__all__ = ["problem_from_spec", "located_sensors", "query_defs", "group_defs"]
 
 
 def located_sensors(spec: Spec) -> set[str]:
@@ -30,6 +30,21 @@ def located_sensors(spec: Spec) -> set[str]:
     out |= {n for n, e in spec.environment.items() if e.location is not None}
     out |= {p.near_sensor for p in spec.propositions.values() if p.near_sensor}
     return out
+
+
+def query_defs(spec: Spec) -> tuple[QueryDef, ...]:
+    """Return the spec's queries, in spec order, with their conditions compiled."""
+    props = set(spec.propositions)
+    return tuple(QueryDef.build(q.name, q.psi, q.phi, spot_adapter.atoms(q.phi) & props)
+                 for q in spec.queries)
+
+
+def group_defs(spec: Spec) -> tuple[GroupDef, ...]:
+    """Return the groups of *creategroup*, named ``omega1``, ``omega2``, ..."""
+    queries = {q.name: q for q in query_defs(spec)}
+    return tuple(GroupDef(name=f"omega{g.index + 1}",
+                          queries=tuple(queries[n] for n in g.queries), robots=g.robots)
+                 for g in create_groups(spec))
 
 
 def problem_from_spec(spec: Spec) -> Problem:
@@ -45,12 +60,8 @@ def problem_from_spec(spec: Spec) -> Problem:
         cells: list[tuple[int, ...] | str] = [*geo.free_cells(ws), *geo.obstacles(ws)]  # type: ignore[list-item]
         for c in cells:
             neighbours[c] = tuple(geo.adjacent(ws, c))
-    queries = {q.name: QueryDef.build(q.name, q.psi, q.phi,
-                                      spot_adapter.atoms(q.phi) & set(props))
-               for q in spec.queries}
-    groups = tuple(GroupDef(name=f"omega{g.index + 1}",
-                            queries=tuple(queries[n] for n in g.queries), robots=g.robots)
-                   for g in create_groups(spec))
+    queries = {q.name: q for q in query_defs(spec)}
+    groups = group_defs(spec)
     env = {}
     for s, e in spec.environment.items():
         steps = tuple(ResponseRule(prop=r.prop,
