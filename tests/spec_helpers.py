@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ltlreact.checking import CheckResult, check_file
 from ltlreact.errors import SpecError
-from ltlreact.spec import CheckResult, check_file
 
 BASE = """\
 workspace:

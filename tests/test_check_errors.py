@@ -7,8 +7,9 @@ from pathlib import Path
 import pytest
 from spec_helpers import BASE, check_text_file, only_error, pos, where
 
+from ltlreact.checking import check_file
 from ltlreact.errors import FormulaSyntaxError, NotInFragment, SpecError
-from ltlreact.spec import Limits, check_file
+from ltlreact.spec import Limits
 
 
 def test_base_spec_is_valid(tmp_path: Path) -> None:

@@ -17,7 +17,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ltlreact.errors import SpecError
-from ltlreact.spec.checker import check_text
+from ltlreact.spec import check_text
 
 EXAMPLES = [Path("examples/surveillance/spec.yaml"), Path("examples/warehouse/spec.yaml")]
 TEXTS = {p: p.read_text(encoding="utf-8") for p in EXAMPLES}
@@ -26,7 +26,7 @@ _CHARS = st.sampled_from(list(":[]{},-#'\"& |!()\n\t 0123456789xyzGFXU*&!?%@"))
 
 
 def _assert_outcome(text: str, path: Path) -> None:
-    spec, errors, _ = check_text(text, file=str(path), base_dir=path.parent, product=False)
+    spec, errors, _ = check_text(text, file=str(path), base_dir=path.parent)
     if spec is not None:
         assert errors == []
         return
@@ -116,6 +116,5 @@ def test_value_mutations_are_accepted_or_located(case: tuple[str, Path]) -> None
 
 def test_unmutated_examples_are_valid() -> None:
     for path in EXAMPLES:
-        spec, errors, _ = check_text(TEXTS[path], file=str(path), base_dir=path.parent,
-                                     product=False)
+        spec, errors, _ = check_text(TEXTS[path], file=str(path), base_dir=path.parent)
         assert spec is not None, [str(e) for e in errors]

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from ltlreact.checking import check_file
 from ltlreact.scenarios import DEFAULT_SEED, ROWS, _connected, row, scenario, write_scenarios
-from ltlreact.spec import check_file
 
 PAPER = {"ws20_4+1": (9, 31), "ws20_8+2": (14, 36), "ws40_4+1": (9, 41),
          "ws40_8+2": (14, 46), "ws40_12+4": (20, 52)}

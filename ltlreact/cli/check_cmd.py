@@ -1,4 +1,4 @@
-"""``ltlreact check FILE... [--json]``: validate spec files (issue 2).
+"""``ltlreact check FILE... [--json]``: validate spec files (:mod:`ltlreact.checking`).
 
 Exit 0 when every file is valid, 1 when some spec is invalid, 2 for a usage
 error (no such file, a directory, an unreadable file). Valid output lists the
@@ -15,8 +15,8 @@ import json
 import sys
 from pathlib import Path
 
+from ltlreact.checking import CheckResult, check_file
 from ltlreact.cli.common import DEFAULT_SPEC, default_spec, group_label, group_name
-from ltlreact.spec import CheckResult, check_file
 
 __all__ = ["HELP", "add_arguments", "run"]
 

@@ -78,7 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def stage_check(job: Job) -> None:
     """Check the spec (every located error, or the groups)."""
-    from ltlreact.spec import check_file
+    from ltlreact.checking import check_file
 
     if not job.spec_path.is_file():
         raise LtlreactError(f"no such spec file: {job.spec_path}",

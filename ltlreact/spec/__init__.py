@@ -1,34 +1,47 @@
-"""Spec files: models, located loading, the fragment checker (docs/spec-format.md).
+"""Spec files: models, located loading and every check that needs no planner (docs/spec-format.md).
+
+This package is the bottom layer: it imports only :mod:`ltlreact.errors`,
+:mod:`ltlreact.logic` (the Spot adapter), the standard library, pydantic and
+PyYAML. The checks that need the planner, and ``check_file`` with the groups
+that ``ltlreact check`` prints, are in :mod:`ltlreact.checking`.
+
+Modules: :mod:`~ltlreact.spec.model` (the pydantic models),
+:mod:`~ltlreact.spec.yamlloc` (located YAML), :mod:`~ltlreact.spec.geometry`
+(cells, obstacles, reachability), :mod:`~ltlreact.spec.limits`,
+:mod:`~ltlreact.spec.reading` (files within the size bound),
+:mod:`~ltlreact.spec.collector` (located errors),
+:mod:`~ltlreact.spec.structure` (YAML onto the models),
+:mod:`~ltlreact.spec.sections` and :mod:`~ltlreact.spec.queries` (the rules),
+:mod:`~ltlreact.spec.events` (event files), :mod:`~ltlreact.spec.load` (the
+layers in order).
 
 Public API (others code against these names):
 
 - :func:`load_spec` ``(path) -> Spec``: raise :class:`~ltlreact.errors.SpecErrors`
   holding every located error.
-- :func:`check_file` ``(path) -> CheckResult``: never raise for a bad spec;
-  ``.valid``, ``.errors``, ``.groups`` (tuples of query names), ``.to_json()``.
+- :func:`check_text` ``(text) -> (spec or None, errors, notes)``: never raise for bad input.
+- :func:`validate_file` / :func:`validate_text` ``-> Validation``: the same
+  checks, keeping the spec and query locations for the checks above.
 - :class:`Spec` (frozen): ``.robots``, ``.propositions``, ``.sensors``,
   ``.queries`` (each :class:`Query` with ``.name``, ``.psi``, ``.phi`` in
   Spot's syntax), ``.environment``, ``.events_path``, ``.source``, ``.sha256``.
-- :func:`load_events` ``(path, spec) -> tuple[Event, ...]``.
+- :func:`load_events` ``(path, spec) -> tuple[Event, ...]``; :func:`load_event_file`.
 - :func:`json_schema`: the JSON Schema of the file format.
+- :class:`Limits`, :func:`did_you_mean`, :func:`error_json`, :func:`split_conjunction`.
 
 >>> spec = load_spec("examples/surveillance/spec.yaml")
 >>> [q.name for q in spec.queries]
 ['phi1', 'phi2', 'phi3', 'phi4', 'phi5', 'phi6']
 >>> spec.query("phi6").psi, spec.query("phi6").phi
 ('!b3', 'Fp10')
->>> check_file("examples/surveillance/spec.yaml").groups
-(('phi1', 'phi3', 'phi4', 'phi5'), ('phi2', 'phi6'))
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
-
-from ltlreact.errors import SpecError
-from ltlreact.spec.checker import Limits, check_text, load_event_file, load_events, load_spec
+from ltlreact.spec.collector import did_you_mean, error_json
+from ltlreact.spec.events import load_event_file, load_events
+from ltlreact.spec.limits import Limits
+from ltlreact.spec.load import Validation, check_text, load_spec, validate_file, validate_text
 from ltlreact.spec.model import (
     Event,
     Proposition,
@@ -40,9 +53,9 @@ from ltlreact.spec.model import (
     Workspace,
     json_schema,
 )
+from ltlreact.spec.queries import split_conjunction
 
 __all__ = [
-    "CheckResult",
     "Event",
     "Limits",
     "Proposition",
@@ -51,74 +64,16 @@ __all__ = [
     "Sensor",
     "Spec",
     "SpecFile",
+    "Validation",
     "Workspace",
-    "check_file",
+    "check_text",
+    "did_you_mean",
     "error_json",
     "json_schema",
     "load_event_file",
     "load_events",
     "load_spec",
+    "split_conjunction",
+    "validate_file",
+    "validate_text",
 ]
-
-
-def error_json(e: SpecError) -> dict[str, Any]:
-    """Return one error as the JSON object of ``ltlreact check --json``."""
-    loc = e.location
-    return {
-        "file": loc.file if loc else None,
-        "line": loc.line if loc else None,
-        "column": loc.column if loc else None,
-        "path": loc.path if loc else None,
-        "kind": type(e).__name__,
-        "message": e.message,
-        "hint": e.hint,
-    }
-
-
-@dataclass(frozen=True)
-class CheckResult:
-    """The outcome of checking one spec file."""
-
-    file: str
-    valid: bool
-    errors: tuple[SpecError, ...] = ()
-    groups: tuple[tuple[str, ...], ...] = ()
-    group_robots: tuple[tuple[str, ...], ...] = ()
-    notes: tuple[str, ...] = ()
-    spec: Spec | None = field(default=None, repr=False, compare=False)
-
-    def to_json(self) -> dict[str, Any]:
-        """Return the JSON object of ``ltlreact check --json`` for this file."""
-        return {
-            "file": self.file,
-            "valid": self.valid,
-            "errors": [error_json(e) for e in self.errors],
-            "groups": [list(g) for g in self.groups],
-            "group_robots": [list(g) for g in self.group_robots],
-            "notes": list(self.notes),
-        }
-
-
-def check_file(path: str | Path, *, limits: Limits | None = None,
-               product: bool = True) -> CheckResult:
-    """Check the spec file ``path``; return every located error, or the groups.
-
-    Never raises for a bad or unreadable spec (only when Spot is missing).
-    """
-    from ltlreact.grouping import create_groups
-    from ltlreact.spec.checker import _digest, _read
-
-    lim = limits or Limits()
-    p = Path(path)
-    try:
-        text, data = _read(p, lim)
-    except SpecError as exc:
-        return CheckResult(file=str(p), valid=False, errors=(exc,))
-    spec, errors, notes = check_text(text, file=str(p), limits=lim, sha256=_digest(data),
-                                     product=product)
-    if spec is None:
-        return CheckResult(file=str(p), valid=False, errors=tuple(errors), notes=tuple(notes))
-    groups = create_groups(spec)
-    return CheckResult(file=str(p), valid=True, groups=tuple(g.queries for g in groups),
-                       group_robots=tuple(g.robots for g in groups), notes=tuple(notes),
-                       spec=spec)

@@ -6,7 +6,7 @@ free cells of the robots' connected area, Boolean sensors, and queries
 ``G(psi -> F(phi W !psi))`` whose ``psi`` is a Boolean formula over the sensors
 and whose ``phi`` comes from a grammar with ``F G X U W`` and the Boolean
 connectives over the propositions (:func:`ltl_formulas`). Drawn specs go
-through the real checker (:func:`ltlreact.spec.checker.check_text`); a spec
+through the real checker (:func:`ltlreact.spec.check_text`); a spec
 the checker refuses (e.g. an unsatisfiable ``phi``) is rejected with
 ``assume``. Everything shrinks towards smaller grids, fewer robots,
 propositions and queries, and shorter formulas.
@@ -110,6 +110,6 @@ def random_specs(draw: Any, **kwargs: Any) -> Any:
     """Return a checked :class:`~ltlreact.spec.model.Spec` drawn by :func:`spec_texts`."""
     from ltlreact.spec import check_text
     text = draw(spec_texts(**kwargs))
-    spec, errors, _ = check_text(text, file="<random spec>", product=False)
+    spec, errors, _ = check_text(text, file="<random spec>")
     assume(spec is not None and not errors)
     return spec
