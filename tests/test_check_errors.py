@@ -351,7 +351,7 @@ def test_unreadable_file_is_reported_not_raised(tmp_path: Path) -> None:
     assert "UTF-8" in e.message
 
 
-# -- issue 13: shared start cells; "did you mean" for unknown names -----------------------
+# -- shared start cells; "did you mean" for unknown names ----------------------------------
 
 SHARED_START = """\
 workspace: {grid: {size: [4, 1]}}

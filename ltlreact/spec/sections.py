@@ -18,7 +18,7 @@ from ltlreact.logic import spot_adapter as sa
 from ltlreact.spec import geometry as geo
 from ltlreact.spec.collector import Collector, cell_text, did_you_mean, short
 from ltlreact.spec.limits import Limits
-from ltlreact.spec.model import NAME_RE, Robot, Sensor, SpecFile
+from ltlreact.spec.model import NAME_RE, Graph, Grid, Robot, Sensor, SpecFile, Workspace
 from ltlreact.spec.yamlloc import KeyPath
 
 __all__ = ["check_environment", "check_names", "check_propositions", "check_robots",
@@ -76,72 +76,81 @@ def check_names(ctx: Collector, f: SpecFile) -> None:
 def check_workspace(ctx: Collector, f: SpecFile, lim: Limits) -> bool:
     """Check the grid or graph; return whether the workspace is usable."""
     ws = f.workspace
-    ok = True
     if ws.grid is not None:
-        g = ws.grid
-        size = g.size
-        cells = 1
-        for n in size:
-            cells *= n
-        if cells > lim.max_cells:
-            ctx.err(("workspace", "grid", "size"), f"the grid has {cells} cells, over the "
-                    f"limit of {lim.max_cells}", "use a smaller grid or a roadmap graph")
-            return False
-        for i, c in enumerate(g.obstacles):
-            if not geo.is_cell(ws, c):
-                ctx.err(("workspace", "grid", "obstacles", i),
-                        f"obstacle {short(c)} is not a cell of the {_dims(size)} grid",
-                        f"cells are [x, y{', z' if len(size) == 3 else ''}] with "
-                        f"0 <= x < {size[0]}, 0 <= y < {size[1]}")
+        return _check_grid(ctx, ws, ws.grid, lim)
+    return _check_graph(ctx, ws.graph, lim)
+
+
+def _check_grid(ctx: Collector, ws: Workspace, g: Grid, lim: Limits) -> bool:
+    """Check the size, obstacles and text map of a grid."""
+    ok = True
+    size = g.size
+    cells = 1
+    for n in size:
+        cells *= n
+    if cells > lim.max_cells:
+        ctx.err(("workspace", "grid", "size"), f"the grid has {cells} cells, over the "
+                f"limit of {lim.max_cells}", "use a smaller grid or a roadmap graph")
+        return False
+    for i, c in enumerate(g.obstacles):
+        if not geo.is_cell(ws, c):
+            ctx.err(("workspace", "grid", "obstacles", i),
+                    f"obstacle {short(c)} is not a cell of the {_dims(size)} grid",
+                    f"cells are [x, y{', z' if len(size) == 3 else ''}] with "
+                    f"0 <= x < {size[0]}, 0 <= y < {size[1]}")
+            ok = False
+    if g.map is not None:
+        path: KeyPath = ("workspace", "grid", "map")
+        rows = g.map.splitlines()
+        if len(size) != 2:
+            ctx.err(path, "a text map describes a 2-D grid only",
+                    "list the obstacles of a 3-D grid under obstacles")
+            ok = False
+        elif len(rows) != size[1] or any(len(r) != size[0] for r in rows):
+            bad = [i + 1 for i, r in enumerate(rows) if len(r) != size[0]]
+            ctx.err(path, f"the map must have {size[1]} lines of {size[0]} characters "
+                    f"(it has {len(rows)} lines"
+                    + (f"; line(s) {bad[:5]} have another length" if bad else "") + ")",
+                    "draw one character per cell, '#' for an obstacle, '.' for free")
+            ok = False
+        elif any(ch not in "#. " for r in rows for ch in r):
+            ctx.err(path, "the map may contain only '#', '.' and spaces",
+                    "use '#' for obstacles and '.' for free cells")
+            ok = False
+    return ok
+
+
+def _check_graph(ctx: Collector, gr: Graph | None, lim: Limits) -> bool:
+    """Check the nodes and edges of a roadmap graph."""
+    if gr is None:
+        return False
+    ok = True
+    if len(gr.nodes) > lim.max_cells or len(gr.edges) > lim.max_graph_edges:
+        ctx.err(("workspace", "graph"), f"the graph has {len(gr.nodes)} nodes and "
+                f"{len(gr.edges)} edges, over the limits ({lim.max_cells}, "
+                f"{lim.max_graph_edges})", "use a smaller roadmap")
+        return False
+    seen: set[str] = set()
+    for i, node in enumerate(gr.nodes):
+        if node in seen:
+            ctx.err(("workspace", "graph", "nodes", i), f"duplicate node {node!r}",
+                    "list every node once")
+            ok = False
+        seen.add(node)
+    for i, (u, v, cost) in enumerate(gr.edges):
+        for j, x in ((0, u), (1, v)):
+            if x not in seen:
+                ctx.err(("workspace", "graph", "edges", i, j), f"unknown node {x!r}",
+                        did_you_mean(x, seen, "list it under nodes first"))
                 ok = False
-        if g.map is not None:
-            path: KeyPath = ("workspace", "grid", "map")
-            rows = g.map.splitlines()
-            if len(size) != 2:
-                ctx.err(path, "a text map describes a 2-D grid only",
-                        "list the obstacles of a 3-D grid under obstacles")
-                ok = False
-            elif len(rows) != size[1] or any(len(r) != size[0] for r in rows):
-                bad = [i + 1 for i, r in enumerate(rows) if len(r) != size[0]]
-                ctx.err(path, f"the map must have {size[1]} lines of {size[0]} characters "
-                        f"(it has {len(rows)} lines"
-                        + (f"; line(s) {bad[:5]} have another length" if bad else "") + ")",
-                        "draw one character per cell, '#' for an obstacle, '.' for free")
-                ok = False
-            elif any(ch not in "#. " for r in rows for ch in r):
-                ctx.err(path, "the map may contain only '#', '.' and spaces",
-                        "use '#' for obstacles and '.' for free cells")
-                ok = False
-    else:
-        gr = ws.graph
-        if gr is None:
-            return False
-        if len(gr.nodes) > lim.max_cells or len(gr.edges) > lim.max_graph_edges:
-            ctx.err(("workspace", "graph"), f"the graph has {len(gr.nodes)} nodes and "
-                    f"{len(gr.edges)} edges, over the limits ({lim.max_cells}, "
-                    f"{lim.max_graph_edges})", "use a smaller roadmap")
-            return False
-        seen: set[str] = set()
-        for i, node in enumerate(gr.nodes):
-            if node in seen:
-                ctx.err(("workspace", "graph", "nodes", i), f"duplicate node {node!r}",
-                        "list every node once")
-                ok = False
-            seen.add(node)
-        for i, (u, v, cost) in enumerate(gr.edges):
-            for j, x in ((0, u), (1, v)):
-                if x not in seen:
-                    ctx.err(("workspace", "graph", "edges", i, j), f"unknown node {x!r}",
-                            did_you_mean(x, seen, "list it under nodes first"))
-                    ok = False
-            if cost < 1:
-                ctx.err(("workspace", "graph", "edges", i, 2), f"edge cost {cost} is not positive",
-                        "edge costs are integers >= 1 (the paper's w: E -> N>0)")
-                ok = False
-            if u == v:
-                ctx.err(("workspace", "graph", "edges", i), f"self-loop on {u!r}",
-                        "staying in place is the robot's stay action; remove the edge")
-                ok = False
+        if cost < 1:
+            ctx.err(("workspace", "graph", "edges", i, 2), f"edge cost {cost} is not positive",
+                    "edge costs are integers >= 1 (the paper's w: E -> N>0)")
+            ok = False
+        if u == v:
+            ctx.err(("workspace", "graph", "edges", i), f"self-loop on {u!r}",
+                    "staying in place is the robot's stay action; remove the edge")
+            ok = False
     return ok
 
 
