@@ -23,7 +23,7 @@ from typing import Any
 
 from _machine import machine_info  # the script's folder is on sys.path when run
 
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.spec import load_events, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,10 +35,11 @@ SPECS = {"surveillance": ROOT / "examples/surveillance/spec.yaml",
 def throughput(steps: int = 10_000) -> dict[str, Any]:
     spec = load_spec(SPECS["surveillance"])
     cache: dict[Any, Any] = {}
-    simulate(spec, "random", seed=1, steps=200, random_rate=0.005, cache=cache)  # warm-up
+    # warm-up
+    simulate(spec, "random", LoopConfig(seed=1, steps=200, random_rate=0.005), cache=cache)
     t0 = time.perf_counter()
-    res = simulate(spec, "random", seed=1, steps=steps, random_rate=0.005,
-                   random_last=steps, cache=cache)
+    res = simulate(spec, "random", LoopConfig(seed=1, steps=steps, random_rate=0.005,
+                                              random_last=steps), cache=cache)
     wall = time.perf_counter() - t0
     s = res.summary()
     return {"example": "surveillance", "steps_requested": steps, "steps": s["steps"],
@@ -53,7 +54,7 @@ def per_policy() -> list[dict[str, Any]]:
         spec = load_spec(path)
         events = load_events(spec.events_path, spec)
         for policy in ("wait", "preempt"):
-            res = simulate(spec, events, policy=policy, steps=5000, workers=2)
+            res = simulate(spec, events, LoopConfig(policy=policy, steps=5000, workers=2))
             s = res.summary()
             times = [p["planning_s"] for p in res.planning
                      if p.get("outcome") == "planned" and not p.get("cached")]

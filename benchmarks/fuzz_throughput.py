@@ -34,7 +34,7 @@ def _split(n: int) -> dict[str, float]:
     import monitors
     from ltlreact.fuzz import judge
     from ltlreact.problem import problem_from_spec
-    from ltlreact.sim import simulate
+    from ltlreact.sim import LoopConfig, simulate
     from ltlreact.spec import load_spec
     problem = problem_from_spec(load_spec(SPEC))
     mspec = monitors.load_spec(SPEC)
@@ -42,7 +42,8 @@ def _split(n: int) -> dict[str, float]:
     sim = mon = 0.0
     for s in range(n):
         t0 = time.perf_counter()
-        res = simulate(problem, "random", seed=s, steps=500, random_rate=0.02, cache=cache)
+        res = simulate(problem, "random", LoopConfig(seed=s, steps=500, random_rate=0.02),
+                       cache=cache)
         t1 = time.perf_counter()
         judge(mspec, res)
         sim += t1 - t0

@@ -171,7 +171,7 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     """Run one closed-loop run and return its #Events, PT, RT and plan statistics."""
     from ltlreact.planner import Limits
     from ltlreact.problem import problem_from_spec
-    from ltlreact.sim import simulate
+    from ltlreact.sim import LoopConfig, simulate
 
     p = case.params
     name = p["row"]
@@ -187,9 +187,9 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     if ctx.quick:  # the smoke run: the first events only, shifted into its short horizon
         events = [{"step": 5 + 10 * i, "set": e["set"]} for i, e in enumerate(events[:2])]
     t0 = time.perf_counter()
-    res = simulate(problem, events, policy=p["policy"], seed=seed, steps=p["steps"],
-                   engine="fast", limits=Limits(time_limit_s=PLAN_TIME_LIMIT_S,
-                                                translate_timeout_s=PLAN_TIME_LIMIT_S))
+    limits = Limits(time_limit_s=PLAN_TIME_LIMIT_S, translate_timeout_s=PLAN_TIME_LIMIT_S)
+    res = simulate(problem, events, LoopConfig(policy=p["policy"], seed=seed, steps=p["steps"],
+                                               engine="fast", limits=limits))
     wall = time.perf_counter() - t0
     _ROW_SPENT[name] = spent + wall
     summ = res.summary()

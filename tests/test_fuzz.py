@@ -69,14 +69,14 @@ def test_broken_planner_is_caught_and_shrunk(tmp_path: Path) -> None:
 
 
 def test_counterexample_replays_with_simulate(tmp_path: Path) -> None:
-    from ltlreact.sim import simulate
+    from ltlreact.sim import LoopConfig, simulate
     out = tmp_path / "f"
     res = run_campaign(FuzzConfig(spec=TINY, out=str(out), examples=60, schedules="finite"),
                        plan_fn=_wrong_suffix)
     assert res.exit_code == 1
     spec = load_spec(TINY)
-    replay = simulate(spec, load_event_file(out / "counterexample.yaml", spec).events, steps=500,
-                      plan_fn=_wrong_suffix)
+    replay = simulate(spec, load_event_file(out / "counterexample.yaml", spec).events,
+                      LoopConfig(steps=500), plan_fn=_wrong_suffix)
     saved = [json.loads(x) for x in (out / "counterexample" / "trace.jsonl").open()]
     replayed = [json.loads(json.dumps(r, default=list)) for r in replay.trace_lines()]
     assert saved[1:] == replayed[1:]

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from ltlreact.errors import NoPlan
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.spec import load_spec
 
 SURV = Path(__file__).resolve().parents[1] / "examples" / "surveillance" / "spec.yaml"
@@ -33,7 +33,7 @@ def failing_uav_planner(robots, formula, **kw):
 
 
 def test_no_plan_holds_that_group_only(spec) -> None:
-    res = simulate(spec, [], steps=200, plan_fn=failing_uav_planner)
+    res = simulate(spec, [], LoopConfig(steps=200), plan_fn=failing_uav_planner)
     uav = _planned(res, "omega2")
     assert uav and uav[0]["outcome"] == "no-plan" and "UAV" in uav[0]["message"]
     r3 = {tuple(s["robots"]["r3"]) for s in res.trace}
@@ -53,8 +53,8 @@ def test_no_plan_holds_that_group_only(spec) -> None:
 
 def test_wait_defers_and_preempt_replans_at_once(spec) -> None:
     events = [{"step": 20, "set": {"b3": False}}]
-    waited = simulate(spec, events, policy="wait", steps=300)
-    pre = simulate(spec, events, policy="preempt", steps=300)
+    waited = simulate(spec, events, LoopConfig(policy="wait", steps=300))
+    pre = simulate(spec, events, LoopConfig(policy="preempt", steps=300))
     w = [p for p in _planned(waited, "omega2") if p["step"] > 1][0]
     p = [p for p in _planned(pre, "omega2") if p["step"] > 1][0]
     assert p["requested"] == 20 and p["phi_redc"] == "FG(Fp10)"
@@ -73,7 +73,8 @@ def slow_planner(robots, formula, **kw):
 
 
 def test_killed_worker_is_restarted_and_logged(spec) -> None:
-    res = simulate(spec, [], steps=60, workers=1, plan_fn=slow_planner, kill_worker_at=1)
+    res = simulate(spec, [], LoopConfig(steps=60, workers=1, kill_worker_at=1),
+                   plan_fn=slow_planner)
     lost = [p for p in res.planning if p["outcome"] == "worker-lost"]
     assert lost and lost[0]["resubmitted"], "the loss is logged with the resubmitted work"
     ok = [p for p in res.planning if p.get("outcome") == "planned"]
@@ -81,7 +82,7 @@ def test_killed_worker_is_restarted_and_logged(spec) -> None:
 
 
 def test_parallel_workers_give_the_same_trace_as_in_process(spec) -> None:
-    a = simulate(spec, [{"step": 5, "set": {"b1": False}}], steps=150, workers=0)
-    b = simulate(spec, [{"step": 5, "set": {"b1": False}}], steps=150, workers=2)
+    a = simulate(spec, [{"step": 5, "set": {"b1": False}}], LoopConfig(steps=150, workers=0))
+    b = simulate(spec, [{"step": 5, "set": {"b1": False}}], LoopConfig(steps=150, workers=2))
     assert a.trace == b.trace and a.loop_start == b.loop_start
     assert os.getpid()  # the parent survives the pool's shutdown

@@ -422,7 +422,7 @@ def test_the_cli_reports_a_malformed_product_lasso(tmp_path: Path,
 # -- closed-loop runs --------------------------------------------------------------------------
 
 def test_surveillance_product_and_joint_lassos_agree(tmp_path: Path) -> None:
-    from ltlreact.sim import simulate
+    from ltlreact.sim import LoopConfig, simulate
     from ltlreact.spec import load_events, load_spec
 
     path = ROOT / "examples" / "surveillance" / "spec.yaml"
@@ -430,7 +430,8 @@ def test_surveillance_product_and_joint_lassos_agree(tmp_path: Path) -> None:
     events = load_events(spec.events_path, spec)
     reports = {}
     for product in (True, False):
-        run = simulate(spec, events, steps=1000, seed=0, workers=0, product_lasso=product)
+        run = simulate(spec, events, LoopConfig(steps=1000, seed=0, workers=0,
+                                                 product_lasso=product))
         run.write(tmp_path / str(product))
         reports[product] = check_files(tmp_path / str(product) / "trace.jsonl", path)
     a, b = reports[True], reports[False]
@@ -441,11 +442,11 @@ def test_surveillance_product_and_joint_lassos_agree(tmp_path: Path) -> None:
 
 
 def test_ws40_product_lasso_end_to_end(tmp_path: Path) -> None:
-    from ltlreact.sim import simulate
+    from ltlreact.sim import LoopConfig, simulate
     from ltlreact.spec import load_spec
 
     path = ROOT / "examples" / "scalability" / "ws40_4+1.yaml"
-    run = simulate(load_spec(path), (), steps=2000, product_lasso=True)
+    run = simulate(load_spec(path), (), LoopConfig(steps=2000, product_lasso=True))
     run.write(tmp_path)
     assert run.periods is not None and math.lcm(*run.periods.values()) > 10**6
     rep = check_files(tmp_path / "trace.jsonl", path, route="own")

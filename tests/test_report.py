@@ -25,7 +25,7 @@ from ltlreact.cli.main import main
 from ltlreact.errors import ReportInputError
 from ltlreact.report import build_report, classify, load_run
 from ltlreact.report.metrics import _replay, activations, stats
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.spec import load_events, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,7 +35,7 @@ EXAMPLES = ("surveillance", "warehouse")
 def _make_run(name: str, out: Path) -> Path:
     spec = load_spec(ROOT / "examples" / name / "spec.yaml")
     events = load_events(spec.events_path, spec)
-    simulate(spec, events, steps=1000, seed=0, workers=0).write(out)
+    simulate(spec, events, LoopConfig(steps=1000, seed=0, workers=0)).write(out)
     return out
 
 
@@ -226,7 +226,7 @@ def test_saved_events_regenerate_the_same_trace(report: Any, runs: dict[str, Pat
                                                 tmp_path: Path) -> None:
     spec = load_spec(ROOT / "examples" / "surveillance" / "spec.yaml")
     events = load_events(report.out / "inputs" / "surveillance-events.yaml", spec)
-    simulate(spec, events, steps=1000, seed=0, workers=0).write(tmp_path)
+    simulate(spec, events, LoopConfig(steps=1000, seed=0, workers=0)).write(tmp_path)
     assert (tmp_path / "trace.jsonl").read_text() == \
         (runs["surveillance"] / "trace.jsonl").read_text()
 
@@ -405,7 +405,7 @@ queries:
   - {name: patrol, when: "!low", then: "F pa & F pc"}
   - {name: charge, when: "low", then: "F home"}
 """)
-    simulate(load_spec(spec), [], steps=200, workers=0).write(tmp_path / "run")
+    simulate(load_spec(spec), [], LoopConfig(steps=200, workers=0)).write(tmp_path / "run")
     res = build_report([tmp_path / "run"], tmp_path / "out", formats=("md", "png", "tex"),
                        spec=spec)
     md = (tmp_path / "out" / "report.md").read_text()

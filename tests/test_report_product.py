@@ -18,7 +18,7 @@ from ltlreact.cli.main import main
 from ltlreact.errors import ReportInputError
 from ltlreact.report import load_run
 from ltlreact.report.figures import timeline
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.spec import load_events, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +28,8 @@ SPEC = ROOT / "examples" / "surveillance" / "spec.yaml"
 def _run(out: Path, product: bool) -> Path:
     spec = load_spec(SPEC)
     events = load_events(spec.events_path, spec)
-    simulate(spec, events, steps=1000, seed=0, workers=0, product_lasso=product).write(out)
+    simulate(spec, events, LoopConfig(steps=1000, seed=0, workers=0,
+                                      product_lasso=product)).write(out)
     return out
 
 

@@ -7,7 +7,7 @@ import math
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.sim.settle import cycles_collide
 from ltlreact.spec import load_spec
 
@@ -29,7 +29,7 @@ def test_cycles_collide_agrees_with_unrolling_the_joint_period(a, b) -> None:
 
 def test_ws40_4_1_closes_as_a_product_where_the_joint_period_is_1_6_million_steps() -> None:
     spec = load_spec("examples/scalability/ws40_4+1.yaml")
-    res = simulate(spec, (), steps=2000, product_lasso=True)
+    res = simulate(spec, (), LoopConfig(steps=2000, product_lasso=True))
     assert res.periods is not None and res.loop_start is not None
     lengths = set(res.periods.values())
     assert math.lcm(*lengths) > 1_000_000 and len(res.trace) < 2000

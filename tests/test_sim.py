@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from ltlreact.problem import problem_from_spec
-from ltlreact.sim import simulate
+from ltlreact.sim import LoopConfig, simulate
 from ltlreact.spec import load_events, load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,7 +36,7 @@ def monitor(res, spec_path: Path, route: str):
 @pytest.mark.parametrize("path,route", [(SURV, "both"), (WARE, "own")])
 def test_case_studies_satisfy_phi(path, route, policy, cache, tmp_path) -> None:
     spec = load_spec(path)
-    res = simulate(spec, load_events(spec.events_path, spec), policy=policy, steps=3000,
+    res = simulate(spec, load_events(spec.events_path, spec), LoopConfig(policy=policy, steps=3000),
                    cache=cache)
     assert res.loop_start is not None, "the run closes with a lasso"
     out = res.write(tmp_path)
@@ -57,7 +57,7 @@ def test_surveillance_with_admissible_events_is_clean(policy, cache) -> None:
     spec = load_spec(SURV)
     events = [{"step": 47, "set": {"intrusion": True}, "location": {"intrusion": [0, 10]}},
               {"step": 78, "set": {"b3": False}}]
-    res = simulate(spec, events, policy=policy, steps=3000, cache=cache)
+    res = simulate(spec, events, LoopConfig(policy=policy, steps=3000), cache=cache)
     report = monitor(res, SURV, "both")
     assert report.verdict == "satisfied" and report.safety == () and report.environment == ()
     assert not [e for e in res.events if e["type"] == "assumption-broken"]
@@ -81,7 +81,7 @@ def _omega1(res):
 @pytest.mark.parametrize("policy", ["wait", "preempt"])
 def test_example_III_2_reduced_specs(policy, cache) -> None:
     spec = load_spec(SURV)
-    res = simulate(spec, load_events(spec.events_path, spec), policy=policy, steps=3000,
+    res = simulate(spec, load_events(spec.events_path, spec), LoopConfig(policy=policy, steps=3000),
                    cache=cache)
     phi1 = "FG(Fp1 & Fp2 & Fp3 & Fp4)"
     with_follow = phi1 + " & FG(Ffollow)"
@@ -104,7 +104,7 @@ def test_appendix_b_reduced_specs_on_the_papers_trace(cache) -> None:
     pb = problem_from_spec(spec)
     env = {s: r for s, r in pb.environment.items() if s[0] not in "id"}
     pb = dataclasses.replace(pb, environment=env)
-    res = simulate(pb, load_events(spec.events_path, spec), policy="wait", steps=3000,
+    res = simulate(pb, load_events(spec.events_path, spec), LoopConfig(policy="wait", steps=3000),
                    cache=cache)
     plans = [p for p in res.planning if p["outcome"] != "worker-lost"]
     by = {(p["group"], p["requested"]): p for p in plans}
@@ -125,11 +125,11 @@ def test_appendix_b_reduced_specs_on_the_papers_trace(cache) -> None:
 def test_lasso_is_exact(cache) -> None:
     spec = load_spec(SURV)
     events = [{"step": 5, "set": {"b2": False}}]
-    res = simulate(spec, events, steps=3000, cache=cache)
+    res = simulate(spec, events, LoopConfig(steps=3000), cache=cache)
     n, k = len(res.trace), res.loop_start
     assert k is not None and k < n
     period = n - k
-    full = simulate(spec, events, steps=n + 2 * period, cache=cache, detect_lasso=False)
+    full = simulate(spec, events, LoopConfig(steps=n + 2 * period, detect_lasso=False), cache=cache)
     strip = [{x: v for x, v in s.items() if x != "t"} for s in full.trace]
     assert strip[:n] == [{x: v for x, v in s.items() if x != "t"} for s in res.trace]
     for i in range(n, n + 2 * period):
@@ -138,9 +138,9 @@ def test_lasso_is_exact(cache) -> None:
 
 def test_random_schedule_is_seeded_and_admissible(cache) -> None:
     spec = load_spec(SURV)
-    a = simulate(spec, "random", seed=3, steps=400, random_rate=0.02, cache=cache)
-    b = simulate(spec, "random", seed=3, steps=400, random_rate=0.02, cache=cache)
-    c = simulate(spec, "random", seed=4, steps=400, random_rate=0.02, cache=cache)
+    a = simulate(spec, "random", LoopConfig(seed=3, steps=400, random_rate=0.02), cache=cache)
+    b = simulate(spec, "random", LoopConfig(seed=3, steps=400, random_rate=0.02), cache=cache)
+    c = simulate(spec, "random", LoopConfig(seed=4, steps=400, random_rate=0.02), cache=cache)
     assert a.trace == b.trace and a.events == b.events
     assert a.events != c.events
     drawn = [e for e in a.events if e.get("origin") == "random"]
@@ -151,7 +151,7 @@ def test_random_schedule_is_seeded_and_admissible(cache) -> None:
 def test_assumption_break_is_logged_not_raised(cache) -> None:
     spec = load_spec(SURV)
     events = [{"step": 3, "set": {"b1": False}}, {"step": 4, "set": {"b1": True}}]
-    res = simulate(spec, events, steps=300, cache=cache)
+    res = simulate(spec, events, LoopConfig(steps=300), cache=cache)
     broken = [e for e in res.events if e["type"] == "assumption-broken"]
     assert len(broken) == 1 and broken[0]["sensor"] == "b1" and broken[0]["step"] == 4
     assert res.trace[4]["sensors"]["b1"] is True
@@ -159,7 +159,7 @@ def test_assumption_break_is_logged_not_raised(cache) -> None:
 
 def test_response_restores_the_sensor(cache) -> None:
     spec = load_spec(SURV)
-    res = simulate(spec, [{"step": 2, "set": {"b3": False}}], steps=300, cache=cache)
+    res = simulate(spec, [{"step": 2, "set": {"b3": False}}], LoopConfig(steps=300), cache=cache)
     done = [e for e in res.events if e["type"] == "response-complete"]
     assert done and done[0]["sensor"] == "b3"
     t = done[0]["step"]
@@ -172,7 +172,7 @@ def test_response_restores_the_sensor(cache) -> None:
 def test_logged_phi_redc_is_the_planners_reduced_spec(path, cache) -> None:
     from ltlreact.problem import query_status, reduced_spec
     spec = load_spec(path)
-    res = simulate(spec, load_events(spec.events_path, spec), steps=3000, cache=cache)
+    res = simulate(spec, load_events(spec.events_path, spec), LoopConfig(steps=3000), cache=cache)
     groups = {g.name: g for g in problem_from_spec(spec).groups}
     checked = 0
     for p in res.planning:
@@ -193,7 +193,7 @@ def test_swap_deadlock_regression_now_satisfies_phi(policy, cache) -> None:
     # past each other, so phi1 and phi4 are answered and nothing deadlocks
     spec = load_spec(SURV)
     path = ROOT / "examples" / "regressions" / "surveillance-swap-deadlock.yaml"
-    res = simulate(spec, load_events(path, spec), policy=policy, steps=500, cache=cache)
+    res = simulate(spec, load_events(path, spec), LoopConfig(policy=policy, steps=500), cache=cache)
     assert res.loop_start is not None
     report = monitor(res, SURV, "both")
     assert report.verdict == "satisfied", report
@@ -221,7 +221,8 @@ def test_preempt_starves_phi1_under_a_periodic_intruder(cache) -> None:
     # preempt re-plans at every toggle of intrusion and never completes a suffix (open,
     # a limitation of the policy, not of the dispatcher: no deadlock, no collision)
     spec = load_spec(SURV)
-    pre = simulate(spec, _starvation_schedule(spec), policy="preempt", steps=500, cache=cache)
+    pre = simulate(spec, _starvation_schedule(spec), LoopConfig(policy="preempt", steps=500),
+                   cache=cache)
     rep = monitor(pre, SURV, "both")
     assert rep.verdict == "violated" and rep.safety == ()
     assert {q.name for q in rep.queries if q.verdict == "violated"} == {"phi1"}
@@ -233,7 +234,8 @@ def test_wait_answers_phi1_under_the_same_periodic_intruder(cache) -> None:
     # the same schedule under wait (the paper's policy): every suffix is completed before
     # it is replaced; the lasso is long (about 4000 steps)
     spec = load_spec(SURV)
-    wait = simulate(spec, _starvation_schedule(spec), policy="wait", steps=20000, cache=cache)
+    wait = simulate(spec, _starvation_schedule(spec), LoopConfig(policy="wait", steps=20000),
+                    cache=cache)
     assert wait.loop_start is not None
     assert monitor(wait, SURV, "own").verdict == "satisfied"
 
@@ -275,7 +277,7 @@ def test_robots_sharing_a_start_cell_are_a_logged_fault_not_a_hang(
         return conflict(self, want, order)
 
     monkeypatch.setattr(Dispatcher, "_conflict", counted)
-    res = simulate(spec, events, steps=50, workers=0)
+    res = simulate(spec, events, LoopConfig(steps=50, workers=0))
     faults = [e for e in res.events if e["type"] == "dispatcher-fault"]
     assert [(f["step"], f["reason"], f["robots"]) for f in faults] == [
         (0, "shared-cell", ["r1", "r2"])]
@@ -294,11 +296,27 @@ def test_the_horizon_grows_from_the_plans_to_close_the_lasso() -> None:
     # ws20_8+2's five groups cycle with suffixes whose least common multiple is past 2,000
     # steps: a fixed horizon of 2,000 left the trace finite (Phi inconclusive)
     spec = load_spec("examples/scalability/ws20_8+2.yaml")
-    fixed = simulate(spec, (), steps=2000, product_lasso=False)
-    grown = simulate(spec, (), steps=2000, max_steps=20_000, product_lasso=False)
+    fixed = simulate(spec, (), LoopConfig(steps=2000, product_lasso=False))
+    grown = simulate(spec, (), LoopConfig(steps=2000, max_steps=20_000, product_lasso=False))
     assert fixed.loop_start is None
     assert grown.loop_start is not None and len(grown.trace) > 2000
     assert grown.trace[:2000] == fixed.trace
-    capped = simulate(spec, (), steps=500, max_steps=600, product_lasso=False)
+    capped = simulate(spec, (), LoopConfig(steps=500, max_steps=600, product_lasso=False))
     assert capped.loop_start is None and len(capped.trace) == 500
     assert capped.extra["horizon_needed"] > 600
+
+
+@pytest.mark.parametrize("bad", [{"steps": 0}, {"steps": True}, {"steps": 10, "max_steps": 5},
+                                 {"policy": "eager"}, {"plan_latency": -1}, {"engine": "slow"},
+                                 {"workers": -1}, {"random_rate": 1.5}, {"deadlock_after": 0},
+                                 {"seed": 1.5}, {"limits": 3}])
+def test_loop_config_is_checked_when_made(bad) -> None:
+    from ltlreact.errors import LtlreactError
+    with pytest.raises(LtlreactError, match=f"{next(iter(bad))}=|rate="):
+        LoopConfig(**bad)
+
+
+def test_loop_config_is_frozen() -> None:
+    config = LoopConfig(steps=10)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.steps = 20  # type: ignore[misc]

@@ -14,7 +14,7 @@ from ltlreact.errors import NoPlan
 from ltlreact.planner import plan
 from ltlreact.planner.validate import lasso_word
 from ltlreact.problem import problem_from_spec
-from ltlreact.sim import Schedule, simulate
+from ltlreact.sim import LoopConfig, Schedule, simulate
 from ltlreact.spec import load_spec
 from ltlreact.testing import (
     environment_model,
@@ -45,7 +45,7 @@ def _env_findings(res):
 @given(finite_schedules(SPEC, max_events=6, long_gap=30))
 def test_finite_schedules_are_admissible(schedule: Schedule) -> None:
     assert schedule.repeat is None
-    res = simulate(PROBLEM, schedule, steps=150, cache=_CACHE)
+    res = simulate(PROBLEM, schedule, LoopConfig(steps=150), cache=_CACHE)
     assert not [e for e in res.events if e["type"] == "assumption-broken"]
     assert _env_findings(res) == []
 
@@ -63,7 +63,7 @@ def test_periodic_schedules_repeat_and_are_admissible(schedule: Schedule) -> Non
         if e.step >= start:
             again = schedule.at(e.step + period)
             assert [(x.set, x.location) for x in again] == [(e.set, e.location)]
-    res = simulate(PROBLEM, schedule, steps=600, cache=_CACHE)
+    res = simulate(PROBLEM, schedule, LoopConfig(steps=600), cache=_CACHE)
     assert not [e for e in res.events if e["type"] == "assumption-broken"]
     if res.loop_start is not None:
         assert res.loop_start >= start

@@ -45,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="how far a run's horizon may grow, sized from its plans, so "
                              "that its lasso closes (default 20000)")
     parser.add_argument("--engine", choices=("exact", "fast"), default=None,
-                        help="planner engine (default fast when installed)")
+                        help="planner engine (default fast)")
     parser.add_argument("--keep-going", action="store_true",
                         help="run the whole budget: count every failing example, save the "
                              "smallest one found without shrinking (for statistics and "

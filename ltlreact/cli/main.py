@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import difflib
 import importlib
-import importlib.util
 import os
 import re
 import sys
@@ -67,10 +66,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ltlreact {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
-        modname = f"ltlreact.cli.{name}_cmd"
-        if importlib.util.find_spec(modname) is None:
-            continue
-        mod = importlib.import_module(modname)
+        mod = importlib.import_module(f"ltlreact.cli.{name}_cmd")
         p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)  # a _Parser too
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run, _parser=p)

@@ -19,12 +19,12 @@ import difflib
 import json
 import sys
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
 from ltlreact.planner import ENGINES, Limits, Objective, Plan, PlannerCache
 
-__all__ = ["HELP", "add_arguments", "run", "parse_sensors", "parse_locations", "plot_plans"]
+__all__ = ["HELP", "add_arguments", "run", "parse_sensors", "parse_locations"]
 
 HELP = "plan every group of a spec for given sensor values (optimal prefix-suffix lassos)"
 
@@ -122,20 +122,6 @@ def check_locations(spec: Any, locations: dict[str, tuple[int, ...] | str],
                                 f"{source}", hint=where)
 
 
-def check_plottable(spec: Any, path: Path) -> None:
-    """Raise, before any planning, when ``--plot`` cannot draw ``spec`` to ``path``."""
-    grid = spec.workspace.grid
-    if grid is not None and len(grid.size) != 2:
-        raise LtlreactError("--plot draws 2-D grids and graphs, not 3-D workspaces",
-                            hint="drop --plot, or plan a 2-D projection of the workspace")
-    if path.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise LtlreactError(f"--plot {path}: unknown format {path.suffix or '(none)'!r}",
-                            hint="end the file name in .png, .svg or .pdf")
-    if not path.parent.is_dir():
-        raise LtlreactError(f"--plot {path}: the folder {path.parent} does not exist",
-                            hint="create it first, or write the plot elsewhere")
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``plan``."""
     parser.add_argument("spec", type=Path, metavar="SPEC", help="the spec file (YAML)")
@@ -214,115 +200,6 @@ def _text(g: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> None:
-    """Draw the grid, obstacles, propositions and each robot's prefix and suffix to ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ltlreact.workspace import proposition_cells
-
-    check_plottable(spec, path)
-    if spec.workspace.graph is not None:
-        _plot_graph(spec, ts, plans, path)
-        return
-    grid = spec.workspace.grid
-    w, h = grid.size
-    fig, ax = plt.subplots(figsize=(max(6.0, w * 0.35), max(6.0, h * 0.35)))
-    ax.set_xlim(-0.5, w - 0.5)
-    ax.set_ylim(-0.5, h - 0.5)
-    ax.set_aspect("equal")
-    ax.set_xticks(range(w))
-    ax.set_yticks(range(h))
-    ax.tick_params(labelsize=6)
-    ax.grid(True, color="0.9", linewidth=0.5)
-    for x, y in spec.obstacles:
-        ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.2"))
-    for name, cells in proposition_cells(spec).items():
-        for c in cells:
-            if isinstance(c, tuple) and len(c) == 2:
-                ax.add_patch(plt.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, color="#ffe9a8",
-                                           zorder=0))
-                ax.text(c[0], c[1], name, ha="center", va="center", fontsize=5, zorder=3)
-    colours = plt.get_cmap("tab10")
-    k = 0
-    for p in plans:
-        for r in p.robots:
-            pre_nodes, suf_nodes = p.path_of(r)
-            pre = [cast(tuple[int, int], c) for c in pre_nodes]
-            suf = [cast(tuple[int, int], c) for c in suf_nodes]
-            col = colours(k % 10)
-            k += 1
-            start = cast(tuple[int, int], ts[r].start)
-            ax.plot([start[0]], [start[1]], "o", color=col, markersize=7, zorder=4,
-                    label=f"{r} (start)")
-            if pre:
-                line = list(pre) + [suf[0]]
-                ax.plot([c[0] for c in line], [c[1] for c in line], "--", color=col,
-                        linewidth=1.2, zorder=2)
-            loop = list(suf) + [suf[0]]
-            jitter = (k % 5 - 2) * 0.06
-            ax.plot([c[0] + jitter for c in loop], [c[1] + jitter for c in loop], "-",
-                    color=col, linewidth=2.0, alpha=0.8, zorder=2)
-    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
-    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-
-
-def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> None:
-    """Draw a roadmap workspace (a seeded layout), its propositions and the plans' walks."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import networkx as nx
-
-    from ltlreact.workspace import proposition_cells
-
-    g = spec.workspace.graph
-    graph = nx.Graph()
-    graph.add_nodes_from(g.nodes)
-    graph.add_edges_from((u, v) for u, v, _ in g.edges)
-    pos = nx.spring_layout(graph, seed=0)
-    fig, ax = plt.subplots(figsize=(7.0, 6.0))
-    nx.draw_networkx_edges(graph, pos, ax=ax, edge_color="0.8", width=1.0)
-    labelled = {c for cells in proposition_cells(spec).values() for c in cells}
-    nx.draw_networkx_nodes(graph, pos, ax=ax, node_size=220,
-                           node_color=["#ffe9a8" if n in labelled else "0.93" for n in graph])
-    names: dict[Any, list[str]] = {}
-    for name, cells in proposition_cells(spec).items():
-        for c in cells:
-            names.setdefault(c, []).append(name)
-    nx.draw_networkx_labels(graph, pos, ax=ax, font_size=7,
-                            labels={n: "\n".join([str(n), *names.get(n, [])]) for n in graph})
-    colours = plt.get_cmap("tab10")
-    k = 0
-    for p in plans:
-        for r in p.robots:
-            pre, suf = p.path_of(r)
-            col = colours(k % 10)
-            k += 1
-            start = ts[r].start
-            ax.plot(*pos[start], "o", color=col, markersize=11, fillstyle="none",
-                    markeredgewidth=2, zorder=4, label=f"{r} start")
-            if pre:
-                walk = [start, *pre, suf[0]] if pre[0] != start else [*pre, suf[0]]
-                ax.plot([pos[n][0] for n in walk], [pos[n][1] for n in walk], "--", color=col,
-                        linewidth=1.2, zorder=2)
-            loop = [*suf, suf[0]]
-            ax.plot([pos[n][0] for n in loop], [pos[n][1] for n in loop], "-", color=col,
-                    linewidth=2.2, alpha=0.8, zorder=3, label=f"{r} suffix")
-    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.axis("off")
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-
-
 def run(args: argparse.Namespace) -> int:
     """Plan every group; print text or JSON; return the exit code."""
     from ltlreact.problem import (
@@ -347,6 +224,7 @@ def run(args: argparse.Namespace) -> int:
     locations = parse_locations(args.locations)
     check_locations(spec, locations, args.spec)
     if args.plot is not None:
+        from ltlreact.report.plan_figure import check_plottable
         check_plottable(spec, args.plot)
     problem = problem_from_spec(spec)
     values = sensor_values(problem, values)
@@ -385,6 +263,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print("\n".join(_text(g) for g in results))
     if args.plot is not None:
+        from ltlreact.report.plan_figure import plot_plans
         plot_plans(spec, dict(problem.robots), plans, args.plot)
         if not args.json:
             print(f"plot written to {args.plot}")

@@ -46,7 +46,7 @@ def add_loop_arguments(parser: argparse.ArgumentParser) -> None:
                              "event's step plus the least common multiple of the groups' "
                              "suffix lengths (default 200000)")
     parser.add_argument("--engine", choices=("exact", "fast"), default=None,
-                        help="planner engine (default fast when installed)")
+                        help="planner engine (default fast)")
     parser.add_argument("--workers", type=int, default=2,
                         help="planner worker processes (0: plan in-process; default 2)")
     parser.add_argument("--latency", type=int, default=1, dest="plan_latency",
@@ -69,7 +69,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_inputs(spec_path: str, events: str | None) -> tuple[Any, Any, float | None]:
     """Return ``(spec, events, random rate)`` for the command line's SPEC and --events."""
-    from ltlreact.spec import load_event_file, load_spec
+    from ltlreact.sim import load_schedule
+    from ltlreact.spec import load_spec
 
     spec = load_spec(spec_path)
     rate: float | None = None
@@ -83,12 +84,7 @@ def load_inputs(spec_path: str, events: str | None) -> tuple[Any, Any, float | N
     path = Path(events) if events is not None else spec.events_path
     if path is None:
         return spec, (), None
-    ef = load_event_file(path, spec)
-    if ef.repeat is not None:
-        from ltlreact.sim import Schedule, as_timed_events
-        return spec, Schedule(as_timed_events(ef.events),
-                              repeat=(ef.repeat.start, ef.repeat.period)), None
-    return spec, ef.events, None
+    return spec, load_schedule(path, spec), None
 
 
 def progress_line(label: str) -> Any:
@@ -104,48 +100,28 @@ def progress_line(label: str) -> Any:
 
 def simulate_args(args: argparse.Namespace, spec: Any, events: Any, rate: float | None) -> Any:
     """Run :func:`ltlreact.sim.simulate` with the command line's options."""
-    from ltlreact.sim import simulate
+    from ltlreact.sim import DEFAULT_ENGINE, LoopConfig, simulate
 
     if args.workers < 0:
         raise LtlreactError(f"--workers {args.workers} is invalid", hint="pass 0 or more")
     if args.steps < 1:
         raise LtlreactError(f"--steps {args.steps} is invalid", hint="pass 1 or more")
-    max_steps = max(args.max_steps, args.steps)
+    config = LoopConfig(policy=args.policy, seed=args.seed, steps=args.steps,
+                        max_steps=max(args.max_steps, args.steps),
+                        engine=args.engine or DEFAULT_ENGINE, workers=args.workers,
+                        plan_latency=args.plan_latency,
+                        random_rate=rate if rate is not None else 0.01,
+                        random_last=args.random_last)
     show = progress_line("simulate")
-    result = simulate(spec, events, policy=args.policy, seed=args.seed, steps=args.steps,
-                      engine=args.engine, workers=args.workers, plan_latency=args.plan_latency,
-                      random_rate=rate if rate is not None else 0.01,
-                      random_last=args.random_last, progress=show, max_steps=max_steps)
+    result = simulate(spec, events, config, progress=show)
     if show is not None:
         print(file=sys.stderr)
     return result
 
 
-#: What to try when a plan fails, by the planning record's outcome.
-_ADVICE = {
-    "no-plan": "the active queries together have no run from the robots' cells; see why with "
-               "`ltlreact plan SPEC --sensors ...` for these sensor values, then relax or "
-               "split the queries",
-    "limit": "a planner bound stopped it; raise --time-limit or --translate-timeout of "
-             "`ltlreact plan`, or split the query into smaller ones",
-    "error": "the planner failed; rerun with --workers 0 to see the error in this process, "
-             "and report it",
-}
-
-
 def failed_plans(result: Any) -> list[dict[str, Any]]:
-    """Return one record per failed plan of ``result``: step, group, active, reason, advice."""
-    out = []
-    for p in result.planning:
-        kind = p.get("outcome")
-        if kind in ("planned", "idle", "worker-lost", None) or "group" not in p:
-            continue
-        message = str(p.get("message") or "")
-        out.append({"step": p.get("step"), "group": p["group"],
-                    "active": list(p.get("active", ())), "outcome": kind,
-                    "reason": message.splitlines()[0] if message else str(kind),
-                    "try": _ADVICE.get(str(kind), _ADVICE["error"])})
-    return out
+    """Return one record per failed plan of ``result`` (:meth:`RunResult.failed_plans`)."""
+    return list(result.failed_plans())
 
 
 def failure_lines(result: Any, shown: int = 5) -> list[str]:

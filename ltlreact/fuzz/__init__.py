@@ -4,6 +4,10 @@
   schedules through the closed loop, judged by the independent monitor;
 - :func:`judge`: the monitor's judgement of one run;
 - :class:`ProgressBar`: the text progress bar of the command.
+
+May import: ``ltlreact.errors``, ``ltlreact.fileio``, ``ltlreact.children``,
+``ltlreact.spec``, ``ltlreact.planner``, ``ltlreact.problem``,
+``ltlreact.sim``, ``ltlreact.testing`` and the independent ``monitors``.
 """
 
 from __future__ import annotations

@@ -38,7 +38,8 @@ import yaml
 from ltlreact import children
 from ltlreact.errors import InternalError, LtlreactError
 from ltlreact.fileio import write_atomic
-from ltlreact.sim import Schedule, simulate
+from ltlreact.planner import PlannerCache
+from ltlreact.sim import DEFAULT_ENGINE, LoopConfig, Schedule, simulate
 from monitors.safety import ENVIRONMENT_KINDS as _MONITOR_ENVIRONMENT_KINDS
 
 __all__ = ["FuzzConfig", "Judgement", "CampaignResult", "judge", "run_campaign",
@@ -214,16 +215,20 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     model = environment_model(spec)
     from ltlreact.problem import problem_from_spec
     problem = problem_from_spec(spec)
+    # one worker's caches, shared by its examples: plan outcomes and the planner's translations
     cache: dict[Any, Any] = {}
+    planner_cache = PlannerCache()
+    loop = LoopConfig(policy=config.policy, seed=config.seed, steps=config.steps,
+                      max_steps=max(config.steps, config.max_steps),
+                      engine=config.engine or DEFAULT_ENGINE, workers=0,
+                      plan_latency=config.plan_latency)
     state: dict[str, Any] = {"n": 0, "shrink": 0, "fail": None}
     strategy = schedules(spec, config.schedules, model=model)
 
     def prop(schedule: Schedule) -> None:
         t0 = time.perf_counter()
-        res = simulate(problem, schedule, policy=config.policy, seed=config.seed,
-                       steps=config.steps, engine=config.engine, workers=0,
-                       plan_latency=config.plan_latency, plan_fn=plan_fn, cache=cache,
-                       max_steps=max(config.steps, config.max_steps))
+        res = simulate(problem, schedule, loop, plan_fn=plan_fn, cache=cache,
+                       planner_cache=planner_cache)
         j = judge(mspec, res)
         wall = time.perf_counter() - t0
         shrinking = state["fail"] is not None

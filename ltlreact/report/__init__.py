@@ -12,6 +12,13 @@ Public API (docs/report.md):
   epochs and Table III figures of a run.
 - :mod:`ltlreact.report.figures`: :func:`timeline` (like Fig. 3 of Singh &
   Saha) and :func:`trajectories` (like Figs. 4 and 5).
+- :mod:`ltlreact.report.plan_figure`: :func:`plot_plans`, the figure of
+  ``ltlreact plan --plot`` (a grid or a roadmap and every robot's lasso).
+
+May import: ``ltlreact.errors``, ``ltlreact.fileio``, ``ltlreact.logic``,
+``ltlreact.spec``, ``ltlreact.scenarios``, ``ltlreact.workspace``,
+``ltlreact.grouping``, ``ltlreact.planner``, ``ltlreact.problem`` and the
+independent ``monitors`` (it reads run directories; it never runs the loop).
 """
 
 from __future__ import annotations

@@ -32,7 +32,19 @@ from ltlreact.errors import LtlreactError
 from ltlreact.problem import Problem
 from ltlreact.ts import Node
 
-__all__ = ["TimedEvent", "Environment", "RandomSchedule", "as_timed_events"]
+__all__ = ["TimedEvent", "Environment", "RandomSchedule", "as_timed_events", "check_rates",
+           "MOVE_RATE"]
+
+#: The probability per step that a random schedule's intruder moves.
+MOVE_RATE = 0.2
+
+
+def check_rates(rate: float, move_rate: float = MOVE_RATE) -> None:
+    """Raise unless a random schedule's ``rate`` and ``move_rate`` are probabilities."""
+    if not isinstance(rate, (int, float)) or not isinstance(move_rate, (int, float)) \
+            or not 0.0 <= rate <= 1.0 or not 0.0 <= move_rate <= 1.0:
+        raise LtlreactError(f"rate={rate}, move_rate={move_rate} are invalid",
+                            hint="pass probabilities in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -189,10 +201,8 @@ class RandomSchedule:
     """
 
     def __init__(self, problem: Problem, *, seed: int, last: int, rate: float = 0.01,
-                 move_rate: float = 0.2) -> None:
-        if not 0.0 <= rate <= 1.0 or not 0.0 <= move_rate <= 1.0:
-            raise LtlreactError(f"rate={rate}, move_rate={move_rate} are invalid",
-                                hint="pass probabilities in [0, 1]")
+                 move_rate: float = MOVE_RATE) -> None:
+        check_rates(rate, move_rate)
         self.problem = problem
         self.rng = random.Random(seed)
         self.last = last

@@ -17,47 +17,61 @@ After the last event the loop is deterministic and finite-state; from then
 on the whole state (environment, manager flags and pending plans, dispatcher
 plans, cursors and waits, robot cells) is hashed at the start of every step,
 and the first repetition closes the trace with ``{"type": "lasso",
-"loop_start": j}``. A run that does not repeat within ``steps`` ends with a
+"loop_start": j}``. A run that does not repeat within the horizon ends with a
 finite trace.
 
 >>> from ltlreact.spec import load_spec
->>> res = simulate(load_spec("examples/surveillance/spec.yaml"), [], steps=400)
+>>> res = simulate(load_spec("examples/surveillance/spec.yaml"), [], LoopConfig(steps=400))
 >>> res.loop_start is not None, res.summary()["plans"] >= 2
 (True, True)
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import os
 import platform
+import signal
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ltlreact.dispatcher import FAULT, Dispatcher
 from ltlreact.errors import LtlreactError
 from ltlreact.fileio import write_atomic
-from ltlreact.manager import Manager
-from ltlreact.manager.workers import InProcessPlanner, WorkerPool
-from ltlreact.problem import PlanFunction, Problem, problem_from_spec
+from ltlreact.manager import Backend, InProcessPlanner, Manager, WorkerPool
+from ltlreact.planner import PlannerCache
+from ltlreact.problem import PlanFunction, PlanOutcome, Problem, problem_from_spec
+from ltlreact.sim.config import DEFAULT_CONFIG, LoopConfig
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
 from ltlreact.sim.schedule import Schedule
 from ltlreact.sim.settle import any_collision, planned_cycles
 from ltlreact.ts import Node
 
-__all__ = ["RunResult", "simulate", "default_engine", "TRACE_FORMAT"]
+if TYPE_CHECKING:
+    from ltlreact.spec.model import Spec
+
+__all__ = ["RunResult", "simulate", "Events", "TRACE_FORMAT", "PLAN_ADVICE"]
+
+#: What :func:`simulate` takes as events: an event file's records, a schedule, or "random".
+Events = Iterable[Any] | Schedule | str
 
 TRACE_FORMAT = "ltlreact-trace"
 
 
-def default_engine() -> str:
-    """Return ``fast`` when the fast planner engine is installed, else ``exact``."""
-    return "fast" if importlib.util.find_spec("ltlreact.planner.fast") else "exact"
+#: What to try when a plan fails, by the planning record's outcome.
+PLAN_ADVICE = {
+    "no-plan": "the active queries together have no run from the robots' cells; see why with "
+               "`ltlreact plan SPEC --sensors ...` for these sensor values, then relax or "
+               "split the queries",
+    "limit": "a planner bound stopped it; raise --time-limit or --translate-timeout of "
+             "`ltlreact plan`, or split the query into smaller ones",
+    "error": "the planner failed; rerun with --workers 0 to see the error in this process, "
+             "and report it",
+}
 
 
 def _cell(c: Node | None) -> Any:
@@ -105,6 +119,20 @@ class RunResult:
         for e in self.events:
             if e.get("type") == "response-complete":
                 out.setdefault(e["sensor"], []).append(int(e["response_steps"]))
+        return out
+
+    def failed_plans(self) -> list[dict[str, Any]]:
+        """Return one record per failed plan: step, group, active, outcome, reason, try."""
+        out = []
+        for p in self.planning:
+            kind = p.get("outcome")
+            if kind in ("planned", "idle", "worker-lost", None) or "group" not in p:
+                continue
+            message = str(p.get("message") or "")
+            out.append({"step": p.get("step"), "group": p["group"],
+                        "active": list(p.get("active", ())), "outcome": kind,
+                        "reason": message.splitlines()[0] if message else str(kind),
+                        "try": PLAN_ADVICE.get(str(kind), PLAN_ADVICE["error"])})
         return out
 
     def summary(self) -> dict[str, Any]:
@@ -156,162 +184,204 @@ def _problem(spec: Any) -> Problem:
     return problem_from_spec(spec)
 
 
-def simulate(spec: Any, events: Any = (), *, policy: str = "wait", seed: int | None = 0,
-             steps: int = 1000, engine: str | None = None, workers: int = 0,
-             plan_latency: int = 1, plan_fn: PlanFunction | None = None, limits: Any = None,
-             cache: dict[tuple[Any, ...], Any] | None = None, random_rate: float = 0.01,
-             random_last: int | None = None,
-             progress: Callable[[int, int], None] | None = None,
-             deadlock_after: int = 8, kill_worker_at: int | None = None,
-             detect_lasso: bool = True, max_steps: int | None = None,
-             product_lasso: bool = True) -> RunResult:
+def simulate(spec: Spec | Problem, events: Events = (), config: LoopConfig = DEFAULT_CONFIG, *,
+             plan_fn: PlanFunction | None = None,
+             cache: dict[tuple[Any, ...], PlanOutcome] | None = None,
+             planner_cache: PlannerCache | None = None,
+             progress: Callable[[int, int], None] | None = None) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
     content), a :class:`~ltlreact.sim.schedule.Schedule` (possibly periodic:
     its period repeats forever, the lasso is found all the same), or
-    ``"random"`` for a seeded :class:`RandomSchedule` (rate
-    ``random_rate`` per sensor and step, up to step ``random_last``, default
-    ``steps // 2``). ``workers=0`` plans in-process (with ``cache``, a dict
-    shared between runs if given); ``workers >= 1`` plans in that many worker
-    processes. ``kill_worker_at`` kills the first worker at that step (fault
-    injection). ``detect_lasso=False`` runs all ``steps`` (to test lassos).
+    ``"random"`` for a seeded :class:`RandomSchedule`. ``config`` holds the
+    settings (:class:`~ltlreact.sim.config.LoopConfig`). With
+    ``config.workers == 0`` planning is in-process: ``cache`` (plan outcomes
+    by request) and ``planner_cache`` (the planner's translations and
+    moves) may be shared between runs. ``plan_fn`` replaces the planner
+    (tests); ``progress(done, horizon)`` is called after every step.
 
-    ``max_steps`` (at least ``steps``) lets the horizon grow from the plans:
-    after the last event the joint state repeats once every group has run
-    its suffix a whole number of times, i.e. within the least common
-    multiple of the suffix lengths in use. While that bound (plus the
-    longest suffix and the deadlock window, for groups still finishing a
-    loop) stays within ``max_steps``, the run goes on past ``steps`` until
-    the lasso closes; ``extra["horizon_needed"]`` records the bound of a run
-    that stopped without a lasso.
-
-    ``product_lasso`` closes the trace earlier, once the run has settled into
-    independent robot cycles (:mod:`ltlreact.sim.settle`) whose joint period
-    is longer than the longest of them: after one longest cycle has been
-    checked against the prediction, the trace ends with a ``lasso-product``
-    record giving each robot's period (docs/trace-format.md).
+    With ``config.max_steps`` the horizon grows from the plans: after the
+    last event the joint state repeats within the least common multiple of
+    the suffix lengths in use; while that bound (plus the longest suffix
+    and the deadlock window) stays within ``max_steps`` the run goes on past
+    ``steps``; ``extra["horizon_needed"]`` records the bound of a run that
+    stopped without a lasso. ``config.product_lasso`` closes the trace once
+    the run has settled into independent robot cycles
+    (:mod:`ltlreact.sim.settle`) whose joint period is longer than the
+    longest of them, after one longest cycle has confirmed the prediction.
     """
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
-        raise LtlreactError(f"steps={steps!r} is invalid", hint="pass an integer >= 1")
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                  or max_steps < steps):
-        raise LtlreactError(f"max_steps={max_steps!r} is invalid",
-                            hint=f"pass an integer >= steps ({steps})")
     problem = _problem(spec)
-    engine = engine or default_engine()
-    schedule: RandomSchedule | None = None
-    periodic = Schedule()
-    timed: tuple[TimedEvent, ...] = ()
+    source = _event_source(problem, events, config)
+    backend = _backend(problem, config, plan_fn, cache, planner_cache)
+    t0 = time.perf_counter()
+    try:
+        loop = _Loop(problem, source, config, backend)
+        loop.run(progress)
+    finally:
+        backend.close()
+    return loop.result(time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class _EventSource:
+    """The events of a run: fixed (finite or periodic) or drawn at random."""
+
+    schedule: Schedule
+    random: RandomSchedule | None
+    last_event: int
+    by_step: Mapping[int, tuple[TimedEvent, ...]]
+
+    def apply(self, t: int, env: Environment) -> None:
+        """Apply the events of step ``t`` to ``env``."""
+        events = self.schedule.at(t) if self.schedule.periodic else self.by_step.get(t, ())
+        for ev in events:
+            env.apply(t, ev)
+        if self.random is not None:
+            drawn = self.random.draw(t, env)
+            if drawn is not None:
+                env.apply(t, drawn, origin="random")
+
+
+def _event_source(problem: Problem, events: Events, config: LoopConfig) -> _EventSource:
+    """Return the run's events; raise on an unknown event string."""
     if isinstance(events, str):
         if events != "random":
             raise LtlreactError(f"events={events!r} is invalid",
                                 hint="pass event records or 'random'")
-        last = steps // 2 if random_last is None else random_last
-        schedule = RandomSchedule(problem, seed=0 if seed is None else seed, last=last,
-                                  rate=random_rate)
-        last_event = last
-    else:
-        periodic = events if isinstance(events, Schedule) else Schedule(
-            as_timed_events(events or ()))
-        timed = periodic.events
-        last_event = periodic.detect_from - 1 if periodic.periodic else (
-            timed[-1].step if timed else 0)
-    by_step: dict[int, list[TimedEvent]] = {}
+        last = config.steps // 2 if config.random_last is None else config.random_last
+        drawn = RandomSchedule(problem, seed=0 if config.seed is None else config.seed,
+                               last=last, rate=config.random_rate)
+        return _EventSource(Schedule(), drawn, last, {})
+    schedule = events if isinstance(events, Schedule) else Schedule(as_timed_events(events or ()))
+    timed = schedule.events
+    last = schedule.detect_from - 1 if schedule.periodic else (timed[-1].step if timed else 0)
+    by_step: dict[int, tuple[TimedEvent, ...]] = {}
     for ev in timed:
-        by_step.setdefault(ev.step, []).append(ev)
-    if schedule is None and periodic.periodic:
-        by_step = _PeriodicSteps(periodic)  # type: ignore[assignment]
+        by_step[ev.step] = (*by_step.get(ev.step, ()), ev)
+    return _EventSource(schedule, None, last, by_step)
 
-    dispatcher = Dispatcher(problem.robots, {g.name: g.robots for g in problem.groups},
-                            deadlock_after=deadlock_after)
-    backend: Any
-    if workers > 0:
-        backend = WorkerPool(problem, plan_fn, workers=workers,
-                             groups=[g.name for g in problem.groups], limits=limits)
-    else:
-        backend = InProcessPlanner(problem, plan_fn, limits=limits, cache=cache)
-    manager = Manager(problem, dispatcher, backend, policy=policy, plan_latency=plan_latency,
-                      engine=engine)
-    env = Environment(problem)
-    sensors = list(problem.sensors)
-    header = {"type": "header", "format": TRACE_FORMAT, "version": 1,
-              "spec": problem.source or problem.name, "spec_sha256": problem.sha256 or "",
-              "robots": list(problem.robots), "sensors": sensors,
-              "policy": policy, "seed": seed, "plan_latency": plan_latency, "engine": engine}
-    trace: list[dict[str, Any]] = []
-    seen: dict[Any, int] = {}
-    loop_start: int | None = None
-    t0 = time.perf_counter()
-    n_disp_log = 0
-    limit = steps
-    needed: int | None = None
-    cycles: tuple[int, ...] = ()
-    periods: dict[str, int] | None = None
-    watch = _ProductWatch(env, manager, dispatcher) if detect_lasso and product_lasso \
-        and not periodic.periodic else None
-    try:
+
+def _backend(problem: Problem, config: LoopConfig, plan_fn: PlanFunction | None,
+             cache: dict[tuple[Any, ...], PlanOutcome] | None,
+             planner_cache: PlannerCache | None) -> Backend:
+    """Return the planning backend: worker processes, or in-process with the caches."""
+    if config.workers > 0:
+        return WorkerPool(problem, plan_fn, workers=config.workers,
+                          groups=[g.name for g in problem.groups], limits=config.limits)
+    return InProcessPlanner(problem, plan_fn, limits=config.limits, cache=cache,
+                            planner_cache=planner_cache)
+
+
+def _header(problem: Problem, config: LoopConfig) -> dict[str, Any]:
+    """Return the trace's header record (docs/trace-format.md)."""
+    return {"type": "header", "format": TRACE_FORMAT, "version": 1,
+            "spec": problem.source or problem.name, "spec_sha256": problem.sha256 or "",
+            "robots": list(problem.robots), "sensors": list(problem.sensors),
+            "policy": config.policy, "seed": config.seed, "plan_latency": config.plan_latency,
+            "engine": config.engine}
+
+
+class _Loop:
+    """One run's state: the environment, manager, dispatcher, trace and lasso search."""
+
+    def __init__(self, problem: Problem, source: _EventSource, config: LoopConfig,
+                 backend: Backend) -> None:
+        self.problem, self.source, self.config, self.backend = problem, source, config, backend
+        self.dispatcher = Dispatcher(problem.robots, {g.name: g.robots for g in problem.groups},
+                                     deadlock_after=config.deadlock_after)
+        self.manager = Manager(problem, self.dispatcher, backend, policy=config.policy,
+                               plan_latency=config.plan_latency, engine=config.engine)
+        self.env = Environment(problem)
+        self.trace: list[dict[str, Any]] = []
+        self.seen: dict[Any, int] = {}
+        self.loop_start: int | None = None
+        self.periods: dict[str, int] | None = None
+        self.limit = config.steps
+        self.needed: int | None = None
+        self.cycles: tuple[int, ...] = ()
+        self.n_disp_log = 0
+        self.watch = _ProductWatch(self.env, self.manager, self.dispatcher) \
+            if config.detect_lasso and config.product_lasso and not source.schedule.periodic \
+            else None
+
+    def run(self, progress: Callable[[int, int], None] | None) -> None:
+        """Step until a lasso closes or the horizon is reached."""
         t = -1
-        while t + 1 < limit:
+        while t + 1 < self.limit:
             t += 1
-            if watch is not None and t > last_event:
-                closed = watch.step(t)
-                if closed is not None:
-                    loop_start, periods = closed
-                    break
-            if detect_lasso and max_steps is not None and t > last_event:
-                lengths = _suffix_lengths(dispatcher) + (
-                    (periodic.repeat[1],) if periodic.repeat is not None else ())
-                if lengths != cycles:
-                    cycles = lengths
-                    needed = t + math.lcm(*lengths) + max(lengths) + deadlock_after + 1 \
-                        if lengths else None
-                    if needed is not None and limit < needed <= max_steps:
-                        limit = needed
-            if detect_lasso and t > last_event:
-                key = (env.snapshot(t), manager.snapshot(t), dispatcher.snapshot(),
-                       periodic.phase(t))
-                j = seen.get(key)
-                if j is not None:
-                    loop_start = j
-                    break
-                seen[key] = t
-            env.begin(t)
-            for ev in by_step.get(t, ()):
-                env.apply(t, ev)
-            if schedule is not None:
-                drawn = schedule.draw(t, env)
-                if drawn is not None:
-                    env.apply(t, drawn, origin="random")
-            if kill_worker_at is not None and t == kill_worker_at and isinstance(backend,
-                                                                                  WorkerPool):
-                _kill(backend)
-            manager.step(t, env.values, env.locations)
-            cells = dispatcher.cells
-            trace.append({"type": "step", "t": t, "sensors": {s: env.values[s] for s in sensors},
-                          "locations": {s: _cell(v) for s, v in env.locations.items()},
-                          "robots": {r: _cell(c) for r, c in cells.items()}})
-            env.respond(t, cells)
-            dispatcher.step()       # bounded; what it cannot repair is a logged fault
-            if len(dispatcher.log) > n_disp_log:
-                for rec in dispatcher.log[n_disp_log:]:
-                    env.log.append({"step": t, **rec})
-                n_disp_log = len(dispatcher.log)
+            if t > self.source.last_event and self._closed(t):
+                break
+            self._step(t)
             if progress is not None:
-                progress(t + 1, limit)
-    finally:
-        backend.close()
-    wall = time.perf_counter() - t0
-    extra: dict[str, Any] = {"repeat": list(periodic.repeat)} if periodic.repeat is not None \
-        else {}
-    if max_steps is not None:
-        extra["max_steps"] = max_steps
-        if loop_start is None and needed is not None:
-            extra["horizon_needed"] = needed
-    return RunResult(problem=problem, policy=policy, seed=seed, steps=steps,
-                     plan_latency=plan_latency, engine=engine, header=header, trace=trace,
-                     loop_start=loop_start, planning=manager.planning_log, events=env.log,
-                     wall_s=wall, last_event_step=last_event, extra=extra, periods=periods)
+                progress(t + 1, self.limit)
+
+    def _closed(self, t: int) -> bool:
+        """Return whether the trace closes before step ``t``; grow the horizon on the way."""
+        if self.watch is not None:
+            closed = self.watch.step(t)
+            if closed is not None:
+                self.loop_start, self.periods = closed
+                return True
+        if not self.config.detect_lasso:
+            return False
+        if self.config.max_steps is not None:
+            self._grow_horizon(t, self.config.max_steps)
+        key = (self.env.snapshot(t), self.manager.snapshot(t), self.dispatcher.snapshot(),
+               self.source.schedule.phase(t))
+        j = self.seen.get(key)
+        if j is not None:
+            self.loop_start = j
+            return True
+        self.seen[key] = t
+        return False
+
+    def _grow_horizon(self, t: int, max_steps: int) -> None:
+        """Raise the horizon to where the suffixes in use repeat together, within max_steps."""
+        repeat = self.source.schedule.repeat
+        lengths = _suffix_lengths(self.dispatcher) + ((repeat[1],) if repeat is not None else ())
+        if lengths == self.cycles:
+            return
+        self.cycles = lengths
+        self.needed = t + math.lcm(*lengths) + max(lengths) + self.config.deadlock_after + 1 \
+            if lengths else None
+        if self.needed is not None and self.limit < self.needed <= max_steps:
+            self.limit = self.needed
+
+    def _step(self, t: int) -> None:
+        """Run step ``t``: events, manager, trace record, responses, dispatcher."""
+        env, dispatcher = self.env, self.dispatcher
+        env.begin(t)
+        self.source.apply(t, env)
+        if t == self.config.kill_worker_at and isinstance(self.backend, WorkerPool):
+            _kill(self.backend)
+        self.manager.step(t, env.values, env.locations)
+        cells = dispatcher.cells
+        self.trace.append({"type": "step", "t": t,
+                           "sensors": {s: env.values[s] for s in self.problem.sensors},
+                           "locations": {s: _cell(v) for s, v in env.locations.items()},
+                           "robots": {r: _cell(c) for r, c in cells.items()}})
+        env.respond(t, cells)
+        dispatcher.step()       # bounded; what it cannot repair is a logged fault
+        for rec in dispatcher.log[self.n_disp_log:]:
+            env.log.append({"step": t, **rec})
+        self.n_disp_log = len(dispatcher.log)
+
+    def result(self, wall: float) -> RunResult:
+        """Return the run's :class:`RunResult`."""
+        config, repeat = self.config, self.source.schedule.repeat
+        extra: dict[str, Any] = {"repeat": list(repeat)} if repeat is not None else {}
+        if config.max_steps is not None:
+            extra["max_steps"] = config.max_steps
+            if self.loop_start is None and self.needed is not None:
+                extra["horizon_needed"] = self.needed
+        return RunResult(problem=self.problem, policy=config.policy, seed=config.seed,
+                         steps=config.steps, plan_latency=config.plan_latency,
+                         engine=config.engine, header=_header(self.problem, config),
+                         trace=self.trace, loop_start=self.loop_start,
+                         planning=self.manager.planning_log, events=self.env.log, wall_s=wall,
+                         last_event_step=self.source.last_event, extra=extra,
+                         periods=self.periods)
 
 
 class _ProductWatch:
@@ -369,18 +439,8 @@ def _suffix_lengths(dispatcher: Dispatcher) -> tuple[int, ...]:
                  if tr is not None)
 
 
-class _PeriodicSteps:
-    """``by_step`` of a periodic schedule: the events of step ``t``, forever."""
-
-    def __init__(self, schedule: Schedule) -> None:
-        self.schedule = schedule
-
-    def get(self, t: int, default: Any = ()) -> tuple[TimedEvent, ...]:
-        return self.schedule.at(t) or default
-
-
 def _kill(pool: WorkerPool) -> None:
-    import signal
+    """Kill the first planner worker (fault injection)."""
     pid = pool.pids[0]
     if pid is not None:
         os.kill(pid, signal.SIGKILL)

@@ -16,12 +16,13 @@ verdict stays exact (docs/closed-loop.md, "Lasso detection").
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from ltlreact.errors import LtlreactError
 from ltlreact.sim.environment import TimedEvent, as_timed_events
 
-__all__ = ["Schedule"]
+__all__ = ["Schedule", "load_schedule"]
 
 
 @dataclass(frozen=True)
@@ -85,3 +86,12 @@ class Schedule:
         if self.repeat is not None:
             out["repeat"] = {"start": self.repeat[0], "period": self.repeat[1]}
         return out
+
+
+def load_schedule(path: str | Path, spec: Any) -> Schedule:
+    """Return the schedule of the event file ``path`` of ``spec`` (periodic when it repeats)."""
+    from ltlreact.spec import load_event_file
+
+    ef = load_event_file(path, spec)
+    repeat = None if ef.repeat is None else (ef.repeat.start, ef.repeat.period)
+    return Schedule(as_timed_events(ef.events), repeat=repeat)

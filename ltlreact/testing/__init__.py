@@ -9,6 +9,10 @@ Import them into your own pytest suites (docs/fuzzing.md):
 - random specs in the fragment over random small workspaces:
   :func:`random_specs`, :func:`spec_texts`, with formulas from
   :func:`ltl_formulas` and :func:`bool_formulas`.
+
+May import: ``ltlreact.errors``, ``ltlreact.ts``, ``ltlreact.spec``,
+``ltlreact.problem`` and ``ltlreact.sim`` (never ``fuzz``, ``report`` or
+``cli``).
 """
 
 from __future__ import annotations
