@@ -37,7 +37,7 @@ from typing import Any
 from ltlreact.errors import LtlreactError, PlannerLimit
 from ltlreact.planner import Limits, exact, fast
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.product import needed_robots
+from ltlreact.planner.methods.product import needed_robots
 from ltlreact.planner.validate import validate
 from ltlreact.ts import RobotTS
 

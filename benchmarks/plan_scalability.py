@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from ltlreact.errors import PlannerLimit
-from ltlreact.planner import Limits, PlannerCache, fast_gf, plan
+from ltlreact.planner import Limits, PlannerCache, plan
 from ltlreact.problem import problem_from_spec, query_status, reduced_spec
 from ltlreact.scenarios import ROWS
 from ltlreact.spec import load_spec
@@ -55,15 +55,14 @@ def _row(name: str, paper_pt: float, runs: int) -> dict[str, Any]:
     cold = [[0.0] * runs for _ in jobs]
     warm = [[0.0] * runs for _ in jobs]
     plans = [None] * len(jobs)
-    # One untimed pass first: it loads the compiled kernels of ltlreact.planner._gf_kernels
+    # One untimed pass first: it loads the compiled kernels of the planner's methods
     # (numba's on-disk cache; a one-time cost per process, recorded as first_pass_s).
     t0 = time.perf_counter()
     for _, formula, robots in jobs:
         plan(robots, formula, engine="fast", cache=PlannerCache())
     first_pass = time.perf_counter() - t0
     for i in range(runs):
-        cache = PlannerCache()
-        fast_gf.clear_memo()  # cold: move structures and BFS tables are rebuilt too
+        cache = PlannerCache()  # cold: a new cache (translations, move structures, tables)
         for j, (_, formula, robots) in enumerate(jobs):
             t0 = time.perf_counter()
             p = plan(robots, formula, engine="fast", cache=cache)

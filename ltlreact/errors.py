@@ -21,6 +21,7 @@ __all__ = [
     "InternalError",
     "NoPlan",
     "PlannerLimit",
+    "NotApplicable",
     "ReportInputError",
 ]
 
@@ -159,6 +160,15 @@ class PlannerLimit(LtlreactError):
                  hint: str | None = None) -> None:
         super().__init__(message, hint=hint)
         self.best = best
+
+
+class NotApplicable(LtlreactError):
+    """A planning method's preconditions do not hold for this problem.
+
+    The ``fast`` engine catches it and tries its next method; it reaches a
+    caller only when a test restricts the portfolio. Fix: let the portfolio
+    choose (``methods`` left at its default), or use ``engine="exact"``.
+    """
 
 
 class InternalError(LtlreactError):

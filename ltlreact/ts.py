@@ -91,9 +91,8 @@ class RobotTS:
     def with_labels(self, labels: Mapping[Node, Iterable[str]]) -> RobotTS:
         """Return the same system with other labels (e.g. a moved ``follow`` area).
 
-        The moves mapping is shared, not copied: planners memoise their
-        integer form of it by identity, and the manager relabels on every
-        re-plan.
+        The moves mapping is shared, not copied (the manager relabels on
+        every re-plan); a planner cache finds its tables of those moves again.
         """
         frozen_labels = {n: frozenset(ps) for n, ps in labels.items() if ps}
         for n in frozen_labels:

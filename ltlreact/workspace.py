@@ -30,7 +30,6 @@ Public API:
 from __future__ import annotations
 
 import dataclasses
-from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -86,11 +85,9 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     blocked = geo.obstacles(ws)
     adj = geo.edges_of(ws) if ws.graph is not None else None
     out: dict[str, RobotTS] = {}
-    # robots with equal moves share one (immutable) mapping, also across calls for equal
-    # workspaces: planners memoise their integer form and tables on its identity
-    geo_key: tuple[Any, ...] = (
-        tuple(free), tuple(sorted(blocked)),
-        None if adj is None else tuple((k, tuple(v)) for k, v in sorted(adj.items())))
+    # robots of this call with equal moves share one (immutable) mapping; a planner cache
+    # keys its tables by the moves' content, so equal maps built by other calls share them
+    shared: dict[tuple[int, int], Mapping[Node, tuple[tuple[Node, int], ...]]] = {}
     for name, r in spec.robots.items():
         motion = r.motion or 4
         moves: dict[Node, list[tuple[Node, int]]] = {}
@@ -107,22 +104,11 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
                 labels.setdefault(c, set()).add(p)
         ts = RobotTS.build(name, moves, start=r.start, stay_cost=r.stay_cost,
                            labels=labels, layer=r.layer, propositions=pis)
-        key = (geo_key, motion, r.move_cost)
-        kept = _MOVES.get(key)
-        if kept is None:
-            _MOVES[key] = ts.moves
-            while len(_MOVES) > _MAX_MOVES:
-                _MOVES.popitem(last=False)
-        else:
-            _MOVES.move_to_end(key)
+        kept = shared.setdefault((motion, r.move_cost), ts.moves)
+        if kept is not ts.moves:
             ts = dataclasses.replace(ts, moves=kept)
         out[name] = ts
     return out
-
-
-#: Move mappings of recent workspaces, by geometry, motion and move cost.
-_MOVES: OrderedDict[tuple[Any, ...], Mapping[Node, tuple[tuple[Node, int], ...]]] = OrderedDict()
-_MAX_MOVES = 16
 
 
 @dataclass(frozen=True)

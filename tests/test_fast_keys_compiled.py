@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.fast_keys import solve_keys
+from ltlreact.planner.methods.keys import solve_keys
 from ltlreact.testing import ltl_formulas
 from ltlreact.ts import RobotTS
 

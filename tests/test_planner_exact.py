@@ -10,8 +10,8 @@ import pytest
 from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.logic import spot_adapter
 from ltlreact.planner import Limits, Objective, plan
-from ltlreact.planner.exact import components
-from ltlreact.planner.product import Product
+from ltlreact.planner.graphs import components
+from ltlreact.planner.methods.product import Product
 from ltlreact.planner.validate import validate
 from ltlreact.ts import RobotTS
 

@@ -7,8 +7,7 @@ from hypothesis import strategies as st
 
 from ltlreact.logic.spot_adapter import gf_conjuncts, translate
 from ltlreact.planner import Limits, feasible
-from ltlreact.planner.exact import nonempty
-from ltlreact.planner.product import Product, needed_robots
+from ltlreact.planner.methods.product import Product, needed_robots, nonempty
 from ltlreact.ts import RobotTS
 
 ATOMS = ("a", "b", "c")

@@ -206,9 +206,7 @@ def test_replans_from_other_starts_stay_optimal(seed: int) -> None:
 @pytest.mark.parametrize("kind", ["any", "paid", "tsp"])
 @pytest.mark.parametrize("seed", range(8))
 def test_plans_do_not_depend_on_kept_tables(seed: int, kind: str) -> None:
-    """The same question gives the same lasso whatever earlier calls left in the memo."""
-    from ltlreact.planner import fast_gf
-
+    """The same question gives the same lasso whatever earlier calls left in the cache."""
     got = _instance(seed, paid=kind == "paid", tsp=kind == "tsp")
     if got is None:
         pytest.skip("degenerate grid")
@@ -216,9 +214,9 @@ def test_plans_do_not_depend_on_kept_tables(seed: int, kind: str) -> None:
     if any(not any(r.label(c) & d for r in robots for c in r.nodes) for d in conj):
         pytest.skip("a conjunct no robot can serve")
     buchi = CACHE.translate(" & ".join("GF(" + " | ".join(sorted(d)) + ")" for d in conj))
-    fast_gf.clear_memo()
-    first = fast.solve(robots, buchi, methods=("gf-cover",))
+    cache = PlannerCache()
+    first = fast.solve(robots, buchi, methods=("gf-cover",), cache=cache)
     other = [r.with_start(list(r.moves)[-1]) for r in robots]
-    fast.solve(other, buchi, methods=("gf-cover",))  # leaves tables for other starts
-    again = fast.solve(robots, buchi, methods=("gf-cover",))
+    fast.solve(other, buchi, methods=("gf-cover",), cache=cache)  # leaves tables for other starts
+    again = fast.solve(robots, buchi, methods=("gf-cover",), cache=cache)
     assert (dict(again.prefix), dict(again.suffix)) == (dict(first.prefix), dict(first.suffix))

@@ -11,7 +11,6 @@ CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
 
 from __future__ import annotations
 
-import functools
 import multiprocessing as mp
 import re
 from collections.abc import Iterable, Sequence
@@ -26,6 +25,7 @@ __all__ = [
     "require_spot",
     "normalize_symbols",
     "parse",
+    "canonical",
     "atoms",
     "is_boolean",
     "misread_name",
@@ -104,9 +104,11 @@ def _parse(text: str) -> Any:
     return pf.f
 
 
-@functools.lru_cache(maxsize=4096)
 def parse(text: str) -> str:
-    """Return ``text`` parsed and printed in Spot's syntax (a canonical string).
+    """Return ``text`` parsed and printed in Spot's syntax.
+
+    Spot orders the operands of ``&`` and ``|`` by when the process built
+    them, so the text may vary between processes; :func:`canonical` does not.
 
     >>> parse("□ (b -> ◇ p)")
     'G(b -> Fp)'
@@ -114,12 +116,51 @@ def parse(text: str) -> str:
     return str(_parse(text).to_str())
 
 
+_UNARY = {"Not": "!", "X": "X", "F": "F", "G": "G"}
+_BINARY = {"U": "U", "W": "W", "R": "R", "M": "M", "Implies": "->", "Equiv": "<->",
+           "Xor": "xor"}
+_NARY = {"And": " & ", "Or": " | "}
+
+
+def _canonical_text(g: Any) -> tuple[str, bool]:
+    """Return ``g`` printed with sorted ``&``/``|`` operands, and whether it needs parentheses."""
+    k = g.kind()
+    if k in (spot.op_ap, spot.op_tt, spot.op_ff):
+        return str(g.to_str()), False
+    kids = [_canonical_text(c) for c in g]
+    for name, sym in _UNARY.items():
+        if k == getattr(spot, f"op_{name}"):
+            text, compound = kids[0]
+            return (f"{sym}({text})" if compound else f"{sym}{text}"), False
+    for name, sym in _BINARY.items():
+        if k == getattr(spot, f"op_{name}"):
+            a, b = (f"({t})" if c else t for t, c in kids)
+            return f"{a} {sym} {b}", True
+    for name, sym in _NARY.items():
+        if k == getattr(spot, f"op_{name}"):
+            parts = sorted(((not c.is_boolean(), f"({t})" if p else t)
+                            for c, (t, p) in zip(g, kids, strict=True)))
+            return sym.join(t for _, t in parts), True
+    return f"({g.to_str()})", False  # PSL operators: Spot's own text
+
+
+def canonical(text: str) -> str:
+    """Return ``text`` in Spot's syntax with ``&``/``|`` operands sorted (Booleans first).
+
+    The same formula text gives the same result in every process, whatever
+    it built before (unlike :func:`parse`); the planner keys its caches by it.
+
+    >>> canonical("FG(F p2 & F p1) & (b | a)")
+    '(a | b) & FG(Fp1 & Fp2)'
+    """
+    return _canonical_text(_parse(text))[0]
+
+
 def formula_size(text: str) -> int:
     """Return the number of nodes of the syntax tree of ``text``."""
     return int(spot.length(_parse(text)))
 
 
-@functools.lru_cache(maxsize=4096)
 def atoms(text: str) -> frozenset[str]:
     """Return the atomic propositions of ``text``.
 
@@ -157,7 +198,6 @@ def quote(name: str) -> str:
     return f'"{name}"' if misread_name(name) else name
 
 
-@functools.lru_cache(maxsize=1024)
 def is_satisfiable(text: str) -> bool:
     """Return whether some infinite word satisfies ``text``.
 
@@ -328,14 +368,14 @@ def _child(conn: Any, text: str, max_states: int, memory_bytes: int) -> None:  #
         conn.close()
 
 
-@functools.lru_cache(maxsize=256)
 def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_000,
               memory_mb: int = 4096) -> Buchi:
     """Return a Büchi automaton of ``text`` (Spot's ltl2tgba, degeneralised).
 
     Large formulas are translated in a child process that is stopped after
     ``timeout`` seconds or ``memory_mb`` MiB, raising :class:`TranslationLimit`.
-    Results are cached, since re-planning asks for the same formulas again.
+    Nothing is cached here: the planner keeps translations in its
+    :class:`~ltlreact.planner.cache.PlannerCache`.
 
     >>> b = translate("GF a")
     >>> b.num_states, sorted(b.aps)

@@ -4,8 +4,15 @@
 robots' joint transition system whose word satisfies an LTL formula
 (normally the reduced spec ``Phi_redc`` of a group). Two engines sit behind
 it: ``exact`` (:mod:`ltlreact.planner.exact`, the reference) and ``fast``
-(:mod:`ltlreact.planner.fast`, the default). Semantics, objective and limits:
-docs/planning.md.
+(:mod:`ltlreact.planner.fast`, the default, a portfolio of the methods in
+:mod:`ltlreact.planner.methods`). Semantics, objective and limits:
+docs/planning.md. Results are kept only in a :class:`PlannerCache`: pass
+one to share translations and tables between calls (``cache=None``: a new
+one for the call).
+
+The planner may import only ``ltlreact.errors``, ``ltlreact.logic`` and
+``ltlreact.ts`` (and ``ltlreact.children`` through the logic); never spec,
+workspace, grouping, manager, sim or cli.
 
 >>> from ltlreact.ts import RobotTS
 >>> line = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 4] for x in range(4)}
@@ -21,14 +28,15 @@ True
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import time
 from collections.abc import Sequence
 from typing import Any, Protocol
 
-from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
+from ltlreact.errors import LtlreactError, NoPlan, NotApplicable, PlannerLimit
 from ltlreact.logic.buchi import Buchi
-from ltlreact.planner.cache import DEFAULT_CACHE, PlannerCache
+from ltlreact.planner.cache import PlannerCache
+from ltlreact.planner.graphs import reachable_nodes
+from ltlreact.planner.methods.product import Product, needed_robots, nonempty
 from ltlreact.planner.model import (
     DEFAULT_LIMITS,
     DEFAULT_OBJECTIVE,
@@ -38,7 +46,6 @@ from ltlreact.planner.model import (
     Plan,
     PlanStats,
 )
-from ltlreact.planner.product import Product, needed_robots
 from ltlreact.ts import RobotTS
 
 __all__ = ["ENGINES", "Limits", "Objective", "Plan", "PlanStats", "PlannerCache",
@@ -51,21 +58,14 @@ class _Engine(Protocol):
 
 
 def engine_available(name: str) -> bool:
-    """Return whether engine ``name`` can be used."""
-    if name == "exact":
-        return True
-    if name == "fast":
-        return importlib.util.find_spec("ltlreact.planner.fast") is not None
-    return False
+    """Return whether engine ``name`` exists (both engines ship with the planner)."""
+    return name in ENGINES
 
 
 def _engine(name: str) -> _Engine:
     if name not in ENGINES:
         raise LtlreactError(f"engine={name!r} is unknown",
                             hint=f"use one of {', '.join(ENGINES)}")
-    if not engine_available(name):
-        raise LtlreactError(f"the {name!r} engine is not available in this installation",
-                            hint="use engine='exact'")
     mod = importlib.import_module(f"ltlreact.planner.{name}")
     solve: _Engine = mod.solve
     return solve
@@ -109,7 +109,8 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
     ``()``, suffix ``(start,)``, no cost). Raise :class:`~ltlreact.errors.NoPlan`
     if no lasso exists (the message says why) and
     :class:`~ltlreact.errors.PlannerLimit` when a bound stops the search
-    (``.best`` is the best plan so far, with its gap, or None).
+    (``.best`` is the best plan so far, with its gap, or None). ``cache=None``
+    uses a new :class:`PlannerCache` for this call.
     """
     t0 = time.monotonic()
     group = _check_robots(robots)
@@ -117,9 +118,9 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
         raise LtlreactError("objective and limits must be Objective and Limits instances",
                             hint="pass Objective(...) and Limits(...)")
     solve = _engine(engine)
-    cache = DEFAULT_CACHE if cache is None else cache
+    cache = PlannerCache() if cache is None else cache
     if engine == "fast":  # gf-cover needs no automaton (FG(F u1 & .. & F u16) has 2^16 edges)
-        got_text = _fast_without_automaton(group, formula, objective, t0)
+        got_text = _fast_without_automaton(group, formula, objective, cache, t0)
         if got_text is not None:
             return got_text
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
@@ -159,35 +160,28 @@ def _gf_feasible(group: Sequence[RobotTS], gf: tuple[frozenset[str], ...]) -> bo
     """
     seen: set[str] = set()
     for r in group:
-        todo, reach = [r.start], {r.start}
-        while todo:
-            for v, _ in r.moves[todo.pop()]:
-                if v not in reach:
-                    reach.add(v)
-                    todo.append(v)
-        for n in reach:
+        for n in reachable_nodes(r):
             seen |= r.label(n)
     return all(d & seen for d in gf)
 
 
 def _fast_without_automaton(group: tuple[RobotTS, ...], formula: str, objective: Objective,
-                            t0: float) -> Plan | None:
+                            cache: PlannerCache, t0: float) -> Plan | None:
     """Return the fast engine's plan from the formula text alone, or None to translate."""
-    from ltlreact.logic import spot_adapter
     from ltlreact.planner import fast
 
-    needed = needed_robots(group, spot_adapter.atoms(formula))
+    needed = needed_robots(group, cache.atoms(formula))
     if not needed:
         return None
     try:
-        got = fast.solve_formula(needed, formula, objective=objective)
-    except fast.NotApplicable:
+        got = fast.solve_formula(needed, formula, objective=objective, cache=cache)
+    except NotApplicable:
         return None
     except NoPlan as exc:
-        raise NoPlan(f"no plan for {spot_adapter.parse(formula)!r}: {exc.message}",
+        raise NoPlan(f"no plan for {cache.canonical(formula)!r}: {exc.message}",
                      queries=exc.queries, hint=exc.hint) from None
     return _complete(got, group, engine="fast", time_s=time.monotonic() - t0,
-                     extra={"translate_s": 0.0, "formula": spot_adapter.parse(formula)})
+                     extra={"translate_s": 0.0, "formula": cache.canonical(formula)})
 
 
 def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAULT_LIMITS,
@@ -195,15 +189,13 @@ def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAUL
     """Return whether some lasso of ``robots`` satisfies ``formula`` (product non-emptiness).
 
     Raise :class:`~ltlreact.errors.PlannerLimit` when a bound stops the check.
+    ``cache=None`` uses a new :class:`PlannerCache` for this call.
     """
-    from ltlreact.logic.spot_adapter import gf_conjuncts
-    from ltlreact.planner.exact import nonempty
-
     group = _check_robots(robots)
-    gf = gf_conjuncts(formula)
+    cache = PlannerCache() if cache is None else cache
+    gf = cache.gf_conjuncts(formula)
     if gf is not None and all(_symmetric(r) for r in group):
         return _gf_feasible(group, gf)
-    cache = DEFAULT_CACHE if cache is None else cache
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
     deadline = None if limits.time_limit_s is None else time.monotonic() + limits.time_limit_s
     return nonempty(Product(needed_robots(group, buchi.aps), buchi), limits=limits,

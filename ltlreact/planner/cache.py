@@ -1,12 +1,20 @@
-"""Caches for re-planning: Büchi translations and single-robot shortest-path tables.
+"""The planner's only store of results: :class:`PlannerCache`.
 
 The manager re-plans a group whenever a sensor changes and mostly asks for
 formulas it has seen before, from robots on the same maps. A
-:class:`PlannerCache` keeps the translated automata (keyed by formula) and
-Dijkstra tables of single robots (keyed by the robot's move structure and
-the source node, so ``RobotTS.with_start`` copies share them). Both are
-bounded LRU maps; :data:`DEFAULT_CACHE` is the one :func:`ltlreact.planner.plan`
-uses unless given another.
+:class:`PlannerCache` keeps, in bounded LRU maps:
+
+- Spot's answers about formulas (translations, ``gf_conjuncts``,
+  prefix independence, atoms), keyed by the formula's canonical text
+  (:func:`~ltlreact.logic.spot_adapter.canonical`: Spot orders ``&``
+  operands by what the process built before, the canonical text does not);
+- per move structure (keyed by content, so equal maps built apart share
+  them): single-robot Dijkstra tables and the methods' start-independent
+  tables (``gf-cover``'s graphs and tour tables).
+
+Nothing else in the planner keeps results between calls: ``plan(...,
+cache=None)`` uses a new cache for that call, and a benchmark's "cold" run
+is a run with a new cache.
 
 >>> from ltlreact.ts import RobotTS
 >>> ts = RobotTS.build("r", {0: [(1, 2)], 1: [(0, 2), (2, 1)], 2: [(1, 1)]},
@@ -16,99 +24,157 @@ uses unless given another.
 {0: 0, 1: 2, 2: 3}
 >>> _ = c.distances(ts.with_start(2), 0); c.hits["distances"]
 1
+>>> c.translate("FG(F b & F a)").formula == c.translate("FG(Fa & Fb)").formula
+True
 """
 
 from __future__ import annotations
 
-import heapq
-import itertools
+import dataclasses
 from collections import OrderedDict
-from collections.abc import Mapping
+from collections.abc import Callable, Hashable, Mapping
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypeVar
 
 from ltlreact.logic import spot_adapter
 from ltlreact.logic.buchi import Buchi
+from ltlreact.planner.graphs import dijkstra_table
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["PlannerCache", "DEFAULT_CACHE", "dijkstra_table"]
+__all__ = ["PlannerCache", "MovesKey"]
+
+T = TypeVar("T")
 
 
-def dijkstra_table(ts: RobotTS, source: Node, *, reverse: bool = False) -> dict[Node, int]:
-    """Return the cost of the cheapest path from ``source`` to every node (to it if ``reverse``)."""
-    if reverse:
-        preds: dict[Node, list[tuple[Node, int]]] = {n: [] for n in ts.moves}
-        for u, succ in ts.moves.items():
-            for v, c in succ:
-                preds[v].append((u, c))
-        adj: Mapping[Node, Any] = preds
-    else:
-        adj = ts.moves
-    dist: dict[Node, int] = {source: 0}
-    tie = itertools.count()
-    heap: list[tuple[int, int, Node]] = [(0, next(tie), source)]
-    done: set[Node] = set()
-    while heap:
-        d, _, u = heapq.heappop(heap)
-        if u in done:
-            continue
-        done.add(u)
-        for v, c in adj[u]:
-            nd = d + c
-            if nd < dist.get(v, nd + 1):
-                dist[v] = nd
-                heapq.heappush(heap, (nd, next(tie), v))
-    return dist
+class MovesKey:
+    """A move structure by content (node order included), hashed once."""
+
+    __slots__ = ("items", "_hash")
+
+    def __init__(self, moves: Mapping[Node, Any]) -> None:
+        self.items = tuple(moves.items())
+        self._hash = hash(self.items)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, MovesKey) and (
+            self is other or (self._hash == other._hash and self.items == other.items))
+
+
+class _Lru:
+    """A bounded LRU map with hit and miss counts."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.data: OrderedDict[Hashable, Any] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, key: Hashable, make: Callable[[], T]) -> T:
+        if key in self.data:
+            self.hits += 1
+            self.data.move_to_end(key)
+            got: T = self.data[key]
+            return got
+        self.misses += 1
+        value = make()
+        self.data[key] = value
+        while len(self.data) > self.size:
+            self.data.popitem(last=False)
+        return value
 
 
 class PlannerCache:
-    """Bounded LRU caches of translations and shortest-path tables."""
+    """Bounded LRU caches of formula answers and per-map tables; see the module docstring."""
 
-    def __init__(self, *, max_formulas: int = 256, max_tables: int = 4096) -> None:
+    def __init__(self, *, max_formulas: int = 256, max_tables: int = 4096,
+                 max_graphs: int = 64) -> None:
         self.max_formulas = max_formulas
         self.max_tables = max_tables
-        self._buchi: OrderedDict[tuple[str, float | None], Buchi] = OrderedDict()
-        # id(moves) -> (moves kept alive so the id is not reused, {(source, rev): table})
-        self._tables: OrderedDict[tuple[int, Node, bool],
-                                  tuple[Mapping[Node, Any], Mapping[Node, int]]] = OrderedDict()
-        self.hits = {"translate": 0, "distances": 0}
-        self.misses = {"translate": 0, "distances": 0}
+        self.max_graphs = max_graphs
+        self._lru: dict[str, _Lru] = {
+            "translate": _Lru(max_formulas), "distances": _Lru(max_tables),
+            "canonical": _Lru(4 * max_formulas), "formula": _Lru(4 * max_formulas),
+            "graphs": _Lru(max_graphs)}
+        # id(moves) -> (moves, its key): the key is built once per mapping object
+        self._keys: OrderedDict[int, tuple[Mapping[Node, Any], MovesKey]] = OrderedDict()
+
+    @property
+    def hits(self) -> dict[str, int]:
+        """Return the hits per kind of entry."""
+        return {k: v.hits for k, v in self._lru.items()}
+
+    @property
+    def misses(self) -> dict[str, int]:
+        """Return the misses per kind of entry."""
+        return {k: v.misses for k, v in self._lru.items()}
+
+    # -- formulas ------------------------------------------------------------------------
+    def canonical(self, formula: str) -> str:
+        """Return the canonical text of ``formula`` (the key of every formula entry)."""
+        return self._lru["canonical"].get(formula, lambda: spot_adapter.canonical(formula))
 
     def translate(self, formula: str, *, timeout: float | None = 60.0) -> Buchi:
-        """Return the Büchi automaton of ``formula`` (Spot's, via the adapter), cached."""
-        key = (formula, timeout)
-        got = self._buchi.get(key)
-        if got is not None:
-            self.hits["translate"] += 1
-            self._buchi.move_to_end(key)
-            return got
-        self.misses["translate"] += 1
-        got = spot_adapter.translate(formula, timeout=timeout)
-        self._buchi[key] = got
-        if len(self._buchi) > self.max_formulas:
-            self._buchi.popitem(last=False)
-        return got
+        """Return the Büchi automaton of ``formula`` (Spot's, via the adapter), cached.
+
+        The canonical text is translated, and the automaton's ``formula`` is
+        that text, so the answer does not depend on the process's history.
+        """
+        text = self.canonical(formula)
+
+        def make() -> Buchi:
+            got = spot_adapter.translate(text, timeout=timeout)
+            return dataclasses.replace(got, formula=text)
+
+        return self._lru["translate"].get((text, timeout), make)
+
+    def _formula(self, kind: str, formula: str, make: Callable[[str], T]) -> T:
+        text = self.canonical(formula)
+        return self._lru["formula"].get((kind, text), lambda: make(text))
+
+    def atoms(self, formula: str) -> frozenset[str]:
+        """Return the atomic propositions of ``formula``."""
+        return self._formula("atoms", formula, spot_adapter.atoms)
+
+    def gf_conjuncts(self, formula: str) -> tuple[frozenset[str], ...] | None:
+        """Return :func:`~ltlreact.logic.spot_adapter.gf_conjuncts` of ``formula``."""
+        return self._formula("gf", formula, spot_adapter.gf_conjuncts)
+
+    def prefix_independent(self, formula: str) -> bool:
+        """Return whether ``formula`` is equivalent to ``X formula`` (no finite prefix matters)."""
+        return self._formula("x", formula,
+                             lambda f: spot_adapter.are_equivalent(f, f"X({f})"))
+
+    # -- move structures -----------------------------------------------------------------
+    def moves_key(self, ts: RobotTS) -> MovesKey:
+        """Return the content key of ``ts.moves`` (computed once per mapping object)."""
+        got = self._keys.get(id(ts.moves))
+        if got is not None and got[0] is ts.moves:
+            self._keys.move_to_end(id(ts.moves))
+            return got[1]
+        key = MovesKey(ts.moves)
+        self._keys[id(ts.moves)] = (ts.moves, key)
+        while len(self._keys) > self.max_graphs:
+            self._keys.popitem(last=False)
+        return key
 
     def distances(self, ts: RobotTS, source: Node, *, reverse: bool = False) -> Mapping[Node, int]:
         """Return ``dijkstra_table(ts, source, reverse=reverse)`` as a read-only mapping, cached."""
-        key = (id(ts.moves), source, reverse)
-        got = self._tables.get(key)
-        if got is not None and got[0] is ts.moves:
-            self.hits["distances"] += 1
-            self._tables.move_to_end(key)
-            return got[1]
-        self.misses["distances"] += 1
-        table = MappingProxyType(dijkstra_table(ts, source, reverse=reverse))
-        self._tables[key] = (ts.moves, table)
-        if len(self._tables) > self.max_tables:
-            self._tables.popitem(last=False)
-        return table
+        return self._lru["distances"].get(
+            (self.moves_key(ts), source, reverse),
+            lambda: MappingProxyType(dijkstra_table(ts, source, reverse=reverse)))
+
+    def graph(self, ts: RobotTS, make: Callable[[RobotTS], T]) -> T:
+        """Return a method's start-independent form of ``ts``'s moves (``make(ts)``), cached.
+
+        ``make`` identifies the kind of table: one entry per (``make``, moves).
+        """
+        return self._lru["graphs"].get((make, self.moves_key(ts)), lambda: make(ts))
 
     def clear(self) -> None:
         """Forget every cached result."""
-        self._buchi.clear()
-        self._tables.clear()
-
-
-#: The cache :func:`ltlreact.planner.plan` uses by default.
-DEFAULT_CACHE = PlannerCache()
+        for lru in self._lru.values():
+            lru.data.clear()
+        self._keys.clear()

@@ -71,12 +71,6 @@ class Objective:
         """Return the primary value minimised (the suffix cost, or the weighted sum)."""
         return float(self.key(cost_prefix, cost_suffix)[0])
 
-    def describe(self) -> str:
-        """Return the objective in words, for outputs."""
-        if self.kind == "weighted":
-            return f"minimum prefix + {self.beta:g} * suffix cost"
-        return "minimum suffix cost, ties broken by minimum prefix cost"
-
 
 @dataclass(frozen=True)
 class Limits:

@@ -1,7 +1,8 @@
 """Compile or load the planner's numba kernels ahead of the first real planning call.
 
-The ``fast`` engine's inner loops (:mod:`ltlreact.planner._gf_kernels` and
-the search of :mod:`ltlreact.planner.fast_keys`) are compiled by numba on
+The ``fast`` engine's inner loops (the ``_kernels`` modules of
+:mod:`ltlreact.planner.methods.gf_cover` and :mod:`~ltlreact.planner.methods.keys`,
+loaded by :func:`ltlreact.planner.methods.kernels`) are compiled by numba on
 their first use and kept in ``__pycache__``: a new machine pays some
 seconds once, later processes load the machine code in a fraction of a
 second. :func:`load_kernels` pays that cost at a moment of the caller's
@@ -12,6 +13,10 @@ one robot, several robots with free and with paid stays, a lone robot's
 re-plan from another cell, and the key abstraction.
 
 Run ``python -m ltlreact.planner.warmup`` to do it from a shell.
+
+``_LOADED`` records that this process has loaded the machine code (which,
+like an import, is process-wide); it holds no planning result: every call
+below uses a new :class:`~ltlreact.planner.cache.PlannerCache`.
 """
 
 from __future__ import annotations
@@ -43,7 +48,8 @@ def load_kernels() -> float:
     cache = PlannerCache()
     free = [RobotTS.build(f"k{i}", line, start=i, stay_cost=0,
                           labels={1: {"a"}, 4: {"b"}}) for i in range(2)]
-    fast.solve(free, cache.translate("G F a & G(b -> X(!b U a))"), methods=("keys",))
+    fast.solve(free, cache.translate("G F a & G(b -> X(!b U a))"), methods=("keys",),
+               cache=cache)
     _LOADED.append(time.perf_counter() - t0)
     return _LOADED[0]
 

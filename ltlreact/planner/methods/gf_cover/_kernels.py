@@ -1,9 +1,9 @@
-"""Compiled loops of the ``gf-cover`` solver (:mod:`ltlreact.planner.fast_gf`).
+"""Compiled loops of the ``gf-cover`` method (:mod:`ltlreact.planner.methods.gf_cover`).
 
 Each function is a plain loop over integer arrays, compiled by numba
 (``cache=True``: the machine code is kept in ``__pycache__`` and reused by
 later processes). They hold no planning logic of their own: the module
-docstring of :mod:`~ltlreact.planner.fast_gf` states what they compute and
+docstring of :mod:`~ltlreact.planner.methods.gf_cover` states what they compute and
 why it is exact.
 
 Conventions: cells and key cells are integer indices; ``-1`` in a distance

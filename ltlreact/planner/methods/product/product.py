@@ -6,8 +6,9 @@ a product state is ``(joint, q)`` where ``q`` is the automaton state *after*
 reading the label of ``joint``; the initial states are ``(s_0, q)`` for every
 ``q0 --L(s_0)--> q``; an edge ``(s, q) -> (s', q')`` exists when ``s -> s'``
 is a joint step and ``q --L(s')--> q'`` a Büchi transition, and it is
-accepting when that transition is. The joint system is never built: both
-engines expand states with :meth:`Product.successors`.
+accepting when that transition is. The joint system is never built: the
+product method (:mod:`.search`) expands states with :meth:`Product.successors`;
+the key abstraction reads its letters and automaton steps.
 
 Before exploring, every Büchi cube that no reachable joint letter can
 satisfy is pruned (a letter is a union of one reachable label per robot, so
@@ -34,26 +35,13 @@ from collections.abc import Iterator, Sequence
 
 from ltlreact.errors import LtlreactError
 from ltlreact.logic.buchi import Buchi, Cube, Guard, guard_holds
+from ltlreact.planner.graphs import reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["Joint", "State", "Product", "reachable_nodes", "needed_robots", "explain_no_plan"]
+__all__ = ["Joint", "State", "Product", "needed_robots", "explain_no_plan"]
 
 Joint = tuple[Node, ...]
 State = tuple[Joint, int]
-
-
-def reachable_nodes(ts: RobotTS, start: Node | None = None) -> frozenset[Node]:
-    """Return the nodes ``ts`` can reach from ``start`` (default: its start)."""
-    first = ts.start if start is None else start
-    seen = {first}
-    stack = [first]
-    while stack:
-        n = stack.pop()
-        for v, _ in ts.moves[n]:
-            if v not in seen:
-                seen.add(v)
-                stack.append(v)
-    return frozenset(seen)
 
 
 def needed_robots(robots: Sequence[RobotTS], aps: frozenset[str]) -> tuple[RobotTS, ...]:

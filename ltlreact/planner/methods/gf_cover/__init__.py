@@ -1,0 +1,94 @@
+"""The ``gf-cover`` method: exact solver for conjunctions of ``GF`` over positive disjunctions.
+
+The first method of the fast engine (docs/planning.md,
+"The fast engine"). It applies when the formula is equivalent (checked by
+Spot, :func:`~ltlreact.logic.spot_adapter.gf_conjuncts`) to
+``GF(|D_1) & .. & GF(|D_k)``, every robot's graph is undirected with one
+move cost ``mu_i``, and either every stay costs 0 or every stay costs
+``mu_i`` (the paper's UGV and UAV groups). Then a lasso satisfies the
+formula iff the robots' cycles jointly visit, for every ``j``, a cell where
+some proposition of ``D_j`` holds for the robot standing there; the robots
+need no synchronisation, so each robot's cycle can be rotated on its own.
+A robot's cycle is a closed *walk*: key cells (cells serving a conjunct)
+joined by shortest paths. Its *entry* is the cell of the walk closest to
+the robot's start, where the prefix joins it.
+
+* All stays free: suffix cost ``sum_i mu_i t_i(S_i)``, where ``t_i(S)`` is
+  the fewest moves of a closed walk of robot ``i`` covering the conjuncts
+  ``S`` (a generalised TSP on key cells, solved by Held-Karp dynamic
+  programming over subsets); the prefix cost is ``sum_i mu_i d_i(S_i)``,
+  ``d_i`` the least entry distance among optimal walks (tracked
+  lexicographically in the same DP), so both levels of the objective are
+  minimised exactly by a min-sum subset convolution.
+* All stays cost ``mu_i``: every robot pays every step, so the suffix costs
+  ``M * L`` (``M = sum_i mu_i``) with ``L = max(1, max_i t_i(S_i))``: the
+  least ``L`` such that the conjuncts split into sets with ``t_i(S_i) <= L``
+  (direct for two robots, else bisection with exact inclusion-exclusion
+  counts of covering tuples over the subset lattice). The prefix costs
+  ``M * K`` with ``K`` the latest entry, and a robot whose walk is shorter
+  than ``L`` may detour towards its start: its least entry for a set ``S``
+  is ``e_i(S) = min ds_i(c)`` over cells ``c`` and key walks ``a .. b``
+  covering ``S`` with ``H(S, a, b) + d(b, c) + d(c, a) <= L`` (the cycle
+  through ``c`` that closes the walk), exact by construction: every closed
+  walk through ``c`` has that form, with ``b, a`` the key visits around
+  ``c``. ``H`` (Held-Karp over first and last key, pruned to walks that can
+  still close within ``L``) and a table of the best ``c`` per pair and
+  budget give ``e_i`` for every set, and ``K`` is the least value with a
+  cover by sets of ``e_i(S_i) <= K``. One robot needs none of this: its walk
+  has no slack, and ``(t, d)`` is its optimum.
+
+Modules: :mod:`.graph` (move graphs, key cells), :mod:`.tours` (Held-Karp
+tables), :mod:`.cover` (splitting the conjuncts among robots),
+:mod:`.solver` (:func:`solve_gf`), :mod:`._kernels` (the compiled loops).
+There is no plain-Python reference of the kernels: every loop runs
+compiled (tests/test_planner_gf_prefix.py checks the plans against a
+brute-force enumeration instead). Costs are recomputed from the returned
+paths. References: M. Held and R. M. Karp, "A
+dynamic programming approach to sequencing problems", 1962; A. Björklund et
+al., "Set partitioning via inclusion-exclusion", 2009.
+
+May import: ``ltlreact.errors``, ``ltlreact.logic``, ``ltlreact.ts``, the
+planner's ``model``, ``cache``, ``graphs`` and :mod:`ltlreact.planner.methods`.
+"""
+
+from __future__ import annotations
+
+import time
+
+from ltlreact.errors import NotApplicable
+from ltlreact.planner.methods import Problem, paths_plan
+from ltlreact.planner.methods.gf_cover.graph import MAX_CONJUNCTS, MAX_KEY_NODES, MAX_PATH_TABLE
+from ltlreact.planner.methods.gf_cover.solver import GFSolution, solve_gf
+from ltlreact.planner.model import Plan
+
+__all__ = ["GFSolution", "solve_gf", "GfCoverMethod", "METHOD", "MAX_CONJUNCTS",
+           "MAX_KEY_NODES", "MAX_PATH_TABLE"]
+
+
+class GfCoverMethod:
+    """The ``gf-cover`` method: the paper's objective, a conjunction of ``GF`` (text suffices)."""
+
+    name = "gf-cover"
+
+    def applies(self, problem: Problem) -> bool:
+        """Return whether the objective is the paper's and the formula is a conjunction of GF."""
+        return (problem.objective.kind == "suffix-then-prefix"
+                and problem.cache.gf_conjuncts(problem.formula) is not None)
+
+    def solve(self, problem: Problem) -> Plan:
+        """Return the ``gf-cover`` plan (suffix proven; prefix proven unless the stats say)."""
+        t0 = time.monotonic()
+        conj = problem.cache.gf_conjuncts(problem.formula)
+        if conj is None:
+            raise NotApplicable("not a conjunction of GF")
+        sol = solve_gf(problem.robots, conj, problem.cache)
+        stats = {"method": self.name, "gf_case": sol.case, "conjuncts": len(conj)}
+        return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
+                          stats=stats, t0=t0,
+                          unproven_note="suffix cost proven optimal; the prefix is the best "
+                                        "found (stay-paid robots with slack), proven lower "
+                                        "bound 0")
+
+
+#: The method object the portfolio uses.
+METHOD = GfCoverMethod()

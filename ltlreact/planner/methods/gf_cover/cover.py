@@ -1,0 +1,165 @@
+"""``gf-cover``'s split of the conjuncts among robots (exact set-cover arithmetic).
+
+Covering counts by inclusion-exclusion modulo primes (:func:`covers`,
+:func:`least`, :func:`recover`; Björklund et al., "Set partitioning via
+inclusion-exclusion", 2009), the min-sum subset convolution of the
+stay-free case (:func:`combine_sum`) and the two-robot min-max split
+(:func:`min_max_pair`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from ltlreact.errors import NoPlan, NotApplicable
+from ltlreact.planner.methods import kernels
+from ltlreact.planner.methods.gf_cover.graph import INF
+from ltlreact.planner.methods.gf_cover.tours import Lex
+
+__all__ = ["covers", "recover", "combine_sum", "least", "min_max_pair"]
+
+
+#: The eight largest primes below 2^31: residues multiply within int64, and
+#: ``n`` of them decide exactly whether a count below ``2^(30 n)`` is zero.
+_PRIMES = (2_147_483_647, 2_147_483_629, 2_147_483_587, 2_147_483_579, 2_147_483_563,
+           2_147_483_549, 2_147_483_543, 2_147_483_497)
+
+
+def _zetas(fams: Sequence[np.ndarray], k: int, P: int) -> np.ndarray:
+    """Return the zeta transforms of ``fams`` modulo ``P`` (one row each; equal ones once)."""
+    K = kernels("gf_cover")
+    seen: dict[bytes, np.ndarray] = {}
+    rows = []
+    for fam in fams:
+        key = np.packbits(fam).tobytes()
+        z = seen.get(key)
+        if z is None:
+            z = seen[key] = K.zeta_mod(fam, k, P)
+        rows.append(z)
+    return np.stack(rows) if rows else np.zeros((0, 1 << k), dtype=np.int64)
+
+
+def _primes_for(k: int, m: int) -> tuple[int, ...]:
+    """Return the primes whose product exceeds ``2^(k m)``, a bound on every count."""
+    need = (k * m) // 30 + 1
+    if need > len(_PRIMES):
+        raise NotApplicable("too many robots and conjuncts for exact cover counts")
+    return _PRIMES[:need]
+
+
+def covers(fams: Sequence[np.ndarray], universe: int, k: int, *, exact: bool) -> bool:
+    """Return whether sets, one from each family (downward closed), can cover ``universe``.
+
+    Counts modulo one prime first: a nonzero count proves a cover. With
+    ``exact``, a zero is confirmed modulo enough primes to rule out a
+    multiple (otherwise it may be a false "no").
+    """
+    if not fams:
+        return universe == 0
+    K = kernels("gf_cover")
+    for P in _primes_for(k, len(fams)) if exact else _PRIMES[:1]:
+        if K.cover_total_mod(_zetas(fams, k, P), universe, P) != 0:
+            return True
+    return False
+
+
+def recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
+    """Return one set per family, disjoint, with union ``universe`` (a cover must exist)."""
+    K = kernels("gf_cover")
+    size = 1 << k
+    idx = np.arange(size, dtype=np.int64)
+    pop = np.zeros(size, dtype=np.int64)
+    for b in range(k):
+        pop += (idx >> b) & 1
+    out: list[int] = []
+    rest = universe
+    for i in range(len(fams) - 1):
+        later = fams[i + 1:]
+        subs = idx[(idx & ~rest) == 0]
+        cov = np.zeros(size, dtype=np.bool_)
+        for P in _primes_for(k, len(later)):
+            cov |= K.union_counts_mod(_zetas(later, k, P), k, P) != 0
+            ok = fams[i][subs] & cov[rest ^ subs]
+            if ok.any():
+                s = int(subs[np.argmax(np.where(ok, pop[subs], -1))])
+                out.append(s)
+                rest ^= s
+                break
+        else:
+            raise NotApplicable("internal: recovery failed")
+    if not fams[-1][rest]:
+        raise NotApplicable("internal: recovery failed")
+    out.append(rest)
+    return out
+
+
+def combine_sum(tabs: Sequence[Lex], full: int, k: int) -> list[int]:
+    """Return the per-robot masks minimising (sum mu t, sum mu d) lexicographically."""
+    if len(tabs) == 1:  # one robot serves everything: no convolution
+        if tabs[0].T[full] >= INF:
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+        return [full]
+    big2 = sum(int(t.rb.mu) * len(t.rb.nodes) for t in tabs) + 1
+    size = 1 << k
+    inf = 1 << 62
+    G = [0 if m == 0 else inf for m in range(size)]
+    choice: list[list[int]] = []
+    for tb in tabs:
+        mu = int(tb.rb.mu)
+        val = [inf if tb.T[s] >= INF else mu * int(tb.t[s]) * big2 + mu * int(tb.d[s])
+               for s in range(size)]
+        NG = [inf] * size
+        ch = [0] * size
+        for m in range(size):
+            s = m
+            best, arg = inf, 0
+            while True:
+                a = G[m & ~s]
+                b = val[s]
+                if a < inf and b < inf and a + b < best:
+                    best, arg = a + b, s
+                if s == 0:
+                    break
+                s = (s - 1) & m
+            NG[m] = best
+            ch[m] = arg
+        G = NG
+        choice.append(ch)
+    if G[full] >= inf:
+        raise NoPlan("the robots cannot jointly serve every conjunct")
+    sets: list[int] = []
+    m = full
+    for ch in reversed(choice):
+        sets.append(ch[m])
+        m &= ~ch[m]
+    return sets[::-1]
+
+
+def least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int) -> int:
+    """Return the least ``i < n`` whose families cover ``full`` (monotone in ``i``; ``n - 1`` does).
+
+    Bisection on counts modulo one prime (a "yes" is a proof); the answer's
+    minimality is then confirmed exactly at ``i - 1``, and the bisection
+    redone exactly in the (unlikely) case a "no" was wrong.
+    """
+    for exact in (False, True):
+        lo, hi = 0, n - 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if covers(fams_at(mid), full, k, exact=exact):
+                hi = mid
+            else:
+                lo = mid + 1
+        if lo == 0 or not covers(fams_at(lo - 1), full, k, exact=True):
+            return lo
+    raise NotApplicable("internal: exact bisection inconsistent")
+
+
+def min_max_pair(a: np.ndarray, b: np.ndarray, full: int) -> tuple[int, int]:
+    """Return ``min over S of max(a[S], b[full ^ S])`` and an ``S`` attaining it."""
+    idx = np.arange(full + 1)
+    v = np.maximum(a, b[full ^ idx])
+    s = int(np.argmin(v))
+    return int(v[s]), s

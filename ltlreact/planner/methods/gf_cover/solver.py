@@ -1,0 +1,242 @@
+"""``gf-cover``'s solver: one optimal lasso for ``GF(|D_1) & .. & GF(|D_k)``.
+
+:func:`solve_gf` picks the case (one robot, all stays free, all stays
+paid), combines the tables of :mod:`.tours` and :mod:`.cover`, and
+assembles the per-robot paths. The module docstring of
+:mod:`ltlreact.planner.methods.gf_cover` says why each case is exact.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ltlreact.errors import NoPlan, NotApplicable
+from ltlreact.planner.cache import PlannerCache
+from ltlreact.planner.methods import kernels
+from ltlreact.planner.methods.gf_cover.cover import (
+    combine_sum,
+    covers,
+    least,
+    min_max_pair,
+    recover,
+)
+from ltlreact.planner.methods.gf_cover.graph import (
+    INF,
+    INF32,
+    MAX_CONJUNCTS,
+    MAX_PATH_TABLE,
+    GfRobot,
+)
+from ltlreact.planner.methods.gf_cover.tours import Lex, Tour, key_path, tour_lengths
+from ltlreact.ts import Node, RobotTS
+
+__all__ = ["GFSolution", "solve_gf"]
+
+
+@dataclass(frozen=True)
+class GFSolution:
+    """Per-robot paths of an optimal lasso, and what is proven about it."""
+
+    prefix: tuple[tuple[Node, ...], ...]
+    suffix: tuple[tuple[Node, ...], ...]
+    prefix_optimal: bool
+    case: str
+
+
+def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
+             cache: PlannerCache) -> GFSolution:
+    """Return an optimal lasso for ``GF(|D_1) & ..`` over ``conj``; see the module docstring.
+
+    Tables that do not depend on the starts are kept in ``cache``. Raise
+    :class:`~ltlreact.errors.NotApplicable` when a precondition fails and
+    :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served.
+    """
+    k = len(conj)
+    if k > MAX_CONJUNCTS:
+        raise NotApplicable("too many conjuncts")
+    rbs = [GfRobot(r, conj, cache) for r in robots]
+    zero = all(rb.ts.stay_cost == 0 for rb in rbs)
+    paid = all(rb.ts.stay_cost == rb.mu for rb in rbs)
+    if not (zero or paid):
+        raise NotApplicable("mixed stay costs")
+    served = 0
+    for rb in rbs:
+        for m in rb.masks:
+            served |= m
+    full = (1 << k) - 1
+    if served != full:
+        missing = [" | ".join(sorted(conj[j])) for j in range(k) if not served >> j & 1]
+        raise NoPlan(f"no robot can reach a cell of {', '.join(missing)}",
+                     hint="check which robots may make these propositions true and that "
+                          "their cells are reachable")
+    if len(rbs) == 1:
+        rb = rbs[0]
+        finite = rb.D[rb.D >= 0]
+        small = (len(rb.keys) * (int(finite.max()) if finite.size else 0) + 2) < INF32
+        if rb.bits and k >= 2 and small:  # a plain TSP: start-free tables, kept for re-plans
+            tour = rb.g.memo(("tour", k, *rb.signature[1:]), functools.partial(Tour, rb, k))
+            return _solve_tour(rb, k, zero, tour)
+        lex = Lex(rb, k, full_only=True)
+        if lex.T[full] >= INF:
+            raise NoPlan("the robots cannot jointly serve every conjunct")
+        walk, e = lex.entry_walk(full)
+        return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
+                         max(1, int(lex.t[full])), proven=True)
+    if zero:
+        if k > 12:
+            raise NotApplicable("too many conjuncts for the min-sum convolution")
+        tabs = [Lex(rb, k, full_only=False) for rb in rbs]
+        sets = combine_sum(tabs, full, k)
+        walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
+                             strict=True)
+        return _assemble(rbs, list(walks), list(entries), True, "stay-free", 1, proven=True)
+    return _solve_paid(rbs, k, full)
+
+
+def _assemble(rbs: Sequence[GfRobot], walks: Sequence[list[int]], entries: Sequence[int],
+              zero: bool, case: str, L: int, *, proven: bool) -> GFSolution:
+    """Return the lasso: each robot walks to its entry, waits, then repeats its walk.
+
+    Walks shorter than the joint cycle are padded with stays at the entry;
+    with paid stays the cycle has ``L`` steps.
+    """
+    Lj = max([1] + [len(w) for w in walks if len(w) > 1])
+    if not zero:
+        if Lj > L:
+            raise NotApplicable("internal: a walk is longer than the cycle")
+        Lj = L
+    K = max(entries)
+    prefix: list[tuple[Node, ...]] = []
+    suffix: list[tuple[Node, ...]] = []
+    for rb, walk, e in zip(rbs, walks, entries, strict=True):
+        c = walk[0]
+        to = rb.path_from_start(c)
+        if len(to) - 1 != e:
+            raise NotApplicable("internal: entry distance mismatch")
+        pos = to + [c] * (K + 1 - len(to))
+        prefix.append(tuple(rb.nodes[i] for i in pos[:K]))
+        cyc = walk + [c] * (Lj - len(walk)) if len(walk) > 1 else [c] * Lj
+        suffix.append(tuple(rb.nodes[i] for i in cyc))
+    return GFSolution(prefix=tuple(prefix), suffix=tuple(suffix), prefix_optimal=proven,
+                      case=case)
+
+
+def _solve_tour(rb: GfRobot, k: int, zero: bool, tour: Tour) -> GFSolution:
+    """Plan one robot of the plain-TSP case from its start with its (kept) tour tables."""
+    if tour.L >= INF:
+        raise NoPlan("the robots cannot jointly serve every conjunct")
+    opt = tour.optimal()
+    n = len(rb.keys)
+    pairs = [(int(rb.E[a, b]), a, b) for a in range(n) for b in range(a + 1, n) if opt[a, b]]
+    if not pairs:
+        raise NotApplicable("internal: no optimal edge")
+    e, a, b = min(pairs)
+    v, S1 = tour.edge(a, b)
+    if v != tour.L:
+        raise NotApplicable("internal: an optimal edge is on no optimal tour")
+    first = tour.back(S1, a)  # root .. a
+    full = (1 << k) - 1
+    second = tour.back((full & ~S1) | (1 << tour.f), b)  # root .. b, walked backwards
+    cycle = first + second[::-1][:-1]  # root .. a, b .. (back to the root)
+    at = cycle.index(b)
+    order = cycle[at:] + cycle[:at]  # b .. a: the entry lies between a and b
+    on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
+    cand = np.where(on & (rb.ds >= 0), rb.ds, INF32)
+    c = int(np.argmin(cand))
+    if int(cand[c]) != e:
+        raise NotApplicable("internal: entry table mismatch")
+    return _assemble([rb], [rb.walk(order, c)], [e], zero, "stay-free" if zero else "stay-paid",
+                     max(1, tour.L), proven=True)
+
+
+def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int) -> GFSolution:
+    """Several robots that pay for every step: least cycle ``L``, then least latest entry."""
+    K = kernels("gf_cover")
+    # superset-closed tour lengths t_i, and L, depend on keys and masks, not on starts
+    ts = [rb.g.memo(("t", k, *rb.signature[1:]), functools.partial(tour_lengths, rb, k))
+          for rb in rbs]
+
+    def least_cycle() -> int:
+        if len(rbs) == 2:
+            got, _ = min_max_pair(ts[0], ts[1], full)
+            return got
+        vals = sorted({int(x) for t in ts for x in np.unique(t) if x < INF})
+        if not vals or not covers([t < INF for t in ts], full, k, exact=True):
+            return int(INF)
+        return vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
+
+    # keyed by the graphs themselves (kept alive by the key), not their ids
+    Lstar = rbs[0].g.memo(("L", k, tuple((rb.g, *rb.signature[1:]) for rb in rbs)),
+                          least_cycle)
+    if Lstar >= INF:
+        raise NoPlan("the robots cannot jointly serve every conjunct")
+    L = max(1, Lstar)
+    paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
+    es: list[np.ndarray] = []
+    picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    for rb in rbs:
+        rows = max(1, MAX_PATH_TABLE // max(1, len(rb.keys)))
+        got = rb.g.memo(("H", k, L, *rb.signature[1:]),
+                        functools.partial(K.hamiltonian_paths, k, rb.masks_a, rb.D, L, rb.bits,
+                                          rows))
+        if got[2] < 0:
+            return _paid_unproven(rbs, k, full, L, ts)
+        idx, pool = got[0], got[1]
+        paths[rb.signature] = (idx, pool)
+        R = K.detour_table(rb.rows, rb.ds, L)
+        e, ea, eb = K.entry_of_sets(idx, pool, rb.D, R, rb.masks_a, L, k)
+        e[0] = 0  # no conjunct: the robot stays at its start
+        ec, src = K.superset_min(e, k)
+        es.append(ec)
+        picks.append((src, ea, eb))
+    if len(rbs) == 2:
+        Kstar, s0 = min_max_pair(es[0], es[1], full)
+        if Kstar >= INF:
+            raise NotApplicable("internal: no entry within the cycle bound")
+        sets = [s0, full ^ s0]
+    else:
+        kv = sorted({int(x) for e in es for x in np.unique(e) if x < INF})
+        Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], full, k)]
+        sets = recover([e <= Kstar for e in es], full, k)
+    walks: list[list[int]] = []
+    entries: list[int] = []
+    for rb, s, (src, ea, eb) in zip(rbs, sets, picks, strict=True):
+        T = int(src[s])
+        if T == 0:
+            walks.append([rb.start])
+            entries.append(0)
+            continue
+        a, b = int(ea[T]), int(eb[T])
+        idx, pool = paths[rb.signature]
+        h = int(pool[idx[a, T], b])
+        budget = L - h
+        on = ((rb.rows[a] >= 0) & (rb.rows[b] >= 0)
+              & (rb.rows[a].astype(np.int64) + rb.rows[b] <= budget) & (rb.ds >= 0))
+        cand = np.where(on, rb.ds, INF32)
+        c = int(np.argmin(cand))
+        keyseq = key_path(idx[a], pool, rb.masks, rb.D, T, a, b)
+        walks.append(rb.walk(keyseq, c))
+        entries.append(int(cand[c]))
+    if max(entries) != Kstar:
+        raise NotApplicable("internal: recovered entry differs from the optimum")
+    return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
+
+
+def _paid_unproven(rbs: Sequence[GfRobot], k: int, full: int, L: int,
+                   ts: Sequence[np.ndarray]) -> GFSolution:
+    """Fallback for tables too large to prove the entry: least entries of optimal walks only."""
+    tabs = [Lex(rb, k, full_only=False) for rb in rbs]
+    closed = [np.where(tb.t <= L, tb.d, INF) for tb in tabs]
+    closed = [kernels("gf_cover").superset_min(c, k)[0] for c in closed]
+    kv = sorted({int(x) for c in closed for x in np.unique(c) if x < INF})
+    Kf = kv[least(len(kv), lambda i: [c <= kv[i] for c in closed], full, k)]
+    fams = [(c <= Kf) & (t <= L) for c, t in zip(closed, ts, strict=True)]
+    sets = recover(fams, full, k)
+    walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
+                         strict=True)
+    return _assemble(rbs, list(walks), list(entries), False, "stay-paid", L, proven=False)

@@ -1,0 +1,91 @@
+"""The ``keys`` method: the exact key-cell abstraction with time-abstracted holds.
+
+Applies when every robot's stay costs 0 and all its moves cost the same
+``mu_i > 0`` (MT*'s workspaces, the paper's UGVs). Proof sketch
+(docs/planning.md, "The fast engine"):
+
+* A robot's *key cells* are its reachable cells whose label meets the
+  automaton's propositions, and its start. Any run of the robot splits into
+  visits to key cells and *stretches* through non-key cells (label empty)
+  from a key ``k`` to a key ``k'``. Replacing a stretch of ``l`` steps by a
+  shortest ``k -> k'`` path through non-key cells (``h <= l`` hops, ``h >= 2``)
+  and waiting at its last interior cell for free leaves the word unchanged
+  and costs no more; adjacent keys are a direct hop. So a robot is exactly
+  described by ``at k`` or ``go(k, k', r)`` (on the fixed path ``k -> k'``
+  with ``r >= 1`` hops left; ``r = 1``: ready to arrive); moving on as early
+  as possible dominates waiting (a smaller ``r`` can simulate a larger one).
+* A *macro step* is one time step in which at least one robot changes
+  (departs, hops, arrives) and the others stay or move on, followed by a
+  *hold*: the new joint letter ``sigma`` is read ``t >= 1`` times in all while
+  the travellers move on. The automaton's relation ``M_t`` of ``sigma^t`` is
+  eventually periodic, so holds of ``t >= J`` (J: when every traveller is
+  ready) are one edge with relation ``union_{t >= J} M_t`` (the run picks
+  ``t``), and the shorter holds are kept only where their relation is not
+  dominated by it. Letters an ``X`` constrains (MT*'s phi2 forbids holding a
+  gather letter twice) are thus timed exactly, and stutter-safe ones cost
+  nothing extra.
+* The abstract product (positions, Büchi state) has the same accepting
+  lassos and cycle costs as the real one (each macro edge realises to real
+  steps of the same cost, and every real lasso maps to an abstract one of no
+  greater cost), so the cheapest accepting cycle found by the exact engine's
+  Dijkstra-over-SCCs scheme on it has the optimal suffix cost.
+
+The prefix is the cheapest path into the cycle at a macro-step boundary (real
+cost: departures already paid minus the moves still ahead); for
+prefix-independent formulas (``f == X f``, every reduced spec ``FG(..)``)
+it is then improved by entering the cycle at its cheapest real state. It is
+reported ``prefix_optimal`` only when 0.
+
+Modules: :mod:`.abstraction` (key robots, hold relations, the macro edges
+in Python), :mod:`.reference` (the plain-Python search),
+:mod:`.compiled` and :mod:`._kernels` (the same search as numba kernels
+over flat tables: the same graph, in the same node order, and the same
+cycle; tests/test_fast_keys_compiled.py checks that the lassos are
+identical), :mod:`.solver` (:func:`solve_keys`: search and realisation).
+The first call in a process loads the compiled kernels from numba's cache
+(about 0.3 s).
+
+May import: ``ltlreact.errors``, ``ltlreact.logic``, ``ltlreact.ts``, the
+planner's ``model``, ``cache``, ``graphs``, :mod:`ltlreact.planner.methods`
+and the product method's :class:`~ltlreact.planner.methods.product.Product`.
+"""
+
+from __future__ import annotations
+
+import time
+
+from ltlreact.planner.methods import Problem, paths_plan
+from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
+from ltlreact.planner.model import Plan
+
+__all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]
+
+
+class KeysMethod:
+    """The ``keys`` method: the paper's objective on a translated formula."""
+
+    name = "keys"
+
+    def applies(self, problem: Problem) -> bool:
+        """Return whether the objective is the paper's and the formula is translated."""
+        return problem.objective.kind == "suffix-then-prefix" and problem.buchi is not None
+
+    def solve(self, problem: Problem) -> Plan:
+        """Return the ``keys`` plan (suffix proven; prefix proven only when 0)."""
+        t0 = time.monotonic()
+        buchi = problem.buchi
+        if buchi is None:
+            raise ValueError("the keys method needs the automaton")
+        sol = solve_keys(problem.robots, buchi, max_states=problem.limits.max_states,
+                         deadline=problem.deadline,
+                         prefix_independent=problem.cache.prefix_independent(buchi.formula))
+        stats = {"method": self.name, "abstract_states": sol.abstract_states,
+                 "abstract_edges": sol.abstract_edges}
+        return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
+                          stats=stats, t0=t0,
+                          unproven_note="suffix cost proven optimal; the prefix is the best "
+                                        "entry found, proven lower bound 0")
+
+
+#: The method object the portfolio uses.
+METHOD = KeysMethod()

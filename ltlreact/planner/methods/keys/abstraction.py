@@ -1,0 +1,321 @@
+"""The key abstraction of one group: key robots, hold relations, macro edges (Python).
+
+Definitions and the proof of exactness: :mod:`ltlreact.planner.methods.keys`
+and docs/planning.md ("Why the key abstraction is exact"). :class:`Expander`
+is the plain-Python reference of the macro edges; the compiled search reads
+the same options and hold plans as flat tables (:mod:`.compiled`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import deque
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ltlreact.errors import NotApplicable
+from ltlreact.planner.graphs import reachable_nodes
+from ltlreact.planner.methods.product.product import Product
+from ltlreact.ts import Node, RobotTS
+
+__all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "Succ", "KeyRobot", "Holds", "Expander",
+           "AbstractGraph", "StateLimit", "ViaMemo", "advance", "pending_moves"]
+
+
+class StateLimit(Exception):
+    """Internal: more than ``max_states`` abstract states."""
+
+
+Pos = int | tuple[int, int]   # key index, or (to key, hops left)
+Rel = dict[int, tuple[bool, int]]   # q' -> (accepting, witness hold length)
+
+
+class KeyRobot:
+    """Key cells, hops and shortest non-key paths of one robot."""
+
+    def __init__(self, ts: RobotTS, aps: frozenset[str], memo: ViaMemo | None = None) -> None:
+        costs = {c for succ in ts.moves.values() for _, c in succ}
+        if ts.stay_cost != 0:
+            raise NotApplicable(f"robot {ts.name} pays for stays")
+        if len(costs) > 1 or 0 in costs:
+            raise NotApplicable(f"robot {ts.name} has non-uniform or zero move costs")
+        self.mu = costs.pop() if costs else 1
+        self.ts = ts
+        reach = reachable_nodes(ts)
+        cells = [ts.start] + sorted((n for n in reach if n != ts.start and ts.label(n) & aps),
+                                    key=repr)
+        self.cells: list[Node] = cells
+        self.index = {c: i for i, c in enumerate(cells)}
+        self.lab = [ts.label(c) & aps for c in cells]
+        # an unlabelled start is left for good: it is a plain cell for every path
+        self.targets = {c for i, c in enumerate(cells) if i or self.lab[0]}
+        # robots on the same map with the same key cells share their searches
+        memo = [] if memo is None else memo
+        targets = frozenset(self.targets)
+        for moves, tg, found in memo:
+            if tg == targets and (moves is ts.moves or moves == ts.moves):
+                self._found = found
+                break
+        else:
+            self._found = {}
+            memo.append((ts.moves, targets, self._found))
+        self.hops: list[list[int]] = []
+        self.via: list[list[tuple[int, int]]] = []
+        self.paths: dict[tuple[int, int], list[Node]] = {}
+        for k, c in enumerate(cells):
+            hops = sorted({self.index[v] for v, _ in ts.moves[c] if v in self.targets})
+            self.hops.append(hops)
+            self.via.append(self._via(k, c))
+        #: ``far[k][k2]``: least cost from key ``k`` to key ``k2`` (a consistent A* bound).
+        self.far = _key_distances(len(cells), self.mu, self.hops, self.via)
+
+    def _via(self, k: int, c: Node) -> list[tuple[int, int]]:
+        """Return ``(k', h)`` for shortest paths ``k -> k'`` through >= 1 non-key cell."""
+        got = self._found.get(c)
+        if got is None:
+            got = self._found[c] = self._search(c)
+        out: list[tuple[int, int]] = []
+        for v, h, path in got:
+            kv = self.index[v]
+            out.append((kv, h))
+            self.paths[(k, kv)] = path
+        return out
+
+    def _search(self, c: Node) -> list[tuple[Node, int, list[Node]]]:
+        """Return ``(cell, hops, path)`` of the nearest targets via >= 1 non-target cell."""
+        par: dict[Node, Node] = {}
+        q: deque[tuple[Node, int]] = deque()
+        for v, _ in self.ts.moves[c]:
+            if v not in self.targets and v not in par:
+                par[v] = c
+                q.append((v, 1))
+        out: list[tuple[Node, int, list[Node]]] = []
+        found: set[Node] = set()
+        while q:
+            u, d = q.popleft()
+            for v, _ in self.ts.moves[u]:
+                if v in self.targets:
+                    if v not in found:
+                        found.add(v)
+                        path = [v, u]
+                        while path[-1] != c:
+                            path.append(par[path[-1]])
+                        out.append((v, d + 1, path[::-1]))
+                elif v not in par:
+                    par[v] = u
+                    q.append((v, d + 1))
+        return out
+
+    def cell(self, p: Pos, origin: int) -> Node:
+        """Return the real cell of ``p`` (a traveller on the path from key ``origin``)."""
+        if isinstance(p, int):
+            return self.cells[p]
+        k2, r = p
+        path = self.paths[(origin, k2)]
+        return path[len(path) - 1 - r]
+
+    def options(self, p: Pos) -> list[tuple[Pos, int, frozenset[str], bool]]:
+        """Return ``(position, cost, label, changed)`` of the next step from ``p``."""
+        empty: frozenset[str] = frozenset()
+        if isinstance(p, int):
+            out: list[tuple[Pos, int, frozenset[str], bool]] = [(p, 0, self.lab[p], False)]
+            out += [(k2, self.mu, self.lab[k2], True) for k2 in self.hops[p]]
+            out += [((k2, h - 1), self.mu * h, empty, True) for k2, h in self.via[p]]
+            return out
+        k2, r = p
+        if r == 1:
+            return [(k2, 0, self.lab[k2], True), (p, 0, empty, False)]
+        return [((k2, r - 1), 0, empty, False)]
+
+
+#: per map and key-cell set: cell -> its :meth:`KeyRobot._search`
+Found = dict[Node, list[tuple[Node, int, list[Node]]]]
+ViaMemo = list[tuple[Mapping[Node, Any], frozenset[Node], Found]]
+
+
+def _key_distances(n: int, mu: int, hops: list[list[int]], via: list[list[tuple[int, int]]],
+                   ) -> list[list[float]]:
+    """Return the least cost between every two keys over hops and stretches (Floyd-Warshall)."""
+    inf = math.inf
+    far = [[0.0 if a == b else inf for b in range(n)] for a in range(n)]
+    for a in range(n):
+        for b in hops[a]:
+            far[a][b] = min(far[a][b], mu)
+        for b, h in via[a]:
+            far[a][b] = min(far[a][b], mu * h)
+    for m in range(n):
+        fm = far[m]
+        for a in range(n):
+            fam = far[a][m]
+            if fam == inf:
+                continue
+            fa = far[a]
+            for b in range(n):
+                if fam + fm[b] < fa[b]:
+                    fa[b] = fam + fm[b]
+    return far
+
+
+class Holds:
+    """Relations of the Büchi automaton over ``sigma^t`` (eventually periodic), memoised."""
+
+    def __init__(self, product: Product) -> None:
+        self.product = product
+        self._seq: dict[tuple[int, frozenset[str]], tuple[list[frozenset[tuple[int, bool]]],
+                                                         int]] = {}
+        self._targets: dict[tuple[int, frozenset[str], int],
+                            list[tuple[int, bool, int, bool]]] = {}
+
+    def seq(self, q: int, letter: frozenset[str]) -> tuple[list[frozenset[tuple[int, bool]]], int]:
+        """Return ``(S, a)``: ``S[t-1]`` is the relation of ``sigma^t``; from ``a`` on, periodic."""
+        key = (q, letter)
+        got = self._seq.get(key)
+        if got is not None:
+            return got
+        step = self.product.step
+        cur = frozenset(step(q, letter))
+        seen: dict[frozenset[tuple[int, bool]], int] = {}
+        out: list[frozenset[tuple[int, bool]]] = []
+        while cur not in seen:
+            seen[cur] = len(out)
+            out.append(cur)
+            nxt: dict[int, bool] = {}
+            for q1, a1 in cur:
+                for q2, a2 in step(q1, letter):
+                    nxt[q2] = nxt.get(q2, False) or a1 or a2
+            cur = frozenset(nxt.items())
+        got = (out, seen[cur])
+        self._seq[key] = got
+        return got
+
+    def at(self, q: int, letter: frozenset[str], t: int) -> frozenset[tuple[int, bool]]:
+        """Return the relation of ``sigma^t`` from ``q``."""
+        s, a = self.seq(q, letter)
+        if t <= len(s):
+            return s[t - 1]
+        per = len(s) - a
+        return s[a + (t - 1 - a) % per]
+
+    def plan(self, q: int, letter: frozenset[str], rmax: int) -> list[tuple[int, bool, int, bool]]:
+        """Return ``(q', accepting, t, long)`` of holding ``letter`` (travellers: <= rmax hops).
+
+        The hold until every traveller is ready (``long``), and the shorter
+        holds whose relation it does not dominate.
+        """
+        key = (q, letter, rmax)
+        got = self._targets.get(key)
+        if got is None:
+            lng = self.long(q, letter, rmax)
+            got = [(q2, acc, t, True) for q2, (acc, t) in lng.items()]
+            for t in range(1, rmax):
+                for q2, acc in self.at(q, letter, t):
+                    dom = lng.get(q2)
+                    if dom is None or (acc and not dom[0]):
+                        got.append((q2, acc, t, False))
+            self._targets[key] = got
+        return got
+
+    def long(self, q: int, letter: frozenset[str], j: int) -> Rel:
+        """Return ``union_{t >= j} M_t`` from ``q`` with the least witness ``t``."""
+        s, a = self.seq(q, letter)
+        out: Rel = {}
+        last = max(j, len(s)) + (len(s) - a)
+        for t in range(j, last + 1):
+            for q2, acc in self.at(q, letter, t):
+                old = out.get(q2)
+                if old is None or (acc and not old[0]):
+                    out[q2] = (acc, t)
+        return out
+
+
+def advance(p: Pos, t: int) -> Pos:
+    if isinstance(p, int):
+        return p
+    k2, r = p
+    return (k2, max(1, r - t))
+
+
+Opt = tuple[Pos, int, int, Pos]  # position, cost, hops left (0: at a key), when ready
+Key = tuple[tuple[Pos, ...], int]   # abstract node: positions, Büchi state
+Pay = tuple[tuple[Pos, ...], int]   # positions right after the step, hold length
+Succ = list[tuple[Key, int, bool, Pay]]
+
+
+class Expander:
+    """The macro edges out of one abstract node (the reference, in plain Python)."""
+
+    def __init__(self, rbs: Sequence[KeyRobot], product: Product, holds: Holds) -> None:
+        self.rbs = rbs
+        self.product = product
+        self.holds = holds
+        self._opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [
+            {} for _ in rbs]
+
+    def options(self, i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]:
+        """Return robot ``i``'s next-step options from ``p``, grouped by label."""
+        got = self._opts[i].get(p)
+        if got is None:
+            groups: dict[frozenset[str], list[Opt]] = {}
+            for o in self.rbs[i].options(p):
+                x = o[0]
+                groups.setdefault(o[2], []).append(
+                    (x, o[1], 0, x) if isinstance(x, int) else (x, o[1], x[1], (x[0], 1)))
+            got = self._opts[i][p] = tuple((lab, tuple(os)) for lab, os in groups.items())
+        return got
+
+    def succ(self, pos: tuple[Pos, ...], q: int) -> tuple[Succ, list[Key]]:
+        """Return the kept macro edges ``(node, cost, accepting, pay)`` out of ``(pos, q)``.
+
+        Per target and acceptance the cheapest (first on ties); a plain edge is
+        dropped where an accepting one to the same node costs no more. Also
+        return every target in order of first appearance (the discovery order).
+        """
+        product, holds = self.product, self.holds
+        per = [self.options(i, p) for i, p in enumerate(pos)]
+        merged: dict[tuple[Key, bool], tuple[int, Pay]] = {}
+        for labs in itertools.product(*per):
+            letter = frozenset().union(*(g[0] for g in labs))
+            if not product.step(q, letter):
+                continue
+            for combo in itertools.product(*(g[1] for g in labs)):
+                new, costs, rs, ready = zip(*combo, strict=True)
+                cost = sum(costs)
+                rmax = max(rs) or 1
+                for q2, acc, t, is_long in holds.plan(q, letter, rmax):
+                    cfg = ready if is_long else tuple(advance(x, t - 1) for x in new)
+                    old = merged.get(((cfg, q2), acc))
+                    if old is None or cost < old[0]:
+                        merged[((cfg, q2), acc)] = (cost, (new, t))
+        kept = [(v, c, a, pay) for (v, a), (c, pay) in merged.items()
+                if a or (v, True) not in merged or merged[(v, True)][0] > c]
+        return kept, list(dict.fromkeys(v for v, _ in merged))
+
+
+@dataclass
+class AbstractGraph:
+    """The explored abstract product: nodes in discovery order, edges by source (CSR)."""
+
+    node: Callable[[int], Key]
+    d0: list[int]
+    par0: list[int]
+    init_hold: dict[int, int]
+    ptr: npt.NDArray[np.int64]
+    dst: npt.NDArray[np.int64]
+    cost: npt.NDArray[np.int64]
+    acc: npt.NDArray[np.int64]
+    #: node -> moves already paid for but still ahead of the travellers
+    pending: npt.NDArray[np.int64]
+    #: node -> robot -> its key, or the key it travels to
+    tgts: npt.NDArray[np.int64]
+
+
+
+def pending_moves(rbs: Sequence[KeyRobot], pos: tuple[Pos, ...]) -> int:
+    """Return the moves already paid for but still ahead of the travellers."""
+    return sum(rb.mu * p[1] for rb, p in zip(rbs, pos, strict=True) if not isinstance(p, int))
+

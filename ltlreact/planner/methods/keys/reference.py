@@ -1,0 +1,191 @@
+"""The key abstraction's plain-Python search (the reference of :mod:`._kernels`).
+
+:func:`explore` builds the abstract product by Dijkstra from the start;
+:func:`best_cycle` finds its cheapest accepting cycle (A* per accepting
+target, then a backward Dijkstra). The compiled kernels compute the same
+graph, in the same node order, and the same cycle
+(tests/test_fast_keys_compiled.py).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from ltlreact.planner.graphs import SearchTimeout, chain, components, dijkstra
+from ltlreact.planner.methods.keys.abstraction import (
+    AbstractGraph,
+    Expander,
+    Key,
+    KeyRobot,
+    StateLimit,
+    pending_moves,
+)
+
+__all__ = ["explore", "best_cycle"]
+
+
+def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int,
+                deadline: float | None) -> AbstractGraph:
+    """Return the abstract product by Dijkstra from the start (the plain-Python reference)."""
+    nodes: list[Key] = []
+    index: dict[Key, int] = {}
+    out: list[list[tuple[int, int, bool]]] = []
+    d0: list[int] = []
+    par0: list[int] = []
+    heap: list[tuple[int, int]] = []
+    init_hold: dict[int, int] = {}
+
+    def add(key: Key, d: int, parent: int) -> int:
+        if len(nodes) >= max_states:
+            raise StateLimit
+        i = len(nodes)
+        nodes.append(key)
+        index[key] = i
+        out.append([])
+        d0.append(d)
+        par0.append(parent)
+        return i
+
+    start = tuple(0 for _ in range(n))
+    for q2, t in starts:
+        i = add((start, q2), 0, -1)
+        init_hold[i] = t
+        heap.append((0, i))
+    done: set[int] = set()
+    pops = 0
+    while heap:
+        d, u = heapq.heappop(heap)
+        if u in done or d > d0[u]:
+            continue
+        done.add(u)
+        pops += 1
+        if deadline is not None and pops & 255 == 0 and time.monotonic() > deadline:
+            raise SearchTimeout
+        es = out[u]
+        kept, seen = ex.succ(*nodes[u])
+        for key in seen:
+            if key not in index:
+                add(key, -1, -1)
+        for key, c, a, _ in kept:
+            nd = d + c
+            v = index[key]
+            if d0[v] == -1 or nd < d0[v]:
+                d0[v] = nd
+                par0[v] = u
+                heapq.heappush(heap, (nd, v))
+            es.append((v, c, a))
+    ptr = np.zeros(len(nodes) + 1, np.int64)
+    ptr[1:] = np.cumsum([len(es) for es in out])
+    flat = np.array([e for es in out for e in es], np.int64).reshape(-1, 3)
+    pending = np.array([pending_moves(ex.rbs, pos) for pos, _ in nodes], np.int64)
+    tgts = np.array([[p if isinstance(p, int) else p[0] for p in pos] for pos, _ in nodes],
+                    np.int64).reshape(len(nodes), n)
+    return AbstractGraph(nodes.__getitem__, d0, par0, init_hold, ptr, flat[:, 0].copy(),
+                  flat[:, 1].copy(), flat[:, 2].copy(), pending, tgts)
+
+
+
+def best_cycle(ptr: npt.NDArray[np.int64], dst: npt.NDArray[np.int64],
+                costs: npt.NDArray[np.int64], accs: npt.NDArray[np.int64], d0: list[int],
+                pending: list[int], tgts: list[tuple[int, ...]], rbs: Sequence[KeyRobot],
+                ) -> tuple[int, list[tuple[int, bool]]] | None:
+    """Return ``v`` and the cycle's nodes after it (ending at v, the accepting edge marked).
+
+    The least (cycle cost, real prefix cost) over every node ``v`` of a cheapest
+    cycle through an accepting edge ``a -> b``: for every ``b``, A* from ``b``
+    (the bound: the robots' key-graph distances back to their place in ``b``,
+    consistent) up to the incumbent, then Dijkstra backwards from the ``a``
+    over the nodes reached.
+    """
+    ds, cs, acs = dst.tolist(), costs.tolist(), accs.tolist()
+    plain = [[(ds[j], cs[j], bool(acs[j])) for j in range(lo, hi)]
+             for lo, hi in itertools.pairwise(ptr.tolist())]
+    comp = components(plain)
+    pred: list[list[tuple[int, int]]] = [[] for _ in plain]
+    acc_in: dict[int, list[tuple[int, int]]] = {}
+    for a, es in enumerate(plain):
+        for b, c, acc in es:
+            pred[b].append((a, c))
+            if acc and comp[a] == comp[b]:
+                acc_in.setdefault(b, []).append((a, c))
+    fars = [rb.far for rb in rbs]
+    best: tuple[tuple[float, float], int, int, dict[int, int], dict[int, int]] | None = None
+    for b in sorted(acc_in, key=lambda x: d0[x]):
+        bound = math.inf if best is None else best[0][0]
+        if min(w for _, w in acc_in[b]) > bound:
+            continue
+        dist, fpar, closed = _astar(plain, comp, b, bound, _heuristic(fars, tgts, tgts[b]))
+        sources = [(a, w) for a, w in acc_in[b] if a in closed]
+        if not sources:
+            continue
+        # cheapest closing first, then the nodes of the cheapest cycles (ties included)
+        close = min(dist[a] + w for a, w in sources)
+        if close > bound:
+            continue
+        okb = [False] * len(plain)
+        for x in closed:
+            okb[x] = True
+        bwd, bpar = dijkstra(pred, sources, close, okb.__getitem__)
+        for v, hv in bwd.items():
+            cost = dist[v] + hv
+            if cost > close:
+                continue
+            key = (float(cost), d0[v] - pending[v])
+            if best is None or key < best[0]:
+                best = (key, v, b, {x: fpar[x] for x in closed}, bpar)
+    if best is None:
+        return None
+    _, v, b, fpar, bpar = best
+    to_a = chain(bpar, v)
+    from_b = chain(fpar, v)[::-1]
+    # walk v -> .. -> a -> b -> .. -> v
+    marks = [False] * (len(to_a) - 1) + [True] + [False] * (len(from_b) - 1)
+    return v, list(zip((to_a + from_b)[1:], marks, strict=True))
+
+
+def _heuristic(fars: Sequence[list[list[float]]], tgts: Sequence[tuple[int, ...]],
+               tb: tuple[int, ...]) -> Callable[[int], float]:
+    """Return the consistent A* bound toward a node with targets ``tb``, memoised per node."""
+    hcache: dict[int, float] = {}
+
+    def h(x: int) -> float:
+        got = hcache.get(x)
+        if got is None:
+            got = hcache[x] = sum(f[t][u] for f, t, u in zip(fars, tgts[x], tb, strict=True))
+        return got
+
+    return h
+
+
+def _astar(plain: Sequence[Sequence[tuple[int, int, bool]]], comp: Sequence[int], b: int,
+           bound: float, h: Callable[[int], float],
+           ) -> tuple[dict[int, int], dict[int, int], set[int]]:
+    """Return distances, parents and closed nodes of A* from ``b`` in its component."""
+    cb = comp[b]
+    dist: dict[int, int] = {b: 0}
+    fpar: dict[int, int] = {b: -1}
+    closed: set[int] = set()
+    heap: list[tuple[float, int, int]] = [(0.0, 0, b)]
+    while heap:
+        f, g, u = heapq.heappop(heap)
+        if f > bound:
+            break
+        if u in closed:
+            continue
+        closed.add(u)
+        for v, c, _ in plain[u]:
+            ng = g + c
+            if comp[v] == cb and ng < dist.get(v, math.inf):
+                fv = ng + h(v)
+                if fv <= bound:
+                    dist[v] = ng
+                    fpar[v] = u
+                    heapq.heappush(heap, (fv, ng, v))
+    return dist, fpar, closed
