@@ -87,7 +87,7 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     out: dict[str, RobotTS] = {}
     # robots of this call with equal moves share one (immutable) mapping; a planner cache
     # keys its tables by the moves' content, so equal maps built by other calls share them
-    shared: dict[tuple[int, int], Mapping[Node, tuple[tuple[Node, int], ...]]] = {}
+    shared: dict[tuple[Any, int], Mapping[Node, tuple[tuple[Node, int], ...]]] = {}
     for name, r in spec.robots.items():
         motion = r.motion or 4
         moves: dict[Node, list[tuple[Node, int]]] = {}

@@ -100,6 +100,7 @@ class PlannerCache:
             "graphs": _Lru(max_graphs)}
         # id(moves) -> (moves, its key): the key is built once per mapping object
         self._keys: OrderedDict[int, tuple[Mapping[Node, Any], MovesKey]] = OrderedDict()
+        self._interned: dict[MovesKey, MovesKey] = {}
 
     @property
     def hits(self) -> dict[str, int]:
@@ -155,9 +156,13 @@ class PlannerCache:
             self._keys.move_to_end(id(ts.moves))
             return got[1]
         key = MovesKey(ts.moves)
+        # one key object per content, so later look-ups compare by identity
+        key = self._interned.setdefault(key, key)
         self._keys[id(ts.moves)] = (ts.moves, key)
         while len(self._keys) > self.max_graphs:
             self._keys.popitem(last=False)
+        if len(self._interned) > 4 * self.max_graphs:
+            self._interned.clear()
         return key
 
     def distances(self, ts: RobotTS, source: Node, *, reverse: bool = False) -> Mapping[Node, int]:
@@ -178,3 +183,4 @@ class PlannerCache:
         for lru in self._lru.values():
             lru.data.clear()
         self._keys.clear()
+        self._interned.clear()

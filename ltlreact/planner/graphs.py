@@ -32,8 +32,8 @@ from typing import Any
 
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["SearchTimeout", "check_time", "reachable_nodes", "bfs_tree", "dijkstra_table", "dijkstra",
-           "components", "chain"]
+__all__ = ["SearchTimeout", "check_time", "reachable_nodes", "bfs_tree", "dijkstra_table",
+           "dijkstra", "components", "chain"]
 
 
 class SearchTimeout(Exception):
