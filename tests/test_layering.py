@@ -173,7 +173,8 @@ def test_from_package_import_submodule_and_relative_and_importlib_are_seen(
         "ltlreact/spec/c.py": "import importlib\nimportlib.import_module('ltlreact.planner')\n",
         "ltlreact/errors2.py": "import proofs\n",
         "proofs/__init__.py": "from ltlreact.cli import main\n"})
-    layers = read_layers("<!-- layers -->\n```\ncli\nplanner\nspec\nerrors, errors2, ltlreact\n```\n")
+    layers = read_layers("<!-- layers -->\n```\ncli\nplanner\nspec\n"
+                         "errors, errors2, ltlreact\n```\n")
     got = "\n".join(violations(base, layers))
     for where in ("spec/__init__.py:1", "spec/a.py:1", "spec/c.py:2",
                   "errors2.py:1 imports proofs", "proofs/__init__.py:1"):
