@@ -24,7 +24,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -224,16 +224,7 @@ class _Reader:
 
 def _build(data: bytes, path: str) -> Spec:
     r = _Reader(path)
-    try:
-        raw = yaml.safe_load(data.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise MalformedSpec("the spec is not UTF-8 text", file=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        raise MalformedSpec(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
-                            line=line) from None
-    top = r.mapping(raw, "(top level)")
+    top = r.mapping(_yaml(data, path), "(top level)")
     for key in ("workspace", "robots", "propositions"):
         if key not in top:
             raise r.fail(key, f"missing required key {key!r}")
@@ -244,20 +235,59 @@ def _build(data: bytes, path: str) -> Spec:
                                        adjacency=adjacency, undirected=undirected)
     probe = Spec(robots={}, propositions={}, sensors={}, queries=(), environment={},
                  **spec_holder)
+    c = _Cells(r, probe)
+    sensors = _sensors(c, top)
+    robots_raw = r.mapping(top["robots"], "robots")
+    props = _propositions(c, top, sensors, robots_raw)
+    robots = {name: _robot(c, name, v, props) for name, v in robots_raw.items()}
+    queries = _queries(r, top)
+    _check_atoms(r, queries, sensors, props)
+    env: dict[str, EnvRule] = {}
+    for s, v in r.mapping(top.get("environment", {}) or {}, "environment").items():
+        if s not in sensors:
+            raise r.fail(f"environment.{s}", f"{s!r} is not a sensor")
+        env[s] = _env_rule(c, s, v, props, robots)
+    return Spec(robots=MappingProxyType(robots), propositions=MappingProxyType(props),
+                sensors=MappingProxyType(sensors), queries=tuple(queries),
+                environment=MappingProxyType(env), **spec_holder)
 
-    def cell(value: Any, key: str) -> Cell:
-        if kind == "graph":
-            if not isinstance(value, str) or value not in adjacency:
-                raise r.fail(key, f"{value!r} is not a node of the graph")
+
+def _yaml(data: bytes, path: str) -> Any:
+    """Return the parsed YAML of a spec file; raise a located error if it is not YAML."""
+    try:
+        return yaml.safe_load(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise MalformedSpec("the spec is not UTF-8 text", file=path) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        raise MalformedSpec(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
+                            line=line) from None
+
+
+class _Cells:
+    """Read cells of one workspace (grid cells or graph nodes), with the spec's reader."""
+
+    def __init__(self, r: _Reader, probe: Spec) -> None:
+        self.r, self.probe = r, probe
+        self.kind, self.size = probe.kind, probe.size
+
+    def cell(self, value: Any, key: str) -> Cell:
+        if self.kind == "graph":
+            if not isinstance(value, str) or value not in self.probe.adjacency:
+                raise self.r.fail(key, f"{value!r} is not a node of the graph")
             return value
-        if (not isinstance(value, list) or len(value) != len(size)
+        if (not isinstance(value, list) or len(value) != len(self.size)
                 or any(isinstance(c, bool) or not isinstance(c, int) for c in value)):
-            raise r.fail(key, f"expected a cell of {len(size)} integers, got {value!r}")
+            raise self.r.fail(key, f"expected a cell of {len(self.size)} integers, got {value!r}")
         c = tuple(value)
-        if not probe.is_cell(c):
-            raise r.fail(key, f"cell {value!r} is outside the {size} grid")
+        if not self.probe.is_cell(c):
+            raise self.r.fail(key, f"cell {value!r} is outside the {self.size} grid")
         return c
 
+
+def _sensors(c: _Cells, top: Mapping[str, Any]) -> dict[str, Sensor]:
+    r = c.r
     env_raw = top.get("environment") or {}
     env_located = {s for s, v in env_raw.items() if isinstance(v, dict)
                    and v.get("location") is not None} if isinstance(env_raw, dict) else set()
@@ -268,14 +298,18 @@ def _build(data: bytes, path: str) -> Spec:
         if isinstance(v, dict):
             init = r.boolean(v.get("initial", False), f"{key}.initial")
             has = "location" in v or s in env_located
-            loc = cell(v["location"], f"{key}.location") if v.get("location") is not None \
+            loc = c.cell(v["location"], f"{key}.location") if v.get("location") is not None \
                 else None
             sensors[s] = Sensor(s, init, has, loc)
         else:
             sensors[s] = Sensor(s, r.boolean(v, key), s in env_located, None)
+    return sensors
 
+
+def _propositions(c: _Cells, top: Mapping[str, Any], sensors: Mapping[str, Sensor],
+                  robots_raw: Mapping[str, Any]) -> dict[str, Proposition]:
+    r = c.r
     props: dict[str, Proposition] = {}
-    robots_raw = r.mapping(top["robots"], "robots")
     for p, v in r.mapping(top["propositions"], "propositions").items():
         key = f"propositions.{p}"
         r.name(p, key)
@@ -296,38 +330,43 @@ def _build(data: bytes, path: str) -> Spec:
             cs = v.get("cells")
             if not isinstance(cs, list) or not cs:
                 raise r.fail(f"{key}.cells", "expected a non-empty list of cells")
-            cells = frozenset(cell(c, f"{key}.cells[{i}]") for i, c in enumerate(cs))
+            cells = frozenset(c.cell(x, f"{key}.cells[{i}]") for i, x in enumerate(cs))
         props[p] = Proposition(p, cells, near, frozenset(rs))
+    return props
 
-    robots: dict[str, Robot] = {}
-    for name, v in robots_raw.items():
-        key = f"robots.{name}"
-        r.name(name, key)
-        v = r.mapping(v, key)
-        start = v.get("start")
-        if start is None:
-            raise r.fail(f"{key}.start", "missing required key 'start'")
-        if isinstance(start, str) and kind != "graph" or (kind == "graph" and start in props):
-            if start not in props or len(props[start].cells) != 1:
-                raise r.fail(f"{key}.start", f"{start!r} is not a proposition with one cell")
-            (st,) = props[start].cells
-        else:
-            st = cell(start, f"{key}.start")
-        if kind == "graph":
-            motion: int | str = "graph"
-            if v.get("motion", "graph") != "graph":
-                raise r.fail(f"{key}.motion", "a graph workspace has motion 'graph' only")
-        else:
-            allowed = _MOTIONS[len(size)]
-            motion = v.get("motion", allowed[0])
-            if motion not in allowed:
-                raise r.fail(f"{key}.motion", f"motion {motion!r} is not one of {allowed}")
-        layer = v.get("layer", "ground")
-        if not isinstance(layer, str):
-            raise r.fail(f"{key}.layer", f"expected a layer name, got {layer!r}")
-        robots[name] = Robot(name, st, motion, layer)
 
-    queries = _queries(r, top)
+def _robot(c: _Cells, name: str, raw: Any, props: Mapping[str, Proposition]) -> Robot:
+    r, kind = c.r, c.kind
+    key = f"robots.{name}"
+    r.name(name, key)
+    v = r.mapping(raw, key)
+    start = v.get("start")
+    if start is None:
+        raise r.fail(f"{key}.start", "missing required key 'start'")
+    if isinstance(start, str) and kind != "graph" or (kind == "graph" and start in props):
+        if start not in props or len(props[start].cells) != 1:
+            raise r.fail(f"{key}.start", f"{start!r} is not a proposition with one cell")
+        (st,) = props[start].cells
+    else:
+        st = c.cell(start, f"{key}.start")
+    if kind == "graph":
+        motion: int | str = "graph"
+        if v.get("motion", "graph") != "graph":
+            raise r.fail(f"{key}.motion", "a graph workspace has motion 'graph' only")
+    else:
+        allowed = _MOTIONS[len(c.size)]
+        motion = v.get("motion", allowed[0])
+        if motion not in allowed:
+            raise r.fail(f"{key}.motion", f"motion {motion!r} is not one of {allowed}")
+    layer = v.get("layer", "ground")
+    if not isinstance(layer, str):
+        raise r.fail(f"{key}.layer", f"expected a layer name, got {layer!r}")
+    return Robot(name, st, motion, layer)
+
+
+def _check_atoms(r: _Reader, queries: Sequence[Query], sensors: Mapping[str, Sensor],
+                 props: Mapping[str, Proposition]) -> None:
+    """Raise unless psi reads sensors only and phi propositions or sensors."""
     allowed_atoms = set(sensors) | set(props)
     for i, q in enumerate(queries):
         for a in q.psi.atoms():
@@ -338,48 +377,53 @@ def _build(data: bytes, path: str) -> Spec:
             if a not in allowed_atoms:
                 raise r.fail(f"queries[{i}].then", f"{a!r} is not a proposition or sensor")
 
-    env: dict[str, EnvRule] = {}
-    for s, v in r.mapping(top.get("environment", {}) or {}, "environment").items():
-        key = f"environment.{s}"
-        if s not in sensors:
-            raise r.fail(key, f"{s!r} is not a sensor")
-        v = r.mapping(v, key)
-        normal = r.boolean(v.get("normal"), f"{key}.normal")
-        steps = []
-        resp = v.get("response", [])
-        if not isinstance(resp, list):
-            raise r.fail(f"{key}.response", "expected a list of response steps")
-        for i, st_raw in enumerate(resp):
-            k2 = f"{key}.response[{i}]"
-            st_map = r.mapping(st_raw, k2)
-            prop = st_map.get("prop")
-            if prop not in props:
-                raise r.fail(f"{k2}.prop", f"{prop!r} is not a proposition")
-            rs2 = st_map.get("robots", sorted(props[prop].robots))
-            if not isinstance(rs2, list) or any(x not in robots for x in rs2):
-                raise r.fail(f"{k2}.robots", f"expected a list of robots, got {rs2!r}")
-            steps.append(ResponseStep(prop, frozenset(rs2),
-                                      r.integer(st_map.get("stay", 1), f"{k2}.stay", 1)))
-        entries: frozenset[Cell] | None = None
-        moves: int | str | None = None
-        if v.get("location") is not None:
-            lrule = r.mapping(v["location"], f"{key}.location")
-            if lrule.get("entries") is not None:
-                es = lrule["entries"]
-                if not isinstance(es, list):
-                    raise r.fail(f"{key}.location.entries", "expected a list of cells")
-                entries = frozenset(cell(c, f"{key}.location.entries[{i}]")
-                                    for i, c in enumerate(es))
-            if lrule.get("moves") is not None:
-                moves = "graph" if kind == "graph" else lrule["moves"]
-                if kind != "graph" and moves not in _MOTIONS[len(size)]:
-                    raise r.fail(f"{key}.location.moves", f"moves {moves!r} is not one of "
-                                 f"{_MOTIONS[len(size)]}")
-        env[s] = EnvRule(s, normal, tuple(steps), entries, moves)
 
-    return Spec(robots=MappingProxyType(robots), propositions=MappingProxyType(props),
-                sensors=MappingProxyType(sensors), queries=tuple(queries),
-                environment=MappingProxyType(env), **spec_holder)
+def _env_rule(c: _Cells, s: str, raw: Any, props: dict[str, Proposition],
+              robots: Mapping[str, Robot]) -> EnvRule:
+    r = c.r
+    key = f"environment.{s}"
+    v = r.mapping(raw, key)
+    normal = r.boolean(v.get("normal"), f"{key}.normal")
+    steps = []
+    resp = v.get("response", [])
+    if not isinstance(resp, list):
+        raise r.fail(f"{key}.response", "expected a list of response steps")
+    for i, st_raw in enumerate(resp):
+        k2 = f"{key}.response[{i}]"
+        st_map = r.mapping(st_raw, k2)
+        prop = st_map.get("prop")
+        if prop not in props:
+            raise r.fail(f"{k2}.prop", f"{prop!r} is not a proposition")
+        rs2 = st_map.get("robots", sorted(props[prop].robots))
+        if not isinstance(rs2, list) or any(x not in robots for x in rs2):
+            raise r.fail(f"{k2}.robots", f"expected a list of robots, got {rs2!r}")
+        steps.append(ResponseStep(prop, frozenset(rs2),
+                                  r.integer(st_map.get("stay", 1), f"{k2}.stay", 1)))
+    entries, moves = _env_location(c, key, v)
+    return EnvRule(s, normal, tuple(steps), entries, moves)
+
+
+def _env_location(c: _Cells, key: str, v: Mapping[str, Any]
+                  ) -> tuple[frozenset[Cell] | None, int | str | None]:
+    """Return the ``entries`` and ``moves`` of an environment rule's location."""
+    r = c.r
+    entries: frozenset[Cell] | None = None
+    moves: int | str | None = None
+    if v.get("location") is None:
+        return entries, moves
+    lrule = r.mapping(v["location"], f"{key}.location")
+    if lrule.get("entries") is not None:
+        es = lrule["entries"]
+        if not isinstance(es, list):
+            raise r.fail(f"{key}.location.entries", "expected a list of cells")
+        entries = frozenset(c.cell(x, f"{key}.location.entries[{i}]")
+                            for i, x in enumerate(es))
+    if lrule.get("moves") is not None:
+        moves = "graph" if c.kind == "graph" else lrule["moves"]
+        if c.kind != "graph" and moves not in _MOTIONS[len(c.size)]:
+            raise r.fail(f"{key}.location.moves", f"moves {moves!r} is not one of "
+                         f"{_MOTIONS[len(c.size)]}")
+    return entries, moves
 
 
 def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[

@@ -126,25 +126,53 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
     if not lines:
         raise MalformedTrace("the trace is empty", file=path, line=1,
                              hint="a trace starts with a header record")
+    src = _Lines(lines, path)
+    header, robots, sensors = _header(src, spec)
+    body, loop_start, periods = _lasso(src, robots)
+    if not body:
+        raise src.fail(len(lines) + 1, "the trace has no step record",
+                       hint="write at least one step after the header")
+    steps = _Steps(src, spec, robots, sensors, len(body))
+    for t, text in enumerate(body):
+        steps.read(t, text)
+    if periods is not None and loop_start is not None:
+        _check_product(loop_start, periods, robots, steps.values, steps.locs, steps.rcells,
+                       steps.cells, src.fail)
+    return Trace(path=path, header=header, robots=robots, sensors=sensors,
+                 located=steps.located, n=len(body), loop_start=loop_start,
+                 sensor_values=steps.values, robot_cells=steps.rcells, locations=steps.locs,
+                 cells=tuple(steps.cells),
+                 periods=MappingProxyType(periods) if periods is not None else None)
 
-    def fail(line: int, message: str, hint: str | None = None) -> MalformedTrace:
-        return MalformedTrace(message, file=path, line=line, hint=hint)
 
-    def record(i: int) -> dict[str, Any]:
-        text = lines[i]
+class _Lines:
+    """The lines of a trace file, read as JSON records with located errors."""
+
+    def __init__(self, lines: list[str], path: str) -> None:
+        self.lines, self.path = lines, path
+
+    def fail(self, line: int, message: str, hint: str | None = None) -> MalformedTrace:
+        return MalformedTrace(message, file=self.path, line=line, hint=hint)
+
+    def record(self, i: int) -> dict[str, Any]:
+        """Return line ``i`` (0-based) as a JSON object; the last one may be cut off."""
         try:
-            rec = json.loads(text)
+            rec = json.loads(self.lines[i])
         except json.JSONDecodeError as exc:
-            last = i == len(lines) - 1
+            last = i == len(self.lines) - 1
             what = "truncated or invalid JSON" if last else "invalid JSON"
-            raise fail(i + 1, f"{what}: {exc.msg} at column {exc.colno}",
-                       hint="each line is one JSON object; the last line may have been cut "
-                            "off by an interrupted writer" if last else None) from None
+            raise self.fail(i + 1, f"{what}: {exc.msg} at column {exc.colno}",
+                            hint="each line is one JSON object; the last line may have been "
+                                 "cut off by an interrupted writer" if last else None) from None
         if not isinstance(rec, dict):
-            raise fail(i + 1, f"expected a JSON object, got {type(rec).__name__}")
+            raise self.fail(i + 1, f"expected a JSON object, got {type(rec).__name__}")
         return rec
 
-    header = record(0)
+
+def _header(src: _Lines, spec: Spec) -> tuple[dict[str, Any], tuple[str, ...], tuple[str, ...]]:
+    """Return the header record, its robots and its sensors, checked against ``spec``."""
+    fail = src.fail
+    header = src.record(0)
     if header.get("type") != "header":
         raise fail(1, f"the first record must have type 'header', got {header.get('type')!r}")
     if header.get("format") != FORMAT:
@@ -157,122 +185,140 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
             raise fail(1, f"header key {key!r} must be a string, got {header.get(key)!r}")
     robots = _names(header.get("robots"), "robots", set(spec.robots), fail)
     sensors = _names(header.get("sensors"), "sensors", set(spec.sensors), fail)
-    located = tuple(s for s in spec.sensors if spec.sensors[s].has_location)
-    robot_set, sensor_set, located_set = set(robots), set(sensors), set(located)
+    return header, robots, sensors
 
+
+def _lasso(src: _Lines, robots: tuple[str, ...]
+           ) -> tuple[list[str], int | None, dict[str, int] | None]:
+    """Return the step lines, the loop start and the product periods of the last record."""
+    lines, fail = src.lines, src.fail
     body = lines[1:]
-    loop_start: int | None = None
-    periods: dict[str, int] | None = None
-    if body:
-        last = record(len(lines) - 1)
-        if last.get("type") in LASSO_TYPES:
-            body = body[:-1]
-            loop_start = last.get("loop_start")
-            n_steps = len(body)
-            if not _is_int(loop_start):
-                raise fail(len(lines), f"loop_start must be an integer, got {loop_start!r}")
-            if not 0 <= loop_start < max(n_steps, 1) or n_steps == 0:
-                raise fail(len(lines), f"loop_start {loop_start} is out of range: the trace "
-                                       f"has steps 0..{n_steps - 1}",
-                           hint="the loop starts at an existing step")
-            if last["type"] == "lasso-product":
-                periods = _periods(last.get("periods"), robots, len(lines), fail)
-                need = max(periods.values(), default=1)
-                if n_steps - loop_start < need:
-                    longest = max(periods, key=periods.__getitem__)
-                    raise fail(len(lines), f"a product lasso needs at least max(periods) = "
-                                           f"{need} steps from loop_start {loop_start} (the "
-                                           f"period of {longest}), but the trace has "
-                                           f"{n_steps - loop_start} (steps {loop_start}.."
-                                           f"{n_steps - 1})",
-                               hint="record every robot's whole cycle once: at least "
-                                    "loop_start + max(periods) steps")
-    n = len(body)
-    if n == 0:
-        raise fail(len(lines) + 1, "the trace has no step record",
-                   hint="write at least one step after the header")
+    if not body:
+        return body, None, None
+    last = src.record(len(lines) - 1)
+    if last.get("type") not in LASSO_TYPES:
+        return body, None, None
+    body = body[:-1]
+    loop_start = last.get("loop_start")
+    n_steps = len(body)
+    if not _is_int(loop_start):
+        raise fail(len(lines), f"loop_start must be an integer, got {loop_start!r}")
+    if not 0 <= loop_start < max(n_steps, 1) or n_steps == 0:
+        raise fail(len(lines), f"loop_start {loop_start} is out of range: the trace "
+                               f"has steps 0..{n_steps - 1}",
+                   hint="the loop starts at an existing step")
+    if last["type"] != "lasso-product":
+        return body, loop_start, None
+    periods = _periods(last.get("periods"), robots, len(lines), fail)
+    need = max(periods.values(), default=1)
+    if n_steps - loop_start < need:
+        longest = max(periods, key=periods.__getitem__)
+        raise fail(len(lines), f"a product lasso needs at least max(periods) = "
+                               f"{need} steps from loop_start {loop_start} (the "
+                               f"period of {longest}), but the trace has "
+                               f"{n_steps - loop_start} (steps {loop_start}.."
+                               f"{n_steps - 1})",
+                   hint="record every robot's whole cycle once: at least "
+                        "loop_start + max(periods) steps")
+    return body, loop_start, periods
 
-    cell_ids: dict[Any, int] = {}
-    cells: list[Cell] = []
-    values = np.zeros((n, len(sensors)), dtype=np.bool_)
-    rcells = np.zeros((n, len(robots)), dtype=np.int32)
-    locs = np.full((n, len(located)), -1, dtype=np.int32)
-    graph = spec.kind == "graph"
-    dims = len(spec.size)
-    sensor_idx = {s: i for i, s in enumerate(sensors)}
 
-    def intern(raw: Any, line: int, what: str) -> int:
+class _Steps:
+    """The step records of a trace, read one by one into arrays of interned cells."""
+
+    def __init__(self, src: _Lines, spec: Spec, robots: tuple[str, ...],
+                 sensors: tuple[str, ...], n: int) -> None:
+        self.fail, self.spec = src.fail, spec
+        self.robots, self.sensors = robots, sensors
+        self.located = tuple(s for s in spec.sensors if spec.sensors[s].has_location)
+        self.robot_set, self.sensor_set = set(robots), set(sensors)
+        self.located_set = set(self.located)
+        self.cell_ids: dict[Any, int] = {}
+        self.cells: list[Cell] = []
+        self.values = np.zeros((n, len(sensors)), dtype=np.bool_)
+        self.rcells = np.zeros((n, len(robots)), dtype=np.int32)
+        self.locs = np.full((n, len(self.located)), -1, dtype=np.int32)
+        self.sensor_idx = {s: i for i, s in enumerate(sensors)}
+
+    def intern(self, raw: Any, line: int, what: str) -> int:
+        """Return the index of the cell ``raw`` (a node name or a list of integers)."""
         key: Any
-        if graph:
+        if self.spec.kind == "graph":
             if not isinstance(raw, str):
-                raise fail(line, f"{what}: expected a node name (string), got {raw!r}")
+                raise self.fail(line, f"{what}: expected a node name (string), got {raw!r}")
             key = raw
         else:
+            dims = len(self.spec.size)
             if not isinstance(raw, list) or len(raw) != dims or not all(
                     type(c) is int for c in raw):
-                raise fail(line, f"{what}: expected a cell of {dims} integers, got "
-                                 f"{json.dumps(raw)}")
+                raise self.fail(line, f"{what}: expected a cell of {dims} integers, got "
+                                      f"{json.dumps(raw)}")
             key = tuple(raw)
-        idx = cell_ids.get(key)
+        idx = self.cell_ids.get(key)
         if idx is None:
-            idx = cell_ids[key] = len(cells)
-            cells.append(key)
+            idx = self.cell_ids[key] = len(self.cells)
+            self.cells.append(key)
         return idx
 
-    for t, text in enumerate(body):
+    def read(self, t: int, text: str) -> None:
+        """Read the step record ``t`` (line ``t + 2``)."""
+        line = t + 2
+        rec = self._record(t, text)
+        sv = rec.get("sensors")
+        if not isinstance(sv, dict) or sv.keys() != self.sensor_set:
+            raise self.fail(line, _key_problem(sv, self.sensor_set, "sensors"))
+        for s, v in sv.items():
+            if v is not True and v is not False:
+                raise self.fail(line, f"sensor {s!r}: expected true or false, got "
+                                      f"{json.dumps(v)}")
+            self.values[t, self.sensor_idx[s]] = v
+        self._locations(t, rec.get("locations"))
+        rv = rec.get("robots")
+        if not isinstance(rv, dict) or rv.keys() != self.robot_set:
+            raise self.fail(line, _key_problem(rv, self.robot_set, "robots"))
+        for j, rname in enumerate(self.robots):
+            self.rcells[t, j] = self.intern(rv[rname], line, f"robot {rname}")
+
+    def _record(self, t: int, text: str) -> dict[str, Any]:
+        """Return line ``t + 2`` as a step record numbered ``t``, or raise."""
         line = t + 2
         try:
             rec = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise fail(line, f"invalid JSON: {exc.msg} at column {exc.colno}") from None
+            raise self.fail(line, f"invalid JSON: {exc.msg} at column {exc.colno}") from None
         if not isinstance(rec, dict):
-            raise fail(line, f"expected a JSON object, got {type(rec).__name__}")
+            raise self.fail(line, f"expected a JSON object, got {type(rec).__name__}")
         if rec.get("type") != "step":
             kind = rec.get("type")
             if kind in LASSO_TYPES:
-                raise fail(line, f"a {kind} record must be the last line")
-            raise fail(line, f"expected a step record, got type {kind!r}")
+                raise self.fail(line, f"a {kind} record must be the last line")
+            raise self.fail(line, f"expected a step record, got type {kind!r}")
         raw_t = rec.get("t")
         if not _is_int(raw_t):
-            raise fail(line, f"t must be a JSON integer (expected t = {t}), got "
-                             f"{'no t' if 't' not in rec else json.dumps(raw_t)}",
-                       hint="write the step number without a fraction or quotes, e.g. "
-                            f'"t": {t}')
+            raise self.fail(line, f"t must be a JSON integer (expected t = {t}), got "
+                                  f"{'no t' if 't' not in rec else json.dumps(raw_t)}",
+                            hint="write the step number without a fraction or quotes, e.g. "
+                                 f'"t": {t}')
         if raw_t != t:
-            raise fail(line, f"expected t = {t} (steps are numbered 0, 1, 2, ...), got "
-                             f"{raw_t}")
-        sv = rec.get("sensors")
-        if not isinstance(sv, dict) or sv.keys() != sensor_set:
-            raise fail(line, _key_problem(sv, sensor_set, "sensors"))
-        for s, v in sv.items():
-            if v is not True and v is not False:
-                raise fail(line, f"sensor {s!r}: expected true or false, got {json.dumps(v)}")
-            values[t, sensor_idx[s]] = v
-        lv = rec.get("locations")
-        if lv is None and not located:
+            raise self.fail(line, f"expected t = {t} (steps are numbered 0, 1, 2, ...), got "
+                                  f"{raw_t}")
+        return rec
+
+    def _locations(self, t: int, lv: Any) -> None:
+        """Read the located sensors' cells of step ``t``."""
+        line = t + 2
+        if lv is None and not self.located:
             lv = {}
-        if not isinstance(lv, dict) or not located_set <= lv.keys():
-            raise fail(line, _key_problem(lv, located_set, "locations", exact=False))
-        for j, s in enumerate(located):
+        if not isinstance(lv, dict) or not self.located_set <= lv.keys():
+            raise self.fail(line, _key_problem(lv, self.located_set, "locations", exact=False))
+        for j, s in enumerate(self.located):
             raw = lv[s]
             if raw is not None:
-                idx = intern(raw, line, f"location of {s}")
-                if not spec.is_cell(cells[idx]):
-                    raise fail(line, f"location of {s}: {json.dumps(raw)} is outside the "
-                                     "workspace")
-                locs[t, j] = idx
-        rv = rec.get("robots")
-        if not isinstance(rv, dict) or rv.keys() != robot_set:
-            raise fail(line, _key_problem(rv, robot_set, "robots"))
-        for j, rname in enumerate(robots):
-            rcells[t, j] = intern(rv[rname], line, f"robot {rname}")
-
-    if periods is not None and loop_start is not None:
-        _check_product(loop_start, periods, robots, values, locs, rcells, cells, fail)
-    return Trace(path=path, header=header, robots=robots, sensors=sensors, located=located,
-                 n=n, loop_start=loop_start, sensor_values=values, robot_cells=rcells,
-                 locations=locs, cells=tuple(cells),
-                 periods=MappingProxyType(periods) if periods is not None else None)
+                idx = self.intern(raw, line, f"location of {s}")
+                if not self.spec.is_cell(self.cells[idx]):
+                    raise self.fail(line, f"location of {s}: {json.dumps(raw)} is outside the "
+                                          "workspace")
+                self.locs[t, j] = idx
 
 
 def _periods(raw: Any, robots: tuple[str, ...], line: int, fail: Any) -> dict[str, int]:

@@ -223,7 +223,7 @@ def test_one_group_visits_its_waypoints_in_order_or_reports_a_deadlock(starts, m
     assert completed or any(rec["type"] == "deadlock" for rec in d.log)
 
 
-# -- issue 13: what no wait can repair is a bounded, logged fault, never a hang ------------
+# -- what no wait can repair is a bounded, logged fault, never a hang ---------------------
 
 
 def _count_conflicts(monkeypatch, d: Dispatcher, per_step: int) -> list[int]:

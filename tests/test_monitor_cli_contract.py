@@ -1,4 +1,4 @@
-"""The monitor's command line follows docs/cli.md (issue 13).
+"""The monitor's command line follows docs/cli.md.
 
 Exit codes 0 satisfied, 1 violated or a robot-side safety violation, 2
 malformed input, 3 inconclusive, 4 internal error; environment findings are

@@ -1,4 +1,4 @@
-"""Finite traces (issue 13): an unsatisfiable Phi is violated, on every route.
+"""Finite traces: an unsatisfiable Phi is violated, on every route.
 
 Phi is pure liveness (``G(psi -> F(phi W !psi)) == FG psi -> FG phi``), so a
 finite prefix extends to a word satisfying Phi iff Phi is satisfiable at all:

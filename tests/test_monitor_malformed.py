@@ -52,7 +52,7 @@ CASES = [
     ("cell wrong length", lambda ls: edit(ls, 2, robots={"r1": [0, 0, 0]}), 3, "2 integers"),
     ("t out of order", lambda ls: edit(ls, 2, t=5), 3, "expected t = 1"),
     ("t is a string", lambda ls: edit(ls, 1, t="0"), 2, "expected t = 0"),
-    # issue 13: 3.0 == 3 and True == 1 in Python, but neither is a JSON integer
+    # 3.0 == 3 and True == 1 in Python, but neither is a JSON integer
     ("t is a float", lambda ls: edit(ls, 3, t=2.0), 4, "t must be a JSON integer"),
     ("t is a float at 0", lambda ls: edit(ls, 1, t=0.0), 2, "got 0.0"),
     ("t is true", lambda ls: edit(ls, 2, t=True), 3, "got true"),

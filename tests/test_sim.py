@@ -258,7 +258,7 @@ queries:
 @pytest.mark.timeout(120)  # the unbounded dispatcher hung here: fail, not hang
 def test_robots_sharing_a_start_cell_are_a_logged_fault_not_a_hang(
         events, tmp_path, monkeypatch) -> None:
-    # issue 13: ltlreact check rejects two ground robots on one start cell; a spec that
+    # ltlreact check rejects two ground robots on one start cell; a spec that
     # bypasses it (r2 moved onto r1's cell after checking) used to hang the dispatcher
     from ltlreact.dispatcher import Dispatcher
 

@@ -336,29 +336,7 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
                                     "`ltlreact simulate --out DIR`")
     summary = read_json(d / "summary.json")
     trace = read_jsonl(d / "trace.jsonl")
-    if not trace or trace[0].get("type") != "header":
-        raise ReportInputError("the first record is not a header",
-                               location=Location(str(d / "trace.jsonl"), 1, 1),
-                               hint="a trace starts with {\"type\": \"header\", ...} "
-                                    "(docs/trace-format.md)")
-    steps = tuple(r for r in trace if r.get("type") == "step")
-    for k, s in enumerate(steps):
-        if s.get("t") != k:
-            raise ReportInputError(f"step record {k} has t={s.get('t')!r}",
-                                   location=Location(str(d / "trace.jsonl"), k + 2, 1),
-                                   hint="steps are numbered 0, 1, 2, ... without gaps")
-    lasso = [r for r in trace if r.get("type") in ("lasso", "lasso-product")]
-    loop_start = int(lasso[-1]["loop_start"]) if lasso else None
-    periods = None
-    if lasso and lasso[-1]["type"] == "lasso-product":
-        raw = lasso[-1].get("periods")
-        if not isinstance(raw, dict) or not all(type(p) is int and p >= 1
-                                                for p in raw.values()):
-            raise ReportInputError("the lasso-product record's periods are not robot -> "
-                                   "period (an integer >= 1)",
-                                   location=Location(str(d / "trace.jsonl"), len(trace), 1),
-                                   hint="docs/trace-format.md describes the record")
-        periods = {str(r): int(p) for r, p in raw.items()}
+    steps, loop_start, periods = _read_trace(d / "trace.jsonl", trace)
     monitor = read_json(d / "monitor.json") if (d / "monitor.json").is_file() else None
     planning = read_jsonl(d / "planning.jsonl")
     events = read_jsonl(d / "events.jsonl")
@@ -379,30 +357,70 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
 
         spec_obj = _load(spec_path)
         if mismatch:
-            what = (f"the spec {spec_path} has changed since the run in {d} was made: its "
-                    "SHA-256 is "
-                    f"{str(digest)[:12]}…, {d / 'summary.json'} records "
-                    f"{str(recorded)[:12]}…")
-            diffs = spec_differences(spec_obj, trace[0], steps, planning, events, monitor)
-            if diffs:
-                shown = "; ".join(diffs[:5]) + (f"; and {len(diffs) - 5} more"
-                                                if len(diffs) > 5 else "")
-                raise ReportInputError(
-                    f"{what}, and its content differs from the run's: {shown}",
-                    hint=f"re-run the run with the current spec (`ltlreact simulate "
-                         f"{spec_path} --events EVENTS --policy {summary.get('policy')} "
-                         f"--seed {summary.get('seed')} --out {d}`, EVENTS the event file "
-                         "the run was made with), or pass --spec FILE naming the version "
-                         "of the spec the run was made with")
-            warnings.append(f"{what}; it agrees with everything the run recorded (robots, "
-                            "sensors, start cells, cells visited, groups, every plan's "
-                            "Phi_redc), so the report uses it")
+            warnings.append(_changed_spec(d, spec_path, spec_obj, summary, str(digest),
+                                          str(recorded), (trace[0], steps, planning, events,
+                                                          monitor)))
     return RunData(path=d, summary=_freeze(summary), header=_freeze(trace[0]), steps=steps,
                    loop_start=loop_start, periods=_freeze(periods) if periods is not None else None,
                    planning=planning, events=events,
                    monitor=_freeze(monitor) if monitor is not None else None,
                    spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch,
                    warnings=tuple(warnings))
+
+
+def _read_trace(path: Path, trace: tuple[dict[str, Any], ...]
+                ) -> tuple[tuple[dict[str, Any], ...], int | None, dict[str, int] | None]:
+    """Return the steps, loop start and product periods of a trace; raise where it is bad."""
+    if not trace or trace[0].get("type") != "header":
+        raise ReportInputError("the first record is not a header",
+                               location=Location(str(path), 1, 1),
+                               hint="a trace starts with {\"type\": \"header\", ...} "
+                                    "(docs/trace-format.md)")
+    steps = tuple(r for r in trace if r.get("type") == "step")
+    for k, s in enumerate(steps):
+        if s.get("t") != k:
+            raise ReportInputError(f"step record {k} has t={s.get('t')!r}",
+                                   location=Location(str(path), k + 2, 1),
+                                   hint="steps are numbered 0, 1, 2, ... without gaps")
+    lasso = [r for r in trace if r.get("type") in ("lasso", "lasso-product")]
+    loop_start = int(lasso[-1]["loop_start"]) if lasso else None
+    periods = None
+    if lasso and lasso[-1]["type"] == "lasso-product":
+        raw = lasso[-1].get("periods")
+        if not isinstance(raw, dict) or not all(type(p) is int and p >= 1
+                                                for p in raw.values()):
+            raise ReportInputError("the lasso-product record's periods are not robot -> "
+                                   "period (an integer >= 1)",
+                                   location=Location(str(path), len(trace), 1),
+                                   hint="docs/trace-format.md describes the record")
+        periods = {str(r): int(p) for r, p in raw.items()}
+    return steps, loop_start, periods
+
+
+def _changed_spec(d: Path, spec_path: Path, spec_obj: Any, summary: Mapping[str, Any],
+                  digest: str, recorded: str, run: tuple[Any, ...]) -> str:
+    """Return the warning for a spec that changed since the run but agrees with it, or raise.
+
+    ``run`` is what the run recorded: ``(header, steps, planning, events, monitor)``.
+    """
+    what = (f"the spec {spec_path} has changed since the run in {d} was made: its "
+            "SHA-256 is "
+            f"{digest[:12]}…, {d / 'summary.json'} records "
+            f"{recorded[:12]}…")
+    diffs = spec_differences(spec_obj, *run)
+    if diffs:
+        shown = "; ".join(diffs[:5]) + (f"; and {len(diffs) - 5} more"
+                                        if len(diffs) > 5 else "")
+        raise ReportInputError(
+            f"{what}, and its content differs from the run's: {shown}",
+            hint=f"re-run the run with the current spec (`ltlreact simulate "
+                 f"{spec_path} --events EVENTS --policy {summary.get('policy')} "
+                 f"--seed {summary.get('seed')} --out {d}`, EVENTS the event file "
+                 "the run was made with), or pass --spec FILE naming the version "
+                 "of the spec the run was made with")
+    return (f"{what}; it agrees with everything the run recorded (robots, "
+            "sensors, start cells, cells visited, groups, every plan's "
+            "Phi_redc), so the report uses it")
 
 
 @dataclass(frozen=True)

@@ -88,7 +88,6 @@ def timeline(run: RunData) -> Figure:
 
 
 def _timeline(run: RunData) -> Figure:
-    n = len(run.steps)
     groups = groups_of(run)
     phases = robot_phases(run)
     lanes: list[tuple[str, str]] = [("sensor", s) for s in run.sensors]
@@ -98,14 +97,35 @@ def _timeline(run: RunData) -> Figure:
     fig = Figure(figsize=(7.0, height), layout="constrained")
     ax = fig.add_subplot()
     ys = {lane: len(lanes) - 1 - i for i, lane in enumerate(lanes)}
-    bar = 0.62
+    _sensor_lanes(ax, run, ys)
+    _planner_lanes(ax, run, groups, ys)
+    _robot_lanes(ax, run, phases, ys)
+    _timeline_axes(ax, run, groups, lanes, ys)
+    fig.legend(handles=_timeline_legend(run, phases), loc="outside lower center", ncol=4,
+               frameon=False)
+    ax.set_title(f"Timeline of {run.name}: sensors, planner invocations, robots")
+    return fig
+
+
+#: Height of a timeline bar, in lanes.
+_BAR = 0.62
+
+
+def _sensor_lanes(ax: Any, run: RunData, ys: Mapping[tuple[str, str], int]) -> None:
+    """Shade each sensor's lane where it is in its non-normal state."""
     for s in run.sensors:
         y = ys[("sensor", s)]
         shade = _abnormal(run, s)
         for a, b, v in _segments(run.sensor_values(s)):
             if v == shade:
-                ax.broken_barh([(a, b - a)], (y - bar / 2, bar), facecolors=OKABE_ITO["purple"],
+                ax.broken_barh([(a, b - a)], (y - _BAR / 2, _BAR), facecolors=OKABE_ITO["purple"],
                                edgecolor="none")
+
+
+def _planner_lanes(ax: Any, run: RunData, groups: Sequence[Any],
+                   ys: Mapping[tuple[str, str], int]) -> None:
+    """Draw each group's planner invocations (request to dispatch) and the dispatches."""
+    n = len(run.steps)
     for g in groups:
         y = ys[("group", g.name)]
         for p in run.planning:
@@ -113,26 +133,36 @@ def _timeline(run: RunData) -> Figure:
                 continue
             step, req = int(p["step"]), int(p.get("requested", p["step"]))
             ok = p.get("outcome") in ("planned", "idle")
-            ax.broken_barh([(req, max(step - req, 0.6, n / 250))], (y - bar / 2, bar),
+            ax.broken_barh([(req, max(step - req, 0.6, n / 250))], (y - _BAR / 2, _BAR),
                            facecolors=OKABE_ITO["green"] if ok else OKABE_ITO["vermillion"],
                            edgecolor="black", linewidth=0.4)
-            ax.plot([step], [y + bar / 2], marker="v", color="black", markersize=4,
+            ax.plot([step], [y + _BAR / 2], marker="v", color="black", markersize=4,
                     linestyle="none", clip_on=False, zorder=4)
+
+
+def _robot_lanes(ax: Any, run: RunData, phases: Mapping[str, Sequence[str]],
+                 ys: Mapping[tuple[str, str], int]) -> None:
+    """Draw each robot's phases, its suffix restarts, the loop start and the events."""
     restarts = suffix_restarts(run)
     for r in run.robots:
         y = ys[("robot", r)]
         for a, b, ph in _segments(phases[r]):
             colour, hatch = PHASE_COLOURS[ph]
-            ax.broken_barh([(a, b - a)], (y - bar / 2, bar), facecolors=colour, hatch=hatch,
+            ax.broken_barh([(a, b - a)], (y - _BAR / 2, _BAR), facecolors=colour, hatch=hatch,
                            edgecolor="#555555" if hatch or ph == "start" else "none",
                            linewidth=0.4)
         if restarts[r]:
-            ax.vlines(restarts[r], y - bar / 2, y + bar / 2, colors="white", linewidth=0.9)
+            ax.vlines(restarts[r], y - _BAR / 2, y + _BAR / 2, colors="white", linewidth=0.9)
     if run.loop_start is not None:
         ax.axvline(run.loop_start, color="black", linestyle=":", linewidth=1.0)
     for e in run.events:
         if e.get("type") == "event" and e.get("set"):
             ax.axvline(int(e["step"]), color=OKABE_ITO["purple"], linewidth=0.5, alpha=0.6)
+
+
+def _timeline_axes(ax: Any, run: RunData, groups: Sequence[Any],
+                   lanes: Sequence[tuple[str, str]], ys: Mapping[tuple[str, str], int]) -> None:
+    """Label the lanes, set the limits and grid, and separate the three kinds of lane."""
     labels = []
     for kind, name in lanes:
         if kind == "sensor":
@@ -144,12 +174,16 @@ def _timeline(run: RunData) -> Figure:
             labels.append(f"robot {name}")
     ax.set_yticks([ys[lane] for lane in lanes], labels)
     ax.set_ylim(-0.7, len(lanes) - 0.1)
-    ax.set_xlim(0, max(n, 1))
+    ax.set_xlim(0, max(len(run.steps), 1))
     ax.set_xlabel("time step")
     ax.grid(axis="x", color="#DDDDDD", linewidth=0.5)
     ax.set_axisbelow(True)
     for sep in (len(run.robots) - 0.5, len(run.robots) + len(groups) - 0.5):
         ax.axhline(sep, color="#888888", linewidth=0.6)
+
+
+def _timeline_legend(run: RunData, phases: Mapping[str, Sequence[str]]) -> list[Any]:
+    """Return the timeline's legend handles (robot phases: only those that occur)."""
     handles = [patches.Patch(facecolor=OKABE_ITO["purple"], label="sensor in shaded state"),
                patches.Patch(facecolor=OKABE_ITO["green"], edgecolor="black", linewidth=0.4,
                              label="planner computing"),
@@ -170,9 +204,7 @@ def _timeline(run: RunData) -> Figure:
             colour, hatch = PHASE_COLOURS[ph]
             handles.append(patches.Patch(facecolor=colour, hatch=hatch, edgecolor="#555555",
                                          linewidth=0.4, label=names[ph]))
-    fig.legend(handles=handles, loc="outside lower center", ncol=4, frameon=False)
-    ax.set_title(f"Timeline of {run.name}: sensors, planner invocations, robots")
-    return fig
+    return handles
 
 
 def _grid_geometry(run: RunData) -> tuple[Any, frozenset[Any], dict[str, tuple[Any, ...]]]:
@@ -285,42 +317,57 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
         _draw_props(ax, run, ep.step, prop_cells, near, small, pos)
         for i, r in enumerate(robots):
             rec = next((p for p in ep.plans.values() if r in p.get("robots", ())), None)
-            colour = _robot_colour(i)
-            dx = dy = offset[r]
             here = run.cells(r)[min(ep.step, len(run.steps) - 1)]
-            paths = _plan_paths(rec, r) if rec is not None else None
-            if paths is not None:
-                pre, suf = paths
-                pre_line = _dedupe([*pre, suf[0]])
-                if len(pre_line) > 1:
-                    xs, ys = zip(*[pos(c) for c in pre_line], strict=True)
-                    ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
-                            linestyle=(0, (3, 2)), linewidth=1.1)
-                loop = _dedupe([*suf, suf[0]])
-                if len(loop) == 1:
-                    lx, ly = pos(loop[0])
-                    ax.plot([lx + dx], [ly + dy], marker="o", markersize=11, color=colour,
-                            fillstyle="none", markeredgewidth=1.3, linestyle="none")
-                    stays = True
-                if len(loop) > 1:
-                    xs, ys = zip(*[pos(c) for c in loop], strict=True)
-                    ax.plot([x + dx for x in xs], [y + dy for y in ys], color=colour,
-                            linewidth=1.5)
-                    _arrows(ax, [pos(c) for c in loop], dx, dy, colour)
-                sx, sy = pos(suf[0])
-                ax.plot([sx + dx], [sy + dy], marker="s", markersize=4, color=colour,
-                        markeredgecolor="black", markeredgewidth=0.4)
-            hx, hy = pos(here)
-            ax.plot([hx + dx], [hy + dy], marker="o", markersize=6, color=colour,
-                    markeredgecolor="black", markeredgewidth=0.6, zorder=5)
-            ax.annotate(r, (hx + dx, hy + dy), xytext=(3, 3), textcoords="offset points",
-                        fontsize=6.5, fontweight="bold", color=colour, zorder=6)
+            stays |= _draw_robot(ax, r, _robot_colour(i), offset[r], here,
+                                 _plan_paths(rec, r) if rec is not None else None, pos)
         ax.set_title(_panel_title(k, ep.step, ep.changed, ep.plans, width=int(panel * 16)),
                      fontsize=7)
     for k in range(len(eps), nrows * ncols):
         axes[k // ncols][k % ncols].set_axis_off()
+    handles = _trajectory_legend(run, eps, near, stays=stays, obstacles=bool(obstacles))
+    fig.legend(handles=handles, loc="outside lower center",
+               ncol=min(len(handles), 6 if ncols > 1 else 3), frameon=False)
+    return fig
+
+
+def _draw_robot(ax: Any, robot: str, colour: str, d: float, here: Any,
+                paths: tuple[list[Any], list[Any]] | None,
+                pos: Callable[[Any], tuple[float, float]]) -> bool:
+    """Draw one robot's prefix (dashed), suffix loop and cell; return whether it stays put."""
+    stays = False
+    if paths is not None:
+        pre, suf = paths
+        pre_line = _dedupe([*pre, suf[0]])
+        if len(pre_line) > 1:
+            xs, ys = zip(*[pos(c) for c in pre_line], strict=True)
+            ax.plot([x + d for x in xs], [y + d for y in ys], color=colour,
+                    linestyle=(0, (3, 2)), linewidth=1.1)
+        loop = _dedupe([*suf, suf[0]])
+        if len(loop) == 1:
+            lx, ly = pos(loop[0])
+            ax.plot([lx + d], [ly + d], marker="o", markersize=11, color=colour,
+                    fillstyle="none", markeredgewidth=1.3, linestyle="none")
+            stays = True
+        if len(loop) > 1:
+            xs, ys = zip(*[pos(c) for c in loop], strict=True)
+            ax.plot([x + d for x in xs], [y + d for y in ys], color=colour, linewidth=1.5)
+            _arrows(ax, [pos(c) for c in loop], d, d, colour)
+        sx, sy = pos(suf[0])
+        ax.plot([sx + d], [sy + d], marker="s", markersize=4, color=colour,
+                markeredgecolor="black", markeredgewidth=0.4)
+    hx, hy = pos(here)
+    ax.plot([hx + d], [hy + d], marker="o", markersize=6, color=colour,
+            markeredgecolor="black", markeredgewidth=0.6, zorder=5)
+    ax.annotate(robot, (hx + d, hy + d), xytext=(3, 3), textcoords="offset points",
+                fontsize=6.5, fontweight="bold", color=colour, zorder=6)
+    return stays
+
+
+def _trajectory_legend(run: RunData, eps: Sequence[Any], near: Mapping[str, str], *,
+                       stays: bool, obstacles: bool) -> list[Any]:
+    """Return the legend handles of the plan-epoch panels."""
     handles: list[Any] = [Line2D([], [], color=_robot_colour(i), linewidth=1.5, label=r)
-                          for i, r in enumerate(robots)]
+                          for i, r in enumerate(run.robots)]
     handles += [Line2D([], [], color="black", linestyle=(0, (3, 2)), label="prefix"),
                 Line2D([], [], color="black", linewidth=1.5, label="suffix loop"),
                 Line2D([], [], marker="o", color="grey", linestyle="none",
@@ -337,9 +384,7 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
            for ep in eps for s in near.values()):
         handles.append(Line2D([], [], marker="*", color=OKABE_ITO["vermillion"],
                               linestyle="none", markersize=8, label="sensor location"))
-    fig.legend(handles=handles, loc="outside lower center",
-               ncol=min(len(handles), 6 if ncols > 1 else 3), frameon=False)
-    return fig
+    return handles
 
 
 def _panel_title(k: int, step: int, changed: Sequence[str],

@@ -1,11 +1,12 @@
 """Assemble a report from run, fuzz and benchmark inputs; write Markdown, HTML, LaTeX, figures.
 
 A report is built once as a list of blocks (headings, paragraphs, tables,
-figures, code) and rendered from the same blocks to Markdown (figures as
-files beside it) and to one self-contained HTML page (figures embedded as
-base64 PNG), so the two never disagree. ``tex`` writes the tables as booktabs
-LaTeX and a ``report.tex`` fragment including the vector figures. Layout of
-the output directory (docs/report.md)::
+figures, code: :mod:`ltlreact.report.blocks`) and rendered from the same
+blocks to Markdown (figures as files beside it) and to one self-contained
+HTML page (figures embedded as base64 PNG), so the two never disagree.
+``tex`` writes the tables as booktabs LaTeX and a ``report.tex`` fragment
+including the vector figures. Layout of the output directory
+(docs/report.md)::
 
     OUT/report.md  OUT/report.html  OUT/report.json  OUT/report.tex
     OUT/figures/<run>-timeline.{png,svg,pdf}   OUT/figures/<run>-epochs.{...}
@@ -15,15 +16,13 @@ the output directory (docs/report.md)::
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import math
 import platform
 import re
 import shlex
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -32,6 +31,7 @@ from typing import Any
 import yaml
 
 from ltlreact.errors import ReportInputError
+from ltlreact.report import blocks as blk
 from ltlreact.report import figures as figs
 from ltlreact.report import metrics as met
 from ltlreact.report import tables as tab
@@ -69,40 +69,6 @@ class ReportResult:
             raise ReportInputError(f"{name} was not written",
                                    hint="ask for its format with --formats")
         return p
-
-
-# -- blocks ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Heading:
-    level: int
-    text: str
-
-
-@dataclass(frozen=True)
-class _Para:
-    text: str
-
-
-@dataclass(frozen=True)
-class _Table:
-    header: tuple[str, ...]
-    rows: tuple[tuple[str, ...], ...]
-    caption: str
-
-
-@dataclass(frozen=True)
-class _Figure:
-    stem: str
-    caption: str
-    png: bytes
-
-
-@dataclass(frozen=True)
-class _Code:
-    text: str
-
-
-_Block = _Heading | _Para | _Table | _Figure | _Code
 
 
 def versions() -> dict[str, str | None]:
@@ -153,7 +119,7 @@ class _Builder:
         self.out = out
         self.formats = tuple(formats)
         self.route = route
-        self.blocks: list[_Block] = []
+        self.blocks: list[blk.Block] = []
         self.files: list[Path] = []
         self.data: dict[str, Any] = {"runs": {}, "fuzz": [], "benchmarks": [], "table3": [],
                                      "warnings": []}
@@ -177,7 +143,7 @@ class _Builder:
             self.write(f"figures/{stem}.png", png)
         vector = [f for f in ("svg", "pdf") if f in self.formats]
         self.files.extend(figs.save(fig, self.out / "figures" / stem, vector).values())
-        self.blocks.append(_Figure(stem=stem, caption=caption, png=png))
+        self.blocks.append(blk.Figure(stem=stem, caption=caption, png=png))
         if "tex" in self.formats:
             ext = "pdf" if "pdf" in self.formats else "png" if "png" in self.formats else None
             if ext:
@@ -188,7 +154,7 @@ class _Builder:
 
     def table(self, header: Sequence[str], rows: Sequence[Sequence[str]], caption: str,
               tex_name: str | None = None) -> None:
-        t = _Table(tuple(header), tuple(tuple(str(c) for c in r) for r in rows), caption)
+        t = blk.Table(tuple(header), tuple(tuple(str(c) for c in r) for r in rows), caption)
         self.blocks.append(t)
         if tex_name and "tex" in self.formats:
             body = tab.latex_table(t.header, t.rows, caption=caption,
@@ -202,10 +168,10 @@ class _Builder:
             self.data["warnings"].append(f"{label}: {w}")
 
     def h(self, level: int, text: str) -> None:
-        self.blocks.append(_Heading(level, text))
+        self.blocks.append(blk.Heading(level, text))
 
     def p(self, text: str) -> None:
-        self.blocks.append(_Para(text))
+        self.blocks.append(blk.Para(text))
 
     # -- sections ---------------------------------------------------------------------------
     def overview(self, runs: Sequence[tuple[str, RunData, Mapping[str, Any]]]) -> None:
@@ -223,10 +189,21 @@ class _Builder:
                     "safety"), rows, "Overview: the independent monitor's verdict per run")
 
     def run_section(self, run: RunData, label: str, monitor: Mapping[str, Any]) -> None:
-        s = run.summary
         rows = met.query_rows(run, monitor)
         self.h(2, f"Run {label}: {run.name}")
-        loop = run.lasso_text()
+        self._run_intro(run, label, rows, monitor)
+        groups = met.groups_of(run)
+        self._group_tables(run, label, groups)
+        self._query_tables(label, rows, monitor.get("safety", []))
+        resp = self._sensor_tables(run, label)
+        eps = self._run_figures(run, label)
+        self.data["runs"][label] = _run_data(run, monitor, rows, resp, eps, groups)
+        self._events_file(run, label)
+
+    def _run_intro(self, run: RunData, label: str, rows: Sequence[met.QueryRow],
+                   monitor: Mapping[str, Any]) -> None:
+        """Say what the monitor found and how the run went."""
+        s = run.summary
         verdicts = ", ".join(f"{q.name} {q.verdict}" for q in rows)
         safety = monitor.get("safety", [])
         self.p(f"**Spec** `{s.get('spec')}` (SHA-256 `{str(s.get('spec_sha256'))[:16]}…`). "
@@ -240,28 +217,36 @@ class _Builder:
                   if monitor.get("environment") else " Environment: within its model."))
         self.warn(label, run)
         ev = [e for e in run.events if e.get("type") == "event"]
-        self.p(f"**Run**: {len(run.steps)} steps, {loop}; policy `{s.get('policy')}`, planner "
+        self.p(f"**Run**: {len(run.steps)} steps, {run.lasso_text()}; policy "
+               f"`{s.get('policy')}`, planner "
                f"engine `{s.get('engine')}`, seed {s.get('seed')}, plan latency "
                f"{s.get('plan_latency')} step(s); {len(ev)} sensor event(s) (last at step "
                f"{s.get('last_event_step')}); {s.get('plans')} plan(s) "
                f"({s.get('plans_failed')} failed, {s.get('plans_cached')} from the cache), "
                f"planning time {float(s.get('planning_s', {}).get('total', 0.0)):.3f} s in total."
                " Time is in simulation steps.")
-        groups = met.groups_of(run)
+
+    def _group_tables(self, run: RunData, label: str, groups: Sequence[met.GroupInfo]) -> None:
+        """Tabulate the groups and, for a product lasso, each robot's period."""
         self.table(("group", "queries", "robots"),
                    [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
                    f"Groups of {label} (the paper's creategroup, numbered in the order "
                    "`ltlreact check` lists them)")
-        if run.periods is not None:
-            periods = run.periods
-            group_of = {r: g.name for g in groups for r in g.robots}
-            self.table(("robot", "group", f"period from step {run.loop_start}"),
-                       [(r, group_of.get(r, "-"), str(p)) for r, p in periods.items()],
-                       f"Product lasso of {label}: from step {run.loop_start} on each robot "
-                       "repeats its own cycle of that many steps, and the sensors stay; the "
-                       f"whole state repeats only every {math.lcm(1, *periods.values()):,} "
-                       "steps (the monitor decides each query on the lcm of its robots' "
-                       "periods)")
+        if run.periods is None:
+            return
+        periods = run.periods
+        group_of = {r: g.name for g in groups for r in g.robots}
+        self.table(("robot", "group", f"period from step {run.loop_start}"),
+                   [(r, group_of.get(r, "-"), str(p)) for r, p in periods.items()],
+                   f"Product lasso of {label}: from step {run.loop_start} on each robot "
+                   "repeats its own cycle of that many steps, and the sensors stay; the "
+                   f"whole state repeats only every {math.lcm(1, *periods.values()):,} "
+                   "steps (the monitor decides each query on the lcm of its robots' "
+                   "periods)")
+
+    def _query_tables(self, label: str, rows: Sequence[met.QueryRow],
+                      safety: Sequence[Mapping[str, Any]]) -> None:
+        """Tabulate the per-query results and the safety monitor's findings."""
         header = ("query", "group", "ψ (when)", "φ (then)", "activations", "verdict",
                   "monitor response min/med/max", "plan RT min/med/max", "re-plans",
                   "PT per re-plan mean/max (ms)")
@@ -283,6 +268,9 @@ class _Builder:
                         for v in safety[:20]],
                        f"Safety monitor findings of {label}"
                        + (f" (first 20 of {len(safety)})" if len(safety) > 20 else ""))
+
+    def _sensor_tables(self, run: RunData, label: str) -> list[dict[str, Any]]:
+        """Tabulate the sensor changes and the environment's responses; return the changes."""
         resp = met.event_responses(run, responses=True)
         if resp:
             self.h(3, "Sensor events")
@@ -294,12 +282,16 @@ class _Builder:
                        f"Sensor changes of {label}: the events, and the sensors the "
                        "environment model set back to normal when the robots' response was "
                        "complete, with the plan response time (RT) to each")
-        envr = s.get("response_steps", {}) or {}
+        envr = run.summary.get("response_steps", {}) or {}
         if envr:
             self.table(("sensor", "responses completed", "steps min/med/max"),
                        [(k, str(len(v)), _mmm(met.stats(list(v)))) for k, v in envr.items()],
                        f"Environment responses of {label}: steps from a sensor change to the "
                        "completion of its response (the environment model)")
+        return resp
+
+    def _run_figures(self, run: RunData, label: str) -> list[met.Epoch]:
+        """Draw the timeline and the plan epochs, tabulate the plans; return the epochs."""
         self.h(3, "Timeline")
         self.figure(figs.timeline(run), f"{label}-timeline",
                     f"Timeline of {label} (like Fig. 3 of the paper): shaded sensor states, "
@@ -322,21 +314,7 @@ class _Builder:
                      + (" (cached)" if ep.plans[g].get("cached") else ""))
                     for k, ep in enumerate(eps) for g in ep.changed],
                    f"The plans of {label}, one line per re-planned group and epoch")
-        self.data["runs"][label] = {
-            "dir": str(run.path), "summary": met._thaw(run.summary),
-            "monitor": {"verdict": monitor.get("verdict"), "routes": monitor.get("routes"),
-                        "safety": len(safety)},
-            "queries": {q.name: {"group": q.group, "activations": q.activations,
-                                 "verdict": q.verdict,
-                                 "monitor_response": dict(q.monitor_response),
-                                 "plan_response": dict(q.plan_response),
-                                 "replans": q.replans, "planning_s": dict(q.planning_s)}
-                        for q in rows},
-            "events": resp, "epochs": [ep.step for ep in eps],
-            "groups": {g.name: {"queries": list(g.queries), "robots": list(g.robots)}
-                       for g in groups},
-            "warnings": list(run.warnings)}
-        self._events_file(run, label)
+        return list(eps)
 
     def _events_file(self, run: RunData, label: str) -> None:
         evs = []
@@ -472,71 +450,29 @@ class _Builder:
                        "Inputs of each run (spec file hash, seed, policy, planner engine)")
         self.p("Regenerate the runs from the saved event files, then every figure and table "
                "of this report:")
-        self.blocks.append(_Code("\n".join([*self.commands, command])))
+        self.blocks.append(blk.Code("\n".join([*self.commands, command])))
         self.data["versions"] = v
         self.data["commands"] = [*self.commands, command]
 
 
-# -- renderers ------------------------------------------------------------------------------
-def _markdown(blocks: Iterable[_Block], formats: Sequence[str]) -> str:
-    ext = "png" if "png" in formats else "svg" if "svg" in formats else None
-    out = []
-    for b in blocks:
-        if isinstance(b, _Heading):
-            out.append("#" * b.level + " " + b.text)
-        elif isinstance(b, _Para):
-            out.append(b.text)
-        elif isinstance(b, _Table):
-            out.append(f"*{b.caption}*\n\n" + tab.markdown_table(b.header, b.rows))
-        elif isinstance(b, _Figure):
-            out.append(f"![{b.caption}](figures/{b.stem}.{ext})\n\n*{b.caption}*" if ext
-                       else f"*{b.caption}* (figure not written: add png or svg to --formats)")
-        else:
-            out.append("```sh\n" + b.text + "\n```")
-    return "\n\n".join(out) + "\n"
-
-
-_CSS = ("body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;"
-        "line-height:1.45;color:#111}table{border-collapse:collapse;margin:.5rem 0 1.2rem;"
-        "font-size:.85rem}th,td{border-top:1px solid #999;border-bottom:1px solid #999;"
-        "padding:.25rem .5rem;text-align:left;vertical-align:top}th{background:#f2f2f2}"
-        "caption{caption-side:top;text-align:left;font-style:italic;padding:.2rem 0}"
-        "img{max-width:100%;height:auto}figure{margin:1rem 0}figcaption{font-style:italic;"
-        "font-size:.9rem}pre{background:#f6f6f6;padding:.6rem;overflow-x:auto;font-size:.8rem}"
-        "code{font-size:.9em}")
-
-
-def _inline(text: str) -> str:
-    t = html.escape(text, quote=False)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return re.sub(r"\*(.+?)\*", r"<em>\1</em>", t)
-
-
-def _html(blocks: Iterable[_Block], title: str) -> str:
-    out = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-           f"<title>{html.escape(title)}</title>", f"<style>{_CSS}</style>", "</head>",
-           "<body>"]
-    for b in blocks:
-        if isinstance(b, _Heading):
-            out.append(f"<h{b.level}>{html.escape(b.text)}</h{b.level}>")
-        elif isinstance(b, _Para):
-            out.append(f"<p>{_inline(b.text)}</p>")
-        elif isinstance(b, _Table):
-            rows = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
-                           for r in b.rows)
-            head = "".join(f"<th>{html.escape(h)}</th>" for h in b.header)
-            out.append(f"<table><caption>{html.escape(b.caption)}</caption>"
-                       f"<thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-        elif isinstance(b, _Figure):
-            data = base64.b64encode(b.png).decode("ascii")
-            out.append(f'<figure><img alt="{html.escape(b.caption)}" '
-                       f'src="data:image/png;base64,{data}">'
-                       f"<figcaption>{html.escape(b.caption)}</figcaption></figure>")
-        else:
-            out.append(f"<pre><code>{html.escape(b.text)}</code></pre>")
-    out += ["</body>", "</html>"]
-    return "\n".join(out) + "\n"
+def _run_data(run: RunData, monitor: Mapping[str, Any], rows: Sequence[met.QueryRow],
+              resp: Sequence[Mapping[str, Any]], eps: Sequence[met.Epoch],
+              groups: Sequence[met.GroupInfo]) -> dict[str, Any]:
+    """Return what ``report.json`` records of one run."""
+    return {
+        "dir": str(run.path), "summary": met._thaw(run.summary),
+        "monitor": {"verdict": monitor.get("verdict"), "routes": monitor.get("routes"),
+                    "safety": len(monitor.get("safety", []))},
+        "queries": {q.name: {"group": q.group, "activations": q.activations,
+                             "verdict": q.verdict,
+                             "monitor_response": dict(q.monitor_response),
+                             "plan_response": dict(q.plan_response),
+                             "replans": q.replans, "planning_s": dict(q.planning_s)}
+                    for q in rows},
+        "events": resp, "epochs": [ep.step for ep in eps],
+        "groups": {g.name: {"queries": list(g.queries), "robots": list(g.robots)}
+                   for g in groups},
+        "warnings": list(run.warnings)}
 
 
 def build_report(inputs: Sequence[str | Path], out: str | Path, *,
@@ -590,9 +526,9 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
                       + (f" --spec {shlex.quote(str(spec))}" if spec else ""))
     b.repro_section(runs, cmd)
     if "md" in formats:
-        b.write("report.md", _markdown(b.blocks, formats))
+        b.write("report.md", blk.markdown(b.blocks, formats))
     if "html" in formats:
-        b.write("report.html", _html(b.blocks, title))
+        b.write("report.html", blk.html_page(b.blocks, title))
     if "tex" in formats:
         b.write("report.tex", "% made by ltlreact report; needs \\usepackage{booktabs,graphicx}\n"
                 + "\n".join(b.tex))

@@ -211,6 +211,9 @@ def simulate(spec: Spec | Problem, events: Events = (), config: LoopConfig = DEF
     (:mod:`ltlreact.sim.settle`) whose joint period is longer than the
     longest of them, after one longest cycle has confirmed the prediction.
     """
+    if not isinstance(config, LoopConfig):
+        raise LtlreactError(f"config={config!r} is not a LoopConfig",
+                            hint="pass ltlreact.sim.LoopConfig(steps=..., policy=..., ...)")
     problem = _problem(spec)
     source = _event_source(problem, events, config)
     backend = _backend(problem, config, plan_fn, cache, planner_cache)
