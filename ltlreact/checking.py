@@ -1,7 +1,8 @@
 """The full check of a spec: :mod:`ltlreact.spec`'s checks, the planner's, and the groups.
 
-This module sits above the planner: it imports :mod:`ltlreact.spec`,
-:mod:`ltlreact.workspace`, :mod:`ltlreact.grouping` and :mod:`ltlreact.planner`.
+This module sits above the planner and the problem layer: it imports
+:mod:`ltlreact.spec`, :mod:`ltlreact.grouping`, :mod:`ltlreact.problem` and
+:mod:`ltlreact.planner`.
 On top of the spec-level checks it runs the product-emptiness check: each
 query's ``F G phi`` (what the manager plans for while psi holds, Sec. III-A2)
 must have a lasso of the robots of ``Sigma_i``. :func:`check_file` is what
@@ -20,13 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from ltlreact.errors import Location, LtlreactError, SpecError
-from ltlreact.grouping import create_groups, sigma
+from ltlreact.grouping import sigma
 from ltlreact.logic import spot_adapter as sa
 from ltlreact.planner import PlannerCache, feasible
+from ltlreact.problem import Problem, group_defs, problem_from_spec
 from ltlreact.spec import Limits, Spec, Validation, error_json, validate_file, validate_text
 from ltlreact.spec.collector import short
-from ltlreact.ts import RobotTS
-from ltlreact.workspace import transition_systems
 
 __all__ = ["CheckResult", "check_file", "check_text", "product_check"]
 
@@ -66,8 +66,9 @@ def check_file(path: str | Path, *, limits: Limits | None = None,
     spec, errors, notes = _finish(validate_file(path, limits=limits), product)
     if spec is None:
         return CheckResult(file=file, valid=False, errors=tuple(errors), notes=tuple(notes))
-    groups = create_groups(spec)
-    return CheckResult(file=file, valid=True, groups=tuple(g.queries for g in groups),
+    groups = group_defs(spec)
+    return CheckResult(file=file, valid=True,
+                       groups=tuple(tuple(q.name for q in g.queries) for g in groups),
                        group_robots=tuple(g.robots for g in groups), notes=tuple(notes),
                        spec=spec)
 
@@ -118,8 +119,10 @@ def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | Non
     """Check that each query's phi has an infinite run on the robots that can serve it.
 
     Calls :func:`ltlreact.planner.feasible` on ``F G phi`` for the robots of
-    ``Sigma_i``; a phi with ``near_sensor`` propositions is checked with the
-    sensor at each of its environment entry cells (or its spec location).
+    ``Sigma_i``, their systems from the problem layer
+    (:meth:`ltlreact.problem.Problem.robot_at`); a phi with ``near_sensor``
+    propositions is checked with the sensor at each of its environment entry
+    cells (or its spec location).
     Return an error for every infeasible query, placed at
     ``phi_locations[name]``, and notes about checks not concluded.
     """
@@ -128,18 +131,15 @@ def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | Non
     errors: list[SpecError] = []
     notes: list[str] = []
     sig = sigma(spec)
-    systems: dict[tuple[tuple[str, Any], ...], dict[str, RobotTS]] = {}
+    problem: Problem = problem_from_spec(spec)
     for q in spec.queries:
         robots_of = [r for r in spec.robots if r in sig[q.name]]
         if not robots_of:
             continue  # phi names no proposition: satisfiable as LTL means trivially served
         for locs in _candidate_locations(spec, q.phi):
-            key = tuple(sorted(locs.items()))
-            if key not in systems:
-                systems[key] = transition_systems(spec, locs)
-            ts = systems[key]
+            robots = [problem.robot_at(r, problem.robots[r].start, locs) for r in robots_of]
             try:
-                ok = feasible([ts[r] for r in robots_of], f"F G ({q.phi})", cache=cache)
+                ok = feasible(robots, f"F G ({q.phi})", cache=cache)
             except LtlreactError as exc:
                 notes.append(f"{q.name}: product check not concluded: {exc.message}")
                 break
