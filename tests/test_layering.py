@@ -181,3 +181,19 @@ def test_from_package_import_submodule_and_relative_and_importlib_are_seen(
         assert where in got, (where, got)
     assert LAYERS.level == {"errors": 0, "spec": 1, "planner": 2, "cli": 3}
     assert LAYERS.outside["cli"] == {"proofs"}
+
+
+def test_every_package_says_what_it_holds_and_may_import() -> None:
+    missing = []
+    for init in sorted((ROOT / "ltlreact").rglob("__init__.py")):
+        doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+        if len(doc.splitlines()) < 3 or "import" not in doc.lower():
+            missing.append(str(init.relative_to(ROOT)))
+    assert missing == []
+
+
+def test_spot_is_imported_by_the_one_adapter_only() -> None:
+    users = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "ltlreact").rglob("*.py")
+                   if any(t == "spot" or t.startswith("spot.")
+                          for _, t in imports_of(p, _module_name(p, ROOT), ROOT)))
+    assert users == ["ltlreact/logic/spot_adapter.py"]

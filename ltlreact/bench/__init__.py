@@ -6,6 +6,10 @@ directory (``table3``, ``grouping``, ``baseline``); this package runs them
 (:func:`run_limited`), loads the Table III scenarios (:func:`load_row`) and
 computes the statistics they report (:func:`mean_sd`), and loads the
 planner's compiled kernels outside the clock (:func:`load_kernels`).
+
+May import: ``ltlreact.errors``, ``ltlreact.fileio``, ``ltlreact.children``,
+``ltlreact.spec``, ``ltlreact.scenarios`` and ``ltlreact.planner``; the CLI
+sits above it.
 """
 
 from __future__ import annotations

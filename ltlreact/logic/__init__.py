@@ -1,4 +1,16 @@
-"""Logic: the Spot adapter and the Büchi automata it produces."""
+"""Logic: the one adapter around Spot, and the automata and conditions it hands out.
+
+- :mod:`ltlreact.logic.spot_adapter`: parsing, canonical printing,
+  fragment matching and (time- and memory-limited) translation; the only
+  module of ltlreact that imports ``spot``;
+- :mod:`ltlreact.logic.buchi`: :class:`Buchi`, a transition-based Büchi
+  automaton as plain data (DNF guards);
+- :mod:`ltlreact.logic.boolexpr`: compiled Boolean conditions on sensors
+  (the queries' ``psi``).
+
+May import: ``ltlreact.errors`` and ``ltlreact.children`` (limited
+translation runs in a child process); everything else sits above it.
+"""
 
 from ltlreact.logic.buchi import Buchi, BuchiEdge, guard_holds
 
