@@ -1,6 +1,6 @@
 """Closed-loop fuzzing throughput: examples per minute on the surveillance example.
 
-Target (issue 6): at least 100 examples of up to 500 steps in 60 s with
+Target: at least 100 examples of up to 500 steps in 60 s with
 ``--jobs 2``. Runs ``ltlreact fuzz examples/surveillance/spec.yaml --examples N
 --jobs 2 --steps 500 --keep-going`` (the whole budget, no shrinking: under
 ``preempt`` with periodic schedules the surveillance loop has counterexamples,

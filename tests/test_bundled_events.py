@@ -1,4 +1,4 @@
-"""The surveillance example's event files, run by the installed ``ltlreact`` (issue 13).
+"""The surveillance example's event files, run by the installed ``ltlreact``.
 
 ``examples/surveillance/events.yaml`` (what ``ltlreact run`` simulates) honours
 the spec's environment model: the run logs no assumption break under either

@@ -1,4 +1,4 @@
-"""The benchmark harness behind ``ltlreact bench`` (issue 9).
+"""The benchmark harness behind ``ltlreact bench``.
 
 A benchmark is a Python file in the benchmarks directory (``benchmarks/``
 of the repository) that defines

@@ -1,4 +1,4 @@
-"""Acceptance suite: the installed ``ltlreact`` run as a user runs it (issue 13).
+"""Acceptance suite: the installed ``ltlreact`` run as a user runs it.
 
 The helpers (the executable finder, ``cli``, ``monitors_cli``, ``bash``, the
 example cases and the :class:`~accept_lib.Runner`) live in ``accept_lib.py``,
