@@ -41,7 +41,8 @@ def load_event_file(path: str | Path, spec: Spec, *, limits: Limits | None = Non
     p = Path(path)
     try:
         text, _ = read_file(p, lim)
-        data, locs = load_located(text, file=str(p), max_nodes=lim.max_yaml_nodes)
+        data, locs = load_located(text, file=str(p), max_nodes=lim.max_yaml_nodes,
+                                  max_depth=lim.max_depth, max_int_chars=lim.max_int_chars)
     except SpecError as exc:
         raise SpecErrors([exc]) from None
     ctx = Collector(file=str(p), locs=locs)

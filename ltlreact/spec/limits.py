@@ -1,4 +1,8 @@
-"""The bounds that keep reading and checking a spec finite and small.
+"""The bounds that keep reading and checking a spec finite and small (docs/spec-format.md).
+
+Each bound is checked by the reader before any step whose cost grows faster
+than the text (recursion, Spot, an integer conversion, the file system), and
+going past it is a located :class:`~ltlreact.errors.SpecError`.
 
 >>> Limits().max_bytes, Limits(max_robots=4).max_robots
 (1048576, 4)
@@ -17,6 +21,13 @@ class Limits:
 
     max_bytes: int = 1 << 20
     max_yaml_nodes: int = 200_000
+    #: collections in collections (YAML), and operators in operators (a formula)
+    max_depth: int = 200
+    #: characters of one integer in YAML (Python refuses decimals of over 4,300 digits)
+    max_int_chars: int = 100
+    #: characters of the ``events`` path, and bytes of each of its components
+    max_path_chars: int = 1024
+    max_name_bytes: int = 255
     max_cells: int = 250_000
     max_graph_edges: int = 1_000_000
     max_robots: int = 64

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ltlreact.errors import Location, SpecError, SpecErrors
-from ltlreact.spec.collector import Collector
+from ltlreact.spec.collector import Collector, short
 from ltlreact.spec.events import load_events
 from ltlreact.spec.limits import Limits
 from ltlreact.spec.model import Spec, SpecFile
@@ -79,7 +79,8 @@ def validate_text(text: str, *, file: str | None = None, base_dir: Path | None =
                 "split it, or describe large obstacle areas with a map")
         return Validation(tuple(ctx.errors))
     try:
-        data, locs = load_located(text, file=file, max_nodes=lim.max_yaml_nodes)
+        data, locs = load_located(text, file=file, max_nodes=lim.max_yaml_nodes,
+                                  max_depth=lim.max_depth, max_int_chars=lim.max_int_chars)
     except SpecError as exc:
         return Validation((exc,))
     ctx.locs = locs
@@ -101,10 +102,7 @@ def validate_text(text: str, *, file: str | None = None, base_dir: Path | None =
     if f.events is not None:
         root = base_dir if base_dir is not None else (
             Path(file).parent if file else Path.cwd())
-        events_path = (root / f.events)
-        if not events_path.is_file():
-            ctx.err(("events",), f"event file {f.events!r} not found (looked for {events_path})",
-                    "give a path relative to the spec file")
+        events_path = _events_file(ctx, root, f.events, lim)
     if ctx.errors:
         return Validation(tuple(ctx.errors))
     spec = Spec(name=f.name, workspace=f.workspace, robots=robots,
@@ -116,6 +114,31 @@ def validate_text(text: str, *, file: str | None = None, base_dir: Path | None =
         return Validation(tuple(ctx.errors))
     return Validation(tuple(ctx.errors), spec,
                       {q.name: ctx.locs.location(path) for q, path in queries})
+
+
+def _events_file(ctx: Collector, root: Path, events: str, lim: Limits) -> Path | None:
+    """Return the path of the ``events`` file; record an error if it cannot be one."""
+    parts = events.replace("\\", "/").split("/")
+    longest = max((len(x.encode("utf-8", "surrogatepass")) for x in parts), default=0)
+    if len(events) > lim.max_path_chars or longest > lim.max_name_bytes:
+        ctx.err(("events",), f"the events path has {len(events)} characters"
+                + (f" and a name of {longest} bytes" if longest > lim.max_name_bytes else "")
+                + f", over the limit of {lim.max_path_chars} characters and "
+                f"{lim.max_name_bytes} bytes per name", "give a short path relative to "
+                "the spec file")
+        return None
+    path = root / events
+    try:
+        found = "\0" not in events and path.is_file()
+    except (OSError, ValueError) as exc:
+        why = getattr(exc, "strerror", None) or str(exc)
+        ctx.err(("events",), f"event file {short(events)} cannot be looked up: {why}",
+                "give a path relative to the spec file")
+        return None
+    if not found:
+        ctx.err(("events",), f"event file {short(events)} not found (looked for {path})",
+                "give a path relative to the spec file")
+    return path
 
 
 def _events_ok(ctx: Collector, spec: Spec, events_path: Path, lim: Limits) -> bool:

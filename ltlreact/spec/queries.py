@@ -5,7 +5,9 @@ whole ``formula`` (recognised up to Spot's normalisation), or as a top-level
 conjunct of ``phi``. ``psi`` must be Boolean over sensors, ``phi`` over
 propositions, and ``FG phi`` (what the planner must achieve while ``psi``
 holds) satisfiable as LTL, decided under the time limit of
-:class:`~ltlreact.spec.limits.Limits`.
+:class:`~ltlreact.spec.limits.Limits`. Every formula text is measured
+(:mod:`~ltlreact.spec.bounds`: length, nesting, bounded operators) before
+Spot reads it.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 
 from ltlreact.errors import FormulaSyntaxError, NotInFragment, TranslationLimit
 from ltlreact.logic import spot_adapter as sa
+from ltlreact.spec.bounds import problem as formula_problem
 from ltlreact.spec.collector import Collector, did_you_mean
 from ltlreact.spec.limits import Limits
 from ltlreact.spec.model import Query, SpecFile
@@ -73,6 +76,10 @@ def _raw_queries(ctx: Collector, f: SpecFile, lim: Limits) -> list[_RawQuery]:
     if len(text) > lim.max_formula_chars * max(1, lim.max_queries):
         ctx.err(("phi",), "phi is too long", "split it into queries")
         return []
+    bad = formula_problem(text, lim.max_depth)
+    if bad is not None:
+        ctx.err(("phi",), *bad, cls=FormulaSyntaxError)
+        return []
     parts = split_conjunction(text)
     try:
         whole = sa.parse(text)
@@ -95,6 +102,10 @@ def _parse_at(ctx: Collector, path: KeyPath, text: str, lim: Limits) -> str | No
     if len(text) > lim.max_formula_chars:
         ctx.err(path, f"the formula has {len(text)} characters, over the limit of "
                 f"{lim.max_formula_chars}", "split the query into smaller ones")
+        return None
+    bad = formula_problem(text, lim.max_depth)
+    if bad is not None:
+        ctx.err(path, *bad, cls=FormulaSyntaxError)
         return None
     try:
         return sa.parse(text)
