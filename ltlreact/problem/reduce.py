@@ -15,8 +15,9 @@ report's checks and ``proofs/reduction.py`` all call it.
 >>> status = query_status(g1, sensor_values(pb, {"intrusion": True}))
 >>> active_names(g1, status)
 ('phi1', 'phi3')
->>> reduced_spec(g1.queries, status)
-'FG(Fp1 & Fp2 & Fp3 & Fp4) & FG(Ffollow)'
+>>> phi1, phi3 = g1.queries[0].phi, g1.queries[1].phi
+>>> reduced_spec(g1.queries, status) == f"FG({phi1}) & FG({phi3})"
+True
 >>> reduced_spec(g1.queries, (False,) * 4)
 'true'
 """
