@@ -13,8 +13,6 @@ import subprocess
 import sys
 from typing import Any
 
-import pytest
-
 from ltlreact.logic import spot_adapter
 from ltlreact.planner import PlannerCache, plan
 from ltlreact.ts import RobotTS
@@ -70,7 +68,6 @@ def test_same_lasso_after_other_calls_and_with_spot_state() -> None:
         del kept
 
 
-@pytest.mark.slow
 def test_same_lasso_in_a_fresh_process() -> None:
     code = ("import json, tests.test_planner_reproducible as t; "
             "print(json.dumps(t.answers()))")
