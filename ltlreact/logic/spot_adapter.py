@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from ltlreact import children
@@ -34,6 +35,8 @@ __all__ = [
     "are_equivalent",
     "match_fragment",
     "translate",
+    "ParityAutomaton",
+    "translate_parity",
     "word_satisfies",
     "formula_size",
     "evaluate_boolean",
@@ -349,7 +352,8 @@ def _subset_degeneralize(out: list[list[tuple[int, Guard, frozenset[int]]]], ini
     return edges, 0
 
 
-def _child(conn: Any, text: str, max_states: int, memory_bytes: int) -> None:  # pragma: no cover
+def _child(conn: Any, text: str, max_states: int, memory_bytes: int,
+           make: Callable[[str, int], Any]) -> None:  # pragma: no cover
     import resource
 
     try:
@@ -357,7 +361,7 @@ def _child(conn: Any, text: str, max_states: int, memory_bytes: int) -> None:  #
     except (ValueError, OSError):
         pass
     try:
-        conn.send(("ok", _translate_now(text, max_states)))
+        conn.send(("ok", make(text, max_states)))
     except MemoryError:
         conn.send(("memory", None))
     except TranslationLimit as exc:
@@ -382,13 +386,19 @@ def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_
     (1, ['a'])
     """
     require_spot()
-    norm = parse(text)
+    got: Buchi = _limited(_translate_now, parse(text), timeout, max_states, memory_mb)
+    return got
+
+
+def _limited(make: Callable[[str, int], Any], norm: str, timeout: float | None,
+             max_states: int, memory_mb: int) -> Any:
+    """Return ``make(norm, max_states)``, in a child process stopped at the limits if large."""
     if timeout is None or formula_size(norm) <= SUBPROCESS_SIZE:
-        return _translate_now(norm, max_states)
+        return make(norm, max_states)
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
     # not a daemon (ltlreact.children): a planner worker may translate, and so may its child
-    proc = children.start(ctx, _child, (child, norm, max_states, memory_mb << 20),
+    proc = children.start(ctx, _child, (child, norm, max_states, memory_mb << 20, make),
                           name="ltlreact-translate")
     child.close()
     try:
@@ -406,12 +416,75 @@ def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_
         proc.join()
         parent.close()
     if status == "ok":
-        return payload  # type: ignore[no-any-return]
+        return payload
     if status == "memory":
         raise TranslationLimit(f"Spot's translation of {norm!r} ran past {memory_mb} MiB")
     if status == "limit":
         raise TranslationLimit(str(payload))
     raise RuntimeError(f"Spot's translation of {norm!r} failed: {payload}")
+
+
+@dataclass(frozen=True)
+class ParityAutomaton:
+    """A complete-or-partial *deterministic* parity automaton as plain data (max even).
+
+    ``edges[q]`` lists ``(dst, guard, color)``: every edge has exactly one
+    color, and a run is accepting iff the largest color it sees infinitely
+    often is even. At most one edge of a state is enabled by any letter.
+    """
+
+    formula: str
+    aps: frozenset[str]
+    init: int
+    edges: tuple[tuple[tuple[int, Guard, int], ...], ...]
+
+    @property
+    def num_states(self) -> int:
+        """Return the number of states."""
+        return len(self.edges)
+
+
+def _parity_now(text: str, max_states: int) -> ParityAutomaton:
+    f = _parse(text)
+    aut = spot.translate(f, "parity max even", "deterministic", "colored", "high")
+    if not aut.is_deterministic():  # pragma: no cover - Spot's contract for "deterministic"
+        raise TranslationLimit(f"Spot returned a nondeterministic parity automaton of {text!r}")
+    if aut.num_states() > max_states:
+        raise TranslationLimit(
+            f"the deterministic parity automaton of {text!r} has {aut.num_states()} states, "
+            f"over the limit of {max_states}")
+    d = aut.get_dict()
+    varname = {d.varnum(ap): str(ap.ap_name()) for ap in aut.ap()}
+    state_acc = bool(aut.prop_state_acc().is_true())
+    out: list[list[tuple[int, Guard, int]]] = [[] for _ in range(aut.num_states())]
+    for e in aut.edges():
+        if e.cond == buddy.bddfalse:
+            continue
+        marks = list((aut.state_acc_sets(e.src) if state_acc else e.acc).sets())
+        color = max(marks) if marks else -1   # "colored" gives one; none would be the least
+        out[e.src].append((int(e.dst), _cubes(e.cond, varname), int(color)))
+    aps = frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
+    return ParityAutomaton(formula=str(f.to_str()), aps=aps,
+                           init=int(aut.get_init_state_number()),
+                           edges=tuple(tuple(es) for es in out))
+
+
+def translate_parity(text: str, *, timeout: float | None = 60.0, max_states: int = 10_000,
+                     memory_mb: int = 4096) -> ParityAutomaton:
+    """Return a deterministic parity automaton of ``text`` (Spot: parity max even, colored).
+
+    Limited like :func:`translate` (:class:`TranslationLimit` past ``timeout``,
+    ``memory_mb`` or ``max_states``). The planner uses it to prove that one
+    round of a cycle stands for its repetition (docs/planning.md, "Which
+    automaton").
+
+    >>> a = translate_parity("FG a")
+    >>> a.num_states, sorted({c for es in a.edges for _, _, c in es})
+    (1, [0, 1])
+    """
+    require_spot()
+    got: ParityAutomaton = _limited(_parity_now, parse(text), timeout, max_states, memory_mb)
+    return got
 
 
 def _letter(true_aps: Iterable[str], universe: Sequence[str]) -> str:

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections import OrderedDict
-from collections.abc import Callable, Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, TypeVar
 
@@ -97,7 +97,7 @@ class PlannerCache:
         self._lru: dict[str, _Lru] = {
             "translate": _Lru(max_formulas), "distances": _Lru(max_tables),
             "canonical": _Lru(4 * max_formulas), "formula": _Lru(4 * max_formulas),
-            "graphs": _Lru(max_graphs)}
+            "graphs": _Lru(max_graphs), "derived": _Lru(max_formulas)}
         # id(moves) -> (moves, its key): the key is built once per mapping object
         self._keys: OrderedDict[int, tuple[Mapping[Node, Any], MovesKey]] = OrderedDict()
         self._interned: dict[MovesKey, MovesKey] = {}
@@ -130,6 +130,29 @@ class PlannerCache:
             return dataclasses.replace(got, formula=text)
 
         return self._lru["translate"].get((text, timeout), make)
+
+    def translate_parity(self, formula: str, *,
+                         timeout: float | None = 60.0) -> spot_adapter.ParityAutomaton:
+        """Return Spot's deterministic parity automaton of ``formula`` (via the adapter), cached."""
+        text = self.canonical(formula)
+        return self._lru["translate"].get(
+            ("parity", text, timeout), lambda: spot_adapter.translate_parity(text, timeout=timeout))
+
+    def automata(self, robots: Sequence[RobotTS], buchi: Buchi, *,
+                 timeout: float | None = 60.0, routes: Sequence[str] | None = None) -> Any:
+        """Return :func:`ltlreact.planner.rounds.automata_for` of ``buchi`` on ``robots``, cached.
+
+        Keyed by the automaton, the joint letters the robots can carry and ``routes``.
+        """
+        from ltlreact.planner import rounds
+
+        letters = rounds.joint_letters(rounds.robot_letters(robots, buchi.aps))
+        chosen = rounds.ROUTES if routes is None else tuple(routes)
+        if rounds.ASSUME_ONE_ROUND:
+            return rounds.automata_for(robots, buchi, self, timeout=timeout, routes=chosen)
+        return self._lru["derived"].get(
+            (buchi, letters, chosen, timeout),
+            lambda: rounds.automata_for(robots, buchi, self, timeout=timeout, routes=chosen))
 
     def _formula(self, kind: str, formula: str, make: Callable[[str], T]) -> T:
         text = self.canonical(formula)

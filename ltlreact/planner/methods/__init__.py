@@ -101,23 +101,30 @@ def lasso_costs(robots: Sequence[RobotTS], prefixes: Sequence[Sequence[Node]],
 
 def paths_plan(problem: Problem, prefix: Sequence[Sequence[Node]],
                suffix: Sequence[Sequence[Node]], *, proven_prefix: bool,
-               stats: dict[str, Any], unproven_note: str, t0: float) -> Plan:
-    """Return the plan of per-robot paths whose suffix cost is proven optimal.
+               stats: dict[str, Any], unproven_note: str, t0: float,
+               suffix_lower_bound: float | None = None) -> Plan:
+    """Return the plan of per-robot paths (suffix-then-prefix objective).
 
-    Costs are recomputed from the robots' moves. A prefix of cost 0 meets
-    its only proven lower bound (0), so it is optimal too.
+    Costs are recomputed from the robots' moves. The suffix cost is proven
+    optimal unless ``suffix_lower_bound`` (a proven bound) is below it: then
+    the plan is not optimal and ``gap`` is the difference. A prefix of cost 0
+    meets its only proven lower bound (0), so it is optimal too.
     """
     robots, objective = problem.robots, problem.objective
     cost_pre, cost_suf = lasso_costs(robots, prefix, suffix)
-    stats = dict(stats, prefix_optimal=int(proven_prefix), lower_bound=float(cost_suf),
-                 search_s=time.monotonic() - t0)
-    optimal = proven_prefix or cost_pre == 0
+    lower = float(cost_suf) if suffix_lower_bound is None else min(float(cost_suf),
+                                                                   suffix_lower_bound)
+    stats = dict(stats, prefix_optimal=int(proven_prefix), lower_bound=lower,
+                 suffix_lower_bound=lower, search_s=time.monotonic() - t0)
+    optimal = (proven_prefix or cost_pre == 0) and lower >= cost_suf
+    stats["prefix_lower_bound"] = float(cost_pre) if optimal or proven_prefix else 0.0
     if not optimal:
-        stats["prefix_lower_bound"] = 0
-        stats["note"] = unproven_note
+        stats["note"] = unproven_note if lower >= cost_suf else (
+            f"suffix cost not proven optimal: proven lower bound {lower:g} "
+            f"(product cycle / {stats.get('rounds_bound', '?')} rounds); prefix lower bound 0")
     return Plan.build(robots=[r.name for r in robots],
                       prefix={r.name: p for r, p in zip(robots, prefix, strict=True)},
                       suffix={r.name: s for r, s in zip(robots, suffix, strict=True)},
                       cost_prefix=cost_pre, cost_suffix=cost_suf, objective=objective.kind,
-                      engine=ENGINE, optimal=optimal, gap=0.0,
+                      engine=ENGINE, optimal=optimal, gap=float(cost_suf) - lower,
                       time_s=time.monotonic() - t0, stats=stats, beta=objective.beta)

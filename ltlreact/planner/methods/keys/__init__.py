@@ -52,11 +52,18 @@ and the product method's :class:`~ltlreact.planner.methods.product.Product`.
 
 from __future__ import annotations
 
+import math
 import time
 
-from ltlreact.planner.methods import Problem, paths_plan
+from ltlreact.errors import NoPlan
+from ltlreact.planner.methods import Problem, lasso_costs, paths_plan
+from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
 from ltlreact.planner.model import Plan
+from ltlreact.planner.rounds import primitive_period
+
+#: Test switch (mutation tests): cut the suffix walk ``C^k`` to its primitive root ``C``.
+REDUCE_ROUNDS = True
 
 __all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]
 
@@ -71,18 +78,43 @@ class KeysMethod:
         return problem.objective.kind == "suffix-then-prefix" and problem.buchi is not None
 
     def solve(self, problem: Problem) -> Plan:
-        """Return the ``keys`` plan (suffix proven; prefix proven only when 0)."""
+        """Return the ``keys`` plan (suffix proven when one round is; prefix proven only when 0).
+
+        The automata searched are :func:`~ltlreact.planner.rounds.automata_for`'s;
+        without a one-round proof the suffix is a primitive root of the best
+        cycle and its lower bound the abstract cycle cost over the round bound.
+        """
         t0 = time.monotonic()
         buchi = problem.buchi
         if buchi is None:
             raise ValueError("the keys method needs the automaton")
-        sol = solve_keys(problem.robots, buchi, max_states=problem.limits.max_states,
-                         deadline=problem.deadline,
-                         prefix_independent=problem.cache.prefix_independent(buchi.formula))
+        choice = problem.cache.automata(problem.robots, buchi,
+                                        timeout=problem.limits.translate_timeout_s)
+        best: tuple[tuple[int, int], KeySolution] | None = None
+        for aut in choice.automata:
+            try:
+                sol = solve_keys(problem.robots, aut, max_states=problem.limits.max_states,
+                                 deadline=problem.deadline,
+                                 prefix_independent=choice.prefix_independent)
+            except NoPlan:
+                continue
+            pre_c, suf_c = lasso_costs(problem.robots, sol.prefix, sol.suffix)
+            if best is None or (suf_c, pre_c) < best[0]:
+                best = ((suf_c, pre_c), sol)
+        if best is None:
+            raise NoPlan("no accepting lasso exists: "
+                         + explain_no_plan(problem.robots, buchi))
+        (cycle_cost, _), sol = best
+        suffix = sol.suffix
+        if REDUCE_ROUNDS:   # the walk is C^k: C^omega is the same word
+            period = primitive_period(list(zip(*suffix, strict=True)))
+            suffix = tuple(s[:period] for s in suffix)
+        lower = None if choice.one_round else float(math.ceil(cycle_cost / choice.rounds))
         stats = {"method": self.name, "abstract_states": sol.abstract_states,
-                 "abstract_edges": sol.abstract_edges}
-        return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
-                          stats=stats, t0=t0,
+                 "abstract_edges": sol.abstract_edges, "automaton": choice.route,
+                 "rounds_bound": choice.rounds}
+        return paths_plan(problem, sol.prefix, suffix, proven_prefix=sol.prefix_optimal,
+                          stats=stats, t0=t0, suffix_lower_bound=lower,
                           unproven_note="suffix cost proven optimal; the prefix is the best "
                                         "entry found, proven lower bound 0")
 

@@ -26,16 +26,17 @@ The search stops at ``Limits.time_limit_s`` with
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Container, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from ltlreact.errors import LtlreactError, NoPlan, PlannerLimit
 from ltlreact.logic.buchi import Buchi
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.graphs import SearchTimeout, chain, check_time, components, dijkstra
-from ltlreact.planner.methods.product.product import Product, State, explain_no_plan
+from ltlreact.planner.methods.product.product import Joint, Product, State, explain_no_plan
 from ltlreact.planner.model import (
     DEFAULT_LIMITS,
     DEFAULT_OBJECTIVE,
@@ -44,6 +45,7 @@ from ltlreact.planner.model import (
     Plan,
     PlanStats,
 )
+from ltlreact.planner.rounds import ROUTES, Automata, primitive_period
 from ltlreact.ts import RobotTS
 
 __all__ = ["ProductGraph", "explore", "nonempty", "solve"]
@@ -204,38 +206,156 @@ def nonempty(product: Product, *, limits: Limits = DEFAULT_LIMITS,
     return False
 
 
+class JointDistances:
+    """Cheapest joint paths from the start: Dijkstra over the joint system, settled lazily.
+
+    The joint system has no automaton, so every prefix is counted, not only
+    those the automaton reads (for prefix-independent formulas any prefix
+    into a valid cycle is a valid prefix).
+    """
+
+    def __init__(self, product: Product, max_states: int, deadline: float | None) -> None:
+        self.product, self.max_states, self.deadline = product, max_states, deadline
+        self.dist: dict[Joint, int] = {product.start: 0}
+        self.parent: dict[Joint, Joint | None] = {product.start: None}
+        self.order: list[Joint] = []          # settled, by distance
+        self._done: set[Joint] = set()
+        self._tie = itertools.count(1)
+        self._heap: list[tuple[int, int, Joint]] = [(0, 0, product.start)]
+
+    def _settle_next(self) -> Joint | None:
+        while self._heap:
+            d, _, u = heapq.heappop(self._heap)
+            if u in self._done or d > self.dist[u]:
+                continue
+            self._done.add(u)
+            self.order.append(u)
+            if len(self.order) & 1023 == 0:
+                check_time(self.deadline)
+            for v, c, _ in self.product.joint_successors(u):
+                nd = d + c
+                if nd < self.dist.get(v, nd + 1):
+                    if v not in self.dist and len(self.dist) >= self.max_states:
+                        raise PlannerLimit(f"the joint system has more than {self.max_states} "
+                                           "states", hint="raise --max-states")
+                    self.dist[v] = nd
+                    self.parent[v] = u
+                    heapq.heappush(self._heap, (nd, next(self._tie), v))
+            return u
+        return None
+
+    def nearest(self, targets: Container[Joint]) -> Joint | None:
+        """Return the target nearest to the start (None if none is reachable)."""
+        for u in self.order:
+            if u in targets:
+                return u
+        while True:
+            u = self._settle_next()
+            if u is None or u in targets:
+                return u
+
+    def full(self) -> dict[Joint, int]:
+        """Return the distance of every reachable joint state."""
+        while self._settle_next() is not None:
+            pass
+        return self.dist
+
+    def path(self, target: Joint) -> list[Joint]:
+        """Return the joint states start .. ``target`` (``target`` settled)."""
+        out = [target]
+        while (p := self.parent[out[-1]]) is not None:
+            out.append(p)
+        return out[::-1]
+
+
+def _accepting_joints(g: ProductGraph, comp: list[int],
+                      acc_in: dict[int, list[tuple[int, int]]]) -> set[Joint]:
+    """Return the joint states of the product states in SCCs that hold an accepting edge."""
+    good = {comp[b] for b in acc_in}
+    return {g.states[v][0] for v in range(len(g.states)) if comp[v] in good}
+
+
+@dataclass
+class _Found:
+    """One automaton's searched product."""
+
+    product: Product
+    g: ProductGraph
+    comp: list[int]
+    acc_in: dict[int, list[tuple[int, int]]]
+    search: _CycleSearch
+
+
 def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEFAULT_OBJECTIVE,
           limits: Limits = DEFAULT_LIMITS, cache: PlannerCache | None = None,
-          deadline: float | None = None) -> Plan:
-    """Return an optimal lasso of ``robots`` for ``buchi`` (all robots in the product).
+          deadline: float | None = None, routes: Sequence[str] = ROUTES) -> Plan:
+    """Return a lasso of ``robots`` for ``buchi.formula``, optimal over lassos when proven.
 
-    Raise :class:`NoPlan` when the product has no accepting lasso and
+    The automata searched are :func:`~ltlreact.planner.rounds.automata_for`'s
+    (``routes`` restricts them, for tests); docs/planning.md, "Objective",
+    says what is minimised and when ``optimal`` is claimed. Raise
+    :class:`NoPlan` when the product has no accepting lasso and
     :class:`PlannerLimit` when a bound stops the search (its ``best`` is the
-    best plan found, with its gap, or None). ``cache`` is not used: the
-    product is built for this call.
+    best plan found, with its gap, or None).
     """
     t0 = time.monotonic()
     if deadline is None and limits.time_limit_s is not None:
         deadline = t0 + limits.time_limit_s
-    product = Product(robots, buchi)
+    cache = PlannerCache() if cache is None else cache
+    choice: Automata = cache.automata(robots, buchi, timeout=limits.translate_timeout_s,
+                                      routes=routes)
+    lexi = objective.kind != "weighted"
+    joint: JointDistances | None = None
+    found: list[_Found] = []
     try:
-        g = explore(product, limits=limits, deadline=deadline)
+        for aut in choice.automata:
+            product = Product(robots, aut)
+            if joint is None:
+                joint = JointDistances(product, limits.max_states, deadline)
+            try:
+                g = explore(product, limits=limits, deadline=deadline)
+            except SearchTimeout:
+                raise PlannerLimit("the product exploration ran past the time limit; no plan yet",
+                                   hint="raise --time-limit, or use the fast engine") from None
+            comp = components(g.succ)
+            acc_in = _accepting_in(g, comp)
+            if not acc_in:
+                continue
+            search = _CycleSearch(g, comp, acc_in, objective, deadline,
+                                  *_prefix_keys(g, joint, lexi, choice.prefix_independent))
+            try:
+                search.run()
+            except SearchTimeout:
+                raise _limit_with_best(product, g, search, objective, t0, choice,
+                                       len(choice.automata)) from None
+            found.append(_Found(product, g, comp, acc_in, search))
     except SearchTimeout:
-        raise PlannerLimit("the product exploration ran past the time limit; no plan yet",
+        raise PlannerLimit("the joint shortest paths ran past the time limit; no plan yet",
                            hint="raise --time-limit, or use the fast engine") from None
-    comp = components(g.succ)
-    acc_in = _accepting_in(g, comp)
-    if not acc_in:
+    if not found or joint is None:
         raise NoPlan("no accepting lasso exists: " + explain_no_plan(robots, buchi))
-    search = _CycleSearch(g, comp, acc_in, objective, deadline)
     try:
-        search.run()
+        return _finish(found, choice, objective, joint, t0)
     except SearchTimeout:
-        raise _limit_with_best(product, g, search, objective, t0) from None
-    if search.best is None or search.best_paths is None:  # unreachable: acc_in is not empty
-        raise LtlreactError("internal error: an accepting edge yielded no cycle")
-    return _make_plan(product, g, search.best, search.best_paths, objective, optimal=True,
-                      gap=0.0, t0=t0, runs=search.runs, lower=search.best[0][0])
+        raise PlannerLimit("the joint shortest paths ran past the time limit",
+                           hint="raise --time-limit, or use the fast engine") from None
+
+
+def _prefix_keys(g: ProductGraph, joint: JointDistances, lexi: bool, pi: bool,
+                 ) -> tuple[Callable[[int], float], Callable[[int], float] | None, bool]:
+    """Return the prefix cost the search ranks by, the one its lower bound uses, and ``collect``.
+
+    Suffix-then-prefix: prefix-independent formulas rank cycles alone and
+    collect the joint states of the cheapest ones (the prefix is then the
+    cheapest joint path to any of them); others rank by the product prefix.
+    Weighted: by the joint distance (prefix-independent) or the product
+    prefix, the lower bound by the joint distance.
+    """
+    if lexi:
+        return ((lambda v: 0.0) if pi and JOINT_PREFIX else g.d0.__getitem__), None, True
+    dj = joint.full()
+    by_joint: Callable[[int], float] = lambda v: float(dj[g.states[v][0]])  # noqa: E731
+    return (by_joint if pi else g.d0.__getitem__), by_joint, False
 
 
 _Best = tuple[tuple[float, float], int, int, int]  # key, cost_suffix, v, b
@@ -246,9 +366,11 @@ class _CycleSearch:
 
     def __init__(self, g: ProductGraph, comp: list[int],
                  acc_in: dict[int, list[tuple[int, int]]], objective: Objective,
-                 deadline: float | None) -> None:
+                 deadline: float | None, pre: Callable[[int], float],
+                 lb_pre: Callable[[int], float] | None, collect: bool) -> None:
         self.g, self.comp, self.acc_in = g, comp, acc_in
         self.objective, self.deadline = objective, deadline
+        self.pre, self.lb_pre, self.collect = pre, lb_pre, collect
         self.pred = g.preds()
         self.order = sorted(acc_in, key=lambda b: (g.d0[b], b))
         self.wmin = {b: min(w for _, w in acc_in[b]) for b in self.order}
@@ -256,6 +378,11 @@ class _CycleSearch:
         self.best_paths: tuple[dict[int, int], dict[int, int]] | None = None
         self.runs = 0
         self.done_b = 0
+        #: the least cycle cost seen, and the joint states of cycles of that cost -> (v, b)
+        self.cs_min = math.inf
+        self.star: dict[Joint, tuple[int, int]] = {}
+        #: the least weighted value with ``lb_pre`` as the prefix
+        self.lb_value = math.inf
 
     def bound(self) -> float:
         """Return the incumbent's cycle-cost bound (inf before the first)."""
@@ -271,7 +398,7 @@ class _CycleSearch:
             if self.wmin[b] <= self.bound():
                 self._target(b)
             self.done_b += 1
-            if self.best is not None and self.best[0] == (0.0, 0.0):
+            if not self.collect and self.best is not None and self.best[0] == (0.0, 0.0):
                 break
 
     def _target(self, b: int) -> None:
@@ -284,15 +411,31 @@ class _CycleSearch:
         improved = False
         for v, hv in bwd.items():
             cs = fwd[v] + hv
-            key = self.objective.key(g.d0[v], cs)
+            key = self.objective.key(self.pre(v), cs)
             if self.best is None or (key, v) < (self.best[0], self.best[2]):
                 self.best = (key, cs, v, b)
                 improved = True
+            if cs < self.cs_min:
+                self.cs_min = cs
+                self.star = {}
+            if self.collect and cs == self.cs_min:
+                self.star.setdefault(g.states[v][0], (v, b))
+            if self.lb_pre is not None:
+                self.lb_value = min(self.lb_value, self.objective.value(self.lb_pre(v), cs))
         if improved:
             self.best_paths = (fpar, bpar)
 
+    def paths(self, b: int, bound: float) -> tuple[dict[int, int], dict[int, int]]:
+        """Return the forward and backward trees of target ``b`` (to rebuild its cycles)."""
+        g, comp, cb = self.g, self.comp, self.comp[b]
+        fwd, fpar = dijkstra(g.succ, [(b, 0)], bound, lambda x: bool(comp[x] == cb),
+                             self.deadline)
+        sources = [(a, w) for a, w in self.acc_in[b] if a in fwd]
+        _, bpar = dijkstra(self.pred, sources, bound, fwd.__contains__, self.deadline)
+        return fpar, bpar
+
     def lower_bound(self) -> float:
-        """Return a proven lower bound on the optimum from the targets not yet searched."""
+        """Return a proven lower bound on the least product cycle value from targets not searched."""
         if self.best is None:
             return math.inf
         rest = [self.wmin[b] for b in self.order[self.done_b:]]
@@ -300,51 +443,184 @@ class _CycleSearch:
         return min(self.best[0][0], min(rest) * scale if rest else math.inf)
 
 
+def _cycle(product: Product, g: ProductGraph, v: int, b: int,
+           paths: tuple[dict[int, int], dict[int, int]]) -> list[Joint]:
+    """Return the joint states of the cycle ``v -> .. -> a -> b -> .. -> v`` (from ``v``)."""
+    fpar, bpar = paths
+    to_a = chain(bpar, v)                                    # v .. a
+    from_b = list(reversed(chain(fpar, v)))                  # b .. v
+    if from_b[0] != b:
+        raise LtlreactError("internal error: the cycle does not pass its accepting edge")
+    return [g.states[i][0] for i in (to_a + from_b)[:-1]]   # v .. a b .. (before v)
+
+
+def _cycle_cost(product: Product, cyc: Sequence[Joint]) -> int:
+    return sum(product.step_cost(a, b) for a, b in zip(cyc, list(cyc[1:]) + [cyc[0]],
+                                                        strict=True))
+
+
+#: Test switches (mutation tests set them to reintroduce the faults of issue 20).
+#: ``REDUCE_ROUNDS``: cut a cycle walk ``C^k`` to ``C``; ``JOINT_PREFIX``: enter the cycle by
+#: the cheapest joint path (prefix-independent formulas), not the cheapest product path.
+#: ``FALLBACK_CLAIMS``: treat a search without a one-round proof as if it had one.
+REDUCE_ROUNDS = True
+JOINT_PREFIX = True
+FALLBACK_CLAIMS = False
+
+
+def _lasso(f: _Found, v: int, b: int, paths: tuple[dict[int, int], dict[int, int]],
+           joint: JointDistances, pi: bool) -> tuple[list[Joint], list[Joint], int, int]:
+    """Return ``(prefix, cycle, cost_prefix, cost_suffix)`` of the lasso into ``v``'s cycle."""
+    product, g = f.product, f.g
+    cyc = _cycle(product, g, v, b, paths)
+    if REDUCE_ROUNDS:          # the walk is C^k: C^omega is the same word
+        cyc = cyc[:primitive_period(cyc)]
+    if pi and JOINT_PREFIX:    # any prefix will do: the cheapest joint path to any cycle state
+        s = joint.nearest(set(cyc))
+        if s is None:  # unreachable: v's joint state is reachable
+            raise LtlreactError("internal error: the cycle is not reachable")
+        i = cyc.index(s)
+        cyc = cyc[i:] + cyc[:i]
+        pre = joint.path(s)[:-1]
+        cost_prefix = joint.dist[s]
+    else:
+        pre = [g.states[i][0] for i in reversed(chain(g.parent0, v))][:-1]
+        cost_prefix = int(g.d0[v])
+        # roll the prefix's tail into the cycle while it repeats the cycle's last state:
+        # the word and the suffix cost stay the same, the prefix gets cheaper
+        while pre and pre[-1] == cyc[-1]:
+            cost_prefix -= product.step_cost(pre[-1], cyc[0])
+            cyc = [cyc[-1]] + cyc[:-1]
+            pre.pop()
+    return pre, cyc, cost_prefix, _cycle_cost(product, cyc)
+
+
+def _finish(found: list[_Found], choice: Automata, objective: Objective,
+            joint: JointDistances, t0: float) -> Plan:
+    """Return the plan of the searched products, with what is proven of it."""
+    pi, lexi, rounds = choice.prefix_independent, objective.kind != "weighted", choice.rounds
+    cs_min = min(f.search.cs_min for f in found)
+    pick: tuple[_Found, int, int]
+    star: dict[Joint, tuple[_Found, int, int]] = {}
+    for f in found:
+        if f.search.cs_min == cs_min:
+            for s, (v, b) in f.search.star.items():
+                star.setdefault(s, (f, v, b))
+    if lexi and pi and JOINT_PREFIX:
+        s = joint.nearest(star)
+        if s is None:  # unreachable: every product state's joint state is reachable
+            raise LtlreactError("internal error: no cheapest cycle is reachable")
+        pick = star[s]
+    else:
+        f = min(found, key=lambda x: x.search.best[0] if x.search.best else (math.inf,))
+        if f.search.best is None:
+            raise LtlreactError("internal error: an accepting edge yielded no cycle")
+        pick = (f, f.search.best[2], f.search.best[3])
+    f, v, b = pick
+    cs_v = _cs_of(f, v, b)
+    pre, cyc, cost_prefix, cost_suffix = _lasso(f, v, b, f.search.paths(b, cs_v), joint, pi)
+    one = choice.one_round or FALLBACK_CLAIMS
+    suffix_lb = float(cs_min) if one else float(math.ceil(cs_min / rounds))
+    if lexi:
+        if one and pi:   # the cheapest entry into any cheapest cycle
+            prefix_lb = float(cost_prefix)
+        elif one:
+            near = joint.nearest(star)
+            prefix_lb = float(joint.dist[near]) if near is not None else 0.0
+        else:
+            prefix_lb = _acc_prefix_lb(found, joint)
+        suffix_ok = cost_suffix <= suffix_lb
+        prefix_ok = suffix_ok and cost_prefix <= prefix_lb
+        value_lb = cost_suffix if suffix_ok else suffix_lb
+    else:
+        beta = objective.beta
+        if choice.one_round:
+            value_lb = min(f.search.lb_value for f in found)
+        else:
+            value_lb = _acc_prefix_lb(found, joint) + beta * math.ceil(cs_min / rounds)
+        prefix_lb = 0.0
+        value = objective.value(cost_prefix, cost_suffix)
+        suffix_ok = prefix_ok = value <= value_lb
+        value_lb = min(value_lb, value)
+    value = objective.value(cost_prefix, cost_suffix)
+    return _make_plan(f.product, [r.name for r in f.product.robots], pre, cyc, cost_prefix,
+                      cost_suffix, objective, optimal=suffix_ok and prefix_ok,
+                      gap=max(0.0, value - value_lb), t0=t0,
+                      runs=sum(x.search.runs for x in found),
+                      graphs=[x.g for x in found],
+                      extra={"lower_bound": float(value_lb),
+                             "suffix_lower_bound": float(cost_suffix if suffix_ok
+                                                         else suffix_lb),
+                             "prefix_lower_bound": float(cost_prefix if prefix_ok
+                                                         else prefix_lb),
+                             "prefix_optimal": int(prefix_ok), "automaton": choice.route,
+                             "rounds_bound": rounds})
+
+
+def _cs_of(f: _Found, v: int, b: int) -> int:
+    """Return the least cycle cost through ``v`` and target ``b`` (as the search saw it)."""
+    if f.search.best is not None and f.search.best[2] == v and f.search.best[3] == b:
+        return f.search.best[1]
+    return int(f.search.cs_min)
+
+
+def _acc_prefix_lb(found: list[_Found], joint: JointDistances) -> float:
+    """Return the least joint distance to a state of an accepting SCC (a prefix lower bound).
+
+    Every state of a valid cycle lies on an accepting product cycle (its lift), so
+    every lasso's prefix ends at one of these joint states.
+    """
+    targets: set[Joint] = set()
+    for f in found:
+        targets |= _accepting_joints(f.g, f.comp, f.acc_in)
+    near = joint.nearest(targets)
+    return float(joint.dist[near]) if near is not None else 0.0
+
+
 def _limit_with_best(product: Product, g: ProductGraph, search: _CycleSearch,
-                     objective: Objective, t0: float) -> PlannerLimit:
+                     objective: Objective, t0: float, choice: Automata,
+                     searches: int) -> PlannerLimit:
     """Return the PlannerLimit of a timed-out cycle search, with its best plan so far."""
     best, paths = search.best, search.best_paths
     if best is None or paths is None:
         return PlannerLimit("the cycle search ran past the time limit; no plan yet",
                             hint="raise --time-limit, or use the fast engine")
-    lower = search.lower_bound()
-    gap = best[0][0] - lower
-    plan = _make_plan(product, g, best, paths, objective, optimal=False, gap=gap, t0=t0,
-                      runs=search.runs, lower=lower)
+    lower = search.lower_bound() if searches == 1 else 0.0
+    if not choice.one_round:
+        lower = float(math.ceil(lower / choice.rounds))
+    if objective.kind == "weighted":
+        lower = 0.0   # the prefix part of the bound is not known here
+    _, cs, v, b = best
+    cyc = _cycle(product, g, v, b, paths)
+    pre = [g.states[i][0] for i in reversed(chain(g.parent0, v))][:-1]
+    cost_prefix, cost_suffix = int(g.d0[v]), _cycle_cost(product, cyc)
+    value = objective.value(cost_prefix, cost_suffix)
+    lower = min(lower, value)
+    gap = value - lower
+    plan = _make_plan(product, [r.name for r in product.robots], pre, cyc, cost_prefix,
+                      cost_suffix, objective, optimal=False, gap=gap, t0=t0, runs=search.runs,
+                      graphs=[g], extra={"lower_bound": float(lower), "prefix_lower_bound": 0.0,
+                                         "automaton": choice.route,
+                                         "rounds_bound": choice.rounds})
     return PlannerLimit(
         f"the cycle search ran past the time limit after {search.done_b} of "
-        f"{len(search.order)} accepting targets; best plan so far has value {best[0][0]:g} "
+        f"{len(search.order)} accepting targets; best plan so far has value {value:g} "
         f"(gap {gap:g})", best=plan, hint="raise --time-limit, or use the fast engine")
 
 
-def _make_plan(product: Product, g: ProductGraph, best: _Best,
-               paths: tuple[dict[int, int], dict[int, int]], objective: Objective, *,
-               optimal: bool, gap: float, t0: float, runs: int, lower: float) -> Plan:
-    _, cost_suffix, v, b = best
-    fpar, bpar = paths
-    pre = list(reversed(chain(g.parent0, v)))[:-1]          # init .. (before v)
-    to_a = chain(bpar, v)                                    # v .. a
-    from_b = list(reversed(chain(fpar, v)))                  # b .. v
-    if from_b[0] != b:
-        raise LtlreactError("internal error: the cycle does not pass its accepting edge")
-    cycle = (to_a + from_b)[:-1]                              # v .. a b .. (before v)
-    names = [r.name for r in product.robots]
-    jpre = [g.states[i][0] for i in pre]
-    jcyc = [g.states[i][0] for i in cycle]
-    cost_prefix = int(g.d0[v])
-    # roll the prefix's tail into the cycle while it repeats the cycle's last state:
-    # the word and the suffix cost stay the same, the prefix gets cheaper
-    while jpre and jpre[-1] == jcyc[-1]:
-        cost_prefix -= product.step_cost(jpre[-1], jcyc[0])
-        jcyc = [jcyc[-1]] + jcyc[:-1]
-        jpre.pop()
+def _make_plan(product: Product, names: list[str], jpre: list[Joint], jcyc: list[Joint],
+               cost_prefix: int, cost_suffix: int, objective: Objective, *, optimal: bool,
+               gap: float, t0: float, runs: int, graphs: list[ProductGraph],
+               extra: dict[str, float | int | str]) -> Plan:
     prefix = {r: [j[k] for j in jpre] for k, r in enumerate(names)}
     suffix = {r: [j[k] for j in jcyc] for k, r in enumerate(names)}
-    stats = PlanStats(product_states=len(g.states), product_edges=g.edges,
-                      buchi_states=product.buchi.num_states,
-                      buchi_edges=product.buchi.num_edges,
-                      buchi_edges_pruned=product.pruned_edges, dijkstra_runs=runs + 1,
-                      search_s=time.monotonic() - t0, lower_bound=float(lower))
+    stats = dict(PlanStats(product_states=sum(len(g.states) for g in graphs),
+                           product_edges=sum(g.edges for g in graphs),
+                           buchi_states=product.buchi.num_states,
+                           buchi_edges=product.buchi.num_edges,
+                           buchi_edges_pruned=product.pruned_edges, dijkstra_runs=runs + 1,
+                           search_s=time.monotonic() - t0).as_mapping())
+    stats.update(extra)
     return Plan.build(robots=names, prefix=prefix, suffix=suffix, cost_prefix=cost_prefix,
                       cost_suffix=int(cost_suffix), objective=objective.kind, engine=ENGINE,
                       optimal=optimal, gap=gap, time_s=time.monotonic() - t0, stats=stats,
