@@ -14,6 +14,11 @@ with every atomic proposition quoted, so Spot reads back exactly the same tree.
 
 Precedence, lowest first: ``-> <->`` (right associative), ``|``, ``xor``,
 ``&``, ``U W R M`` (right associative), then the prefix operators ``! X F G``.
+The parser keeps its own stacks (no recursion) and refuses, with a
+:class:`~monitors.errors.FormulaError`, a text over :data:`MAX_CHARS`
+characters or nested deeper than :data:`MAX_DEPTH` (operators in operators,
+or parentheses in parentheses), so that no later walk over the tree recurses
+too deep.
 
 >>> f = parse("□(b ⇒ ◇ p) & Fq")
 >>> str(f)
@@ -29,6 +34,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from monitors.errors import FormulaError
 
@@ -46,6 +52,8 @@ __all__ = [
     "eval_boolean",
     "UNARY",
     "BINARY",
+    "MAX_CHARS",
+    "MAX_DEPTH",
 ]
 
 #: Prefix temporal/Boolean operators.
@@ -254,101 +262,151 @@ def _tokens(text: str, source: str) -> list[tuple[str, str, int]]:
     return out
 
 
+#: How deep a formula may nest (operators in operators, parentheses in parentheses).
+MAX_DEPTH = 200
+#: How many characters a formula may have.
+MAX_CHARS = 4096
+
+# Binding strength of the binary operators (higher binds tighter) and whether
+# they group to the right; ``&`` and ``|`` are n-ary at one parenthesis level.
+_PREC = {"->": 1, "<->": 1, "|": 2, "xor": 3, "&": 4, "U": 5, "W": 5, "R": 5, "M": 5}
+_RIGHT = frozenset(("->", "<->", "U", "W", "R", "M"))
+_NODE = {"->": "implies", "<->": "equiv", "|": "or", "xor": "xor", "&": "and",
+         "U": "U", "W": "W", "R": "R", "M": "M"}
+_PREFIX_OPS = {"!": "not", "X": "X", "F": "F", "G": "G"}
+
+
 class _Parser:
-    def __init__(self, text: str) -> None:
+    """Operator-precedence parsing with explicit stacks: no recursion, depth bounded.
+
+    Builds the same trees as the grammar in the module docstring (``&``/``|``
+    n-ary within one parenthesis level, ``U W R M -> <->`` to the right,
+    ``xor`` to the left, prefix operators tightest).
+    """
+
+    def __init__(self, text: str, max_depth: int) -> None:
         self.source = text
         self.toks = _tokens(text, text)
-        self.i = 0
+        self.max_depth = max_depth
+        # operands: (formula, depth, n-ary op it may be extended by, or "")
+        self.out: list[tuple[Formula, int, str]] = []
+        # operators: ("(", token index), ("pre", op), ("bin", op)
+        self.ops: list[tuple[str, Any]] = []
+        self.open = 0  # parentheses open
 
-    def peek(self) -> str | None:
-        return self.toks[self.i][0] if self.i < len(self.toks) else None
-
-    def fail(self, what: str) -> FormulaError:
-        where = self.toks[self.i][2] + 1 if self.i < len(self.toks) else len(self.source) + 1
+    def fail(self, what: str, i: int) -> FormulaError:
+        where = self.toks[i][2] + 1 if i < len(self.toks) else len(self.source) + 1
         return FormulaError(f"formula {self.source!r}: {what} at character {where}",
                             hint="check the parentheses and operators; names that start "
                                  "with F, G or X must be quoted")
 
-    def take(self, kind: str) -> None:
-        if self.peek() != kind:
-            raise self.fail(f"expected {kind!r}")
-        self.i += 1
+    def push(self, f: Formula, depth: int, i: int, nary: str = "") -> None:
+        if depth > self.max_depth:
+            raise FormulaError(
+                f"formula {_cut(self.source)!r} nests deeper than {self.max_depth} levels "
+                f"(at character {self.toks[min(i, len(self.toks) - 1)][2] + 1})",
+                hint="split the query into smaller ones, or remove redundant parentheses")
+        self.out.append((f, depth, nary))
+
+    def reduce(self, i: int) -> None:
+        """Apply the operator on top of the stack to its operands."""
+        kind, op = self.ops.pop()
+        if kind == "pre":
+            f, d, _ = self.out.pop()
+            self.push(Formula(_PREFIX_OPS[op], (f,)), d + 1, i)
+            return
+        b, db, _ = self.out.pop()
+        a, da, nary = self.out.pop()
+        node = _NODE[op]
+        if op in ("&", "|"):
+            if nary == node:
+                self.push(Formula(node, a.args + (b,)), max(da, db + 1), i, node)
+            else:
+                self.push(Formula(node, (a, b)), max(da, db) + 1, i, node)
+        else:
+            self.push(Formula(node, (a, b)), max(da, db) + 1, i)
 
     def parse(self) -> Formula:
         if not self.toks:
-            raise self.fail("empty formula")
-        f = self.implication()
-        if self.i != len(self.toks):
-            raise self.fail(f"unexpected {self.toks[self.i][1]!r}")
-        return f
-
-    def implication(self) -> Formula:
-        left = self.disjunction()
-        k = self.peek()
-        if k in ("->", "<->"):
-            self.i += 1
-            right = self.implication()
-            return Formula("implies" if k == "->" else "equiv", (left, right))
-        return left
-
-    def disjunction(self) -> Formula:
-        parts = [self.xor()]
-        while self.peek() == "|":
-            self.i += 1
-            parts.append(self.xor())
-        return disj(*parts)
-
-    def xor(self) -> Formula:
-        left = self.conjunction()
-        while self.peek() == "xor":
-            self.i += 1
-            left = Formula("xor", (left, self.conjunction()))
-        return left
-
-    def conjunction(self) -> Formula:
-        parts = [self.binary_temporal()]
-        while self.peek() == "&":
-            self.i += 1
-            parts.append(self.binary_temporal())
-        return conj(*parts)
-
-    def binary_temporal(self) -> Formula:
-        left = self.unary()
-        k = self.peek()
-        if k in ("U", "W", "R", "M"):
-            self.i += 1
-            return Formula(k, (left, self.binary_temporal()))
-        return left
-
-    def unary(self) -> Formula:
-        k = self.peek()
-        if k == "!":
-            self.i += 1
-            return neg(self.unary())
-        if k in ("X", "F", "G"):
-            self.i += 1
-            return Formula(k, (self.unary(),))
-        if k == "(":
-            self.i += 1
-            f = self.implication()
-            self.take(")")
-            return f
-        if k == "ap":
-            name = self.toks[self.i][1]
-            self.i += 1
-            if self.peek() in ("=0", "=1"):  # Wring's suffixes: p=0 is !p, p=1 is p
-                self.i += 1
-                return neg(ap(name)) if self.toks[self.i - 1][0] == "=0" else ap(name)
-            return ap(name)
-        if k in ("true", "false"):
-            self.i += 1
-            return TRUE if k == "true" else FALSE
-        raise self.fail("expected a formula" if k is None else
-                        f"unexpected {self.toks[self.i][1]!r}")
+            raise self.fail("empty formula", 0)
+        i, n = 0, len(self.toks)
+        toks = self.toks
+        while True:
+            # an operand: prefix operators and parentheses, then an atom or a constant
+            while True:
+                k = toks[i][0] if i < n else None
+                if k in _PREFIX_OPS:
+                    self.ops.append(("pre", k))
+                elif k == "(":
+                    self.open += 1
+                    if self.open > self.max_depth:
+                        raise FormulaError(
+                            f"formula {_cut(self.source)!r} nests parentheses deeper than "
+                            f"{self.max_depth} (at character {toks[i][2] + 1})",
+                            hint="remove redundant parentheses, or split the query")
+                    self.ops.append(("(", i))
+                else:
+                    break
+                i += 1
+            if k == "ap":
+                name = toks[i][1]
+                i += 1
+                if i < n and toks[i][0] in ("=0", "=1"):  # Wring's suffixes: p=0 is !p
+                    i += 1
+                    self.push(neg(ap(name)) if toks[i - 1][0] == "=0" else ap(name),
+                              2 if toks[i - 1][0] == "=0" else 1, i)
+                else:
+                    self.push(ap(name), 1, i)
+            elif k in ("true", "false"):
+                self.push(TRUE if k == "true" else FALSE, 1, i)
+                i += 1
+            else:
+                raise self.fail("expected a formula" if k is None else
+                                f"unexpected {toks[i][1]!r}", i)
+            # operators after the operand: closing parentheses, then a binary operator
+            while True:
+                while self.ops and self.ops[-1][0] == "pre":
+                    self.reduce(i)
+                k = toks[i][0] if i < n else None
+                if k != ")":
+                    break
+                while self.ops and self.ops[-1][0] == "bin":
+                    self.reduce(i)
+                if not self.ops:
+                    raise self.fail("unexpected ')'", i)
+                self.ops.pop()  # the "("
+                self.open -= 1
+                f, d, _ = self.out.pop()
+                self.out.append((f, d, ""))  # a parenthesised & is not extended
+                i += 1
+            if k in _PREC:
+                prec = _PREC[k]
+                while self.ops and self.ops[-1][0] == "bin" and (
+                        _PREC[self.ops[-1][1]] > prec
+                        or (_PREC[self.ops[-1][1]] == prec and k not in _RIGHT)):
+                    self.reduce(i)
+                self.ops.append(("bin", k))
+                i += 1
+                continue
+            while self.ops and self.ops[-1][0] == "bin":
+                self.reduce(i)
+            if self.ops:  # an open parenthesis
+                raise self.fail("expected ')'", i)
+            if i != n:
+                raise self.fail(f"unexpected {toks[i][1]!r}", i)
+            return self.out[-1][0]
 
 
-def parse(text: str) -> Formula:
+def _cut(text: str) -> str:
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def parse(text: str, *, max_chars: int = MAX_CHARS, max_depth: int = MAX_DEPTH) -> Formula:
     """Return the formula written ``text``; raise :class:`FormulaError` if it does not parse.
+
+    A text over ``max_chars`` characters, or nesting over ``max_depth``
+    levels (operators or parentheses), is refused before anything recurses
+    on it: every walk over a :class:`Formula` is recursive.
 
     >>> str(parse("GFa -> Fp1 W !b"))
     '(G F a -> (F p1 W !b))'
@@ -361,8 +419,11 @@ def parse(text: str) -> Formula:
       hint: check the parentheses and operators; names that start with F, G or X must be quoted
     """
     if not isinstance(text, str):
-        raise FormulaError(f"formula {text!r} is not a string")
-    return _Parser(text).parse()
+        raise FormulaError(f"formula {_cut(repr(text))} is not a string")
+    if len(text) > max_chars:
+        raise FormulaError(f"formula {_cut(text)!r} has {len(text)} characters, over the "
+                           f"limit of {max_chars}", hint="split the query into smaller ones")
+    return _Parser(text, max_depth).parse()
 
 
 def eval_boolean(f: Formula, value: Mapping[str, bool]) -> bool:

@@ -33,7 +33,7 @@ from typing import Any, Union
 import yaml
 
 from monitors.errors import FormulaError, MalformedSpec
-from monitors.ltl import Formula, conj, eval_boolean, neg, parse
+from monitors.ltl import MAX_CHARS, Formula, conj, eval_boolean, neg, parse
 
 __all__ = ["Cell", "Spec", "Robot", "Proposition", "Sensor", "Query", "ResponseStep",
            "EnvRule", "load_spec", "split_fragment"]
@@ -43,6 +43,17 @@ Cell = Union[tuple[int, ...], str]  # noqa: UP007 - a runtime alias on Python 3.
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _MOTIONS = {2: (4, 8), 3: (6, 26)}
 MAX_BYTES = 1 << 20
+#: How deep YAML collections may nest, aliases expanded (docs/spec-format.md, "Limits").
+MAX_DEPTH = 200
+#: How many YAML nodes a spec may have once aliases are expanded.
+MAX_NODES = 200_000
+#: How many characters an integer may be written with.
+MAX_INT_CHARS = 100
+#: How many queries the whole-specification form ``phi`` may have (its text: this many
+#: times a formula's ``MAX_CHARS``).
+MAX_QUERIES = 512
+#: Truth-table rows times formula nodes the fragment match may spend on one spec.
+_TRUTH_TABLE_BUDGET = 1 << 22
 
 
 @dataclass(frozen=True)
@@ -189,6 +200,7 @@ class _Reader:
         self.path = path
 
     def fail(self, key: str, message: str, hint: str | None = None) -> MalformedSpec:
+        key = key if len(key) <= 200 else key[:97] + "..." + key[-100:]
         return MalformedSpec(message, file=self.path, path=key, hint=hint)
 
     def mapping(self, value: Any, key: str) -> Mapping[str, Any]:
@@ -198,26 +210,26 @@ class _Reader:
 
     def name(self, value: Any, key: str) -> str:
         if not isinstance(value, str) or not _NAME.match(value):
-            raise self.fail(key, f"{value!r} is not a name ([A-Za-z_][A-Za-z0-9_]*)")
+            raise self.fail(key, f"{_short(value)} is not a name ([A-Za-z_][A-Za-z0-9_]*)")
         return value
 
     def integer(self, value: Any, key: str, minimum: int = 0) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise self.fail(key, f"expected an integer >= {minimum}, got {value!r}")
+            raise self.fail(key, f"expected an integer >= {minimum}, got {_short(value)}")
         return value
 
     def boolean(self, value: Any, key: str) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(key, f"expected true or false, got {value!r}")
+            raise self.fail(key, f"expected true or false, got {_short(value)}")
         return value
 
-    def formula(self, value: Any, key: str) -> Formula:
+    def formula(self, value: Any, key: str, max_chars: int = MAX_CHARS) -> Formula:
         if isinstance(value, bool):
             value = "true" if value else "false"
         if not isinstance(value, str):
-            raise self.fail(key, f"expected a formula string, got {value!r}")
+            raise self.fail(key, f"expected a formula string, got {_short(value)}")
         try:
-            return parse(value)
+            return parse(value, max_chars=max_chars)
         except FormulaError as exc:
             raise FormulaError(exc.message, file=self.path, path=key, hint=exc.hint) from None
 
@@ -245,7 +257,7 @@ def _build(data: bytes, path: str) -> Spec:
     env: dict[str, EnvRule] = {}
     for s, v in r.mapping(top.get("environment", {}) or {}, "environment").items():
         if s not in sensors:
-            raise r.fail(f"environment.{s}", f"{s!r} is not a sensor")
+            raise r.fail(f"environment.{s}", f"{_short(s)} is not a sensor")
         env[s] = _env_rule(c, s, v, props, robots)
     return Spec(robots=MappingProxyType(robots), propositions=MappingProxyType(props),
                 sensors=MappingProxyType(sensors), queries=tuple(queries),
@@ -255,14 +267,229 @@ def _build(data: bytes, path: str) -> Spec:
 def _yaml(data: bytes, path: str) -> Any:
     """Return the parsed YAML of a spec file; raise a located error if it is not YAML."""
     try:
-        return yaml.safe_load(data.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise MalformedSpec("the spec is not UTF-8 text", file=path) from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        head = data[:exc.start]
+        column = len(head[head.rfind(b"\n") + 1:].decode("utf-8", "replace")) + 1
+        raise MalformedSpec(f"the spec is not UTF-8 text (byte {exc.start}: "
+                            f"0x{data[exc.start]:02x})", file=path,
+                            line=head.count(b"\n") + 1, column=column,
+                            hint="save it as UTF-8") from None
+    loader = yaml.SafeLoader(text)
+    try:
+        return _Composer(loader, path).document()
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        raise MalformedSpec(f"not valid YAML: {getattr(exc, 'problem', exc)}", file=path,
-                            line=line) from None
+        raise _yaml_error(exc, text, path) from None
+    finally:
+        loader.dispose()
+
+
+def _yaml_error(exc: yaml.YAMLError, text: str, path: str) -> MalformedSpec:
+    """Return PyYAML's error as a :class:`MalformedSpec` at its line and column."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    if mark is not None:
+        return MalformedSpec(f"not valid YAML: {getattr(exc, 'problem', None) or exc}",
+                             file=path, line=mark.line + 1, column=mark.column + 1)
+    position = getattr(exc, "position", None)
+    if isinstance(position, int):  # the reader's error: a character YAML does not allow
+        line = text.count("\n", 0, position) + 1
+        column = position - (text.rfind("\n", 0, position) + 1) + 1
+        char = getattr(exc, "character", None)
+        what = f"the character U+{char:04X} is" if isinstance(char, int) else "a character"
+        return MalformedSpec(f"not valid YAML: {what} not allowed", file=path, line=line,
+                             column=column, hint="remove it, or escape it in a double-quoted "
+                                                 "string")
+    return MalformedSpec(f"not valid YAML: {exc}", file=path, line=1, column=1)
+
+
+_SEQ, _MAP = "tag:yaml.org,2002:seq", "tag:yaml.org,2002:map"
+_MERGE, _INT = "tag:yaml.org,2002:merge", "tag:yaml.org,2002:int"
+
+
+class _Composer:
+    """Build plain data from PyYAML's events with an explicit stack, within the bounds.
+
+    Like ``yaml.safe_load`` (aliases share their anchor's value), but a
+    collection nested over :data:`MAX_DEPTH` (aliases expanded), an alias
+    inside its own anchor, a document over :data:`MAX_NODES` nodes once
+    aliases are expanded, an integer over :data:`MAX_INT_CHARS` characters,
+    a duplicate key, a merge key and a second document are errors, each at
+    its line and column.
+    """
+
+    def __init__(self, loader: yaml.SafeLoader, path: str) -> None:
+        self.loader, self.path = loader, path
+        self.count = 0
+        # anchor -> (value, expanded size, height, still open)
+        self.anchors: dict[str, list[Any]] = {}
+
+    def fail(self, event: Any, key: _LazyLabel | str, message: str, hint: str | None = None
+             ) -> MalformedSpec:
+        mark = event.start_mark
+        return MalformedSpec(message, file=self.path, line=mark.line + 1,
+                             column=mark.column + 1, path=str(key) or None, hint=hint)
+
+    def _count(self, event: Any, key: _LazyLabel, n: int) -> None:
+        self.count += n
+        if self.count > MAX_NODES:
+            raise self.fail(event, key, f"the document expands to more than {MAX_NODES} "
+                            "YAML nodes", hint="remove anchors/aliases that multiply content")
+
+    def _scalar(self, event: Any, key: _LazyLabel) -> Any:
+        tag = event.tag
+        if tag is None or tag == "!":
+            tag = self.loader.resolve(yaml.ScalarNode, event.value, event.implicit)
+        if tag == _INT and len(event.value) > MAX_INT_CHARS:
+            raise self.fail(event, key, f"an integer written with {len(event.value)} "
+                            f"characters, over the limit of {MAX_INT_CHARS}")
+        if tag == _MERGE:
+            raise self.fail(event, key, "YAML merge keys (<<) are not supported",
+                            hint="write the keys out")
+        make = self.loader.yaml_constructors.get(tag)
+        if make is None or tag in (_SEQ, _MAP):
+            raise self.fail(event, key, f"the tag {_short(tag)} is not allowed",
+                            hint="use plain YAML: numbers, strings, true/false, lists, mappings")
+        node = yaml.ScalarNode(tag, event.value, event.start_mark, event.end_mark,
+                               style=event.style)
+        return make(self.loader, node)
+
+    def document(self) -> Any:
+        """Return the data of the stream's one document (None when it is empty)."""
+        ld = self.loader
+        ld.get_event()  # the stream's start
+        if ld.check_event(yaml.StreamEndEvent):
+            return None
+        ld.get_event()  # the document's start
+        value = self._root()
+        ld.get_event()  # the document's end
+        if not ld.check_event(yaml.StreamEndEvent):
+            raise self.fail(ld.get_event(), "", "the file holds more than one YAML document",
+                            hint="remove the '---' or '...' that starts a second document")
+        return value
+
+    def _root(self) -> Any:
+        ld = self.loader
+        # frames: [container, key label, pending key (or _NONE), size, height, anchor]
+        stack: list[list[Any]] = []
+        while True:
+            event: Any = ld.get_event()
+            where = _where(stack)
+            label = _LazyLabel(where)
+            if isinstance(event, yaml.AliasEvent):
+                got = self.anchors.get(str(event.anchor))
+                if got is None:
+                    raise self.fail(event, label, f"the alias *{event.anchor} has no anchor "
+                                    "before it")
+                value, size, height, still_open = got
+                if still_open:
+                    raise self.fail(event, label, f"the alias *{event.anchor} refers to a "
+                                    "collection that contains it",
+                                    hint="write the value out")
+                if len(stack) + height > MAX_DEPTH:
+                    raise self.fail(event, label, "the document nests collections more than "
+                                    f"{MAX_DEPTH} deep once *{event.anchor} is expanded")
+                self._count(event, label, size)
+            elif isinstance(event, yaml.ScalarEvent):
+                self._count(event, label, 1)
+                value, size, height = self._scalar(event, label), 1, 0
+                if event.anchor is not None:
+                    self._anchor(event, label, [value, 1, 0, False])
+            elif isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                self._count(event, label, 1)
+                if len(stack) >= MAX_DEPTH:
+                    raise self.fail(event, label, "the document nests collections more than "
+                                    f"{MAX_DEPTH} deep")
+                tag = event.tag
+                is_seq = isinstance(event, yaml.SequenceStartEvent)
+                if tag not in (None, "!", _SEQ if is_seq else _MAP):
+                    raise self.fail(event, label, f"the tag {_short(tag)} is not allowed",
+                                    hint="use plain YAML lists and mappings")
+                container: Any = [] if is_seq else {}
+                anchor = None
+                if event.anchor is not None:
+                    anchor = [container, 1, 1, True]
+                    self._anchor(event, label, anchor)
+                stack.append([container, where, _NONE, 1, 1, anchor, event])
+                continue
+            else:  # the end of a collection (the parser closes every collection it opens)
+                if not stack or not isinstance(event, yaml.CollectionEndEvent):
+                    raise self.fail(event, label, "not valid YAML: unexpected "
+                                    f"{type(event).__name__}")  # pragma: no cover
+                container, _, _, size, height, anchor, _ = stack.pop()
+                value = container
+                if anchor is not None:
+                    anchor[1:] = [size, height, False]
+            if not stack:
+                return value
+            top = stack[-1]
+            top[3] += size
+            top[4] = max(top[4], height + 1)
+            if isinstance(top[0], list):
+                top[0].append(value)
+            elif top[2] is _NONE:
+                if isinstance(value, (list, dict)):
+                    raise self.fail(event, _LazyLabel(top[1]), "a mapping key must be a plain "
+                                    "name")
+                top[2] = (value, event)
+            else:
+                key, kevent = top[2]
+                top[2] = _NONE
+                if key in top[0]:
+                    raise self.fail(kevent, _LazyLabel(top[1] + (key,)),
+                                    f"duplicate key {_short(key)}",
+                                    hint=f"remove one of the {_short(key)} entries")
+                top[0][key] = value
+
+    def _anchor(self, event: Any, label: _LazyLabel, entry: list[Any]) -> None:
+        if event.anchor in self.anchors:
+            raise self.fail(event, label, f"the anchor &{event.anchor} is defined twice")
+        self.anchors[event.anchor] = entry
+
+
+_NONE = object()
+
+
+class _LazyLabel:
+    """A key path, written out only when an error needs it."""
+
+    __slots__ = ("parts",)
+
+    def __init__(self, parts: tuple[Any, ...]) -> None:
+        self.parts = parts
+
+    def __str__(self) -> str:
+        return _label(self.parts)
+
+
+def _where(stack: list[list[Any]]) -> tuple[Any, ...]:
+    """Return the key path of the value the next event starts, as a tuple."""
+    if not stack:
+        return ()
+    top = stack[-1]
+    if isinstance(top[0], list):
+        return top[1] + (len(top[0]),)
+    if top[2] is _NONE:
+        return top[1]
+    return top[1] + (top[2][0],)
+
+
+def _label(parts: tuple[Any, ...]) -> str:
+    """Return a key path written ``robots.r1.start`` or ``queries[2].then``."""
+    out = ""
+    for part in parts:
+        if isinstance(part, int) and not isinstance(part, bool):
+            out += f"[{part}]"
+        else:
+            text = str(part)
+            text = text if len(text) <= 40 else text[:37] + "..."
+            out += f".{text}" if out else text
+    return out
+
+
+def _short(value: Any) -> str:
+    """Return ``repr(value)`` cut to 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 class _Cells:
@@ -275,14 +502,15 @@ class _Cells:
     def cell(self, value: Any, key: str) -> Cell:
         if self.kind == "graph":
             if not isinstance(value, str) or value not in self.probe.adjacency:
-                raise self.r.fail(key, f"{value!r} is not a node of the graph")
+                raise self.r.fail(key, f"{_short(value)} is not a node of the graph")
             return value
         if (not isinstance(value, list) or len(value) != len(self.size)
                 or any(isinstance(c, bool) or not isinstance(c, int) for c in value)):
-            raise self.r.fail(key, f"expected a cell of {len(self.size)} integers, got {value!r}")
+            raise self.r.fail(key, f"expected a cell of {len(self.size)} integers, got "
+                              f"{_short(value)}")
         c = tuple(value)
         if not self.probe.is_cell(c):
-            raise self.r.fail(key, f"cell {value!r} is outside the {self.size} grid")
+            raise self.r.fail(key, f"cell {_short(value)} is outside the {self.size} grid")
         return c
 
 
@@ -319,12 +547,12 @@ def _propositions(c: _Cells, top: Mapping[str, Any], sensors: Mapping[str, Senso
             raise r.fail(f"{key}.robots", "expected a non-empty list of robot names")
         for i, x in enumerate(rs):
             if x not in robots_raw:
-                raise r.fail(f"{key}.robots[{i}]", f"unknown robot {x!r}")
+                raise r.fail(f"{key}.robots[{i}]", f"unknown robot {_short(x)}")
         near = v.get("near_sensor")
         if near is not None:
             if near not in sensors or not sensors[near].has_location:
                 raise r.fail(f"{key}.near_sensor",
-                             f"{near!r} is not a sensor with a location")
+                             f"{_short(near)} is not a sensor with a location")
             cells: frozenset[Cell] = frozenset()
         else:
             cs = v.get("cells")
@@ -345,7 +573,7 @@ def _robot(c: _Cells, name: str, raw: Any, props: Mapping[str, Proposition]) -> 
         raise r.fail(f"{key}.start", "missing required key 'start'")
     if isinstance(start, str) and kind != "graph" or (kind == "graph" and start in props):
         if start not in props or len(props[start].cells) != 1:
-            raise r.fail(f"{key}.start", f"{start!r} is not a proposition with one cell")
+            raise r.fail(f"{key}.start", f"{_short(start)} is not a proposition with one cell")
         (st,) = props[start].cells
     else:
         st = c.cell(start, f"{key}.start")
@@ -357,10 +585,10 @@ def _robot(c: _Cells, name: str, raw: Any, props: Mapping[str, Proposition]) -> 
         allowed = _MOTIONS[len(c.size)]
         motion = v.get("motion", allowed[0])
         if motion not in allowed:
-            raise r.fail(f"{key}.motion", f"motion {motion!r} is not one of {allowed}")
+            raise r.fail(f"{key}.motion", f"motion {_short(motion)} is not one of {allowed}")
     layer = v.get("layer", "ground")
     if not isinstance(layer, str):
-        raise r.fail(f"{key}.layer", f"expected a layer name, got {layer!r}")
+        raise r.fail(f"{key}.layer", f"expected a layer name, got {_short(layer)}")
     return Robot(name, st, motion, layer)
 
 
@@ -371,11 +599,11 @@ def _check_atoms(r: _Reader, queries: Sequence[Query], sensors: Mapping[str, Sen
     for i, q in enumerate(queries):
         for a in q.psi.atoms():
             if a not in sensors:
-                raise r.fail(f"queries[{i}].when", f"{a!r} in psi is not a sensor",
+                raise r.fail(f"queries[{i}].when", f"{_short(a)} in psi is not a sensor",
                              hint="psi is a Boolean condition on sensors only")
         for a in q.phi.atoms():
             if a not in allowed_atoms:
-                raise r.fail(f"queries[{i}].then", f"{a!r} is not a proposition or sensor")
+                raise r.fail(f"queries[{i}].then", f"{_short(a)} is not a proposition or sensor")
 
 
 def _env_rule(c: _Cells, s: str, raw: Any, props: dict[str, Proposition],
@@ -393,10 +621,10 @@ def _env_rule(c: _Cells, s: str, raw: Any, props: dict[str, Proposition],
         st_map = r.mapping(st_raw, k2)
         prop = st_map.get("prop")
         if prop not in props:
-            raise r.fail(f"{k2}.prop", f"{prop!r} is not a proposition")
+            raise r.fail(f"{k2}.prop", f"{_short(prop)} is not a proposition")
         rs2 = st_map.get("robots", sorted(props[prop].robots))
         if not isinstance(rs2, list) or any(x not in robots for x in rs2):
-            raise r.fail(f"{k2}.robots", f"expected a list of robots, got {rs2!r}")
+            raise r.fail(f"{k2}.robots", f"expected a list of robots, got {_short(rs2)}")
         steps.append(ResponseStep(prop, frozenset(rs2),
                                   r.integer(st_map.get("stay", 1), f"{k2}.stay", 1)))
     entries, moves = _env_location(c, key, v)
@@ -421,7 +649,7 @@ def _env_location(c: _Cells, key: str, v: Mapping[str, Any]
     if lrule.get("moves") is not None:
         moves = "graph" if c.kind == "graph" else lrule["moves"]
         if c.kind != "graph" and moves not in _MOTIONS[len(c.size)]:
-            raise r.fail(f"{key}.location.moves", f"moves {moves!r} is not one of "
+            raise r.fail(f"{key}.location.moves", f"moves {_short(moves)} is not one of "
                          f"{_MOTIONS[len(c.size)]}")
     return entries, moves
 
@@ -433,13 +661,14 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
         g = r.mapping(ws["grid"], "workspace.grid")
         size_raw = g.get("size")
         if not isinstance(size_raw, list) or len(size_raw) not in (2, 3):
-            raise r.fail("workspace.grid.size", f"expected [X, Y] or [X, Y, Z], got {size_raw!r}")
+            raise r.fail("workspace.grid.size",
+                         f"expected [X, Y] or [X, Y, Z], got {_short(size_raw)}")
         size = tuple(r.integer(x, f"workspace.grid.size[{i}]", 1) for i, x in enumerate(size_raw))
         obstacles: set[Cell] = set()
         for i, c in enumerate(g.get("obstacles", []) or []):
             if not isinstance(c, list) or len(c) != len(size) or any(
                     isinstance(x, bool) or not isinstance(x, int) for x in c):
-                raise r.fail(f"workspace.grid.obstacles[{i}]", f"expected a cell, got {c!r}")
+                raise r.fail(f"workspace.grid.obstacles[{i}]", f"expected a cell, got {_short(c)}")
             obstacles.add(tuple(c))
         if g.get("map") is not None:
             text = g["map"]
@@ -469,7 +698,7 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
             if not isinstance(e, list) or len(e) not in (2, 3) or e[0] not in succ or \
                     e[1] not in succ:
                 raise r.fail(f"workspace.graph.edges[{i}]", f"expected [u, v, cost] of nodes, "
-                             f"got {e!r}")
+                             f"got {_short(e)}")
             succ[e[0]].add(e[1])
             und[e[0]].add(e[1])
             und[e[1]].add(e[0])
@@ -484,11 +713,14 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
     raise r.fail("workspace", "expected 'grid' or 'graph'")
 
 
-def split_fragment(f: Formula) -> tuple[Formula, Formula] | None:
+def split_fragment(f: Formula, budget: list[int] | None = None
+                   ) -> tuple[Formula, Formula] | None:
     """Return ``(psi, phi)`` when ``f`` is ``G(psi -> F(phi W !psi))``, else None.
 
     ``G(!psi | F(...))`` matches too; the release condition must be equivalent
-    to ``!psi`` (checked by truth table; psi is Boolean).
+    to ``!psi`` (checked by truth table; psi is Boolean). ``budget`` (one
+    number, shared by the queries of a spec) bounds the truth tables' rows
+    times formula nodes; past it the release must be written as ``!psi``.
 
     >>> psi, phi = split_fragment(parse("G(!b3 -> F((F p10) W b3))"))
     >>> str(psi), str(phi)
@@ -507,17 +739,24 @@ def split_fragment(f: Formula) -> tuple[Formula, Formula] | None:
         if not psi.is_boolean() or rhs.op != "F" or rhs.args[0].op != "W":
             continue
         phi, rel = rhs.args[0].args
-        if rel.is_boolean() and _bool_equivalent(rel, neg(psi)):
+        if rel.is_boolean() and _bool_equivalent(rel, neg(psi), budget):
             if psi.op == "not" and psi.args[0].op == "not":
                 psi = psi.args[0].args[0]
             return psi, phi
     return None
 
 
-def _bool_equivalent(a: Formula, b: Formula) -> bool:
+def _bool_equivalent(a: Formula, b: Formula, budget: list[int] | None = None) -> bool:
+    if a == b:
+        return True
     names = sorted(a.atoms() | b.atoms())
     if len(names) > 16:
-        return a == b
+        return False
+    size = sum(1 for _ in a.subformulas()) + sum(1 for _ in b.subformulas())
+    budget = [_TRUTH_TABLE_BUDGET] if budget is None else budget
+    if (size << len(names)) > budget[0]:
+        return False
+    budget[0] -= size << len(names)
     for bits in itertools.product((False, True), repeat=len(names)):
         v = dict(zip(names, bits, strict=False))
         if eval_boolean(a, v) != eval_boolean(b, v):
@@ -529,11 +768,12 @@ def _queries(r: _Reader, top: Mapping[str, Any]) -> list[Query]:
     if ("queries" in top) == ("phi" in top):
         raise r.fail("queries", "give exactly one of 'queries' and 'phi'")
     out: list[Query] = []
+    budget = [_TRUTH_TABLE_BUDGET]
     if "phi" in top:
-        f = r.formula(top["phi"], "phi")
+        f = r.formula(top["phi"], "phi", MAX_CHARS * MAX_QUERIES)
         parts = f.args if f.op == "and" else (f,)
         for i, part in enumerate(parts, 1):
-            m = split_fragment(part)
+            m = split_fragment(part, budget)
             if m is None:
                 raise FormulaError(f"conjunct {i} of phi, {part}, is not G(psi -> F(phi W !psi))",
                                    file=r.path, path="phi")
@@ -548,11 +788,11 @@ def _queries(r: _Reader, top: Mapping[str, Any]) -> list[Query]:
         q = r.mapping(q, key)
         name = r.name(q.get("name", f"phi{i + 1}"), f"{key}.name")
         if name in seen:
-            raise r.fail(f"{key}.name", f"duplicate query name {name!r}")
+            raise r.fail(f"{key}.name", f"duplicate query name {_short(name)}")
         seen.add(name)
         if "formula" in q:
             f = r.formula(q["formula"], f"{key}.formula")
-            m = split_fragment(f)
+            m = split_fragment(f, budget)
             if m is None:
                 raise FormulaError(f"{f} is not G(psi -> F(phi W !psi))", file=r.path,
                                    path=f"{key}.formula",

@@ -16,6 +16,7 @@ wrong shape is.
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,11 +29,13 @@ from numpy.typing import NDArray
 from monitors.errors import MalformedTrace
 from monitors.spec import Cell, Spec
 
-__all__ = ["Trace", "read_trace", "parse_trace", "FORMAT", "VERSION", "RESERVED_KEYS",
-           "LASSO_TYPES"]
+__all__ = ["Trace", "read_trace", "parse_trace", "json_record", "FORMAT", "VERSION",
+           "RESERVED_KEYS", "LASSO_TYPES", "MAX_DEPTH"]
 
 FORMAT = "ltlreact-trace"
 VERSION = 1
+#: How deep the JSON of one line may nest (docs/trace-format.md, "Limits").
+MAX_DEPTH = 200
 #: Keys with a meaning per record type; other keys are ignored.
 RESERVED_KEYS = {
     "header": ("type", "format", "version", "spec", "spec_sha256", "robots", "sensors"),
@@ -113,9 +116,29 @@ def read_trace(path: str | Path, spec: Spec) -> Trace:
     except OSError as exc:
         raise MalformedTrace(f"cannot read the trace: {exc.strerror}", file=str(path),
                              hint="check the TRACE path") from None
-    except UnicodeDecodeError:
-        raise MalformedTrace("the trace is not UTF-8 text", file=str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise _not_utf8(path, exc) from None
     return parse_trace(lines, spec, str(path))
+
+
+def _not_utf8(path: str | Path, exc: UnicodeDecodeError) -> MalformedTrace:
+    """Return the error for a trace that is not UTF-8, at the line of its first bad byte."""
+    line = column = None
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+        data.decode("utf-8")
+    except UnicodeDecodeError as again:  # the text reader's offsets are not the file's
+        head = data[:again.start]
+        line = head.count(b"\n") + 1
+        column = len(head[head.rfind(b"\n") + 1:].decode("utf-8", "replace")) + 1
+        what = f"byte 0x{data[again.start]:02x} at column {column}"
+    except OSError:
+        what = exc.reason
+    else:  # pragma: no cover - the file changed between the two reads
+        what = exc.reason
+    return MalformedTrace(f"the trace is not UTF-8 text ({what})", file=str(path), line=line,
+                          hint="a trace is UTF-8 JSON Lines; regenerate it")
 
 
 def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trace:
@@ -156,14 +179,8 @@ class _Lines:
 
     def record(self, i: int) -> dict[str, Any]:
         """Return line ``i`` (0-based) as a JSON object; the last one may be cut off."""
-        try:
-            rec = json.loads(self.lines[i])
-        except json.JSONDecodeError as exc:
-            last = i == len(self.lines) - 1
-            what = "truncated or invalid JSON" if last else "invalid JSON"
-            raise self.fail(i + 1, f"{what}: {exc.msg} at column {exc.colno}",
-                            hint="each line is one JSON object; the last line may have been "
-                                 "cut off by an interrupted writer" if last else None) from None
+        last = i == len(self.lines) - 1
+        rec = json_record(self.lines[i], self.path, i + 1, last)
         if not isinstance(rec, dict):
             raise self.fail(i + 1, f"expected a JSON object, got {type(rec).__name__}")
         return rec
@@ -228,7 +245,7 @@ class _Steps:
 
     def __init__(self, src: _Lines, spec: Spec, robots: tuple[str, ...],
                  sensors: tuple[str, ...], n: int) -> None:
-        self.fail, self.spec = src.fail, spec
+        self.fail, self.spec, self.path = src.fail, spec, src.path
         self.robots, self.sensors = robots, sensors
         self.located = tuple(s for s in spec.sensors if spec.sensors[s].has_location)
         self.robot_set, self.sensor_set = set(robots), set(sensors)
@@ -282,10 +299,7 @@ class _Steps:
     def _record(self, t: int, text: str) -> dict[str, Any]:
         """Return line ``t + 2`` as a step record numbered ``t``, or raise."""
         line = t + 2
-        try:
-            rec = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise self.fail(line, f"invalid JSON: {exc.msg} at column {exc.colno}") from None
+        rec = json_record(text, self.path, line)
         if not isinstance(rec, dict):
             raise self.fail(line, f"expected a JSON object, got {type(rec).__name__}")
         if rec.get("type") != "step":
@@ -319,6 +333,70 @@ class _Steps:
                     raise self.fail(line, f"location of {s}: {json.dumps(raw)} is outside the "
                                           "workspace")
                 self.locs[t, j] = idx
+
+
+def json_record(text: str, path: str, line: int, last: bool = False) -> Any:
+    """Return the JSON value of one trace line, within the reader's bounds.
+
+    Nesting over :data:`MAX_DEPTH` (checked without recursion before the
+    decoder, whose recursion it would exhaust), a number of over 4,300 digits
+    (Python's bound on converting decimal text), ``NaN`` and ``Infinity``
+    (not JSON) and invalid JSON are :class:`MalformedTrace` errors at the line
+    and column.
+
+    >>> json_record('{"t": [1, 2]}', "x.jsonl", 2)
+    {'t': [1, 2]}
+    >>> json_record("[" * 300, "x.jsonl", 2)
+    Traceback (most recent call last):
+    ...
+    monitors.errors.MalformedTrace: x.jsonl:2: JSON nested deeper than 200 levels (at column 201)
+      hint: see docs/trace-format.md for the record layout
+    """
+    if text.count("[") + text.count("{") > MAX_DEPTH:
+        column = _too_deep(text)
+        if column is not None:
+            raise MalformedTrace(f"JSON nested deeper than {MAX_DEPTH} levels (at column "
+                                 f"{column})", file=path, line=line)
+    try:
+        return json.loads(text, parse_constant=_not_json)
+    except json.JSONDecodeError as exc:
+        what = "truncated or invalid JSON" if last else "invalid JSON"
+        raise MalformedTrace(f"{what}: {exc.msg} at column {exc.colno}", file=path, line=line,
+                             hint="each line is one JSON object; the last line may have been "
+                                  "cut off by an interrupted writer" if last else None) from None
+    except _NotJson as exc:
+        raise MalformedTrace(f"{exc.args[0]} is not a JSON number", file=path, line=line,
+                             hint="write numbers as JSON does (no NaN or Infinity)") from None
+    except ValueError as exc:  # the decimal-digit bound of int(): "Exceeds the limit ..."
+        raise MalformedTrace(f"a number with too many digits ({exc})"[:200], file=path,
+                             line=line, hint="no number of a trace needs that many digits"
+                             ) from None
+    except RecursionError:  # pragma: no cover - the depth check comes first
+        raise MalformedTrace("JSON nested too deep", file=path, line=line) from None
+
+
+class _NotJson(ValueError):
+    pass
+
+
+def _not_json(name: str) -> Any:
+    raise _NotJson(name)
+
+
+_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"')
+_BRACKETS = re.compile(r"[\[\]{}]")
+
+
+def _too_deep(text: str) -> int | None:
+    """Return the 1-based column where ``text`` nests over :data:`MAX_DEPTH`, or None."""
+    depth = 0
+    # strings become "" of their own length, so columns stay those of the text
+    bare = _STRINGS.sub(lambda m: '"' + " " * (len(m.group(0)) - 2) + '"', text)
+    for m in _BRACKETS.finditer(bare):
+        depth += 1 if m.group(0) in "[{" else -1
+        if depth > MAX_DEPTH:
+            return m.start() + 1
+    return None
 
 
 def _periods(raw: Any, robots: tuple[str, ...], line: int, fail: Any) -> dict[str, int]:
