@@ -23,6 +23,7 @@ __all__ = [
     "PlannerLimit",
     "NotApplicable",
     "ReportInputError",
+    "OutputError",
 ]
 
 
@@ -189,3 +190,26 @@ class ReportInputError(LtlreactError):
     """
 
     exit_code = 2
+
+
+class OutputError(LtlreactError, OSError):
+    """An output path cannot be written: not a directory, read-only, no space left.
+
+    Raised before any work starts (:func:`ltlreact.fileio.check_output_dir`) or
+    when a write fails during a run; what was written before is left intact.
+    It is also an :class:`OSError` (``errno``, ``filename``), so code that
+    tolerates a failed write keeps doing so. Fix: the message names the path
+    and what failed: choose another ``--out``, free space, or fix permissions.
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, *, hint: str | None = None, errno: int | None = None,
+                 filename: str | None = None, strerror: str | None = None) -> None:
+        LtlreactError.__init__(self, message, hint=hint)
+        self.errno = errno
+        self.filename = filename
+        self.strerror = strerror
+
+    def __str__(self) -> str:
+        return LtlreactError.__str__(self)

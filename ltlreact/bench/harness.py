@@ -37,7 +37,7 @@ from types import MappingProxyType, ModuleType
 from typing import Any
 
 from ltlreact.errors import LtlreactError
-from ltlreact.fileio import write_atomic
+from ltlreact.fileio import check_output_dir, write_atomic
 
 __all__ = [
     "FORMAT",
@@ -224,7 +224,6 @@ def machine_info(bench_dir: str | Path | None = None) -> dict[str, Any]:
 def write_json_atomic(path: str | Path, data: Any) -> Path:
     """Write ``data`` as indented JSON to ``path`` through a temporary file and a rename."""
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     text = json.dumps(_jsonable(data), indent=2, allow_nan=False) + "\n"
     return write_atomic(p, text)
 
@@ -319,7 +318,7 @@ def run_suite(names: Sequence[str] | None, out: str | Path, *, quick: bool = Fal
     if unknown:
         raise LtlreactError(f"unknown benchmarks {unknown}",
                             hint=f"choose among {', '.join(sorted(found)) or '(none)'}")
-    ctx = Context(quick=quick, out=Path(out), bench_dir=d)
+    ctx = Context(quick=quick, out=check_output_dir(out), bench_dir=d)
     machine = machine_info(d)
     paths = []
     for n in wanted:

@@ -89,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.out:
         print("ltlreact bench: --out DIR is required", file=sys.stderr)
         return 2
+    from ltlreact.fileio import check_output_dir
+
+    check_output_dir(args.out)
     progress = None if args.no_progress else ProgressBar(sys.stderr)
     paths = run_suite(args.names, args.out, quick=args.quick, bench_dir=args.bench_dir,
                       progress=progress)

@@ -75,8 +75,12 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``ltlreact`` with ``argv`` and return its exit code."""
-    parser = _parser()
-    args, extra = parser.parse_known_args(argv)
+    try:
+        parser = _parser()
+        args, extra = parser.parse_known_args(argv)
+    except KeyboardInterrupt:
+        print("ltlreact: interrupted", file=sys.stderr)
+        return 130
     if extra:
         # reported by the verb's own parser, so that its flags are the ones suggested
         getattr(args, "_parser", parser).error(f"unrecognized arguments: {' '.join(extra)}")
@@ -98,6 +102,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ltlreact: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:
+        # a file operation no verb located (each checks its outputs first and locates its
+        # write errors: ltlreact.fileio); still an input/output error, never a traceback
+        where = exc.filename or "a file"
+        print(f"ltlreact: {where}: {exc.strerror or exc}\n  hint: check that path and the "
+              "device it is on (permissions, free space, a regular file in the way)",
+              file=sys.stderr)
+        return 2
 
 
 def _closed_stdout() -> int:

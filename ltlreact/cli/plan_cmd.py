@@ -224,8 +224,10 @@ def run(args: argparse.Namespace) -> int:
     locations = parse_locations(args.locations)
     check_locations(spec, locations, args.spec)
     if args.plot is not None:
+        from ltlreact.fileio import check_output_file
         from ltlreact.report.plan_figure import check_plottable
         check_plottable(spec, args.plot)
+        check_output_file(args.plot, flag="--plot")
     problem = problem_from_spec(spec)
     values = sensor_values(problem, values)
     results: list[dict[str, Any]] = []

@@ -54,9 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the report; print where it is; return 0 (1 if a verdict is violated)."""
+    from ltlreact.fileio import check_output_dir
     from ltlreact.report import build_report
 
     formats = parse_formats(args.formats)
+    check_output_dir(args.out)
     command = "ltlreact report " + " ".join(shlex.quote(str(i)) for i in args.inputs) + \
         f" --out {shlex.quote(args.out)} --formats {','.join(formats)}" + \
         (f" --route {args.route}" if args.route != "both" else "") + \

@@ -34,6 +34,7 @@ from ltlreact.cli.simulate_cmd import (
     simulate_args,
 )
 from ltlreact.errors import InternalError, LtlreactError
+from ltlreact.fileio import check_output_dir
 
 __all__ = ["HELP", "add_arguments", "run", "Job", "STAGES", "DEFAULT_SPEC"]
 
@@ -202,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     job = Job(args=args, spec_path=spec_path, out=out)
     want_json = bool(getattr(args, "json", False))
     try:
+        check_output_dir(out)
         for stage in STAGES:
             stage(job)
     except LtlreactError as exc:

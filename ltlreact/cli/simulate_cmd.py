@@ -144,6 +144,9 @@ def failure_lines(result: Any, shown: int = 5) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the run directory; return 1 when a plan failed, else 0."""
+    from ltlreact.fileio import check_output_dir
+
+    check_output_dir(args.out)
     spec, events, rate = load_inputs(args.spec, args.events)
     result = simulate_args(args, spec, events, rate)
     out = result.write(args.out)

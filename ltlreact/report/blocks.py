@@ -12,6 +12,7 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from ltlreact.report import escape as esc
 from ltlreact.report import tables as tab
 
 __all__ = ["Block", "CSS", "Code", "Figure", "Heading", "Para", "Table", "html_page", "inline",
@@ -28,7 +29,9 @@ class Heading:
 
 @dataclass(frozen=True)
 class Para:
-    """A paragraph (``**bold**``, ``*italic*`` and ``code`` inline)."""
+    """A paragraph of inline Markdown (``**bold**``, ``*italic*``, ``code``); data in it is
+    escaped by :mod:`ltlreact.report.escape` (:func:`~ltlreact.report.escape.markdown`,
+    :func:`~ltlreact.report.escape.markdown_code`)."""
 
     text: str
 
@@ -67,16 +70,18 @@ def markdown(blocks: Iterable[Block], formats: Sequence[str]) -> str:
     out = []
     for b in blocks:
         if isinstance(b, Heading):
-            out.append("#" * b.level + " " + b.text)
+            out.append("#" * b.level + " " + esc.markdown(b.text))
         elif isinstance(b, Para):
             out.append(b.text)
         elif isinstance(b, Table):
-            out.append(f"*{b.caption}*\n\n" + tab.markdown_table(b.header, b.rows))
+            out.append(f"*{esc.markdown(b.caption)}*\n\n" + tab.markdown_table(b.header, b.rows))
         elif isinstance(b, Figure):
-            out.append(f"![{b.caption}](figures/{b.stem}.{ext})\n\n*{b.caption}*" if ext
-                       else f"*{b.caption}* (figure not written: add png or svg to --formats)")
+            cap = esc.markdown(b.caption)
+            out.append(f"![{cap}](figures/{b.stem}.{ext})\n\n*{cap}*" if ext
+                       else f"*{cap}* (figure not written: add png or svg to --formats)")
         else:
-            out.append("```sh\n" + b.text + "\n```")
+            fence = "`" * max(3, 1 + max((len(r) for r in re.findall("`+", b.text)), default=0))
+            out.append(f"{fence}sh\n" + b.text + f"\n{fence}")
     return "\n\n".join(out) + "\n"
 
 
@@ -93,10 +98,7 @@ CSS = ("body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;p
 
 def inline(text: str) -> str:
     """Return a paragraph's text as HTML (escaped; bold, code and italic marked up)."""
-    t = html.escape(text, quote=False)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return re.sub(r"\*(.+?)\*", r"<em>\1</em>", t)
+    return esc.markdown_inline_html(text)
 
 
 def html_page(blocks: Iterable[Block], title: str) -> str:

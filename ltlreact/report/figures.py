@@ -26,7 +26,9 @@ from matplotlib import patches  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
+from ltlreact.fileio import write_bytes_atomic  # noqa: E402
 from ltlreact.report.data import RunData  # noqa: E402
+from ltlreact.report.escape import mathtext as mt  # noqa: E402
 from ltlreact.report.metrics import (  # noqa: E402
     PHASES,
     epochs,
@@ -103,7 +105,7 @@ def _timeline(run: RunData) -> Figure:
     _timeline_axes(ax, run, groups, lanes, ys)
     fig.legend(handles=_timeline_legend(run, phases), loc="outside lower center", ncol=4,
                frameon=False)
-    ax.set_title(f"Timeline of {run.name}: sensors, planner invocations, robots")
+    ax.set_title(mt(f"Timeline of {run.name}: sensors, planner invocations, robots"))
     return fig
 
 
@@ -172,7 +174,7 @@ def _timeline_axes(ax: Any, run: RunData, groups: Sequence[Any],
             labels.append(f"planner {name} ({', '.join(g.robots)})")
         else:
             labels.append(f"robot {name}")
-    ax.set_yticks([ys[lane] for lane in lanes], labels)
+    ax.set_yticks([ys[lane] for lane in lanes], [mt(x) for x in labels])
     ax.set_ylim(-0.7, len(lanes) - 0.1)
     ax.set_xlim(0, max(len(run.steps), 1))
     ax.set_xlabel("time step")
@@ -255,7 +257,7 @@ def _draw_graph(ax: Any, ws: Any, layout: Mapping[Any, tuple[float, float]]) -> 
         ax.plot([x0, x1], [y0, y1], color="#BBBBBB", linewidth=2.5, zorder=0,
                 solid_capstyle="round")
     for n, (x, y) in layout.items():
-        ax.text(x, y + 0.45, str(n), fontsize=6, ha="center", va="bottom", color="#333333")
+        ax.text(x, y + 0.45, mt(n), fontsize=6, ha="center", va="bottom", color="#333333")
     ax.set_xlim(-1, 11)
     ax.set_ylim(-1, 11)
     ax.set_aspect("equal")
@@ -320,7 +322,7 @@ def _trajectories(run: RunData, max_panels: int) -> Figure:
             here = run.cells(r)[min(ep.step, len(run.steps) - 1)]
             stays |= _draw_robot(ax, r, _robot_colour(i), offset[r], here,
                                  _plan_paths(rec, r) if rec is not None else None, pos)
-        ax.set_title(_panel_title(k, ep.step, ep.changed, ep.plans, width=int(panel * 16)),
+        ax.set_title(mt(_panel_title(k, ep.step, ep.changed, ep.plans, width=int(panel * 16))),
                      fontsize=7)
     for k in range(len(eps), nrows * ncols):
         axes[k // ncols][k % ncols].set_axis_off()
@@ -358,7 +360,7 @@ def _draw_robot(ax: Any, robot: str, colour: str, d: float, here: Any,
     hx, hy = pos(here)
     ax.plot([hx + d], [hy + d], marker="o", markersize=6, color=colour,
             markeredgecolor="black", markeredgewidth=0.6, zorder=5)
-    ax.annotate(robot, (hx + d, hy + d), xytext=(3, 3), textcoords="offset points",
+    ax.annotate(mt(robot), (hx + d, hy + d), xytext=(3, 3), textcoords="offset points",
                 fontsize=6.5, fontweight="bold", color=colour, zorder=6)
     return stays
 
@@ -366,7 +368,7 @@ def _draw_robot(ax: Any, robot: str, colour: str, d: float, here: Any,
 def _trajectory_legend(run: RunData, eps: Sequence[Any], near: Mapping[str, str], *,
                        stays: bool, obstacles: bool) -> list[Any]:
     """Return the legend handles of the plan-epoch panels."""
-    handles: list[Any] = [Line2D([], [], color=_robot_colour(i), linewidth=1.5, label=r)
+    handles: list[Any] = [Line2D([], [], color=_robot_colour(i), linewidth=1.5, label=mt(r))
                           for i, r in enumerate(run.robots)]
     handles += [Line2D([], [], color="black", linestyle=(0, (3, 2)), label="prefix"),
                 Line2D([], [], color="black", linewidth=1.5, label="suffix loop"),
@@ -451,7 +453,7 @@ def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]
             ax.plot([loc[0]], [loc[1]], marker="*", markersize=9, color=OKABE_ITO["vermillion"],
                     markeredgecolor="black", markeredgewidth=0.4, zorder=4)
             if label:     # one label for the cells around the sensor, not one per cell
-                ax.annotate(p, (loc[0], loc[1]), xytext=(4, -7), textcoords="offset points",
+                ax.annotate(mt(p), (loc[0], loc[1]), xytext=(4, -7), textcoords="offset points",
                             fontsize=font, color=OKABE_ITO["vermillion"], zorder=4,
                             annotation_clip=True)
     for c, ps in shown.items():
@@ -462,7 +464,7 @@ def _draw_props(ax: Any, run: RunData, t: int, cells: Mapping[str, Sequence[Any]
         if label and static:
             x, ha = (c[0] - 0.45, "left") if c[0] == 0 else \
                 (c[0] + 0.45, "right") if c[0] == size[0] - 1 else (c[0], "center")
-            ax.text(x, c[1] - 0.42, "/".join(static), fontsize=font, ha=ha,
+            ax.text(x, c[1] - 0.42, mt("/".join(static)), fontsize=font, ha=ha,
                     va="bottom", color="#333333", zorder=3, clip_on=True)
 
 
@@ -476,7 +478,7 @@ def _draw_graph_props(ax: Any, cells: Mapping[str, Sequence[Any]],
         x, y = pos(c)
         ax.plot([x], [y], marker="s", markersize=11, color=OKABE_ITO["yellow"], alpha=0.7,
                 markeredgecolor="#8a7f00", zorder=1)
-        ax.text(x, y - 0.5, "/".join(sorted(ps)), fontsize=5.5, ha="center", va="top",
+        ax.text(x, y - 0.5, mt("/".join(sorted(ps))), fontsize=5.5, ha="center", va="top",
                 color="#333333")
 
 
@@ -494,7 +496,7 @@ def _arrows(ax: Any, loop: Sequence[tuple[float, float]], dx: float, dy: float,
 
 def _message_figure(text: str) -> Figure:
     fig = Figure(figsize=(4, 1))
-    fig.text(0.5, 0.5, text, ha="center", va="center")
+    fig.text(0.5, 0.5, mt(text), ha="center", va="center")
     return fig
 
 
@@ -503,15 +505,15 @@ def save(fig: Figure, base: Path, formats: Iterable[str]) -> dict[str, Path]:
     out = {}
     for fmt in sorted(formats, key=lambda f: f != "png"):
         path = base.with_suffix(f".{fmt}")
-        path.parent.mkdir(parents=True, exist_ok=True)
         kwargs: dict[str, Any] = {"dpi": 150} if fmt == "png" else {}
         if fmt == "pdf":
             kwargs["metadata"] = {"CreationDate": None}
         if fmt == "svg":
             kwargs["metadata"] = {"Date": None}
-        fig.savefig(path, format=fmt, **kwargs)
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, **kwargs)
         fig.set_layout_engine("none")   # the layout is done once; later formats reuse it
-        out[fmt] = path
+        out[fmt] = write_bytes_atomic(path, buf.getvalue())
     return out
 
 

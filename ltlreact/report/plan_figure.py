@@ -11,7 +11,9 @@ from pathlib import Path
 from typing import Any, cast
 
 from ltlreact.errors import LtlreactError
+from ltlreact.fileio import write_bytes_atomic
 from ltlreact.planner import Plan
+from ltlreact.report.escape import mathtext as mt
 
 __all__ = ["check_plottable", "plot_plans"]
 
@@ -60,7 +62,7 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
             if isinstance(c, tuple) and len(c) == 2:
                 ax.add_patch(plt.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, color="#ffe9a8",
                                            zorder=0))
-                ax.text(c[0], c[1], name, ha="center", va="center", fontsize=5, zorder=3)
+                ax.text(c[0], c[1], mt(name), ha="center", va="center", fontsize=5, zorder=3)
     colours = plt.get_cmap("tab10")
     k = 0
     for p in plans:
@@ -72,7 +74,7 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
             k += 1
             start = cast(tuple[int, int], ts[r].start)
             ax.plot([start[0]], [start[1]], "o", color=col, markersize=7, zorder=4,
-                    label=f"{r} (start)")
+                    label=mt(f"{r} (start)"))
             if pre:
                 line = list(pre) + [suf[0]]
                 ax.plot([c[0] for c in line], [c[1] for c in line], "--", color=col,
@@ -81,10 +83,10 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
             jitter = (k % 5 - 2) * 0.06
             ax.plot([c[0] + jitter for c in loop], [c[1] + jitter for c in loop], "-",
                     color=col, linewidth=2.0, alpha=0.8, zorder=2)
-    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
+    ax.set_title(mt(f"{spec.name or 'plan'}: prefix dashed, suffix solid"), fontsize=9)
     ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    _save(fig, path)
     plt.close(fig)
 
 
@@ -113,7 +115,8 @@ def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) ->
         for c in cells:
             names.setdefault(c, []).append(name)
     nx.draw_networkx_labels(graph, pos, ax=ax, font_size=7,
-                            labels={n: "\n".join([str(n), *names.get(n, [])]) for n in graph})
+                            labels={n: mt("\n".join([str(n), *names.get(n, [])]))
+                                    for n in graph})
     colours = plt.get_cmap("tab10")
     k = 0
     for p in plans:
@@ -123,19 +126,29 @@ def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) ->
             k += 1
             start = ts[r].start
             ax.plot(*pos[start], "o", color=col, markersize=11, fillstyle="none",
-                    markeredgewidth=2, zorder=4, label=f"{r} start")
+                    markeredgewidth=2, zorder=4, label=mt(f"{r} start"))
             if pre:
                 walk = [start, *pre, suf[0]] if pre[0] != start else [*pre, suf[0]]
                 ax.plot([pos[n][0] for n in walk], [pos[n][1] for n in walk], "--", color=col,
                         linewidth=1.2, zorder=2)
             loop = [*suf, suf[0]]
             ax.plot([pos[n][0] for n in loop], [pos[n][1] for n in loop], "-", color=col,
-                    linewidth=2.2, alpha=0.8, zorder=3, label=f"{r} suffix")
-    ax.set_title(f"{spec.name or 'plan'}: prefix dashed, suffix solid", fontsize=9)
+                    linewidth=2.2, alpha=0.8, zorder=3, label=mt(f"{r} suffix"))
+    ax.set_title(mt(f"{spec.name or 'plan'}: prefix dashed, suffix solid"), fontsize=9)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.axis("off")
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    _save(fig, path)
     plt.close(fig)
 
 
+
+
+def _save(fig: Any, path: Path) -> None:
+    """Write ``fig`` to ``path`` atomically (its format from the suffix); a failed write is an
+    :class:`~ltlreact.errors.OutputError` naming the file."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lower().lstrip("."), dpi=150)
+    write_bytes_atomic(path, buf.getvalue())

@@ -31,7 +31,9 @@ from typing import Any
 import yaml
 
 from ltlreact.errors import ReportInputError
+from ltlreact.fileio import check_output_dir, write_atomic, write_bytes_atomic
 from ltlreact.report import blocks as blk
+from ltlreact.report import escape as esc
 from ltlreact.report import figures as figs
 from ltlreact.report import metrics as met
 from ltlreact.report import tables as tab
@@ -129,11 +131,10 @@ class _Builder:
     # -- output helpers ---------------------------------------------------------------------
     def write(self, rel: str, text: str | bytes) -> Path:
         p = self.out / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
         if isinstance(text, bytes):
-            p.write_bytes(text)
+            write_bytes_atomic(p, text)
         else:
-            p.write_text(text, encoding="utf-8")
+            write_atomic(p, text)
         self.files.append(p)
         return p
 
@@ -164,7 +165,7 @@ class _Builder:
 
     def warn(self, label: str, run: RunData) -> None:
         for w in run.warnings:
-            self.p(f"**Warning**: {w}.")
+            self.p(f"**Warning**: {esc.markdown(w)}.")
             self.data["warnings"].append(f"{label}: {w}")
 
     def h(self, level: int, text: str) -> None:
@@ -204,11 +205,14 @@ class _Builder:
                    monitor: Mapping[str, Any]) -> None:
         """Say what the monitor found and how the run went."""
         s = run.summary
-        verdicts = ", ".join(f"{q.name} {q.verdict}" for q in rows)
+        verdicts = esc.markdown(", ".join(f"{q.name} {q.verdict}" for q in rows))
         safety = monitor.get("safety", [])
-        self.p(f"**Spec** `{s.get('spec')}` (SHA-256 `{str(s.get('spec_sha256'))[:16]}…`). "
-               f"**Independent monitor**: Phi is **{str(monitor.get('verdict')).upper()}** "
-               f"(routes: {', '.join(monitor.get('routes', [])) or 'none'}); per query: "
+        self.p(f"**Spec** {esc.markdown_code(s.get('spec'))} (SHA-256 "
+               f"{esc.markdown_code(str(s.get('spec_sha256'))[:16] + '…')}). "
+               f"**Independent monitor**: Phi is "
+               f"**{esc.markdown(str(monitor.get('verdict')).upper())}** "
+               f"(routes: {esc.markdown(', '.join(monitor.get('routes', [])) or 'none')}); "
+               "per query: "
                f"{verdicts}. Robot safety: "
                + ("ok (motion, collisions)." if not safety
                   else f"{len(safety)} violation(s), listed below.")
@@ -217,9 +221,10 @@ class _Builder:
                   if monitor.get("environment") else " Environment: within its model."))
         self.warn(label, run)
         ev = [e for e in run.events if e.get("type") == "event"]
-        self.p(f"**Run**: {len(run.steps)} steps, {run.lasso_text()}; policy "
-               f"`{s.get('policy')}`, planner "
-               f"engine `{s.get('engine')}`, seed {s.get('seed')}, plan latency "
+        self.p(f"**Run**: {len(run.steps)} steps, {esc.markdown(run.lasso_text())}; policy "
+               f"{esc.markdown_code(s.get('policy'))}, planner "
+               f"engine {esc.markdown_code(s.get('engine'))}, seed {esc.markdown(s.get('seed'))}, "
+               "plan latency "
                f"{s.get('plan_latency')} step(s); {len(ev)} sensor event(s) (last at step "
                f"{s.get('last_event_step')}); {s.get('plans')} plan(s) "
                f"({s.get('plans_failed')} failed, {s.get('plans_cached')} from the cache), "
@@ -350,7 +355,7 @@ class _Builder:
         cex_info = fz.summary.get("counterexample")
         if isinstance(cex_info, Mapping):
             for why in cex_info.get("failures", ())[:10]:
-                self.p(f"Counterexample failure: {why}")
+                self.p(f"Counterexample failure: {esc.markdown(why)}")
             cfg = fz.summary.get("config", {})
             if (fz.path / "counterexample.yaml").is_file() and isinstance(cfg, Mapping):
                 self.commands.append(
@@ -364,14 +369,14 @@ class _Builder:
             run = load_run(cex)
             label = _label(cex, taken)
             self.warn(label, run)
-            self.p(f"Counterexample `{cex}`: {len(run.steps)} steps"
+            self.p(f"Counterexample {esc.markdown_code(cex)}: {len(run.steps)} steps"
                    + (f", {'product ' if run.periods is not None else ''}lasso from step "
                       f"{run.loop_start}" if run.loop_start is not None else "") + ".")
             monitor = met.monitor_result(run, self.route)
             bad = [f"{k} {v.get('verdict')}" for k, v in monitor.get("queries", {}).items()
                    if v.get("verdict") != "satisfied"]
-            self.p(f"Monitor: Phi {str(monitor.get('verdict')).upper()}"
-                   + (f"; {', '.join(bad)}" if bad else "")
+            self.p(f"Monitor: Phi {esc.markdown(str(monitor.get('verdict')).upper())}"
+                   + (f"; {esc.markdown(', '.join(bad))}" if bad else "")
                    + (f"; {len(monitor.get('safety', []))} safety finding(s)"
                       if monitor.get("safety") else "") + ".")
             self.figure(figs.timeline(run), f"{label}-timeline",
@@ -491,7 +496,7 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
     if not inputs:
         raise ReportInputError("no input directory", hint="pass at least one run directory")
     t0 = time.perf_counter()
-    out_dir = Path(out)
+    out_dir = check_output_dir(out)
     b = _Builder(out_dir, formats, route)
     runs: list[RunData] = []
     fuzzes: list[FuzzData] = []
@@ -507,7 +512,8 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
     names = sorted({r.name for r in runs}) or [Path(str(inputs[0])).name]
     title = "Satisfaction report: " + ", ".join(names)
     b.h(1, title)
-    b.p("Made by `ltlreact report` from " + ", ".join(f"`{i}`" for i in inputs) + ". "
+    b.p("Made by `ltlreact report` from " + ", ".join(esc.markdown_code(i) for i in inputs)
+        + ". "
         "Verdicts come from the independent monitor (`monitors/`, which shares no code with "
         "the planner); the planner's and the simulator's own logs give the timings.")
     taken: set[str] = set()

@@ -28,6 +28,7 @@ import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from ltlreact.report import escape as esc
 from ltlreact.report.data import RunData
 from ltlreact.report.metrics import run_stats
 
@@ -48,7 +49,7 @@ TABLE3_HEADER = ("WS", "#R", "#K", "#AP", "#Events", "PT (s)", "RT (steps)", "ru
 
 
 def _md_cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    return esc.markdown(text)
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -59,12 +60,8 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
-_TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
-        "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\^{}",
-        "±": r"$\pm$", "×": r"$\times$", "→": r"$\rightarrow$", "ψ": r"$\psi$",
-        "φ": r"$\varphi$", "ω": r"$\omega$", "≤": r"$\leq$", "|": r"$|$",
-        "<": r"\textless{}", ">": r"\textgreater{}", "¬": r"$\neg$", "Φ": r"$\Phi$",
-        "…": r"\ldots{}", "▼": r"$\blacktriangledown$"}
+#: LaTeX replacements: the one map of :mod:`ltlreact.report.escape`.
+_TEX = esc.TEX
 
 
 def latex_escape(text: str) -> str:
@@ -73,7 +70,7 @@ def latex_escape(text: str) -> str:
     >>> latex_escape("a_b & 5 ± 1")
     'a\\\\_b \\\\& 5 $\\\\pm$ 1'
     """
-    return "".join(_TEX.get(ch, ch) for ch in str(text))
+    return esc.latex(text)
 
 
 def latex_table(header: Sequence[str], rows: Sequence[Sequence[str]], *, caption: str,
