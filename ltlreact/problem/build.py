@@ -13,15 +13,17 @@ section for the response rules.
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+
 from ltlreact.grouping import create_groups
 from ltlreact.logic import spot_adapter
 from ltlreact.problem.model import EnvRule, GroupDef, Problem, PropDef, QueryDef, ResponseRule
 from ltlreact.spec import geometry as geo
-from ltlreact.spec.model import Spec
+from ltlreact.spec.model import Spec, Workspace
 from ltlreact.ts import Node
 from ltlreact.workspace import transition_systems
 
-__all__ = ["problem_from_spec", "located_sensors", "query_defs", "group_defs"]
+__all__ = ["problem_from_spec", "located_sensors", "query_defs", "group_defs", "Adjacency"]
 
 
 def located_sensors(spec: Spec) -> set[str]:
@@ -30,6 +32,39 @@ def located_sensors(spec: Spec) -> set[str]:
     out |= {n for n, e in spec.environment.items() if e.location is not None}
     out |= {p.near_sensor for p in spec.propositions.values() if p.near_sensor}
     return out
+
+
+class Adjacency(Mapping[Node, tuple[Node, ...]]):
+    """The cells next to each cell of a workspace (obstacles included), found on first look-up.
+
+    A 500x500 grid has 250,000 cells, and a run looks up the few its located
+    sensors visit: computing them all up front cost seconds in every check.
+    Read-only: a look-up always gives the same tuple.
+    """
+
+    def __init__(self, workspace: Workspace) -> None:
+        self._ws = workspace
+        self._cells: tuple[Node, ...] = (*geo.free_cells(workspace),
+                                         *geo.obstacles(workspace))
+        self._known = frozenset(self._cells)
+        self._memo: dict[Node, tuple[Node, ...]] = {}
+
+    def __getitem__(self, cell: Node) -> tuple[Node, ...]:
+        got = self._memo.get(cell)
+        if got is None:
+            if cell not in self._known:
+                raise KeyError(cell)
+            got = self._memo[cell] = tuple(geo.adjacent(self._ws, cell))  # type: ignore[arg-type]
+        return got
+
+    def __contains__(self, cell: object) -> bool:
+        return cell in self._known
+
+    def __iter__(self) -> Iterator[Node]:
+        return iter(self._cells)
+
+    def __len__(self) -> int:
+        return len(self._cells)
 
 
 def query_defs(spec: Spec) -> tuple[QueryDef, ...]:
@@ -54,12 +89,9 @@ def problem_from_spec(spec: Spec) -> Problem:
     for name, p in spec.propositions.items():
         props[name] = PropDef(name=name, robots=frozenset(p.robots),
                               cells=frozenset(p.cells or ()), near_sensor=p.near_sensor)
-    neighbours: dict[Node, tuple[Node, ...]] = {}
+    neighbours: Mapping[Node, tuple[Node, ...]] = {}
     if any(p.near_sensor for p in props.values()):
-        ws = spec.workspace
-        cells: list[tuple[int, ...] | str] = [*geo.free_cells(ws), *geo.obstacles(ws)]  # type: ignore[list-item]
-        for c in cells:
-            neighbours[c] = tuple(geo.adjacent(ws, c))
+        neighbours = Adjacency(spec.workspace)
     queries = {q.name: q for q in query_defs(spec)}
     groups = group_defs(spec)
     env = {}

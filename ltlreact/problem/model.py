@@ -96,7 +96,10 @@ class Problem:
 
     def __post_init__(self) -> None:
         for attr in ("robots", "props", "neighbours", "sensors", "locations", "environment"):
-            object.__setattr__(self, attr, MappingProxyType(dict(getattr(self, attr))))
+            value = getattr(self, attr)
+            if attr == "neighbours" and not isinstance(value, dict | MappingProxyType):
+                continue  # a read-only mapping of its own, e.g. build.Adjacency (lazy)
+            object.__setattr__(self, attr, MappingProxyType(dict(value)))
         seen: set[str] = set()
         for g in self.groups:
             for r in g.robots:
