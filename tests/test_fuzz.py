@@ -64,7 +64,7 @@ def test_broken_planner_is_caught_and_shrunk(tmp_path: Path) -> None:
     # a rerun tries the saved failure first: it fails on its first example
     again = run_campaign(FuzzConfig(spec=TINY, out=str(tmp_path), examples=60,
                                     schedules="finite"), plan_fn=_wrong_suffix)
-    first = json.loads((tmp_path / "results" / "w0-g000001.json").read_text())
+    first = json.loads((tmp_path / "results" / "r2-w0-g000001.json").read_text())
     assert again.exit_code == 1 and first["failures"]
 
 

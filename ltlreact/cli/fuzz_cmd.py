@@ -6,7 +6,10 @@ through the closed loop, judges every trace with the independent monitor
 and exits 1 with ``DIR/counterexample.yaml`` (replay with ``ltlreact
 simulate SPEC --events DIR/counterexample.yaml``) and its trace when a run
 fails. ``DIR/hypothesis`` is the example database: a rerun tries past failures
-first. Ctrl-C keeps the database and the finished results (exit 130).
+first. Ctrl-C keeps the database, the finished results and every failing
+example found so far (exit 130). The directory is append-only: a rerun of the
+same campaign adds run N+1, a different one is refused unless ``--fresh``;
+``DIR/manifest.json`` lists every file the campaign wrote.
 
 Exit codes (docs/cli.md): 0 no counterexample and every example concluded;
 1 a counterexample; 2 bad input; 3 some examples were inconclusive (no lasso
@@ -51,7 +54,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "smallest one found without shrinking (for statistics and "
                              "throughput)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--out", required=True, help="campaign directory to write")
+    parser.add_argument("--out", required=True,
+                        help="campaign directory: append-only, its files listed in "
+                             "DIR/manifest.json; a rerun of the same campaign adds run N+1")
+    parser.add_argument("--fresh", action="store_true",
+                        help="start the campaign directory over: delete the files its "
+                             "manifest lists (not the example database, never a file it did "
+                             "not write) instead of refusing a different campaign")
     parser.add_argument("--json", action="store_true",
                         help="print the campaign summary as one JSON object")
 
@@ -68,12 +77,14 @@ def format_summary(s: dict[str, object]) -> str:
             f"w{r['worker']}#{r['example']} {r['wall_s']} s ({r['events']} events, "
             f"{r['steps']} steps)" for r in slow[:3]))
     if s.get("interrupted"):
-        lines.append("interrupted: the database and the finished results are kept")
+        lines.append("interrupted: the database, the finished results and every failing "
+                     "example found are kept")
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the campaign; return 1 on a counterexample, 130 when interrupted, else 0."""
+    from ltlreact.fileio import check_output_dir
     from ltlreact.fuzz import FuzzConfig, ProgressBar, run_campaign
 
     if args.jobs < 1 or args.examples < 1 or args.steps < 1:
@@ -82,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
     config = FuzzConfig(spec=args.spec, out=args.out, examples=args.examples, seed=args.seed,
                         policy=args.policy, schedules=args.schedules, jobs=args.jobs,
                         steps=args.steps, engine=args.engine, max_steps=args.max_steps,
-                        keep_going=args.keep_going)
+                        keep_going=args.keep_going, fresh=args.fresh)
+    check_output_dir(args.out)
     bar = None if args.no_progress or not sys.stderr.isatty() else ProgressBar(args.examples)
     result = run_campaign(config, progress=bar.update if bar else None)
     if bar:
@@ -99,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
               + (f", repeating {tuple(cex['repeat'])}" if cex["repeat"] else "") + "):")
         for f in cex["failures"][:5]:
             print(f"  {f}")
-        print(f"wrote {cex['file']} and {cex['trace']}")
+        print(f"wrote {cex['file']}" + (f" and {cex['trace']}" if cex.get("trace") else ""))
         print(f"replay: ltlreact simulate {args.spec} --events {cex['file']} --policy "
               f"{args.policy} --steps {args.steps} --out RUN")
     elif result.inconclusive:

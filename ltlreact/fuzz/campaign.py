@@ -26,7 +26,7 @@ import multiprocessing as mp
 import os
 import platform
 import queue
-import shutil
+import signal
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -38,6 +38,8 @@ import yaml
 from ltlreact import children
 from ltlreact.errors import InternalError, LtlreactError
 from ltlreact.fileio import write_atomic
+from ltlreact.fuzz.campaign_dir import CampaignDir, identity_of
+from ltlreact.fuzz.interrupt import InterruptGuard
 from ltlreact.planner import PlannerCache
 from ltlreact.sim import DEFAULT_ENGINE, LoopConfig, Schedule, simulate
 from monitors.safety import ENVIRONMENT_KINDS as _MONITOR_ENVIRONMENT_KINDS
@@ -67,6 +69,9 @@ class FuzzConfig:
     plan_latency: int = 1
     max_events: int = 8
     keep_going: bool = False
+    #: Start the campaign directory over: delete the files its manifest lists (never the
+    #: example database, never a file it did not write) instead of refusing another campaign.
+    fresh: bool = False
     #: How far a run's horizon may grow past ``steps`` so that its lasso closes (the
     #: simulator sizes it from the plans: docs/closed-loop.md, "Lasso detection").
     max_steps: int = 20_000
@@ -99,13 +104,17 @@ class Judgement:
         return bool(self.failures)
 
 
-def worker_seed(seed: int, worker: int) -> int:
-    """Return the Hypothesis seed of ``worker`` in a campaign seeded ``seed``.
+def worker_seed(seed: int, worker: int, run: int = 1) -> int:
+    """Return the Hypothesis seed of ``worker`` in run ``run`` of a campaign seeded ``seed``.
 
-    >>> worker_seed(0, 0) != worker_seed(0, 1)
+    Run 1 (a new campaign directory) is what it always was; a rerun into the same
+    directory (run 2, 3, ...) explores new examples.
+
+    >>> worker_seed(0, 0) != worker_seed(0, 1) != worker_seed(0, 0, run=2)
     True
     """
-    digest = hashlib.sha256(f"ltlreact-fuzz:{seed}:{worker}".encode()).digest()
+    tag = f"ltlreact-fuzz:{seed}:{worker}" + (f":run{run}" if run != 1 else "")
+    digest = hashlib.sha256(tag.encode()).digest()
     return int.from_bytes(digest[:8], "big")
 
 
@@ -148,6 +157,8 @@ class CampaignResult:
     wall_s: float
     interrupted: bool = False
     workers: list[dict[str, Any]] = field(default_factory=list)
+    #: The run's number in its campaign directory (docs/fuzzing.md, "The campaign directory").
+    run: int = 1
 
     @property
     def inconclusive(self) -> int:
@@ -158,14 +169,15 @@ class CampaignResult:
     def exit_code(self) -> int:
         """Return the exit code of docs/cli.md.
 
-        1 when a counterexample was found, 130 when interrupted, 3 when some
+        130 when interrupted (the counterexample found so far is kept), 1 when a
+        counterexample was found, 3 when some
         example did not conclude (a campaign that cannot conclude proves
         nothing about those examples), else 0.
         """
-        if self.counterexample:
-            return 1
         if self.interrupted:
             return 130
+        if self.counterexample:
+            return 1
         return 3 if self.inconclusive else 0
 
     def summary(self) -> dict[str, Any]:
@@ -177,7 +189,7 @@ class CampaignResult:
                 "verdicts": self.verdicts, "slowest": self.slowest,
                 "counterexample": self.counterexample, "wall_s": round(self.wall_s, 3),
                 "examples_per_min": round(per_min, 1) if per_min else None,
-                "interrupted": self.interrupted, "workers": self.workers,
+                "interrupted": self.interrupted, "workers": self.workers, "run": self.run,
                 "python": platform.python_version(), "hypothesis": hypothesis.__version__}
 
 
@@ -199,17 +211,53 @@ def _event_file_text(config: FuzzConfig, schedule: Schedule, why: list[str]) -> 
     return "\n".join(head) + "\n" + body
 
 
-def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[dict[str, Any]],
-                None], plan_fn: Any = None) -> dict[str, Any]:
-    """Run one Hypothesis campaign of ``budget`` examples; return the worker's outcome."""
-    from hypothesis import HealthCheck, Phase, Verbosity, given, seed, settings
+def _database(path: Path, keep_failures: bool) -> Any:
+    """Return the campaign's example database (``DIR/hypothesis``).
+
+    ``keep_failures`` (keep-going runs): Hypothesis forgets a saved example that
+    no longer *raises* when it replays it, and a keep-going run never raises, so
+    its database would lose every failure it saved; this one keeps them.
+    """
     from hypothesis.database import DirectoryBasedExampleDatabase
+
+    class _CampaignDatabase(DirectoryBasedExampleDatabase):
+        def delete(self, key: bytes, value: bytes) -> None:
+            if keep_failures and not key.endswith((b".secondary", b".pareto")):
+                return
+            super().delete(key, value)
+
+    return _CampaignDatabase(str(path))
+
+
+def _save_failure(db: Any, key: bytes) -> None:
+    """Save the running example's choices under the test's primary database key."""
+    try:
+        from hypothesis.control import current_build_context
+        from hypothesis.database import choices_to_bytes
+        db.save(key, choices_to_bytes(current_build_context().data.choices))
+    except Exception:  # noqa: BLE001 - a Hypothesis without these internals: results still kept
+        pass
+
+
+def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[dict[str, Any]],
+                None], plan_fn: Any = None, *, run: int = 1, guard: InterruptGuard | None = None,
+                parent: int | None = None) -> dict[str, Any]:
+    """Run one Hypothesis campaign of ``budget`` examples; return the worker's outcome.
+
+    Every finished example is written to ``results/rRUN-wI-gK.json`` and, when it
+    fails, at once to ``counterexamples/rRUN-wI-gK.yaml`` (an event file that
+    ``simulate --events`` replays) before Hypothesis shrinks it. ``parent``: the
+    pid this worker must not outlive (checked at every step).
+    """
+    from hypothesis import HealthCheck, Phase, Verbosity, given, seed, settings, target
+    from hypothesis.internal.reflection import function_digest
 
     import monitors
     from ltlreact.spec import load_spec
     from ltlreact.testing import environment_model, schedules
 
     out = Path(config.out)
+    pre = f"r{run}-w{index}-"
     spec = load_spec(config.spec)
     mspec = monitors.load_spec(config.spec)
     model = environment_model(spec)
@@ -225,11 +273,21 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     state: dict[str, Any] = {"n": 0, "shrink": 0, "fail": None}
     strategy = schedules(spec, config.schedules, model=model)
 
+    def alive(done: int = 0, total: int = 0) -> None:
+        if guard is not None:
+            guard.check()
+        if parent is not None and os.getppid() != parent:
+            os._exit(1)   # the campaign is gone: write nothing more
+
+    db = _database(out / "hypothesis", config.keep_going)
+
     def prop(schedule: Schedule) -> None:
+        alive()
         t0 = time.perf_counter()
         res = simulate(problem, schedule, loop, plan_fn=plan_fn, cache=cache,
-                       planner_cache=planner_cache)
+                       planner_cache=planner_cache, progress=alive)
         j = judge(mspec, res)
+        alive()
         wall = time.perf_counter() - t0
         shrinking = state["fail"] is not None
         state["shrink" if shrinking else "n"] += 1
@@ -237,11 +295,22 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
                "generate", "events": len(schedule.events), "repeat": schedule.repeat,
                "verdict": j.verdict, "failures": list(j.failures), "steps": j.steps,
                "loop_start": j.loop_start, "wall_s": round(wall, 4),
-               "schedule": schedule.to_json()}
-        name = f"w{index}-{'s' if shrinking else 'g'}{state['shrink' if shrinking else 'n']:06d}"
-        write_atomic(out / "results" / f"{name}.json", json.dumps(rec) + "\n")
+               "schedule": schedule.to_json(), "run": run,
+               "last_step": schedule.events[-1].step if schedule.events else 0}
+        name = f"{pre}{'s' if shrinking else 'g'}{state['shrink' if shrinking else 'n']:06d}"
+        rec["file"] = f"results/{name}.json"
+        if j.failed:
+            # kept the moment it is found, before any shrinking
+            rec["cex_file"] = f"counterexamples/{name}.yaml"
+            write_atomic(out / rec["cex_file"], _event_file_text(config, schedule,
+                                                                 list(j.failures)))
+        write_atomic(out / rec["file"], json.dumps(rec) + "\n")
         report({"kind": "example", **rec})
+        # interesting examples (long closed loops, failures) go to the database's pareto front
+        target(float(j.steps), label="steps")
+        target(float(len(j.failures)), label="failures")
         if j.failed and config.keep_going:
+            _save_failure(db, key_digest)
             best = state.get("worst")
             if best is None or len(schedule.events) < len(best[0].events):
                 state["worst"] = (schedule, j, res)
@@ -252,31 +321,38 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     # the database key: this property, this spec, policy and schedule class
     key = f"{mspec.sha256}:{config.policy}:{config.schedules}:{config.steps}".encode()
     prop._hypothesis_internal_add_digest = key  # type: ignore[attr-defined]
+    key_digest = function_digest(prop)
     # @seed turns the database off; the settings applied after it turn it back on
-    (out / "hypothesis").mkdir(parents=True, exist_ok=True)
-    test = settings(database=DirectoryBasedExampleDatabase(str(out / "hypothesis")),
+    phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target]
+    test = settings(database=db,
                     max_examples=budget, deadline=None, verbosity=Verbosity.quiet,
                     suppress_health_check=list(HealthCheck), report_multiple_bugs=False,
-                    phases=[Phase.explicit, Phase.reuse, Phase.generate, Phase.target,
-                            Phase.shrink], print_blob=False)(
-        seed(worker_seed(config.seed, index))(given(strategy)(prop)))
-    outcome: dict[str, Any] = {"worker": index, "seed": worker_seed(config.seed, index)}
+                    phases=[*phases, Phase.shrink], print_blob=False)(
+        seed(worker_seed(config.seed, index, run))(given(strategy)(prop)))
+    outcome: dict[str, Any] = {"worker": index, "seed": worker_seed(config.seed, index, run)}
     try:
         test()
     except _Counterexample:
         pass
+    except KeyboardInterrupt:
+        if guard is not None:
+            guard.honour()
+        outcome["interrupted"] = True
     outcome.update(examples=state["n"], shrink_runs=state["shrink"])
     found = state["fail"] or state.get("worst")
     if found is not None:
         schedule, j, res = found
-        wdir = out / "workers" / f"w{index}"
-        write_atomic(wdir / "counterexample.yaml",
+        wdir = f"workers/r{run}-w{index}"
+        write_atomic(out / wdir / "counterexample.yaml",
                      _event_file_text(config, schedule, list(j.failures)))
-        res.write(wdir / "counterexample")
+        res.write(out / wdir / "counterexample")
+        outcome["files"] = [f"{wdir}/counterexample.yaml"] + [
+            f"{wdir}/counterexample/{f}" for f in ("trace.jsonl", "planning.jsonl",
+                                                   "events.jsonl", "summary.json")]
         outcome["counterexample"] = {"events": len(schedule.events), "repeat": schedule.repeat,
                                      "failures": list(j.failures), "steps": j.steps,
                                      "last_step": schedule.events[-1].step
-                                     if schedule.events else 0, "dir": str(wdir)}
+                                     if schedule.events else 0, "dir": wdir}
     return outcome
 
 
@@ -287,11 +363,40 @@ def _budgets(total: int, jobs: int) -> list[int]:
     return [total // jobs + (1 if i < total % jobs else 0) for i in range(jobs)]
 
 
-def _collect(config: FuzzConfig, outcomes: list[dict[str, Any]], wall: float,
-             interrupted: bool) -> CampaignResult:
-    out = Path(config.out)
+def _rank(c: dict[str, Any]) -> tuple[int, int, int]:
+    return (int(c["events"]), int(c.get("last_step") or 0), int(c.get("steps") or 0))
+
+
+class _Recorder:
+    """The campaign's side of every finished example: the manifest, the best failure so far."""
+
+    def __init__(self, camp: CampaignDir, config: FuzzConfig,
+                 progress: Callable[[dict[str, Any]], None] | None) -> None:
+        self.camp = camp
+        self.config = config
+        self.progress = progress
+        self.best: dict[str, Any] | None = None
+
+    def __call__(self, rec: dict[str, Any]) -> None:
+        files = [rec["file"]] + ([rec["cex_file"]] if rec.get("cex_file") else [])
+        self.camp.add(files)
+        if rec.get("cex_file") and (self.best is None or _rank(rec) < _rank(self.best)):
+            # DIR/counterexample.yaml: the smallest failing example so far, at once
+            text = (self.camp.root / rec["cex_file"]).read_text(encoding="utf-8")
+            self.camp.write("counterexample.yaml", text)
+            self.best = rec
+        self.camp.save()
+        if self.progress is not None:
+            self.progress(rec)
+
+
+def _collect(camp: CampaignDir, config: FuzzConfig, outcomes: list[dict[str, Any]],
+             wall: float, interrupted: bool, best: dict[str, Any] | None) -> CampaignResult:
+    out = camp.root
     recs = []
-    for p in sorted((out / "results").glob("*.json")) if (out / "results").exists() else ():
+    for p in sorted((out / "results").glob(f"{camp.prefix}*.json")):
+        if f"results/{p.name}" not in camp.files:
+            continue
         try:
             recs.append(json.loads(p.read_text()))
         except (OSError, ValueError):
@@ -303,33 +408,70 @@ def _collect(config: FuzzConfig, outcomes: list[dict[str, Any]], wall: float,
     slowest = sorted(gen, key=lambda r: -r["wall_s"])[:5]
     slow = [{k: r[k] for k in ("worker", "example", "events", "repeat", "steps", "verdict",
                                "wall_s")} for r in slowest]
+    for o in outcomes:
+        camp.add(o.get("files", ()))
     found = [o["counterexample"] for o in outcomes if o.get("counterexample")]
     cex = None
     if found:
-        best = min(found, key=lambda c: (c["events"], c["last_step"], c["steps"]))
-        src = Path(best["dir"])
-        shutil.copyfile(src / "counterexample.yaml", out / "counterexample.yaml")
-        if (out / "counterexample").exists():
-            shutil.rmtree(out / "counterexample")
-        shutil.copytree(src / "counterexample", out / "counterexample")
-        cex = {**best, "file": str(out / "counterexample.yaml"),
+        best_found = min(found, key=_rank)
+        src = out / best_found["dir"]
+        camp.write("counterexample.yaml", (src / "counterexample.yaml").read_text("utf-8"))
+        for f in ("trace.jsonl", "planning.jsonl", "events.jsonl", "summary.json"):
+            camp.write(f"counterexample/{f}",
+                       (src / "counterexample" / f).read_text(encoding="utf-8"))
+        cex = {**best_found, "file": str(out / "counterexample.yaml"),
                "trace": str(out / "counterexample" / "trace.jsonl")}
-        write_atomic(out / "counterexample.json", json.dumps(cex, indent=2) + "\n")
+        camp.write("counterexample.json", json.dumps(cex, indent=2) + "\n")
+    elif best is not None:
+        # interrupted before a worker could report its outcome: the failing example kept
+        # as it was found (DIR/counterexample.yaml), without a run directory
+        cex = {k: best[k] for k in ("events", "repeat", "failures", "steps", "last_step")}
+        cex.update(file=str(out / "counterexample.yaml"), trace=None,
+                   example=str(out / best["cex_file"]))
+        camp.write("counterexample.json", json.dumps(cex, indent=2) + "\n")
     return CampaignResult(config=config, examples=len(gen),
                           shrink_runs=len(recs) - len(gen),
                           events=sum(r["events"] for r in gen), verdicts=verdicts,
                           slowest=slow, counterexample=cex, wall_s=wall,
-                          interrupted=interrupted, workers=outcomes)
+                          interrupted=interrupted, workers=outcomes, run=camp.run)
 
 
-def _child(config: FuzzConfig, index: int, budget: int, q: Any, plan_fn: Any) -> None:
-    try:
-        outcome = _run_worker(config, index, budget, q.put, plan_fn)
-        q.put({"kind": "end", "outcome": outcome})
-    except KeyboardInterrupt:
-        q.put({"kind": "end", "outcome": {"worker": index, "interrupted": True}})
-    except BaseException as exc:  # reported to the parent, which raises it
-        q.put({"kind": "error", "worker": index, "error": f"{type(exc).__name__}: {exc}"})
+def _child(config: FuzzConfig, index: int, budget: int, q: Any, plan_fn: Any, run: int,
+           parent: int) -> None:
+    with InterruptGuard() as guard:
+        try:
+            outcome = _run_worker(config, index, budget, q.put, plan_fn, run=run, guard=guard,
+                                  parent=parent)
+            q.put({"kind": "end", "outcome": outcome})
+        except KeyboardInterrupt:
+            guard.honour()
+            q.put({"kind": "end", "outcome": {"worker": index, "interrupted": True}})
+        except BaseException as exc:  # reported to the parent, which raises it
+            q.put({"kind": "error", "worker": index, "error": f"{type(exc).__name__}: {exc}"})
+
+
+def _stop_workers(procs: list[Any], q: Any, on_msg: Callable[[dict[str, Any]], None],
+                  ended: int, deadline_s: float = 0.6) -> None:
+    """Interrupt the workers, take their last messages for ``deadline_s``, kill the rest."""
+    for p in procs:
+        if p.is_alive() and p.pid is not None:
+            try:
+                os.kill(p.pid, signal.SIGINT)
+            except OSError:
+                pass
+    deadline = time.monotonic() + deadline_s
+    while ended < len(procs) and time.monotonic() < deadline:
+        try:
+            msg = q.get(timeout=max(0.01, deadline - time.monotonic()))
+        except (queue.Empty, OSError, EOFError, ValueError):
+            break
+        if msg["kind"] != "example":
+            ended += 1
+        on_msg(msg)
+    for p in procs:
+        if p.is_alive():
+            p.kill()
+        p.join(timeout=2)
 
 
 def run_campaign(config: FuzzConfig, *, progress: Callable[[dict[str, Any]], None] | None = None,
@@ -338,67 +480,91 @@ def run_campaign(config: FuzzConfig, *, progress: Callable[[dict[str, Any]], Non
 
     ``progress`` gets every finished example's record; ``plan_fn`` replaces the
     planner (fault injection in tests). ``jobs == 1`` runs in this process;
-    otherwise ``jobs`` forked workers run. A Ctrl-C stops the workers, keeps the
-    database and the finished results, and returns an ``interrupted`` result.
+    otherwise ``jobs`` forked workers run, each dying with this process. The
+    directory is append-only and owned (:mod:`ltlreact.fuzz.campaign_dir`): a
+    rerun adds run N+1, another campaign is refused unless ``config.fresh``.
+    A Ctrl-C (honoured within a second, :class:`InterruptGuard`) stops the
+    workers, keeps the database, the finished results and the smallest failing
+    example found so far, and returns an ``interrupted`` result.
     """
-    out = Path(config.out)
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in ("counterexample.yaml", "counterexample.json"):
-        if (out / stale).exists():
-            os.unlink(out / stale)
-    if (out / "results").exists():
-        shutil.rmtree(out / "results")
-    if (out / "workers").exists():
-        shutil.rmtree(out / "workers")
+    cfg = asdict(config)
+    camp = CampaignDir.open(config.out, spec=config.spec, identity=identity_of(config.spec, cfg),
+                            config=cfg, fresh=config.fresh)
+    try:
+        return _run(camp, config, progress, plan_fn)
+    finally:
+        camp.close()
+
+
+def _run(camp: CampaignDir, config: FuzzConfig,
+         progress: Callable[[dict[str, Any]], None] | None, plan_fn: Any) -> CampaignResult:
     t0 = time.perf_counter()
-    report = progress or (lambda rec: None)
+    rec = _Recorder(camp, config, progress)
     outcomes: list[dict[str, Any]] = []
     interrupted = False
     budgets = _budgets(config.examples, config.jobs)
-    if config.jobs == 1:
-        try:
-            outcomes.append(_run_worker(config, 0, budgets[0], report, plan_fn))
-        except KeyboardInterrupt:
-            interrupted = True
-    else:
-        ctx = mp.get_context("fork")
-        q = ctx.Queue()
-        # not daemons: a campaign's planner must be able to start Spot's limited translation
-        procs = [children.start(ctx, _child, (config, i, b, q, plan_fn), name="ltlreact-fuzz")
-                 for i, b in enumerate(budgets)]
-        errors: list[str] = []
-        try:
+    errors: list[str] = []
+    with InterruptGuard() as guard:
+        if config.jobs == 1:
+            try:
+                outcome = _run_worker(config, 0, budgets[0], rec, plan_fn, run=camp.run,
+                                      guard=guard)
+                outcomes.append(outcome)
+                interrupted = bool(outcome.get("interrupted"))
+            except KeyboardInterrupt:
+                guard.honour()
+                interrupted = True
+        else:
+            ctx = mp.get_context("fork")
+            q = ctx.Queue()
+            # not daemons: a campaign's planner must be able to start Spot's limited translation
+            procs = [children.start(ctx, _child, (config, i, b, q, plan_fn, camp.run,
+                                                  os.getpid()), name="ltlreact-fuzz")
+                     for i, b in enumerate(budgets)]
             ended = 0
-            while ended < len(procs):
-                try:
-                    msg = q.get(timeout=0.5)
-                except queue.Empty:
-                    if not any(p.is_alive() for p in procs):
-                        break
-                    continue
+
+            def on_msg(msg: dict[str, Any]) -> None:
+                nonlocal interrupted
                 if msg["kind"] == "example":
-                    report(msg)
+                    rec(msg)
                 elif msg["kind"] == "end":
-                    ended += 1
                     outcomes.append(msg["outcome"])
                     interrupted |= bool(msg["outcome"].get("interrupted"))
                 else:
-                    ended += 1
                     errors.append(f"worker {msg['worker']}: {msg['error']}")
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            for p in procs:
-                p.join(timeout=5 if not interrupted else 2)
-                if p.is_alive():
-                    p.terminate()
-                    p.join()
+
+            try:
+                while ended < len(procs):
+                    try:
+                        msg = q.get(timeout=0.5)
+                    except queue.Empty:
+                        if not any(p.is_alive() for p in procs):
+                            break
+                        continue
+                    if msg["kind"] != "example":
+                        ended += 1
+                    on_msg(msg)
+            except KeyboardInterrupt:
+                guard.honour()
+                interrupted = True
+                _stop_workers(procs, q, on_msg, ended)
+            finally:
+                for p in procs:
+                    p.join(timeout=5)
+                    if p.is_alive():
+                        p.kill()
+                        p.join()
+        guard.honour()      # from here on a Ctrl-C no longer cuts the bookkeeping short
         if errors and not interrupted:
+            camp.finish({"error": "; ".join(errors), "exit_code": 4})
             raise InternalError("fuzz worker failed: " + "; ".join(errors),
                                 hint="rerun with --jobs 1 to see the error in this process, "
                                      "and report it")
-    result = _collect(config, sorted(outcomes, key=lambda o: o["worker"]),
-                      time.perf_counter() - t0, interrupted)
-    write_atomic(out / "summary.json", json.dumps(result.summary(), indent=2, default=list)
-                 + "\n")
+        result = _collect(camp, config, sorted(outcomes, key=lambda o: o["worker"]),
+                          time.perf_counter() - t0, interrupted, rec.best)
+        camp.write("summary.json", json.dumps(result.summary(), indent=2, default=list) + "\n")
+        camp.finish({"examples": result.examples, "shrink_runs": result.shrink_runs,
+                     "verdicts": result.verdicts, "interrupted": result.interrupted,
+                     "counterexample": (result.counterexample or {}).get("file"),
+                     "exit_code": result.exit_code})
     return result
