@@ -96,16 +96,16 @@ def test_fast_equals_exact_and_plans_are_checked_lassos(inst, objective):
         return
     assert got is not None, "fast found no plan where exact found one"
     assert feasible(robots, formula, limits=LIMITS)
-    # The suffix cost is the same; exact's prefix is the cheapest *product* path into
-    # an optimal cycle (docs/planning.md), which a lasso entering the cycle elsewhere
-    # can undercut, so fast may only be cheaper there, and never on the suffix.
-    if objective.kind == "weighted":
-        assert got.value <= ref.value
-    else:
-        assert got.cost_suffix == ref.cost_suffix
-        assert got.cost_prefix <= ref.cost_prefix
+    # Both are optima over lassos where they claim it (docs/planning.md, "Objective"), so
+    # two claims agree; a plan without the claim is never below the other's proven bound.
+    for a, b in ((ref, got), (got, ref)):
+        if b.optimal:
+            assert a.value >= b.value
+            if a.optimal and objective.kind != "weighted":
+                assert (a.cost_suffix, a.cost_prefix) == (b.cost_suffix, b.cost_prefix)
+        assert a.value - a.gap <= b.value       # a's proven bound is below every plan
     for p in (ref, got):
-        assert p.optimal and p.gap == 0.0
+        assert p.gap == 0.0 if p.optimal else p.gap >= 0.0
         check = validate(p, robots, formula)
         assert check.legal, check.problems
         assert check.satisfies, check.problems

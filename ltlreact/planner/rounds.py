@@ -155,7 +155,7 @@ def primitive_period(walk: Sequence[object]) -> int:
 
 
 def parity_shape(pa: ParityAutomaton) -> Buchi:
-    """Return ``pa``'s transitions as a :class:`Buchi` (acceptance dropped), for :func:`one_round`."""
+    """Return ``pa``'s transitions as a :class:`Buchi` (no acceptance), for :func:`one_round`."""
     return Buchi(pa.formula, pa.aps, pa.init,
                  tuple(tuple(BuchiEdge(d, g, False) for d, g, _ in es) for es in pa.edges))
 
@@ -224,7 +224,8 @@ def gf_automaton(formula: str, conjuncts: Sequence[frozenset[str]]) -> Buchi:
             for t in itertools.combinations(rest, n):
                 cubes = {frozenset(c) for c in itertools.product(*(sorted(conjuncts[j])
                                                                    for j in t))}
-                guard = tuple((c, frozenset()) for c in sorted(cubes, key=sorted)
+                guard: tuple[tuple[frozenset[str], frozenset[str]], ...] = tuple(
+                    (c, frozenset()) for c in sorted(cubes, key=sorted)
                               if not any(o < c for o in cubes))
                 got = s | frozenset(t)
                 acc = got == full
@@ -259,7 +260,8 @@ ASSUME_ONE_ROUND = False
 ROUTES = ("buchi", "gf-skip", "parity", "buchi-rounds")
 
 
-def robot_letters(robots: Sequence[RobotTS], aps: frozenset[str]) -> list[frozenset[frozenset[str]]]:
+def robot_letters(robots: Sequence[RobotTS],
+                  aps: frozenset[str]) -> list[frozenset[frozenset[str]]]:
     """Return, per robot, the labels (restricted to ``aps``) of its reachable cells."""
     return [frozenset(r.label(n) & aps for n in reachable_nodes(r)) for r in robots]
 

@@ -250,9 +250,9 @@ class JointDistances:
             if u in targets:
                 return u
         while True:
-            u = self._settle_next()
-            if u is None or u in targets:
-                return u
+            nxt = self._settle_next()
+            if nxt is None or nxt in targets:
+                return nxt
 
     def full(self) -> dict[Joint, int]:
         """Return the distance of every reachable joint state."""
@@ -435,7 +435,7 @@ class _CycleSearch:
         return fpar, bpar
 
     def lower_bound(self) -> float:
-        """Return a proven lower bound on the least product cycle value from targets not searched."""
+        """Return a proven lower bound on the least product cycle value (targets not searched)."""
         if self.best is None:
             return math.inf
         rest = [self.wmin[b] for b in self.order[self.done_b:]]
@@ -504,13 +504,13 @@ def _finish(found: list[_Found], choice: Automata, objective: Objective,
     star: dict[Joint, tuple[_Found, int, int]] = {}
     for f in found:
         if f.search.cs_min == cs_min:
-            for s, (v, b) in f.search.star.items():
-                star.setdefault(s, (f, v, b))
+            for js, (v, b) in f.search.star.items():
+                star.setdefault(js, (f, v, b))
     if lexi and pi and JOINT_PREFIX:
-        s = joint.nearest(star)
-        if s is None:  # unreachable: every product state's joint state is reachable
+        near = joint.nearest(star)
+        if near is None:  # unreachable: every product state's joint state is reachable
             raise LtlreactError("internal error: no cheapest cycle is reachable")
-        pick = star[s]
+        pick = star[near]
     else:
         f = min(found, key=lambda x: x.search.best[0] if x.search.best else (math.inf,))
         if f.search.best is None:
