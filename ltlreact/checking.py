@@ -15,6 +15,7 @@ must have a lasso of the robots of ``Sigma_i``. :func:`check_file` is what
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,7 +24,9 @@ from typing import Any
 from ltlreact.errors import Location, LtlreactError, SpecError
 from ltlreact.grouping import sigma
 from ltlreact.logic import spot_adapter as sa
+from ltlreact.planner import Limits as PlanLimits
 from ltlreact.planner import PlannerCache, feasible
+from ltlreact.planner.model import DEFAULT_LIMITS
 from ltlreact.problem import Problem, group_defs, problem_from_spec
 from ltlreact.spec import Limits, Spec, Validation, error_json, validate_file, validate_text
 from ltlreact.spec.collector import short
@@ -63,7 +66,8 @@ def check_file(path: str | Path, *, limits: Limits | None = None,
     ``product=False`` skips the product-emptiness check.
     """
     file = str(Path(path))
-    spec, errors, notes = _finish(validate_file(path, limits=limits), product)
+    lim = limits or Limits()
+    spec, errors, notes = _finish(validate_file(path, limits=lim), product, lim)
     if spec is None:
         return CheckResult(file=file, valid=False, errors=tuple(errors), notes=tuple(notes))
     groups = group_defs(spec)
@@ -80,16 +84,18 @@ def check_text(text: str, *, file: str | None = None, base_dir: Path | None = No
 
     Return ``(spec or None, errors, notes)``; never raise for bad input.
     """
-    v = validate_text(text, file=file, base_dir=base_dir, limits=limits, sha256=sha256)
-    return _finish(v, product)
+    lim = limits or Limits()
+    v = validate_text(text, file=file, base_dir=base_dir, limits=lim, sha256=sha256)
+    return _finish(v, product, lim)
 
 
-def _finish(v: Validation, product: bool) -> tuple[Spec | None, list[SpecError], list[str]]:
+def _finish(v: Validation, product: bool, limits: Limits
+            ) -> tuple[Spec | None, list[SpecError], list[str]]:
     """Run the product check on a validated spec; return ``(spec or None, errors, notes)``."""
     errors = list(v.errors)
     notes: list[str] = []
     if product and v.spec is not None:
-        more, notes = product_check(v.spec, v.phi_locations)
+        more, notes = product_check(v.spec, v.phi_locations, budget_s=limits.product_check_s)
         errors += more
     return (None if errors else v.spec), errors, notes
 
@@ -115,7 +121,8 @@ def _candidate_locations(spec: Spec, phi: str) -> list[dict[str, Any]]:
 
 
 def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | None = None,
-                  *, cache: PlannerCache | None = None) -> tuple[list[SpecError], list[str]]:
+                  *, cache: PlannerCache | None = None, budget_s: float | None = None
+                  ) -> tuple[list[SpecError], list[str]]:
     """Check that each query's phi has an infinite run on the robots that can serve it.
 
     Calls :func:`ltlreact.planner.feasible` on ``F G phi`` for the robots of
@@ -124,7 +131,11 @@ def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | Non
     propositions is checked with the sensor at each of its environment entry
     cells (or its spec location).
     Return an error for every infeasible query, placed at
-    ``phi_locations[name]``, and notes about checks not concluded.
+    ``phi_locations[name]``, and notes about checks not concluded. With
+    ``budget_s`` the whole check (translations and searches) stops after that
+    many seconds, noting the queries it did not conclude: a formula the reader
+    accepts can still make the product large (``X X ... X p`` on a big grid),
+    and ``check`` must answer.
     """
     where = phi_locations or {}
     cache = PlannerCache() if cache is None else cache
@@ -132,14 +143,22 @@ def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | Non
     notes: list[str] = []
     sig = sigma(spec)
     problem: Problem = problem_from_spec(spec)
+    deadline = None if budget_s is None else time.monotonic() + budget_s
+    skipped: list[str] = []
     for q in spec.queries:
         robots_of = [r for r in spec.robots if r in sig[q.name]]
         if not robots_of:
             continue  # phi names no proposition: satisfiable as LTL means trivially served
         for locs in _candidate_locations(spec, q.phi):
             robots = [problem.robot_at(r, problem.robots[r].start, locs) for r in robots_of]
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                skipped.append(q.name)
+                break
+            limits = DEFAULT_LIMITS if left is None else PlanLimits(
+                time_limit_s=left, translate_timeout_s=left)
             try:
-                ok = feasible(robots, f"F G ({q.phi})", cache=cache)
+                ok = feasible(robots, f"F G ({q.phi})", cache=cache, limits=limits)
             except LtlreactError as exc:
                 notes.append(f"{q.name}: product check not concluded: {exc.message}")
                 break
@@ -152,4 +171,7 @@ def product_check(spec: Spec, phi_locations: Mapping[str, Location | None] | Non
                          "and which robots serve them",
                     location=where.get(q.name)))
                 break
+    if skipped:
+        notes.append(f"{', '.join(skipped)}: product check not concluded: the check's "
+                     f"{budget_s:g} s were spent")
     return errors, notes

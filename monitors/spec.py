@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Union
+from typing import Any, TypeGuard, Union
 
 import yaml
 
@@ -275,13 +275,15 @@ def _yaml(data: bytes, path: str) -> Any:
                             f"0x{data[exc.start]:02x})", file=path,
                             line=head.count(b"\n") + 1, column=column,
                             hint="save it as UTF-8") from None
-    loader = yaml.SafeLoader(text)
+    loader: yaml.SafeLoader | None = None
     try:
+        loader = yaml.SafeLoader(text)  # its reader refuses control characters at once
         return _Composer(loader, path).document()
     except yaml.YAMLError as exc:
         raise _yaml_error(exc, text, path) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _yaml_error(exc: yaml.YAMLError, text: str, path: str) -> MalformedSpec:
@@ -486,6 +488,11 @@ def _label(parts: tuple[Any, ...]) -> str:
     return out
 
 
+def _known(name: Any, names: Mapping[Any, Any]) -> TypeGuard[str]:
+    """Return whether ``name`` is a key of ``names`` (False for a list or mapping: no TypeError)."""
+    return isinstance(name, str) and name in names
+
+
 def _short(value: Any) -> str:
     """Return ``repr(value)`` cut to 60 characters."""
     text = repr(value)
@@ -546,11 +553,11 @@ def _propositions(c: _Cells, top: Mapping[str, Any], sensors: Mapping[str, Senso
         if not isinstance(rs, list) or not rs:
             raise r.fail(f"{key}.robots", "expected a non-empty list of robot names")
         for i, x in enumerate(rs):
-            if x not in robots_raw:
+            if not _known(x, robots_raw):
                 raise r.fail(f"{key}.robots[{i}]", f"unknown robot {_short(x)}")
         near = v.get("near_sensor")
         if near is not None:
-            if near not in sensors or not sensors[near].has_location:
+            if not _known(near, sensors) or not sensors[near].has_location:
                 raise r.fail(f"{key}.near_sensor",
                              f"{_short(near)} is not a sensor with a location")
             cells: frozenset[Cell] = frozenset()
@@ -571,8 +578,8 @@ def _robot(c: _Cells, name: str, raw: Any, props: Mapping[str, Proposition]) -> 
     start = v.get("start")
     if start is None:
         raise r.fail(f"{key}.start", "missing required key 'start'")
-    if isinstance(start, str) and kind != "graph" or (kind == "graph" and start in props):
-        if start not in props or len(props[start].cells) != 1:
+    if isinstance(start, str) and kind != "graph" or (kind == "graph" and _known(start, props)):
+        if not _known(start, props) or len(props[start].cells) != 1:
             raise r.fail(f"{key}.start", f"{_short(start)} is not a proposition with one cell")
         (st,) = props[start].cells
     else:
@@ -620,10 +627,10 @@ def _env_rule(c: _Cells, s: str, raw: Any, props: dict[str, Proposition],
         k2 = f"{key}.response[{i}]"
         st_map = r.mapping(st_raw, k2)
         prop = st_map.get("prop")
-        if prop not in props:
+        if not _known(prop, props):
             raise r.fail(f"{k2}.prop", f"{_short(prop)} is not a proposition")
         rs2 = st_map.get("robots", sorted(props[prop].robots))
-        if not isinstance(rs2, list) or any(x not in robots for x in rs2):
+        if not isinstance(rs2, list) or any(not _known(x, robots) for x in rs2):
             raise r.fail(f"{k2}.robots", f"expected a list of robots, got {_short(rs2)}")
         steps.append(ResponseStep(prop, frozenset(rs2),
                                   r.integer(st_map.get("stay", 1), f"{k2}.stay", 1)))
@@ -695,8 +702,8 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
         succ: dict[Cell, set[Cell]] = {x: set() for x in nodes}
         und: dict[Cell, set[Cell]] = {x: set() for x in nodes}
         for i, e in enumerate(g.get("edges", []) or []):
-            if not isinstance(e, list) or len(e) not in (2, 3) or e[0] not in succ or \
-                    e[1] not in succ:
+            if not isinstance(e, list) or len(e) not in (2, 3) or not _known(e[0], succ) or \
+                    not _known(e[1], succ):
                 raise r.fail(f"workspace.graph.edges[{i}]", f"expected [u, v, cost] of nodes, "
                              f"got {_short(e)}")
             succ[e[0]].add(e[1])

@@ -37,4 +37,7 @@ class Limits:
     max_formula_chars: int = 4096
     max_events: int = 100_000
     translate_timeout: float = 20.0
+    #: seconds the product-emptiness check of ``ltlreact check`` may take over all queries;
+    #: the queries it does not reach are reported as notes ("not concluded")
+    product_check_s: float = 6.0
     translate_memory_mb: int = 1024

@@ -364,13 +364,15 @@ def load_located(text: str, *, file: str | None = None, max_nodes: int = 200_000
     nodes once aliases are expanded.
     """
     locs = Locations(file=file)
-    loader = yaml.SafeLoader(text)
+    loader: yaml.SafeLoader | None = None
     try:
+        loader = yaml.SafeLoader(text)  # its reader refuses control characters at once
         node = _Composer(loader, file, max_depth).compose()
     except yaml.YAMLError as exc:
         raise _yaml_error(exc, text, file) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     if node is None:
         return None, locs
     return _Builder(locs, max_nodes, max_depth, max_int_chars).build(node), locs
