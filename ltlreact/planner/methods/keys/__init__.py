@@ -57,8 +57,8 @@ import time
 
 from ltlreact.errors import NoPlan
 from ltlreact.planner.methods import Problem, lasso_costs, paths_plan
-from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
+from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.model import Plan
 from ltlreact.planner.rounds import primitive_period
 
