@@ -89,3 +89,22 @@ def test_a_grandchild_dies_with_its_killed_parent() -> None:
     while _alive(grandchild) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not _alive(grandchild)
+
+
+def _report_pdeathsig(conn: object) -> None:  # pragma: no cover - runs in a child
+    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    sig = ctypes.c_int(0)
+    libc.prctl(2, ctypes.byref(sig), 0, 0, 0)   # PR_GET_PDEATHSIG
+    conn.send(sig.value)  # type: ignore[attr-defined]
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="needs Linux prctl")
+def test_a_child_has_the_parent_death_signal_set() -> None:
+    # what a fuzz worker gets (ltlreact.fuzz starts its workers through children.start)
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = children.start(ctx, _report_pdeathsig, (child,), name="ltlreact-fuzz")
+    assert parent.poll(30)
+    assert parent.recv() == signal.SIGKILL
+    proc.join(10)

@@ -106,15 +106,17 @@ def markdown_inline_html(text: str) -> str:
         keep.append(fragment)
         return f"\x00{len(keep) - 1}\x00"
 
-    def code(m: re.Match[str]) -> str:
-        body = m.group(2)
+    def token(m: re.Match[str]) -> str:
+        if m.group(1) is not None:          # a backslash escape: the character itself
+            return hold(_html.escape(m.group(1)))
+        body = m.group(3)
         if len(body) > 1 and body.startswith(" ") and body.endswith(" "):
             body = body[1:-1]
         return hold(f"<code>{_html.escape(body, quote=False)}</code>")
 
     t = str(text).replace("\x00", "")
-    t = re.sub(r"(`+)(.+?)(?<!`)\1(?!`)", code, t)
-    t = re.sub(f"\\\\([{_MD_ESCAPABLE}])", lambda m: hold(_html.escape(m.group(1))), t)
+    # left to right, as CommonMark reads: an escaped backtick opens no code span
+    t = re.sub(f"\\\\([{_MD_ESCAPABLE}])|(`+)(.+?)(?<!`)\\2(?!`)", token, t)
     t = _html.escape(t, quote=False)
     t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
     t = re.sub(r"\*(.+?)\*", r"<em>\1</em>", t)
