@@ -367,8 +367,8 @@ def json_record(text: str, path: str, line: int, last: bool = False) -> Any:
     except _NotJson as exc:
         raise MalformedTrace(f"{exc.args[0]} is not a JSON number", file=path, line=line,
                              hint="write numbers as JSON does (no NaN or Infinity)") from None
-    except ValueError as exc:  # the decimal-digit bound of int(): "Exceeds the limit ..."
-        raise MalformedTrace(f"a number with too many digits ({exc})"[:200], file=path,
+    except ValueError:  # the decimal-digit bound of int(): "Exceeds the limit ..."
+        raise MalformedTrace("a number with too many digits (over 4300)", file=path,
                              line=line, hint="no number of a trace needs that many digits"
                              ) from None
     except RecursionError:  # pragma: no cover - the depth check comes first

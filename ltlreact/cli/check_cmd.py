@@ -47,6 +47,21 @@ def _text(r: CheckResult) -> str:
     return "\n".join(lines)
 
 
+def _printable(text: str) -> str:
+    r"""Return ``text`` with characters that do not print (but newlines) escaped.
+
+    Messages quote the spec, which may hold control characters or lone
+    surrogates (``"\ud800"`` in YAML): printed raw they would drive the
+    terminal or make ``print`` fail.
+
+    >>> _printable("a\x1b[2Jb\nc")
+    'a\\x1b[2Jb\nc'
+    """
+    if all(c.isprintable() or c == "\n" for c in text):
+        return text
+    return "".join(c if c.isprintable() or c == "\n" else repr(c)[1:-1] for c in text)
+
+
 def _json(r: CheckResult) -> dict[str, object]:
     doc = r.to_json()
     doc["group_names"] = [group_name(k) for k in range(len(r.groups))]
@@ -70,5 +85,5 @@ def run(args: argparse.Namespace) -> int:
         obj = docs[0] if len(docs) == 1 else {"valid": valid, "files": docs}
         print(json.dumps(obj, indent=2))
     else:
-        print("\n".join(_text(r) for r in results))
+        print(_printable("\n".join(_text(r) for r in results)))
     return 0 if valid else 1

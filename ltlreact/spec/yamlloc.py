@@ -68,13 +68,22 @@ MAX_INT_CHARS = 100
 
 
 def format_path(path: Sequence[str | int]) -> str:
-    """Return ``path`` written as ``robots.r1.start`` or ``queries[2].then``."""
+    r"""Return ``path`` written as ``robots.r1.start`` or ``queries[2].then``.
+
+    A key with characters that do not print (control characters, lone
+    surrogates from a ``"\ud800"`` escape) is written with escapes, so an
+    error's location can always be printed.
+
+    >>> format_path(("sensors", "b\x1b[2J"))
+    'sensors.b\\x1b[2J'
+    """
     out = ""
     for part in path:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += f".{part}" if out else str(part)
+            text = str(part) if str(part).isprintable() else repr(str(part))[1:-1]
+            out += f".{text}" if out else text
     return out
 
 
