@@ -7,7 +7,9 @@ plan, 1 when some group has none (the message names the active queries and
 why) or a bound stopped the planner, 2 for a usage error. ``--json`` prints a
 list with one object per group: ``group``, ``active``, ``formula``,
 ``robots``, ``cost`` (``prefix``, ``suffix``), ``prefix``, ``suffix``,
-``engine``, ``objective``, ``optimal``, ``gap``, ``time_s`` (and ``error``
+``engine``, ``objective``, ``optimal``, ``gap``, ``lower_bound`` (proven bounds
+``suffix`` and ``prefix``), ``unproven`` (what is not proven, in words, or
+null), ``time_s`` (and ``error``
 for a group without plan). ``--plot FILE`` draws the grid, obstacles,
 propositions and every robot's prefix (dashed) and suffix (solid).
 """
@@ -163,24 +165,36 @@ def _group_json(name: str, queries: tuple[str, ...], active: tuple[str, ...], fo
             "suffix": {r: _cells(p.suffix[r]) for r in p.robots},
             "engine": p.engine, "objective": p.objective, "optimal": p.optimal,
             "gap": p.gap, "time_s": round(p.time_s, 6),
-            "unproven": _unproven(p),
+            "lower_bound": _bounds(p), "unproven": _unproven(p),
         })
     if error is not None:
         out["error"] = error
     return out
 
 
+def _bounds(p: Plan) -> dict[str, float]:
+    """Return the proven lower bounds on the suffix and prefix costs (the costs when optimal)."""
+    suf = p.stats.get("suffix_lower_bound", p.cost_suffix if p.optimal else 0.0)
+    pre = p.stats.get("prefix_lower_bound", p.cost_prefix if p.optimal else 0.0)
+    return {"suffix": float(suf), "prefix": float(pre)}
+
+
 def _unproven(p: Plan) -> str | None:
     """Return what is not proven optimal about ``p`` in words, or None when it is optimal."""
     if p.optimal:
         return None
+    bounds = _bounds(p)
+    if bounds["suffix"] < p.cost_suffix:
+        return (f"the suffix cost {p.cost_suffix} is the best found; the optimum is at least "
+                f"{bounds['suffix']:g} (proven lower bound), and the prefix cost "
+                f"{p.cost_prefix} at least {bounds['prefix']:g}")
     if p.gap > 0:
         return f"the objective value is at most {p.gap:g} above the optimum (proven bound)"
-    # gap 0: the objective's value (the suffix cost, or the weighted sum) is proven optimal;
-    # what is unproven is the tie-break on the prefix, whose only proven lower bound is 0
+    # the objective's value (the suffix cost, or the weighted sum) is proven optimal; what is
+    # unproven is the tie-break on the prefix
     return (f"the {'suffix cost' if p.objective == 'suffix-then-prefix' else 'objective value'}"
             f" is proven optimal; the prefix cost {p.cost_prefix} is the best found, not "
-            f"proven minimal (proven lower bound 0)")
+            f"proven minimal (proven lower bound {bounds['prefix']:g})")
 
 
 def _text(g: dict[str, Any]) -> str:
