@@ -30,6 +30,20 @@ if ! command -v spin >/dev/null 2>&1; then
     echo "setup: spin not found; install it (apt-get install spin) for 'ltlreact prove'" >&2
   fi
 fi
+# A minimal TeX (Debian's packages; booktabs is in texlive-latex-extra) lets the test suite
+# compile report.tex (tests/test_report_latex.py skips, saying why, without it).
+if ! command -v pdflatex >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing a minimal TeX (Debian packages) for ltlreact report's report.tex"
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        --no-install-recommends texlive-latex-base texlive-latex-recommended \
+        texlive-latex-extra latexmk poppler-utils) >/dev/null 2>&1 \
+      || echo "setup: could not install TeX; the report's LaTeX compile test will be skipped" >&2
+  else
+    echo "setup: pdflatex not found; install texlive-latex-base, texlive-latex-recommended," \
+         "texlive-latex-extra (apt-get) to compile report.tex; its test is skipped" >&2
+  fi
+fi
 .venv/bin/python -c "import spot, ltlreact; print('setup: ltlreact', ltlreact.__version__, 'with Spot', spot.version())"
 # numba compiles the planner's kernels on first use (once per machine, kept in __pycache__)
 .venv/bin/python -m ltlreact.planner.warmup
