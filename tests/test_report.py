@@ -413,7 +413,7 @@ queries:
     assert rows["patrol"][4] == "1" and rows["patrol"][5] == "satisfied"
     assert rows["charge"][4] == "0"
     with Image.open(tmp_path / "out" / "figures" / "run-epochs.png") as im:
-        assert im.size[0] == 600              # one panel: 4 in at 150 dpi
+        assert im.size[0] == 525              # one panel: one column, 3.5 in at 150 dpi
     assert res.data["runs"]["run"]["epochs"] == [1]
 
 

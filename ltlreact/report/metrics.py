@@ -30,6 +30,7 @@ from ltlreact.report.data import RunData
 
 __all__ = [
     "PHASES",
+    "Window",
     "Epoch",
     "GroupInfo",
     "QueryRow",
@@ -45,6 +46,8 @@ __all__ = [
     "run_stats",
     "stats",
     "suffix_restarts",
+    "parse_window",
+    "timeline_window",
 ]
 
 #: The phases a robot can be in, in the order the timeline's legend lists them.
@@ -377,3 +380,78 @@ def run_stats(run: RunData) -> RunStats:
                                and e.get("set")),
                     pt_s=float(run.summary.get("planning_s", {}).get("total", 0.0)),
                     rt_steps=statistics.fmean(resp) if resp else None)
+
+
+@dataclass(frozen=True)
+class Window:
+    """The steps a timeline draws: ``start`` to ``end`` (exclusive) of ``n`` steps.
+
+    ``why`` says how the window was chosen; ``skipped`` is true when steps
+    after ``end`` only repeat the robots' suffix loops (the automatic window).
+    """
+
+    start: int
+    end: int
+    n: int
+    skipped: bool = False
+    why: str = ""
+
+
+def parse_window(text: str) -> tuple[int, int | None]:
+    """Return ``(start, end)`` of a ``--window START:END`` value (END may be empty).
+
+    >>> parse_window("0:210"), parse_window("50:")
+    ((0, 210), (50, None))
+    """
+    from ltlreact.errors import ReportInputError
+
+    a, sep, b = text.partition(":")
+    try:
+        start = int(a) if a.strip() else 0
+        end = int(b) if b.strip() else None
+    except ValueError:
+        start, end, sep = -1, None, ""
+    if not sep or start < 0 or (end is not None and end <= start):
+        raise ReportInputError(f"--window {text!r}: not START:END with 0 <= START < END",
+                               hint="give steps, e.g. --window 0:210 (END may be left "
+                                    "out: to the end of the run)")
+    return start, end
+
+
+def timeline_window(run: RunData, window: tuple[int, int | None] | None = None) -> Window:
+    """Return the steps the timeline of ``run`` draws.
+
+    ``window`` as given (clamped to the run). Without it, the automatic
+    window: the stem and the events (every sensor change and every plan),
+    then one full suffix loop of every robot after the last of them; the
+    steps after that only repeat the loops and are skipped (marked in the
+    figure). A run whose interesting part is most of it is drawn whole.
+    """
+    n = max(len(run.steps), 1)
+    if window is not None:
+        a = min(max(window[0], 0), n - 1)
+        b = n if window[1] is None else min(max(window[1], a + 1), n)
+        return Window(a, b, n, skipped=b < n, why="given")
+    last = 0
+    for e in run.events:
+        if e.get("type") == "event":
+            last = max(last, int(e.get("step", 0)))
+    for p in run.planning:
+        last = max(last, int(p.get("step", 0)))
+    for s in run.sensors:
+        vals = run.sensor_values(s)
+        changes = [t for t in range(1, len(vals)) if vals[t] != vals[t - 1]]
+        if changes:
+            last = max(last, changes[-1])
+    restarts = suffix_restarts(run)
+    end = last + 1
+    for r in run.robots:
+        after = [t for t in restarts.get(r, ()) if t > last]
+        if len(after) >= 2:
+            end = max(end, after[1])
+        elif after:
+            end = max(end, after[0])
+    end = min(n, end + max(2, end // 50))
+    if end >= 0.85 * n:
+        return Window(0, n, n, why="whole run")
+    return Window(0, end, n, skipped=True, why="stem, events and one suffix loop")

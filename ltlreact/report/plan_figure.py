@@ -53,7 +53,7 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
     ax.set_aspect("equal")
     ax.set_xticks(range(w))
     ax.set_yticks(range(h))
-    ax.tick_params(labelsize=6)
+    ax.tick_params(labelsize=7)
     ax.grid(True, color="0.9", linewidth=0.5)
     for x, y in spec.obstacles:
         ax.add_patch(plt.Rectangle((x - 0.5, y - 0.5), 1, 1, color="0.2"))
@@ -62,9 +62,11 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
             if isinstance(c, tuple) and len(c) == 2:
                 ax.add_patch(plt.Rectangle((c[0] - 0.5, c[1] - 0.5), 1, 1, color="#ffe9a8",
                                            zorder=0))
-                ax.text(c[0], c[1], mt(name), ha="center", va="center", fontsize=5, zorder=3)
+                ax.text(c[0], c[1] - 0.46, mt(name), ha="center", va="bottom", fontsize=7,
+                        zorder=3)
     colours = plt.get_cmap("tab10")
     k = 0
+    stays = False
     for p in plans:
         for r in p.robots:
             pre_nodes, suf_nodes = p.path_of(r)
@@ -82,9 +84,14 @@ def plot_plans(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) -> 
             loop = list(suf) + [suf[0]]
             jitter = (k % 5 - 2) * 0.06
             ax.plot([c[0] + jitter for c in loop], [c[1] + jitter for c in loop], "-",
-                    color=col, linewidth=2.0, alpha=0.8, zorder=2)
+                    color=col, linewidth=2.0, alpha=0.8, zorder=2, label=mt(f"{r} suffix"))
+            if len(set(suf)) == 1:
+                stays = True
+                ax.plot([suf[0][0]], [suf[0][1]], "o", color=col, markersize=13,
+                        fillstyle="none", markeredgewidth=1.6, zorder=4)
     ax.set_title(mt(f"{spec.name or 'plan'}: prefix dashed, suffix solid"), fontsize=9)
-    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.legend(handles=_legend_handles(ax, stays), fontsize=7, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)
@@ -119,6 +126,7 @@ def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) ->
                                     for n in graph})
     colours = plt.get_cmap("tab10")
     k = 0
+    stays = False
     for p in plans:
         for r in p.robots:
             pre, suf = p.path_of(r)
@@ -134,14 +142,34 @@ def _plot_graph(spec: Any, ts: dict[str, Any], plans: list[Plan], path: Path) ->
             loop = [*suf, suf[0]]
             ax.plot([pos[n][0] for n in loop], [pos[n][1] for n in loop], "-", color=col,
                     linewidth=2.2, alpha=0.8, zorder=3, label=mt(f"{r} suffix"))
+            if len(set(suf)) == 1:
+                stays = True
+                ax.plot(*pos[suf[0]], "o", color=col, markersize=17, fillstyle="none",
+                        markeredgewidth=1.6, zorder=4)
     ax.set_title(mt(f"{spec.name or 'plan'}: prefix dashed, suffix solid"), fontsize=9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.legend(handles=_legend_handles(ax, stays), fontsize=7, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0))
     ax.axis("off")
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)
 
 
+
+
+def _legend_handles(ax: Any, stays: bool) -> list[Any]:
+    """Return the legend: each robot's start and suffix, what the line styles and rings mean."""
+    from matplotlib.lines import Line2D
+
+    handles, _labels = ax.get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.3", linestyle="--", linewidth=1.2, label="prefix"),
+                Line2D([], [], color="0.3", linestyle="-", linewidth=2.0,
+                       label="suffix (repeated)")]
+    if stays:
+        handles.append(Line2D([], [], marker="o", color="0.3", fillstyle="none",
+                              markersize=10, markeredgewidth=1.6, linestyle="none",
+                              label="stays there (one-cell suffix)"))
+    return list(handles)
 
 
 def _save(fig: Any, path: Path) -> None:
