@@ -117,10 +117,14 @@ def _ms(d: Mapping[str, Any]) -> str:
 
 
 class _Builder:
-    def __init__(self, out: Path, formats: Sequence[str], route: str) -> None:
+    def __init__(self, out: Path, formats: Sequence[str], route: str,
+                 figure_width: str = "page",
+                 window: tuple[int, int | None] | None = None) -> None:
         self.out = out
         self.formats = tuple(formats)
         self.route = route
+        self.width = figure_width
+        self.window = window
         self.blocks: list[blk.Block] = []
         self.files: list[Path] = []
         self.data: dict[str, Any] = {"runs": {}, "fuzz": [], "benchmarks": [], "table3": [],
@@ -139,19 +143,32 @@ class _Builder:
         return p
 
     def figure(self, fig: Any, stem: str, caption: str) -> None:
+        """Write ``fig`` in the asked formats, add its block and its LaTeX snippet.
+
+        The LaTeX snippet ``figures/<stem>.tex`` includes the figure at its
+        natural size (made at one column or the page width, so its fonts
+        print at the size they were drawn): ``figure`` for one column,
+        ``figure*`` for the page width.
+        """
         png = figs.png_bytes(fig) if "png" in self.formats or "html" in self.formats else b""
         if "png" in self.formats:
             self.write(f"figures/{stem}.png", png)
         vector = [f for f in ("svg", "pdf") if f in self.formats]
         self.files.extend(figs.save(fig, self.out / "figures" / stem, vector).values())
         self.blocks.append(blk.Figure(stem=stem, caption=caption, png=png))
+        self.data.setdefault("figures", {})[stem] = {
+            "caption": caption, "width_in": round(float(fig.get_figwidth()), 3),
+            "height_in": round(float(fig.get_figheight()), 3)}
         if "tex" in self.formats:
             ext = "pdf" if "pdf" in self.formats else "png" if "png" in self.formats else None
             if ext:
-                self.tex.append("\\begin{figure*}[t]\n\\centering\n"
-                                f"\\includegraphics[width=\\textwidth]{{figures/{stem}.{ext}}}\n"
-                                f"\\caption{{{tab.latex_escape(caption)}}}\n"
-                                f"\\label{{fig:{stem}}}\n\\end{{figure*}}\n")
+                env = "figure*" if fig.get_figwidth() > 4 else "figure"
+                self.write(f"figures/{stem}.tex",
+                           f"\\begin{{{env}}}[!htbp]\n\\centering\n"
+                           f"\\includegraphics{{figures/{stem}.{ext}}}\n"
+                           f"\\caption{{{tab.latex_escape(caption)}}}\n"
+                           f"\\label{{fig:{stem}}}\n\\end{{{env}}}\n")
+                self.tex.append(f"\\input{{figures/{stem}.tex}}\n")
 
     def table(self, header: Sequence[str], rows: Sequence[Sequence[str]], caption: str,
               tex_name: str | None = None) -> None:
@@ -170,6 +187,9 @@ class _Builder:
 
     def h(self, level: int, text: str) -> None:
         self.blocks.append(blk.Heading(level, text))
+        if level in (2, 3):
+            cmd = "section" if level == 2 else "subsection"
+            self.tex.append(f"\\{cmd}*{{{tab.latex_escape(text)}}}\n")
 
     def p(self, text: str) -> None:
         self.blocks.append(blk.Para(text))
@@ -298,15 +318,16 @@ class _Builder:
     def _run_figures(self, run: RunData, label: str) -> list[met.Epoch]:
         """Draw the timeline and the plan epochs, tabulate the plans; return the epochs."""
         self.h(3, "Timeline")
-        self.figure(figs.timeline(run), f"{label}-timeline",
+        self.figure(figs.timeline(run, width=self.width, window=self.window),
+                    f"{label}-timeline",
                     f"Timeline of {label} (like Fig. 3 of the paper): shaded sensor states, "
                     "planner invocations per group (bar: computing, ▼: dispatched) and what "
-                    "each robot executes.")
+                    "each robot executes." + _window_note(run, self.window))
         eps = met.epochs(run)
         self.h(3, "Plans")
         more = (f" Only the first {figs.MAX_PANELS} of {len(eps)} epochs are drawn."
                 if len(eps) > figs.MAX_PANELS else "")
-        self.figure(figs.trajectories(run), f"{label}-epochs",
+        self.figure(figs.trajectories(run, width=self.width), f"{label}-epochs",
                     f"Plans of {label} at each plan epoch (like Figs. 4 and 5): prefix dashed, "
                     f"suffix loop solid, robots where the plan was dispatched.{more}")
         self.table(("epoch", "step", "group", "active queries", "Φ_redc", "cost prefix+suffix",
@@ -379,14 +400,17 @@ class _Builder:
                    + (f"; {esc.markdown(', '.join(bad))}" if bad else "")
                    + (f"; {len(monitor.get('safety', []))} safety finding(s)"
                       if monitor.get("safety") else "") + ".")
-            self.figure(figs.timeline(run), f"{label}-timeline",
-                        f"Timeline of the counterexample {label} (the shrunk schedule).")
-            self.figure(figs.trajectories(run), f"{label}-epochs",
+            self.figure(figs.timeline(run, width=self.width, window=self.window),
+                        f"{label}-timeline",
+                        f"Timeline of the counterexample {label} (the shrunk schedule)."
+                        + _window_note(run, self.window))
+            self.figure(figs.trajectories(run, width=self.width), f"{label}-epochs",
                         f"Plans of the counterexample {label} at each plan epoch.")
         self.data["fuzz"].append({"dir": str(fz.path), "summary": met._thaw(fz.summary),
                                   "counterexamples": [str(c) for c in fz.counterexamples]})
 
     def bench_section(self, benches: Sequence[BenchData], runs: Sequence[RunData]) -> None:
+        """Write Table III (ours, the paper's) and every benchmark's tables and figures."""
         self.h(2, "Scalability (Table III)")
         ours = tab.table3_rows(runs)
         if ours:
@@ -399,18 +423,64 @@ class _Builder:
                    "Table III as published (Singh & Saha; PT and RT in seconds, ROS/Gazebo "
                    "on a 3.4 GHz quad-core)", tex_name="table3-paper")
         self._scenario_table(benches)
+        self._bench_results(benches)
+
+    def _bench_results(self, benches: Sequence[BenchData]) -> None:
+        """Write every benchmark's compact tables and the figures drawn from them."""
+        from ltlreact.report import bench_report as br
+
+        named = br.by_name(benches)
+        self.h(2, "Benchmarks")
         for b in benches:
-            m = b.machine
-            where = (f"{b.path.name}; {m.get('cpu', '?')}, {m.get('cores', '?')} cores, Python "
-                     f"{m.get('python', '?')}, Spot {m.get('spot', '?')}, {m.get('date', '')}")
-            for name, rows in b.sections:
-                header, cells = tab.bench_rows(rows)
-                if not header:
-                    continue
-                slug = re.sub(r"[^A-Za-z0-9_-]+", "-", f"{b.benchmark}-{name}")
-                self.table(header, cells, f"Benchmark {b.benchmark}, {name} ({where})",
-                           tex_name=f"bench-{slug}")
-            self.data["benchmarks"].append({"file": str(b.path), "benchmark": b.benchmark})
+            self.data["benchmarks"].append({"file": str(b.path), "benchmark": b.benchmark,
+                                            "provenance": br.provenance(b)})
+            for t in br.bench_tables(b):
+                self.table(t.header, t.rows, t.caption, tex_name=t.name)
+                if t.name == "table3-closed-loop":
+                    self.data["table3_closed_loop"] = {"header": list(t.header),
+                                                       "rows": [list(r) for r in t.rows]}
+
+        def where(*names: str) -> str:
+            return "; ".join(f"{n}.json: {br.provenance(named[n])}" for n in names
+                             if n in named)
+
+        w = self.width
+        fig = br.grid_figure(benches, width=w)
+        if fig is not None:
+            src, _ = br.mtstar_measured([b.path.parent for b in benches])
+            self.figure(fig, "bench-grid-size",
+                        "Planning time against grid size (log scales): ltlreact beside the "
+                        "exact engine and the naive product on the baseline instance, and "
+                        "beside MT* on MT*'s workspaces"
+                        + (f" (MT* measured, {src.parent.name}/README.md)" if src else "")
+                        + f". {where('baseline', 'plan_mtstar')}")
+        fig = br.robots_figure(benches, width=w)
+        if fig is not None:
+            self.figure(fig, "bench-robots",
+                        "Planning time against the number of robots (log scale): ltlreact, "
+                        "exact and naive on the baseline's smallest grid, ltlreact and MT* "
+                        "on MT*'s 9 × 9 workspace, the Table III rows beside the paper's PT. "
+                        + where("baseline", "plan_mtstar", "plan_scalability"))
+        if "table3" in named:
+            fig = br.table3_figure(named["table3"], width=w)
+            if fig is not None:
+                self.figure(fig, "bench-table3",
+                            "Table III per row: our PT and RT (wait and preempt policies) "
+                            "beside the paper's, mean ± sd as error bars (log scale). "
+                            + where("table3"))
+        if "stretch" in named:
+            fig = br.replan_figure(named["stretch"], width=w)
+            if fig is not None:
+                self.figure(fig, "bench-stretch-replan",
+                            "Re-plan times of the stretch rows (past the paper): the "
+                            "planning time of every plan that answered an event. "
+                            + where("stretch"))
+        fig = br.throughput_figure(benches, width=w)
+        if fig is not None:
+            self.figure(fig, "bench-throughput",
+                        "Throughput of the independent monitor (trace steps per second, "
+                        "reading and both routes) and of the fuzzer (examples per minute). "
+                        + where("monitor_throughput", "fuzz_throughput"))
 
     def _scenario_table(self, benches: Sequence[BenchData]) -> None:
         """Table III layout for benchmark rows named after ltlreact.scenarios rows."""
@@ -460,6 +530,42 @@ class _Builder:
         self.data["commands"] = [*self.commands, command]
 
 
+def _window_note(run: RunData, window: tuple[int, int | None] | None) -> str:
+    """Return what the timeline's caption says about its window and the sensors left out."""
+    win = met.timeline_window(run, window)
+    note = ""
+    if win.start > 0 or win.end < win.n:
+        note = (f" Steps {win.start}–{win.end - 1} of {win.n} are drawn"
+                + ("; the rest only repeats the suffix loops." if win.why != "given"
+                   else " (--window)."))
+    quiet = [s for s in run.sensors if s not in figs.changing_sensors(run)]
+    if quiet:
+        note += f" Sensors that never change ({', '.join(quiet)}) have no lane."
+    return note
+
+
+def latex_document(title: str, body: str) -> str:
+    """Return a standalone LaTeX document around ``body`` (the report's snippets).
+
+    Two columns of 3.5 in and a text width of 7.25 in: figures made for one
+    column or the page width are placed at their natural size.
+    """
+    return ("% made by ltlreact report: compile with pdflatex (or latexmk -pdf) in this folder\n"
+            "\\documentclass[10pt,twocolumn]{article}\n"
+            "\\usepackage[T1]{fontenc}\n\\usepackage[utf8]{inputenc}\n"
+            "\\usepackage{booktabs,graphicx,amssymb}\n"
+            "\\usepackage[letterpaper,textwidth=7.25in,textheight=9.4in,columnsep=0.25in]"
+            "{geometry}\n"
+            "\\usepackage[font=small]{caption}\n"
+            "\\setcounter{totalnumber}{6}\\setcounter{dbltopnumber}{3}\n"
+            "\\renewcommand{\\topfraction}{0.95}\\renewcommand{\\dbltopfraction}{0.95}\n"
+            "\\renewcommand{\\floatpagefraction}{0.7}"
+            "\\renewcommand{\\dblfloatpagefraction}{0.7}\n"
+            f"\\title{{{tab.latex_escape(title)}}}\n\\author{{ltlreact report}}\n\\date{{}}\n"
+            "\\begin{document}\n\\maketitle\n"
+            + body + "\\clearpage\n\\end{document}\n")
+
+
 def _run_data(run: RunData, monitor: Mapping[str, Any], rows: Sequence[met.QueryRow],
               resp: Sequence[Mapping[str, Any]], eps: Sequence[met.Epoch],
               groups: Sequence[met.GroupInfo]) -> dict[str, Any]:
@@ -482,13 +588,20 @@ def _run_data(run: RunData, monitor: Mapping[str, Any], rows: Sequence[met.Query
 
 def build_report(inputs: Sequence[str | Path], out: str | Path, *,
                  formats: Sequence[str] = DEFAULT_FORMATS, route: str = "both",
-                 spec: str | Path | None = None, command: str | None = None) -> ReportResult:
+                 spec: str | Path | None = None, command: str | None = None,
+                 figure_width: str = "page",
+                 window: tuple[int, int | None] | None = None) -> ReportResult:
     """Read ``inputs`` (run, fuzz and benchmark paths) and write the report to ``out``.
 
     ``route`` is the independent monitor's verdict route for runs without a
     ``monitor.json``; ``spec`` overrides the spec file of every run;
-    ``command`` is the command line recorded in the reproducibility block.
+    ``command`` is the command line recorded in the reproducibility block;
+    ``figure_width`` is ``column`` (3.5 in) or ``page`` (7 in); ``window``
+    the steps ``(start, end)`` of the timelines (default: automatic).
     """
+    from ltlreact.report.style import inches
+
+    inches(figure_width)
     bad = [f for f in formats if f not in FORMATS]
     if bad or not formats:
         raise ReportInputError(f"unknown format(s) {', '.join(bad) or '(none)'}",
@@ -497,7 +610,7 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
         raise ReportInputError("no input directory", hint="pass at least one run directory")
     t0 = time.perf_counter()
     out_dir = check_output_dir(out)
-    b = _Builder(out_dir, formats, route)
+    b = _Builder(out_dir, formats, route, figure_width, window)
     runs: list[RunData] = []
     fuzzes: list[FuzzData] = []
     benches: list[BenchData] = []
@@ -536,8 +649,10 @@ def build_report(inputs: Sequence[str | Path], out: str | Path, *,
     if "html" in formats:
         b.write("report.html", blk.html_page(b.blocks, title))
     if "tex" in formats:
-        b.write("report.tex", "% made by ltlreact report; needs \\usepackage{booktabs,graphicx}\n"
-                + "\n".join(b.tex))
+        body = "".join(b.tex)
+        b.write("report-body.tex", "% made by ltlreact report: \\input this file in a paper "
+                "that loads booktabs, graphicx and amssymb\n" + body)
+        b.write("report.tex", latex_document(title, body))
     b.data["seconds"] = round(time.perf_counter() - t0, 3)
     b.write("report.json", json.dumps(b.data, indent=2, default=str) + "\n")
     return ReportResult(out=out_dir, files=tuple(b.files), data=b.data)

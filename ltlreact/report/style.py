@@ -61,8 +61,9 @@ def inches(width: str | float) -> float:
 def wrap(text: str, width_in: float, font_pt: float = 8.0) -> str:
     """Return ``text`` wrapped to lines that fit ``width_in`` inches at ``font_pt``.
 
-    >>> wrap("a b c d", 0.3, 8).count("\\n") > 0
-    True
+    >>> print(wrap("planning time against the number of robots", 1.0, 8))
+    planning time against
+    the number of robots
     """
     chars = max(8, int(width_in * 72 / (0.6 * font_pt)))
     return "\n".join(textwrap.fill(part, chars) for part in text.split("\n"))

@@ -11,7 +11,7 @@ directories, grouped by spec.
 |---|---|
 | 1 | x\\|y |
 >>> print(latex_table(["a", "b"], [["1", "x_y"]], caption="C", label="t"))  # doctest: +ELLIPSIS
-\\begin{table}[t]
+\\begin{table}[!htbp]
 ...
 \\toprule
 a & b \\\\
@@ -77,23 +77,34 @@ def latex_table(header: Sequence[str], rows: Sequence[Sequence[str]], *, caption
                 label: str, align: str | None = None) -> str:
     """Return a booktabs table (``\\toprule``, ``\\midrule``, ``\\bottomrule``).
 
-    Numeric columns are right-aligned; a table of more than six columns spans
-    both columns of a two-column paper (``table*``) and is scaled to the text
-    width (``\\resizebox``, package graphicx).
+    Numeric columns are right-aligned. A table that does not fit one column
+    of a two-column paper (3.5 in, by an estimate of its width at 9 pt), or
+    has more than six columns, spans both columns (``table*``). The tabular
+    is scaled down only if it is still wider than the text
+    (``\\resizebox``, package graphicx).
     """
     align = align or "".join("r" if rows and all(_NUMERIC.match(str(r[i])) for r in rows)
                              else "l" for i in range(len(header)))
-    wide = len(header) > 6
+    wide = len(header) > 6 or _width_pt(header, rows) > 245
     env = "table*" if wide else "table"
     tabular = [rf"\begin{{tabular}}{{{align}}}", r"\toprule",
                " & ".join(latex_escape(h) for h in header) + r" \\", r"\midrule"]
     tabular += [" & ".join(latex_escape(str(c)) for c in row) + r" \\" for row in rows]
     tabular += [r"\bottomrule", r"\end{tabular}"]
-    if wide:
-        tabular = [r"\resizebox{\textwidth}{!}{%", *tabular, "}"]
-    body = [rf"\begin{{{env}}}[t]", r"\centering", rf"\caption{{{latex_escape(caption)}}}",
-            rf"\label{{{label}}}", *tabular, rf"\end{{{env}}}"]
+    tabular = [r"\resizebox{\ifdim\width>\linewidth\linewidth\else\width\fi}{!}{%",
+               *tabular, "}"]
+    body = [rf"\begin{{{env}}}[{'!tbp' if wide else '!htbp'}]", r"\centering", r"\small",
+            rf"\caption{{{latex_escape(caption)}}}", rf"\label{{{label}}}", *tabular,
+            rf"\end{{{env}}}"]
     return "\n".join(body) + "\n"
+
+
+def _width_pt(header: Sequence[str], rows: Sequence[Sequence[str]]) -> float:
+    """Return an estimate of a tabular's width in points at 9 pt (4.6 pt a character)."""
+    cols = len(header)
+    widest = [max([len(str(header[i]))] + [len(str(r[i])) for r in rows if i < len(r)])
+              for i in range(cols)]
+    return sum(4.6 * w + 12 for w in widest)
 
 
 _NUMERIC = re.compile(r"^(-|[-+]?[0-9][0-9.]*( ?(±|/) ?[0-9.]+)*( \(.*\))?)$")
