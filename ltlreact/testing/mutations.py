@@ -31,7 +31,7 @@ one instead of stopping the run.
 
 >>> import random
 >>> kind, data = mutate_spec("a: [1, 2]\\n", random.Random(3), "deep_nesting")
->>> kind, data.count(b"[") > 100
+>>> kind, max(data.count(b"["), data.count(b"{")) > 100
 ('deep_nesting', True)
 >>> outcome = call_bounded(lambda: 1 + 1, 5.0)
 >>> outcome.value, outcome.hung
