@@ -179,7 +179,8 @@ def test_html_parses_and_is_self_contained(report: Any) -> None:
     p.close()
     assert p.stack == []
     assert not p.external
-    assert len(p.imgs) == 4            # 2 runs x (timeline, epochs)
+    # 2 runs x (timeline, epochs), and the benchmark's figure (planning time against robots)
+    assert len(p.imgs) == 5 == len(report.data["figures"])
     for src in p.imgs:
         head, data = src.split(",", 1)
         assert head == "data:image/png;base64"

@@ -1,4 +1,4 @@
-"""``ltlreact report DIR... --out OUT [--formats md,html,tex,pdf,png,svg]``.
+"""``ltlreact report DIR... --out OUT [--formats ...] [--figure-width column|page] [--window A:B]``.
 
 Reads run directories (``ltlreact run`` / ``ltlreact simulate``), fuzz
 campaign directories and benchmark results, and writes a satisfaction report
@@ -47,6 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the independent monitor's verdict route for runs without a "
                              "monitor.json (default both: Spot and the own evaluator, which "
                              "must agree)")
+    parser.add_argument("--figure-width", choices=("column", "page"), default="page",
+                        help="size the figures for one column (3.5 in) or the page width "
+                             "(7 in) of a two-column paper; fonts are >= 7 pt at that size "
+                             "(default page)")
+    parser.add_argument("--window", default=None, metavar="START:END",
+                        help="the steps the timelines draw (default: the stem, the events "
+                             "and one suffix loop; the repetitions after it are marked)")
     parser.add_argument("--spec", default=None,
                         help="spec file of the runs (default: the one recorded in each run; "
                              "one that changed since the run is checked against the run)")
@@ -56,15 +63,20 @@ def run(args: argparse.Namespace) -> int:
     """Write the report; print where it is; return 0 (1 if a verdict is violated)."""
     from ltlreact.fileio import check_output_dir
     from ltlreact.report import build_report
+    from ltlreact.report.metrics import parse_window
 
     formats = parse_formats(args.formats)
+    window = parse_window(args.window) if args.window else None
     check_output_dir(args.out)
     command = "ltlreact report " + " ".join(shlex.quote(str(i)) for i in args.inputs) + \
         f" --out {shlex.quote(args.out)} --formats {','.join(formats)}" + \
         (f" --route {args.route}" if args.route != "both" else "") + \
-        (f" --spec {shlex.quote(args.spec)}" if args.spec else "")
+        (f" --spec {shlex.quote(args.spec)}" if args.spec else "") + \
+        (f" --figure-width {args.figure_width}" if args.figure_width != "page" else "") + \
+        (f" --window {shlex.quote(args.window)}" if args.window else "")
     res = build_report(args.inputs, args.out, formats=formats, route=args.route,
-                       spec=args.spec, command=command)
+                       spec=args.spec, command=command, figure_width=args.figure_width,
+                       window=window)
     for w in res.data["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
     main = [p for p in res.files if p.name in ("report.html", "report.md")]

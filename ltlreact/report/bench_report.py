@@ -146,7 +146,7 @@ def table3_closed_loop(b: BenchData, policy: str = "wait") -> list[tuple[str, ..
     time of a run, RT the mean ± sd response time in seconds (one step = one
     second), ratio our mean PT over the paper's.
     """
-    out = []
+    out: list[tuple[str, ...]] = []
     for r in _g(b.raw, "summary", "rows") or ():
         ours = r.get(policy) or {}
         paper = r.get("paper") or {}
@@ -470,8 +470,9 @@ def _baseline_panel(ax: Any, b: BenchData, tag: str) -> list[Any]:
               f"{tag}baseline instance, 4 patrol points", logx=True)
     hs = [Line2D([], [], color=_C[n], linewidth=1.2, label=n)
           for n in ("ltlreact", "exact", "naive")]
-    hs += [Line2D([], [], color="#555555", marker=m, markersize=3.5,
-                  linestyle={1: "-", 2: "--", 3: ":"}[k], label=f"{k} robot{'s' if k > 1 else ''}")
+    styles: dict[int, Any] = {1: "-", 2: "--", 3: ":"}
+    hs += [Line2D([], [], color="#555555", marker=m, markersize=3.5, linestyle=styles[k],
+                  label=f"{k} robot{'s' if k > 1 else ''}")
            for k, m in _ROBOT_MARK.items()]
     hs.append(Line2D([], [], color="#555555", marker="x", linestyle="none",
                      label=f"stopped at the {budget:g} s budget"))
@@ -586,20 +587,21 @@ def robots_figure(benches: Sequence[BenchData], *, width: str | float = "page"
             from ltlreact.scenarios import ROWS
 
             known = {r.name: r for r in ROWS}
-            pts = []
+            rpts: list[tuple[int, float, float | None]] = []
             for r in sc.raw.get("rows") or ():
                 row = known.get(str(r.get("row")))
                 t = _num(r.get("total_cold_s_median"))
                 if row is not None and t is not None and row.ws == 40:
                     n = sum(int(x) for x in row.robots.split("+"))
-                    pts.append((n, t, _num(r.get("paper_pt_s"))))
-            if pts:
-                pts.sort()
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], color=_C["ltlreact"],
+                    rpts.append((n, t, _num(r.get("paper_pt_s"))))
+            if rpts:
+                rpts.sort()
+                pts3 = rpts
+                ax.plot([p[0] for p in pts3], [p[1] for p in pts3], color=_C["ltlreact"],
                         marker="^", markersize=4, linestyle=":", linewidth=1.0)
                 hs.append(Line2D([], [], color=_C["ltlreact"], marker="^", markersize=4,
                                  linestyle=":", label="ltlreact, Table III 40 × 40 (cold)"))
-                paper = [(p[0], p[2]) for p in pts if p[2] is not None]
+                paper = [(p[0], p[2]) for p in pts3 if p[2] is not None]
                 if paper:
                     ax.plot(*zip(*paper, strict=True), color=_C["paper"], marker="^",
                             markersize=4, linestyle=":", linewidth=1.0, fillstyle="none")

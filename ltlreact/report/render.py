@@ -45,6 +45,7 @@ from ltlreact.report.data import (
     load_bench,
     load_fuzz,
     load_run,
+    read_json,
 )
 
 __all__ = ["DEFAULT_FORMATS", "FORMATS", "ReportResult", "build_report", "versions"]
@@ -373,6 +374,7 @@ class _Builder:
                    for k, v in flat.items()
                    if not isinstance(v, Mapping | tuple) or len(json.dumps(met._thaw(v))) < 120]
         self.table(("field", "value"), scalars, f"Summary of the fuzz campaign {fz.path.name}")
+        self._campaign_outcomes(fz)
         cex_info = fz.summary.get("counterexample")
         if isinstance(cex_info, Mapping):
             for why in cex_info.get("failures", ())[:10]:
@@ -408,6 +410,50 @@ class _Builder:
                         f"Plans of the counterexample {label} at each plan epoch.")
         self.data["fuzz"].append({"dir": str(fz.path), "summary": met._thaw(fz.summary),
                                   "counterexamples": [str(c) for c in fz.counterexamples]})
+
+    def _campaign_outcomes(self, fz: FuzzData) -> None:
+        """Tabulate a campaign directory's examples per outcome and every counterexample.
+
+        Read from ``results/*.json`` (one record per finished example,
+        docs/fuzzing.md) and ``manifest.json``'s runs; each failing example
+        is listed with the monitor's explanation and its event file.
+        """
+        recs = []
+        for f in sorted((fz.path / "results").glob("*.json")):
+            try:
+                rec = json.loads(f.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            if isinstance(rec, dict):
+                recs.append(rec)
+        if not recs:
+            return
+        counts: dict[tuple[str, str], int] = {}
+        for r in recs:
+            key = (str(r.get("phase", "generate")), str(r.get("verdict")))
+            counts[key] = counts.get(key, 0) + 1
+        manifest = fz.path / "manifest.json"
+        runs = (read_json(manifest).get("runs") or []) if manifest.is_file() else []
+        self.table(("phase", "outcome", "examples"),
+                   [(ph, v, str(n)) for (ph, v), n in sorted(counts.items())],
+                   f"Outcomes of the campaign {fz.path.name}: {len(recs)} finished examples "
+                   f"in {len(runs) or '?'} run(s) (results/*.json; shrink: runs of the "
+                   "shrinker on a failing example)")
+        self.data.setdefault("campaigns", {})[str(fz.path)] = {
+            f"{ph}:{v}": n for (ph, v), n in counts.items()}
+        bad = [r for r in recs if r.get("failures")]
+        if bad:
+            self.table(("example", "events", "steps", "verdict", "explanation (monitor)",
+                        "event file"),
+                       [(Path(str(r.get("file", "?"))).stem, str(r.get("events")),
+                         str(r.get("steps")), str(r.get("verdict")),
+                         "; ".join(str(x) for x in r.get("failures", ()))[:300],
+                         str(r.get("cex_file", "-"))) for r in bad[:50]],
+                       f"Counterexamples of {fz.path.name}"
+                       + (f" (first 50 of {len(bad)})" if len(bad) > 50 else "")
+                       + ": every failing example, the monitor's explanation, and the event "
+                         "file that `ltlreact simulate SPEC --events FILE` replays (a "
+                         "timeline each is drawn below for those with a run directory)")
 
     def bench_section(self, benches: Sequence[BenchData], runs: Sequence[RunData]) -> None:
         """Write Table III (ours, the paper's) and every benchmark's tables and figures."""

@@ -61,7 +61,7 @@ def inches(width: str | float) -> float:
 def wrap(text: str, width_in: float, font_pt: float = 8.0) -> str:
     """Return ``text`` wrapped to lines that fit ``width_in`` inches at ``font_pt``.
 
-    >>> print(wrap("planning time against the number of robots", 1.0, 8))
+    >>> print(wrap("planning time against the number of robots", 1.5, 8))
     planning time against
     the number of robots
     """
@@ -128,7 +128,7 @@ def problems(fig: Figure) -> list[str]:
             if e.x0 < fb.x0 - 1 or e.x1 > fb.x1 + 1 or e.y0 < fb.y0 - 1 or e.y1 > fb.y1 + 1:
                 out.append(f"text outside the figure: {t.get_text()[:40]!r}")
     for t in _texts(fig):
-        if t.get_fontsize() < MIN_FONT_PT - 1e-9:
+        if float(t.get_fontsize()) < MIN_FONT_PT - 1e-9:
             out.append(f"text of {t.get_fontsize():.1f} pt (< {MIN_FONT_PT:g}): "
                        f"{t.get_text()[:40]!r}")
     return out
