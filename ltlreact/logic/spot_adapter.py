@@ -28,6 +28,7 @@ __all__ = [
     "parse",
     "canonical",
     "atoms",
+    "next_and_negated",
     "is_boolean",
     "misread_name",
     "quote",
@@ -171,6 +172,31 @@ def atoms(text: str) -> frozenset[str]:
     ['a', 'b']
     """
     return frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(_parse(text)))
+
+
+def next_and_negated(text: str) -> tuple[bool, frozenset[str]]:
+    """Return whether ``text`` uses ``X``, and the atoms negated in its negation normal form.
+
+    ``ltlreact check`` warns about both: the dispatcher's inserted waits can
+    break a formula that counts steps or forbids a cell (docs/spec-format.md).
+
+    >>> next_and_negated("F a & G !b"), next_and_negated("G(a -> X b)")
+    ((False, frozenset({'b'})), (True, frozenset({'a'})))
+    """
+    nnf = spot.negative_normal_form(_parse(text))
+    uses_next = False
+    negated: set[str] = set()
+    stack = [nnf]
+    while stack:
+        g = stack.pop()
+        k = g.kind()
+        if k in (spot.op_X, getattr(spot, "op_strong_X", spot.op_X)):
+            uses_next = True
+        if k == spot.op_Not and g[0].kind() == spot.op_ap:
+            negated.add(str(g[0].ap_name()))
+            continue
+        stack.extend(g)
+    return uses_next, frozenset(negated)
 
 
 def is_boolean(text: str) -> bool:
