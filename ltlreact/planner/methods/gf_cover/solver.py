@@ -57,7 +57,7 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
     :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served.
     """
     k = len(conj)
-    if k > MAX_CONJUNCTS:
+    if k > MAX_CONJUNCTS and len(robots) == 1:
         raise NotApplicable("too many conjuncts")
     rbs = [GfRobot(r, conj, cache) for r in robots]
     zero = all(rb.ts.stay_cost == 0 for rb in rbs)
@@ -87,15 +87,15 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
         walk, e = lex.entry_walk(full)
         return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
                          max(1, int(lex.t[full])), proven=True)
+    if zero and k >= REDUCE_FREE_FROM:
+        return _solve_free_reduced(robots, conj, rbs, cache)
     if zero:
-        if k > 12:
-            raise NotApplicable("too many conjuncts for the min-sum convolution")
         tabs = [Lex(rb, k, full_only=False) for rb in rbs]
         sets = combine_sum(tabs, full, k)
         walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
                              strict=True)
         return _assemble(rbs, list(walks), list(entries), True, "stay-free", 1, proven=True)
-    return _solve_paid(rbs, k, full)
+    return _solve_paid(rbs, k, full, robots, conj, cache)
 
 
 def _assemble(rbs: Sequence[GfRobot], walks: Sequence[list[int]], entries: Sequence[int],
@@ -154,58 +154,126 @@ def _solve_tour(rb: GfRobot, k: int, zero: bool, tour: Tour) -> GFSolution:
                      max(1, tour.L), proven=True)
 
 
-def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int) -> GFSolution:
-    """Several robots that pay for every step: least cycle ``L``, then least latest entry."""
+#: Reduce by private conjuncts past this many conjuncts (paid stays, several robots) ...
+REDUCE_PAID_FROM = 17
+#: ... and past this many with free stays (the min-sum convolution is 3^k).
+REDUCE_FREE_FROM = 9
+
+
+@dataclass(frozen=True)
+class _Side:
+    """One robot in a cover over the *shared* conjuncts (see :func:`_reduce`).
+
+    ``rb`` is the robot over its own conjunct list (the shared ones, bits
+    ``0 .. ku-1``, then its private ones), ``k`` that list's length and
+    ``F`` the mask of its private conjuncts, which every set it takes holds.
+    """
+
+    rb: GfRobot
+    k: int
+    F: int
+
+    def project(self, table: np.ndarray, ku: int) -> np.ndarray:
+        """Return ``table[S | F]`` for every set ``S`` of shared conjuncts."""
+        return table[np.arange(1 << ku, dtype=np.int64) | self.F]
+
+
+def _reduce(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]], rbs: Sequence[GfRobot],
+            cache: PlannerCache) -> tuple[list[_Side], int, list[int]]:
+    """Split the conjuncts into shared ones and each robot's *private* ones.
+
+    A conjunct that only one robot can serve is in that robot's set in every
+    cover, so a cover of all conjuncts is a cover of the shared ones (those
+    served by two robots or more) by sets ``S_i`` with robot ``i`` taking
+    ``S_i`` plus its private conjuncts: the tables over ``2^k`` subsets
+    become tables over ``2^(shared + own private)``, and the optimum is the
+    same (the same covers, the same walks). Returns the sides, the number of
+    shared conjuncts and their indices in ``conj``.
+    """
+    k = len(conj)
+    by = [[i for i, rb in enumerate(rbs) if any(m >> j & 1 for m in rb.masks)] for j in range(k)]
+    shared = [j for j in range(k) if len(by[j]) >= 2]
+    ku = len(shared)
+    sides = []
+    for i, ts in enumerate(robots):
+        own = [j for j in range(k) if by[j] == [i]]
+        sub = [conj[j] for j in shared] + [conj[j] for j in own]
+        ki = len(sub)
+        sides.append(_Side(GfRobot(ts, sub, cache), ki, ((1 << ki) - 1) ^ ((1 << ku) - 1)))
+    return sides, ku, shared
+
+
+def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[RobotTS] = (),
+                conj: Sequence[frozenset[str]] = (), cache: PlannerCache | None = None
+                ) -> GFSolution:
+    """Several robots that pay for every step: least cycle ``L``, then least latest entry.
+
+    Past :data:`REDUCE_PAID_FROM` conjuncts the cover runs over the shared
+    conjuncts only (:func:`_reduce`); below it every conjunct is shared
+    (the plans of the smaller instances stay as they were).
+    """
+    if k >= REDUCE_PAID_FROM and cache is not None:
+        sides, ku, _ = _reduce(robots, conj, rbs, cache)
+    else:
+        sides, ku = [_Side(rb, k, 0) for rb in rbs], k
+    if ku > MAX_CONJUNCTS or any(sd.k > MAX_CONJUNCTS for sd in sides):
+        raise NotApplicable("too many shared conjuncts")
+    rbs = [sd.rb for sd in sides]
+    fullu = (1 << ku) - 1
     K = kernels("gf_cover")
     # superset-closed tour lengths t_i, and L, depend on keys and masks, not on starts
-    ts = [rb.g.memo(("t", k, *rb.signature[1:]), functools.partial(tour_lengths, rb, k))
-          for rb in rbs]
+    ts_own = [sd.rb.g.memo(("t", sd.k, *sd.rb.signature[1:]),
+                           functools.partial(tour_lengths, sd.rb, sd.k)) for sd in sides]
+    ts = [sd.project(t, ku) for sd, t in zip(sides, ts_own, strict=True)]
 
     def least_cycle() -> int:
         if len(rbs) == 2:
-            got, _ = min_max_pair(ts[0], ts[1], full)
+            got, _ = min_max_pair(ts[0], ts[1], fullu)
             return got
         vals = sorted({int(x) for t in ts for x in np.unique(t) if x < INF})
-        if not vals or not covers([t < INF for t in ts], full, k, exact=True):
+        if not vals or not covers([t < INF for t in ts], fullu, ku, exact=True):
             return int(INF)
-        return vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], full, k)]
+        return vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], fullu, ku)]
 
     # keyed by the graphs themselves (kept alive by the key), not their ids
-    Lstar = rbs[0].g.memo(("L", k, tuple((rb.g, *rb.signature[1:]) for rb in rbs)),
-                          least_cycle)
+    Lstar = rbs[0].g.memo(("L", ku, tuple((sd.rb.g, sd.k, *sd.rb.signature[1:])
+                                          for sd in sides)), least_cycle)
     if Lstar >= INF:
         raise NoPlan("the robots cannot jointly serve every conjunct")
     L = max(1, Lstar)
     paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
     es: list[np.ndarray] = []
     picks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    for rb in rbs:
+    for sd in sides:
+        rb = sd.rb
         rows = max(1, MAX_PATH_TABLE // max(1, len(rb.keys)))
-        got = rb.g.memo(("H", k, L, *rb.signature[1:]),
-                        functools.partial(K.hamiltonian_paths, k, rb.masks_a, rb.D, L, rb.bits,
+        got = rb.g.memo(("H", sd.k, L, *rb.signature[1:]),
+                        functools.partial(K.hamiltonian_paths, sd.k, rb.masks_a, rb.D, L, rb.bits,
                                           rows))
         if got[2] < 0:
-            return _paid_unproven(rbs, k, full, L, ts)
+            return _paid_unproven(sides, ku, L, ts)
         idx, pool = got[0], got[1]
         paths[rb.signature] = (idx, pool)
         R = K.detour_table(rb.rows, rb.ds, L)
-        e, ea, eb = K.entry_of_sets(idx, pool, rb.D, R, rb.masks_a, L, k)
-        e[0] = 0  # no conjunct: the robot stays at its start
-        ec, src = K.superset_min(e, k)
-        es.append(ec)
-        picks.append((src, ea, eb))
+        e, ea, eb = K.entry_of_sets(idx, pool, rb.D, R, rb.masks_a, L, sd.k)
+        if sd.F == 0:
+            e[0] = 0  # no conjunct: the robot stays at its start
+        ec, src = K.superset_min(e, sd.k)
+        es.append(sd.project(ec, ku))
+        picks.append((sd.project(src, ku), ea, eb))
     if len(rbs) == 2:
-        Kstar, s0 = min_max_pair(es[0], es[1], full)
+        Kstar, s0 = min_max_pair(es[0], es[1], fullu)
         if Kstar >= INF:
             raise NotApplicable("internal: no entry within the cycle bound")
-        sets = [s0, full ^ s0]
+        sets = [s0, fullu ^ s0]
     else:
         kv = sorted({int(x) for e in es for x in np.unique(e) if x < INF})
-        Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], full, k)]
-        sets = recover([e <= Kstar for e in es], full, k)
+        Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], fullu, ku)]
+        sets = recover([e <= Kstar for e in es], fullu, ku)
     walks: list[list[int]] = []
     entries: list[int] = []
-    for rb, s, (src, ea, eb) in zip(rbs, sets, picks, strict=True):
+    for sd, s, (src, ea, eb) in zip(sides, sets, picks, strict=True):
+        rb = sd.rb
         T = int(src[s])
         if T == 0:
             walks.append([rb.start])
@@ -227,16 +295,44 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int) -> GFSolution:
     return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
 
 
-def _paid_unproven(rbs: Sequence[GfRobot], k: int, full: int, L: int,
+class _Projected:
+    """A :class:`Lex` table seen over the shared conjuncts (what :func:`combine_sum` reads)."""
+
+    def __init__(self, tb: Lex, sd: _Side, ku: int) -> None:
+        self.rb = tb.rb
+        self.T, self.t, self.d = (sd.project(x, ku) for x in (tb.T, tb.t, tb.d))
+
+
+def _solve_free_reduced(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
+                        rbs: Sequence[GfRobot], cache: PlannerCache) -> GFSolution:
+    """Several stay-free robots, many conjuncts: the min-sum split over the shared ones."""
+    sides, ku, _ = _reduce(robots, conj, rbs, cache)
+    if ku > 12 or any(sd.k > MAX_CONJUNCTS for sd in sides):
+        raise NotApplicable("too many shared conjuncts for the min-sum convolution")
+    tabs = [Lex(sd.rb, sd.k, full_only=False) for sd in sides]
+    proj = [_Projected(tb, sd, ku) for tb, sd in zip(tabs, sides, strict=True)]
+    sets = combine_sum(proj, (1 << ku) - 1, ku)  # type: ignore[arg-type]
+    walks, entries = zip(*(tb.entry_walk(s | sd.F) for tb, sd, s in zip(tabs, sides, sets,
+                                                                         strict=True)),
+                         strict=True)
+    return _assemble([sd.rb for sd in sides], list(walks), list(entries), True, "stay-free", 1,
+                     proven=True)
+
+
+def _paid_unproven(sides: Sequence[_Side], ku: int, L: int,
                    ts: Sequence[np.ndarray]) -> GFSolution:
     """Fallback for tables too large to prove the entry: least entries of optimal walks only."""
-    tabs = [Lex(rb, k, full_only=False) for rb in rbs]
+    fullu = (1 << ku) - 1
+    tabs = [Lex(sd.rb, sd.k, full_only=False) for sd in sides]
     closed = [np.where(tb.t <= L, tb.d, INF) for tb in tabs]
-    closed = [kernels("gf_cover").superset_min(c, k)[0] for c in closed]
+    closed = [sd.project(kernels("gf_cover").superset_min(c, sd.k)[0], ku)
+              for sd, c in zip(sides, closed, strict=True)]
     kv = sorted({int(x) for c in closed for x in np.unique(c) if x < INF})
-    Kf = kv[least(len(kv), lambda i: [c <= kv[i] for c in closed], full, k)]
+    Kf = kv[least(len(kv), lambda i: [c <= kv[i] for c in closed], fullu, ku)]
     fams = [(c <= Kf) & (t <= L) for c, t in zip(closed, ts, strict=True)]
-    sets = recover(fams, full, k)
-    walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
+    sets = recover(fams, fullu, ku)
+    walks, entries = zip(*(tb.entry_walk(s | sd.F) for tb, sd, s in zip(tabs, sides, sets,
+                                                                         strict=True)),
                          strict=True)
-    return _assemble(rbs, list(walks), list(entries), False, "stay-paid", L, proven=False)
+    return _assemble([sd.rb for sd in sides], list(walks), list(entries), False, "stay-paid", L,
+                     proven=False)
