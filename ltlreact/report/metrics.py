@@ -425,7 +425,8 @@ def timeline_window(run: RunData, window: tuple[int, int | None] | None = None) 
     window: the stem and the events (every sensor change and every plan),
     then one full suffix loop of every robot after the last of them; the
     steps after that only repeat the loops and are skipped (marked in the
-    figure). A run whose interesting part is most of it is drawn whole.
+    figure). A run whose interesting part is most of it, or that would skip
+    fewer than 40 steps, is drawn whole.
     """
     n = max(len(run.steps), 1)
     if window is not None:
@@ -452,6 +453,6 @@ def timeline_window(run: RunData, window: tuple[int, int | None] | None = None) 
         elif after:
             end = max(end, after[0])
     end = min(n, end + max(2, end // 50))
-    if end >= 0.85 * n:
+    if end >= 0.85 * n or n - end < 40:      # little to skip: draw the whole run
         return Window(0, n, n, why="whole run")
     return Window(0, end, n, skipped=True, why="stem, events and one suffix loop")

@@ -188,9 +188,8 @@ class _Builder:
 
     def h(self, level: int, text: str) -> None:
         self.blocks.append(blk.Heading(level, text))
-        if level in (2, 3):
-            cmd = "section" if level == 2 else "subsection"
-            self.tex.append(f"\\{cmd}*{{{tab.latex_escape(text)}}}\n")
+        if level == 2:      # sections only: the floats carry the content in LaTeX
+            self.tex.append(f"\\section*{{{tab.latex_escape(text)}}}\n")
 
     def p(self, text: str) -> None:
         self.blocks.append(blk.Para(text))
@@ -438,7 +437,8 @@ class _Builder:
                    [(ph, v, str(n)) for (ph, v), n in sorted(counts.items())],
                    f"Outcomes of the campaign {fz.path.name}: {len(recs)} finished examples "
                    f"in {len(runs) or '?'} run(s) (results/*.json; shrink: runs of the "
-                   "shrinker on a failing example)")
+                   "shrinker on a failing example)",
+                   tex_name=f"{_slug(fz.path.name)}-outcomes")
         self.data.setdefault("campaigns", {})[str(fz.path)] = {
             f"{ph}:{v}": n for (ph, v), n in counts.items()}
         bad = [r for r in recs if r.get("failures")]
@@ -453,7 +453,8 @@ class _Builder:
                        + (f" (first 50 of {len(bad)})" if len(bad) > 50 else "")
                        + ": every failing example, the monitor's explanation, and the event "
                          "file that `ltlreact simulate SPEC --events FILE` replays (a "
-                         "timeline each is drawn below for those with a run directory)")
+                         "timeline each is drawn below for those with a run directory)",
+                       tex_name=f"{_slug(fz.path.name)}-counterexamples")
 
     def bench_section(self, benches: Sequence[BenchData], runs: Sequence[RunData]) -> None:
         """Write Table III (ours, the paper's) and every benchmark's tables and figures."""
@@ -574,6 +575,10 @@ class _Builder:
         self.blocks.append(blk.Code("\n".join([*self.commands, command])))
         self.data["versions"] = v
         self.data["commands"] = [*self.commands, command]
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_-]+", "-", text).strip("-") or "campaign"
 
 
 def _window_note(run: RunData, window: tuple[int, int | None] | None) -> str:
