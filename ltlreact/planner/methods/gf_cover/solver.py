@@ -203,6 +203,21 @@ def _reduce(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]], rbs: Sequ
     return sides, ku, shared
 
 
+def _candidates(tabs: Sequence[np.ndarray], ku: int) -> list[int]:
+    """Return the values a min-max cover over superset-closed ``tabs`` can take, pruned below.
+
+    Every cover gives each robot some set (at least the empty one: value
+    ``tab[0]``) and puts every conjunct ``j`` in some robot's set (value at
+    least ``min_i tab_i[{j}]``, the tables growing with the set), so the
+    optimum is at least the largest of these; smaller values are dropped
+    (fewer bisection steps, the same least value).
+    """
+    lb = max(int(t[0]) for t in tabs)
+    for j in range(ku):
+        lb = max(lb, min(int(t[1 << j]) for t in tabs))
+    return sorted({int(x) for t in tabs for x in np.unique(t) if lb <= x < INF})
+
+
 def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[RobotTS] = (),
                 conj: Sequence[frozenset[str]] = (), cache: PlannerCache | None = None
                 ) -> GFSolution:
@@ -230,7 +245,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
         if len(rbs) == 2:
             got, _ = min_max_pair(ts[0], ts[1], fullu)
             return got
-        vals = sorted({int(x) for t in ts for x in np.unique(t) if x < INF})
+        vals = _candidates(ts, ku)
         if not vals or not covers([t < INF for t in ts], fullu, ku, exact=True):
             return int(INF)
         return vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], fullu, ku)]
@@ -267,7 +282,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
             raise NotApplicable("internal: no entry within the cycle bound")
         sets = [s0, fullu ^ s0]
     else:
-        kv = sorted({int(x) for e in es for x in np.unique(e) if x < INF})
+        kv = _candidates(es, ku)
         Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], fullu, ku)]
         sets = recover([e <= Kstar for e in es], fullu, ku)
     walks: list[list[int]] = []
