@@ -2,10 +2,11 @@
 
 Exit 0 when every file is valid, 1 when some spec is invalid, 2 for a usage
 error (no such file, a directory, an unreadable file). Valid output lists the
-groups of the paper's creategroup and their queries. With ``--json`` one JSON
-object is printed per run: for a single file the file's object
-``{file, valid, errors, groups, group_robots, notes}``; for several files
-``{"valid": <all valid>, "files": [<one object per file>]}``.
+groups of the paper's creategroup and their queries, then the activation
+sets checked, the notes and the warnings. With ``--json`` one JSON object is
+printed per run: for a single file the file's object ``{file, valid, errors,
+groups, group_robots, notes, warnings, activation, group_names}``; for
+several files ``{"valid": <all valid>, "files": [<one object per file>]}``.
 """
 
 from __future__ import annotations
@@ -15,12 +16,35 @@ import json
 import sys
 from pathlib import Path
 
-from ltlreact.checking import CheckResult, check_file
+from ltlreact.checking import ActivationLimits, CheckResult, check_file
 from ltlreact.cli.common import DEFAULT_SPEC, default_spec, group_label, group_name
 
 __all__ = ["HELP", "add_arguments", "run"]
 
-HELP = "check spec files: fragment, names, cells, reachability, satisfiability; print the groups"
+HELP = ("check spec files: fragment, names, cells, reachability, satisfiability, every "
+        "activation set plannable; print the groups")
+
+_DEFAULTS = ActivationLimits()
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text} is not >= 1")
+    return n
+
+
+def _positive_float(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not x > 0 or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text} is not a positive number of seconds")
+    return x
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,21 +54,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object (see docs/spec-format.md)")
     parser.add_argument("--no-product", action="store_true",
-                        help="skip the product-emptiness check (needs the planner)")
+                        help="skip the checks that need the planner (product emptiness and "
+                             "activation sets)")
+    parser.add_argument("--max-activation-sets", type=_positive_int, metavar="N",
+                        default=_DEFAULTS.max_sets,
+                        help="activation sets the planner is asked about per file; past it "
+                             "the check stops and says how many were not checked "
+                             f"(default {_DEFAULTS.max_sets})")
+    parser.add_argument("--activation-budget", type=_positive_float, metavar="SECONDS",
+                        default=_DEFAULTS.budget_s,
+                        help="seconds for the activation-set check's planner calls per file "
+                             f"(default {_DEFAULTS.budget_s:g})")
+
+
+def _tail(r: CheckResult) -> list[str]:
+    lines = [f"  note: {x}" for x in r.notes]
+    lines += [f"  warning: {w}".replace("\n", "\n    ") for w in r.warnings]
+    return lines
+
+
+def _activation(r: CheckResult) -> list[str]:
+    if not r.activation:
+        return []
+    total = sum(a.activation_sets for a in r.activation)
+    done = sum(a.decided for a in r.activation)
+    calls = sum(a.planner_checks for a in r.activation)
+    bad = sum(a.unplannable for a in r.activation)
+    verdict = "all plannable" if not bad and done == total else (
+        f"{bad} unplannable" if bad else f"{total - done} not checked")
+    return [f"  activation sets: {total} ({calls} given to the planner), {verdict}"]
 
 
 def _text(r: CheckResult) -> str:
     if not r.valid:
         lines = [f"{r.file}: INVALID ({len(r.errors)} error{'s' * (len(r.errors) != 1)})"]
         lines += [f"  {e}".replace("\n", "\n  ") for e in r.errors]
-        return "\n".join(lines)
+        return "\n".join(lines + _tail(r))
     n = sum(len(g) for g in r.groups)
     lines = [f"{r.file}: valid, {n} quer{'ies' if n != 1 else 'y'} in {len(r.groups)} "
              f"group{'s' * (len(r.groups) != 1)}"]
     for k, (qs, robots) in enumerate(zip(r.groups, r.group_robots, strict=True)):
         lines.append(f"  {group_label(k, qs, robots)}")
-    lines += [f"  note: {x}" for x in r.notes]
-    return "\n".join(lines)
+    return "\n".join(lines + _activation(r) + _tail(r))
 
 
 def _printable(text: str) -> str:
@@ -78,7 +129,9 @@ def run(args: argparse.Namespace) -> int:
         if not f.is_file():
             print(f"ltlreact check: not a file: {f}", file=sys.stderr)
             return 2
-    results = [check_file(f, product=not args.no_product) for f in files]
+    bounds = ActivationLimits(max_sets=args.max_activation_sets,
+                              budget_s=args.activation_budget)
+    results = [check_file(f, product=not args.no_product, activation=bounds) for f in files]
     valid = all(r.valid for r in results)
     if args.json:
         docs = [_json(r) for r in results]
