@@ -24,8 +24,8 @@ contract. Its size is bounded: past ``max_nodes`` nodes it raises
 >>> act = m.exists(f, ["a", "b"])
 >>> sorted(tuple(sorted(k for k, v in s.items() if v)) for s in m.assignments(act, ["q1", "q2"]))
 [(), ('q1',), ('q2',)]
->>> [tuple(sorted(k for k, v in s.items() if v)) for s in m.assignments(m.maximal(act, ["q1", "q2"]),
-...                                                                      ["q1", "q2"])]
+>>> top = m.maximal(act, ["q1", "q2"])
+>>> [tuple(sorted(k for k, v in s.items() if v)) for s in m.assignments(top, ["q1", "q2"])]
 [('q1',), ('q2',)]
 >>> m.count(act, ["q1", "q2"])
 3
@@ -290,7 +290,7 @@ class BDD:
     # ------------------------------------------------------------- reading
 
     def count(self, f: int, names: Sequence[str]) -> int:
-        """Return the number of assignments of ``names`` satisfying ``f`` (which reads only them)."""
+        """Return how many assignments of ``names`` satisfy ``f`` (which reads only them)."""
         levels = sorted(self.level[n] for n in names)
         pos = {lv: i for i, lv in enumerate(levels)}
         k = len(levels)
