@@ -58,14 +58,23 @@ def _suggestion(parser: argparse.ArgumentParser, message: str) -> str | None:
     return " or ".join(close) if close else None
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """Return the parser; given the verb in ``argv``, build (and import) that verb only.
+
+    Importing every verb's module costs about a second (numba, networkx, the
+    simulator, the monitor), which a script calling ``ltlreact plan`` would
+    pay on every call; ``--help`` and an unknown verb still build them all.
+    """
+    args = sys.argv[1:] if argv is None else list(argv)
+    verb = next((a for a in args if not a.startswith("-")), None)
+    only = (verb,) if verb in COMMANDS and "-h" not in args[:args.index(verb)] else COMMANDS
     parser = _Parser(
         prog="ltlreact",
         description="Online planning and independent monitoring for reactive multi-robot "
                     "systems with LTL specifications (Singh & Saha).")
     parser.add_argument("--version", action="version", version=f"ltlreact {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
+    for name in only:
         mod = importlib.import_module(f"ltlreact.cli.{name}_cmd")
         p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)  # a _Parser too
         mod.add_arguments(p)
@@ -76,7 +85,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``ltlreact`` with ``argv`` and return its exit code."""
     try:
-        parser = _parser()
+        parser = _parser(argv)
         args, extra = parser.parse_known_args(argv)
     except KeyboardInterrupt:
         print("ltlreact: interrupted", file=sys.stderr)
