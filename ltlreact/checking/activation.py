@@ -364,8 +364,9 @@ def _error(run: _Run, group: GroupDef, active: frozenset[str], witness: Mapping[
     starts = {r: run.problem.robots[r].start for r in group.robots}
     moved = [(r, c) for r, c in answer.config if c != starts[r]]
     where = "".join(f" with {s} at {short(c)}" for s, c in answer.locations)
-    where += "".join(f", {r} at {short(c)}" if i or where else f" with {r} at {short(c)}"
-                     for i, (r, c) in enumerate(moved))
+    if moved:
+        where += (" from " + ", ".join(f"{r} at {short(c)}" for r, c in moved)
+                  + " (where the robots can drive to)")
     robots = ", ".join(r for r, _ in answer.config) or "no robot"
     if len(qs) == 1:
         head = (f"query {who} can be active alone (e.g. {vals}), and the manager then "
