@@ -42,6 +42,8 @@ RUNS = 10
 QUICK_RUNS = 1
 STEPS = 900
 QUICK_STEPS = 150
+#: How far a run may grow past ``STEPS`` to close its lasso (the monitor's exact verdict).
+MAX_STEPS = 6000
 RATE = 0.02
 #: The default planner workers of ``ltlreact simulate``.
 WORKERS = 2
@@ -64,7 +66,7 @@ def cases(quick: bool) -> list[Case]:
     return [Case(f"{r.name}/{pol}/seed{seed}",
                  {"row": r.name, "policy": pol, "steps": QUICK_STEPS if quick else STEPS},
                  seed=seed)
-            for r in rows for seed in range(1, runs + 1) for pol in POLICIES]
+            for seed in range(1, runs + 1) for r in rows for pol in POLICIES]
 
 
 def _route_child(conn: Any, trace: str, spec: str, route: str) -> None:
@@ -123,13 +125,18 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     spec = load_spec(path)
     limits = Limits(time_limit_s=PLAN_TIME_LIMIT_S, translate_timeout_s=PLAN_TIME_LIMIT_S)
     cfg = LoopConfig(policy=p["policy"], seed=seed, steps=p["steps"], engine="fast",
-                     limits=limits, workers=WORKERS, random_rate=RATE)
+                     limits=limits, workers=WORKERS, random_rate=RATE,
+                     max_steps=max(p["steps"], MAX_STEPS))
     t0 = time.perf_counter()
     res = simulate(spec, "random", cfg)
     wall = time.perf_counter() - t0
     made = [x for x in res.planning if x.get("outcome") not in ("idle",)]
     planned = [x for x in made if x.get("outcome") == "planned"]
-    times = [float(x.get("planning_s", 0.0)) for x in made if not x.get("cached")]
+    timed = [x for x in made if not x.get("cached")]
+    times = [float(x.get("planning_s", 0.0)) for x in timed]
+    # a group's first plan (the initial one, cold in its worker) is not a re-plan
+    firsts = {id(next(x for x in timed if x["group"] == g)) for g in {x["group"] for x in timed}}
+    replans = [float(x.get("planning_s", 0.0)) for x in timed if id(x) not in firsts]
     gaps = [x for x in planned if not x.get("optimal")]
     rel = []
     for x in gaps:
@@ -146,8 +153,15 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
         "plans_optimal": sum(1 for x in planned if x.get("optimal")),
         "plans_gap": len(gaps), "max_relative_gap": max(rel) if rel else None,
         "plan_s_max": max(times) if times else None, "plan_s_p99": _p99(times),
-        "replan_s_max": max(times[1:], default=None), "wall_s": round(wall, 6),
+        "replan_s_max": max(replans, default=None), "replan_s_p99": _p99(replans),
+        "initial_s_max": max((float(x.get("planning_s", 0.0)) for x in timed
+                              if id(x) in firsts), default=None),
+        "wall_s": round(wall, 6),
         "kernel_load_s": round(kernel_load, 6), "plan_times_s": [round(t, 6) for t in times],
+        "replan_times_s": [round(t, 6) for t in replans],
+        "slowest": sorted(({"step": x["step"], "group": x["group"],
+                            "s": x.get("planning_s"), "conjuncts": x["phi_redc"].count("F")}
+                           for x in timed), key=lambda y: -float(y["s"] or 0))[:5],
     }
     with tempfile.TemporaryDirectory(prefix="stretch-") as tmp:
         res.write(tmp)
@@ -171,6 +185,7 @@ def summarize(records: list[dict[str, Any]], quick: bool) -> dict[str, Any]:
             if not runs:
                 continue
             times = [t for x in runs for t in x["plan_times_s"]]
+            replans = [t for x in runs for t in x["replan_times_s"]]
             mon = [x["monitor"] for x in runs]
 
             def route(name: str, mon: list[dict[str, Any]] = mon) -> dict[str, Any]:
@@ -189,6 +204,9 @@ def summarize(records: list[dict[str, Any]], quick: bool) -> dict[str, Any]:
                 "plans_gap": sum(x["plans_gap"] for x in runs),
                 "max_relative_gap": max(gaps) if gaps else None,
                 "plan_s_max": max(times) if times else None, "plan_s_p99": _p99(times),
+                "replan_s_max": max(replans) if replans else None,
+                "replan_s_p99": _p99(replans), "replans": len(replans),
+                "replans_within_1s": sum(1 for t in replans if t <= 1.0),
                 "within_1s": sum(1 for t in times if t <= 1.0), "events": sum(
                     x["events"] for x in runs),
                 "monitor_satisfied": sum(1 for m in mon if m["verdict"] == "satisfied"),
