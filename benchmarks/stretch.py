@@ -44,6 +44,7 @@ STEPS = 900
 QUICK_STEPS = 150
 #: How far a run may grow past ``STEPS`` to close its lasso (the monitor's exact verdict).
 MAX_STEPS = 6000
+QUICK_MAX_STEPS = 1500
 RATE = 0.02
 #: The default planner workers of ``ltlreact simulate``.
 WORKERS = 2
@@ -64,7 +65,8 @@ def cases(quick: bool) -> list[Case]:
     rows = STRETCH_ROWS[:1] if quick else STRETCH_ROWS
     runs = QUICK_RUNS if quick else RUNS
     return [Case(f"{r.name}/{pol}/seed{seed}",
-                 {"row": r.name, "policy": pol, "steps": QUICK_STEPS if quick else STEPS},
+                 {"row": r.name, "policy": pol, "steps": QUICK_STEPS if quick else STEPS,
+                  "max_steps": QUICK_MAX_STEPS if quick else MAX_STEPS},
                  seed=seed)
             for seed in range(1, runs + 1) for r in rows for pol in POLICIES]
 
@@ -126,7 +128,7 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     limits = Limits(time_limit_s=PLAN_TIME_LIMIT_S, translate_timeout_s=PLAN_TIME_LIMIT_S)
     cfg = LoopConfig(policy=p["policy"], seed=seed, steps=p["steps"], engine="fast",
                      limits=limits, workers=WORKERS, random_rate=RATE,
-                     max_steps=max(p["steps"], MAX_STEPS))
+                     max_steps=max(p["steps"], p.get("max_steps", MAX_STEPS)))
     t0 = time.perf_counter()
     res = simulate(spec, "random", cfg)
     wall = time.perf_counter() - t0
