@@ -208,6 +208,14 @@ class _Reader:
             raise self.fail(key, f"expected a mapping, got {type(value).__name__}")
         return value
 
+    def sequence(self, value: Any, key: str) -> list[Any]:
+        """Return the list ``value`` (``[]`` for a missing, null or other empty one)."""
+        if not value:
+            return []
+        if not isinstance(value, list):
+            raise self.fail(key, f"expected a list, got {_short(value)}")
+        return value
+
     def name(self, value: Any, key: str) -> str:
         if not isinstance(value, str) or not _NAME.match(value):
             raise self.fail(key, f"{_short(value)} is not a name ([A-Za-z_][A-Za-z0-9_]*)")
@@ -672,7 +680,7 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
                          f"expected [X, Y] or [X, Y, Z], got {_short(size_raw)}")
         size = tuple(r.integer(x, f"workspace.grid.size[{i}]", 1) for i, x in enumerate(size_raw))
         obstacles: set[Cell] = set()
-        for i, c in enumerate(g.get("obstacles", []) or []):
+        for i, c in enumerate(r.sequence(g.get("obstacles"), "workspace.grid.obstacles")):
             if not isinstance(c, list) or len(c) != len(size) or any(
                     isinstance(x, bool) or not isinstance(x, int) for x in c):
                 raise r.fail(f"workspace.grid.obstacles[{i}]", f"expected a cell, got {_short(c)}")
@@ -701,7 +709,7 @@ def _workspace(r: _Reader, ws: Mapping[str, Any]) -> tuple[
         directed = g.get("directed", False)
         succ: dict[Cell, set[Cell]] = {x: set() for x in nodes}
         und: dict[Cell, set[Cell]] = {x: set() for x in nodes}
-        for i, e in enumerate(g.get("edges", []) or []):
+        for i, e in enumerate(r.sequence(g.get("edges"), "workspace.graph.edges")):
             if not isinstance(e, list) or len(e) not in (2, 3) or not _known(e[0], succ) or \
                     not _known(e[1], succ):
                 raise r.fail(f"workspace.graph.edges[{i}]", f"expected [u, v, cost] of nodes, "

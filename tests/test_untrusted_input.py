@@ -240,6 +240,14 @@ def test_monitor_spec_unhashable_names_are_errors(tmp_path: Path) -> None:
     assert e.path == "propositions.p.robots[0]"
 
 
+@pytest.mark.parametrize("key, value", [("obstacles", "true"), ("obstacles", "5"),
+                                        ("obstacles", "{a: 1}")])
+def test_monitor_spec_non_lists_are_errors(tmp_path: Path, key: str, value: str) -> None:
+    text = TINY.replace("size: [3, 1]", f"size: [3, 1], {key}: {value}")
+    e = monitor_error(write_spec(tmp_path, text))
+    assert e.path == f"workspace.grid.{key}" and "expected a list" in e.message
+
+
 # ------------------------------------------------------------ the monitor's trace reader
 
 @pytest.fixture()
