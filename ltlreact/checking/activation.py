@@ -222,6 +222,7 @@ class _Run:
     bottoms: dict[str, tuple[Node, ...]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     out_of_time: bool = False
+    planner_stopped: bool = False
 
     def left(self) -> float:
         return self.deadline - time.monotonic()
@@ -325,6 +326,7 @@ def _plannable(run: _Run, group: GroupDef, active: frozenset[str]) -> _Answer | 
             except LtlreactError as exc:
                 run.notes.append(f"{group.name} {{{', '.join(sorted(active))}}}: plannability "
                                  f"not concluded: {exc.message}")
+                run.planner_stopped = True
                 raise _Stop from None
             if not ok:
                 answer = _Answer(locs, config,
@@ -506,7 +508,9 @@ def activation_check(spec: Spec, problem: Problem,
         infos.append(info)
         if not info.concluded:
             why = (f"its {lim.budget_s:g} s were spent" if run.out_of_time else
+                   "the planner did not conclude" if run.planner_stopped else
                    f"the bound of {lim.max_sets} planner checks was reached")
+            run.planner_stopped = False
             run.notes.append(f"{group.name}: activation-set check stopped ({why}): "
                              f"{info.decided} of {info.activation_sets} activation sets "
                              f"decided, {info.activation_sets - info.decided} not checked")
