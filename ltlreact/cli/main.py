@@ -26,8 +26,8 @@ from ltlreact.errors import LtlreactError, SpotMissing
 __all__ = ["main", "COMMANDS"]
 
 #: Subcommands in the order ``ltlreact --help`` lists them.
-COMMANDS = ("run", "check", "schema", "plan", "simulate", "monitor", "fuzz", "report",
-            "prove", "bench")
+COMMANDS = ("run", "check", "schema", "plan", "simulate", "monitor", "import-bag", "fuzz",
+            "report", "prove", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -75,7 +75,7 @@ def _parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ltlreact {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in only:
-        mod = importlib.import_module(f"ltlreact.cli.{name}_cmd")
+        mod = importlib.import_module(f"ltlreact.cli.{name.replace('-', '_')}_cmd")
         p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)  # a _Parser too
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run, _parser=p)
