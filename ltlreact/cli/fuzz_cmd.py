@@ -42,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="schedule class (default both)")
     parser.add_argument("--jobs", type=int, default=1,
                         help="parallel worker processes, one Hypothesis run each (default 1)")
+    parser.add_argument("--cluster", metavar="ADDRESS", default=None,
+                        help="run the examples on a Dask cluster: a scheduler address "
+                             "(tcp://HOST:8786) or 'local' (a LocalCluster of --jobs "
+                             "workers); docs/fuzzing.md, \"On a cluster\"")
     parser.add_argument("--steps", type=int, default=500,
                         help="horizon of one run that has not settled (default 500)")
     parser.add_argument("--max-steps", type=int, default=20_000,
@@ -76,6 +80,13 @@ def format_summary(s: dict[str, object]) -> str:
         lines.append("slowest: " + "; ".join(
             f"w{r['worker']}#{r['example']} {r['wall_s']} s ({r['events']} events, "
             f"{r['steps']} steps)" for r in slow[:3]))
+    cl = s.get("cluster")
+    if cl:
+        c = dict(cl)  # type: ignore[call-overload]
+        lines.append(f"cluster {c['address']}: {c['chunks']} chunks on {len(c['workers'])} "
+                     f"workers" + (f", lost {len(c['workers_lost'])} workers"
+                                   if c["workers_lost"] else "")
+                     + (f", resubmitted chunks {c['resubmitted']}" if c["resubmitted"] else ""))
     if s.get("interrupted"):
         lines.append("interrupted: the database, the finished results and every failing "
                      "example found are kept")
@@ -93,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     config = FuzzConfig(spec=args.spec, out=args.out, examples=args.examples, seed=args.seed,
                         policy=args.policy, schedules=args.schedules, jobs=args.jobs,
                         steps=args.steps, engine=args.engine, max_steps=args.max_steps,
-                        keep_going=args.keep_going, fresh=args.fresh)
+                        keep_going=args.keep_going, fresh=args.fresh, cluster=args.cluster)
     check_output_dir(args.out)
     bar = None if args.no_progress or not sys.stderr.isatty() else ProgressBar(args.examples)
     result = run_campaign(config, progress=bar.update if bar else None)

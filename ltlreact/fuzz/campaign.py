@@ -75,6 +75,9 @@ class FuzzConfig:
     #: How far a run's horizon may grow past ``steps`` so that its lasso closes (the
     #: simulator sizes it from the plans: docs/closed-loop.md, "Lasso detection").
     max_steps: int = 20_000
+    #: Run the examples on a Dask cluster: a scheduler address (``tcp://host:8786``) or
+    #: ``local`` (a LocalCluster of ``jobs`` workers); None: this machine's worker processes.
+    cluster: str | None = None
 
     def __post_init__(self) -> None:
         if self.examples < 1 or self.jobs < 1 or self.steps < 1:
@@ -159,6 +162,8 @@ class CampaignResult:
     workers: list[dict[str, Any]] = field(default_factory=list)
     #: The run's number in its campaign directory (docs/fuzzing.md, "The campaign directory").
     run: int = 1
+    #: On a Dask cluster: its address, workers seen and lost, chunks resubmitted.
+    cluster: dict[str, Any] | None = None
 
     @property
     def inconclusive(self) -> int:
@@ -190,6 +195,7 @@ class CampaignResult:
                 "counterexample": self.counterexample, "wall_s": round(self.wall_s, 3),
                 "examples_per_min": round(per_min, 1) if per_min else None,
                 "interrupted": self.interrupted, "workers": self.workers, "run": self.run,
+                "cluster": self.cluster,
                 "python": platform.python_version(), "hypothesis": hypothesis.__version__}
 
 
@@ -241,13 +247,17 @@ def _save_failure(db: Any, key: bytes) -> None:
 
 def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[dict[str, Any]],
                 None], plan_fn: Any = None, *, run: int = 1, guard: InterruptGuard | None = None,
-                parent: int | None = None) -> dict[str, Any]:
+                parent: int | None = None, spec_path: str | None = None,
+                preloaded: dict[str, Any] | None = None) -> dict[str, Any]:
     """Run one Hypothesis campaign of ``budget`` examples; return the worker's outcome.
 
     Every finished example is written to ``results/rRUN-wI-gK.json`` and, when it
     fails, at once to ``counterexamples/rRUN-wI-gK.yaml`` (an event file that
     ``simulate --events`` replays) before Hypothesis shrinks it. ``parent``: the
-    pid this worker must not outlive (checked at every step).
+    pid this worker must not outlive (checked at every step). ``spec_path``: where
+    to read the spec (a cluster worker's copy; ``config.spec`` names it in the
+    files). ``preloaded``: the loaded spec and the planning caches, kept between calls
+    of one process (a cluster worker runs many chunks).
     """
     from hypothesis import HealthCheck, Phase, Verbosity, given, seed, settings, target
     from hypothesis.internal.reflection import function_digest
@@ -258,14 +268,18 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
 
     out = Path(config.out)
     pre = f"r{run}-w{index}-"
-    spec = load_spec(config.spec)
-    mspec = monitors.load_spec(config.spec)
+    loaded: dict[str, Any] = {} if preloaded is None else preloaded
+    if "spec" not in loaded:
+        from ltlreact.problem import problem_from_spec
+        loaded["spec"] = load_spec(spec_path or config.spec)
+        loaded["mspec"] = monitors.load_spec(spec_path or config.spec)
+        loaded["problem"] = problem_from_spec(loaded["spec"])
+        # one worker's caches, shared by its examples: plan outcomes, the planner's translations
+        loaded["cache"], loaded["planner_cache"] = {}, PlannerCache()
+    spec, mspec, problem = loaded["spec"], loaded["mspec"], loaded["problem"]
+    cache: dict[Any, Any] = loaded["cache"]
+    planner_cache: PlannerCache = loaded["planner_cache"]
     model = environment_model(spec)
-    from ltlreact.problem import problem_from_spec
-    problem = problem_from_spec(spec)
-    # one worker's caches, shared by its examples: plan outcomes and the planner's translations
-    cache: dict[Any, Any] = {}
-    planner_cache = PlannerCache()
     loop = LoopConfig(policy=config.policy, seed=config.seed, steps=config.steps,
                       max_steps=max(config.steps, config.max_steps),
                       engine=config.engine or DEFAULT_ENGINE, workers=0,
@@ -436,6 +450,32 @@ def _collect(camp: CampaignDir, config: FuzzConfig, outcomes: list[dict[str, Any
                           interrupted=interrupted, workers=outcomes, run=camp.run)
 
 
+def _run_cluster(camp: CampaignDir, config: FuzzConfig, rec: _Recorder,
+                 outcomes: list[dict[str, Any]], guard: InterruptGuard) -> Any:
+    """Run the examples on a Dask cluster (:mod:`ltlreact.fuzz.cluster`), keeping each chunk."""
+    from ltlreact.fuzz.cluster import run_on_cluster
+
+    db = camp.root / "hypothesis"
+
+    def on_chunk(res: dict[str, Any]) -> None:
+        for rel, data in res["database"].items():
+            target = db / rel
+            if ".." in Path(rel).parts or target.exists():
+                continue
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        for rel, text in sorted(res["files"].items()):
+            if rel.split("/")[0] in ("results", "counterexamples", "workers"):
+                for folder in Path(rel).parents[:-1][::-1]:
+                    camp.mkdir(folder.as_posix())
+                camp.write(rel, text)
+        for r in res["records"]:
+            rec({k: v for k, v in r.items() if k != "kind"})
+        outcomes.append(res["outcome"])
+
+    return run_on_cluster(config, str(config.cluster), camp.run, db, on_chunk, guard.check)
+
+
 def _child(config: FuzzConfig, index: int, budget: int, q: Any, plan_fn: Any, run: int,
            parent: int) -> None:
     with InterruptGuard() as guard:
@@ -504,8 +544,16 @@ def _run(camp: CampaignDir, config: FuzzConfig,
     interrupted = False
     budgets = _budgets(config.examples, config.jobs)
     errors: list[str] = []
+    cluster = None
     with InterruptGuard() as guard:
-        if config.jobs == 1:
+        if config.cluster is not None:
+            try:
+                cluster = _run_cluster(camp, config, rec, outcomes, guard)
+                errors += cluster.failed
+            except KeyboardInterrupt:
+                guard.honour()
+                interrupted = True
+        elif config.jobs == 1:
             try:
                 outcome = _run_worker(config, 0, budgets[0], rec, plan_fn, run=camp.run,
                                       guard=guard)
@@ -562,9 +610,12 @@ def _run(camp: CampaignDir, config: FuzzConfig,
                                      "and report it")
         result = _collect(camp, config, sorted(outcomes, key=lambda o: o["worker"]),
                           time.perf_counter() - t0, interrupted, rec.best)
+        if cluster is not None:
+            result.cluster = cluster.record()
         camp.write("summary.json", json.dumps(result.summary(), indent=2, default=list) + "\n")
         camp.finish({"examples": result.examples, "shrink_runs": result.shrink_runs,
                      "verdicts": result.verdicts, "interrupted": result.interrupted,
                      "counterexample": (result.counterexample or {}).get("file"),
-                     "exit_code": result.exit_code})
+                     "exit_code": result.exit_code,
+                     **({"cluster": result.cluster} if result.cluster else {})})
     return result

@@ -48,7 +48,7 @@ from ltlreact.problem import PlanFunction, PlanOutcome, Problem, problem_from_sp
 from ltlreact.sim.config import DEFAULT_CONFIG, LoopConfig
 from ltlreact.sim.environment import Environment, RandomSchedule, TimedEvent, as_timed_events
 from ltlreact.sim.schedule import Schedule
-from ltlreact.sim.settle import any_collision, planned_cycles
+from ltlreact.sim.settle import ComponentWatch, any_collision, planned_cycles
 from ltlreact.ts import Node
 
 if TYPE_CHECKING:
@@ -60,6 +60,8 @@ __all__ = ["RunResult", "simulate", "Events", "TRACE_FORMAT", "PLAN_ADVICE"]
 Events = Iterable[Any] | Schedule | str
 
 TRACE_FORMAT = "ltlreact-trace"
+#: How long a joint lasso composed from the parts' own lassos may be (docs/closed-loop.md).
+COMPOSE_STEPS = 100_000
 
 
 #: What to try when a plan fails, by the planning record's outcome.
@@ -302,11 +304,16 @@ class _Loop:
         self.periods: dict[str, int] | None = None
         self.limit = config.steps
         self.needed: int | None = None
+        #: The parts' own lassos when the trace was composed from them.
+        self.parts: list[dict[str, Any]] | None = None
         self.cycles: tuple[int, ...] = ()
         self.n_disp_log = 0
         self.watch = _ProductWatch(self.env, self.manager, self.dispatcher) \
             if config.detect_lasso and config.product_lasso and not source.schedule.periodic \
             else None
+        comp = ComponentWatch(problem, self.env, self.manager, self.dispatcher, source.schedule) \
+            if config.detect_lasso and config.product_lasso else None
+        self.comp = comp if comp is not None and comp.useful else None
 
     def run(self, progress: Callable[[int, int], None] | None) -> None:
         """Step until a lasso closes or the horizon is reached."""
@@ -316,6 +323,8 @@ class _Loop:
             if t > self.source.last_event and self._closed(t):
                 break
             self._step(t)
+            if self.comp is not None and t > self.source.last_event:
+                self.comp.after_step(t)
             if progress is not None:
                 progress(t + 1, self.limit)
 
@@ -337,11 +346,47 @@ class _Loop:
             self.loop_start = j
             return True
         self.seen[key] = t
-        return False
+        return self.comp is not None and self.comp.step(t) and self._compose(t)
+
+    def _compose(self, t: int) -> bool:
+        """Close the trace from the parts' own lassos (docs/theory.md); False to go on."""
+        comp = self.comp
+        assert comp is not None
+        start, length, periods = comp.start, comp.loop_length, comp.periods
+        settled = all(s["sensors"] == self.trace[start]["sensors"]
+                      and s["locations"] == self.trace[start]["locations"]
+                      for s in self.trace[min(x[0] for x in comp.lassos if x):])
+        # a joint lasso when it is short (within --steps), else a product where one exists
+        product = settled and start + length > self.config.steps
+        span = max(periods.values()) if product else length
+        cap = max(self.limit, COMPOSE_STEPS)
+        if not product and start + length > cap:
+            self.needed = start + length
+            self.comp = None                    # no trace that short: go on to the horizon
+            return False
+        steps = comp.compose(self.trace, span)
+        if steps[:t - start] != self.trace[start:t]:
+            # the parts did not evolve on their own: a bug of the decomposition; say so
+            self.env.log.append({"step": t, "type": "component-lasso-mismatch",
+                                 "parts": [list(p[0]) for p in comp.parts]})
+            self.comp = None
+            return False
+        self.trace[start:] = steps
+        self.loop_start = start
+        self.periods = periods if product else None
+        self.parts = [{"groups": list(g), "robots": list(r), "sensors": list(x),
+                       "loop_start": lasso[0], "period": lasso[1]}
+                      for (g, r, x), lasso in zip(comp.parts, comp.lassos, strict=True)
+                      if lasso is not None]
+        return True
 
     def _grow_horizon(self, t: int, max_steps: int) -> None:
         """Raise the horizon to where the suffixes in use repeat together, within max_steps."""
         repeat = self.source.schedule.repeat
+        if repeat is not None and self.comp is not None:
+            # a period moves each part's plan phase by a step the plans do not bound: a part's
+            # state at the period's start repeats within as many periods as it has states
+            self.limit = max(self.limit, max_steps)
         lengths = _suffix_lengths(self.dispatcher) + ((repeat[1],) if repeat is not None else ())
         if lengths == self.cycles:
             return
@@ -378,6 +423,8 @@ class _Loop:
             extra["max_steps"] = config.max_steps
             if self.loop_start is None and self.needed is not None:
                 extra["horizon_needed"] = self.needed
+        if self.parts is not None:
+            extra["lasso_parts"] = self.parts
         return RunResult(problem=self.problem, policy=config.policy, seed=config.seed,
                          steps=config.steps, plan_latency=config.plan_latency,
                          engine=config.engine, header=_header(self.problem, config),

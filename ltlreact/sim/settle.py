@@ -122,3 +122,188 @@ def any_collision(cycles: Mapping[str, Sequence[Node]], layers: Mapping[str, str
             if layers[r] == layers[s] and cycles_collide(cycles[r], cycles[s]):
                 return True
     return False
+
+
+# --------------------------------------------------------------------------- component lassos
+
+
+def components(problem: Any) -> tuple[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]],
+                                      ...]:
+    """Return the closed loop's independent parts: ``(groups, robots, sensors)`` per part.
+
+    Two groups are in one part when they have robots of one layer (the
+    dispatcher lets them wait for each other) or share a sensor; a sensor
+    belongs to the groups whose queries read it (``psi``, or a proposition
+    ``near`` it) and to the groups of the robots that can make its response.
+    Robots of no group hold their cells and join the part of their layer.
+    docs/theory.md, "Closing a trace", proves that the parts then evolve
+    independently as long as the dispatcher runs no cooperative round.
+
+    >>> from ltlreact.spec import load_spec
+    >>> from ltlreact.problem import problem_from_spec
+    >>> [p[0] for p in components(problem_from_spec(load_spec("examples/surveillance/spec.yaml")))]
+    [('omega1',), ('omega2',)]
+    """
+    import re
+
+    parent: dict[str, str] = {}
+
+    def find(x: str) -> str:
+        parent.setdefault(x, x)
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def join(a: str, b: str) -> None:
+        parent[find(a)] = find(b)
+
+    group_of = {r: g.name for g in problem.groups for r in g.robots}
+
+    def owner(r: str) -> str:
+        return f"g:{group_of[r]}" if r in group_of else f"r:{r}"
+
+    for r, ts in problem.robots.items():
+        join(owner(r), f"L:{ts.layer}")
+    for s in problem.sensors:
+        find(f"s:{s}")
+    for g in problem.groups:
+        find(f"g:{g.name}")
+        for q in g.queries:
+            for name in re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", q.psi):
+                if name in problem.sensors:
+                    join(f"g:{g.name}", f"s:{name}")
+            for p in q.props:
+                near = problem.props[p].near_sensor
+                if near is not None:
+                    join(f"g:{g.name}", f"s:{near}")
+    for s, rule in problem.environment.items():
+        for step in rule.response:
+            pd = problem.props.get(step.prop)
+            for r in set(step.robots) | (set(pd.robots) if pd is not None else set()):
+                if r in problem.robots:
+                    join(f"s:{s}", owner(r))
+            if pd is not None and pd.near_sensor is not None:
+                join(f"s:{s}", f"s:{pd.near_sensor}")
+    parts: dict[str, tuple[list[str], list[str], list[str]]] = {}
+    for g in problem.groups:
+        parts.setdefault(find(f"g:{g.name}"), ([], [], []))[0].append(g.name)
+    for r in problem.robots:
+        parts.setdefault(find(owner(r)), ([], [], []))[1].append(r)
+    for s in problem.sensors:
+        parts.setdefault(find(f"s:{s}"), ([], [], []))[2].append(s)
+    out = [(tuple(gs), tuple(rs), tuple(ss)) for gs, rs, ss in parts.values()]
+    return tuple(sorted(out, key=lambda p: (p[0], p[1], p[2])))
+
+
+class ComponentWatch:
+    """Find each independent part's own lasso; compose the run's trace from them.
+
+    Called at the start of every step after the last event (before the step
+    runs), with the run's state and the steps recorded so far. Each part's
+    state (its sensors, locations and responses; its groups' manager state,
+    plans, cursors, waits and deadlock reports; its robots' cells) is hashed
+    with the schedule's phase; the part's lasso is its first repetition
+    ``(j, n)`` whose steps ``j .. n-1`` ran without a cooperative round of
+    the dispatcher (the one step that couples layers) and without a change
+    of its turn. docs/theory.md proves the composed word is the run's.
+    """
+
+    def __init__(self, problem: Any, env: Any, manager: Any, dispatcher: Any,
+                 schedule: Any) -> None:
+        self.parts = components(problem)
+        self.env, self.manager, self.dispatcher, self.schedule = env, manager, dispatcher, schedule
+        self.seen: list[dict[Any, int]] = [{} for _ in self.parts]
+        self.lassos: list[tuple[int, int] | None] = [None for _ in self.parts]
+        #: steps whose dispatcher round coupled the parts (cooperative search or turn change)
+        self.coupled: list[int] = []
+        self._searches = dispatcher.stats["searches"]
+        self._turn = dispatcher.turn
+
+    @property
+    def useful(self) -> bool:
+        """Return whether there are at least two parts (else the joint lasso is the same)."""
+        return len(self.parts) > 1
+
+    def after_step(self, t: int) -> None:
+        """Note whether step ``t``'s dispatcher round coupled the parts."""
+        d = self.dispatcher
+        if d.stats["searches"] != self._searches or d.turn != self._turn:
+            self.coupled.append(t)
+        self._searches, self._turn = d.stats["searches"], d.turn
+
+    def _key(self, i: int, t: int) -> Any:
+        groups, robots, sensors = self.parts[i]
+        env, d, m = self.env, self.dispatcher, self.manager
+        env_part = (tuple((s, env.values[s]) for s in sensors),
+                    tuple((s, env.locations.get(s)) for s in sensors if s in env.locations),
+                    tuple((s, j, h) for s, (j, h, _) in sorted(env.progress.items())
+                          if s in sensors),
+                    tuple(s for s in env.resets if s in sensors))
+        man = []
+        for g in groups:
+            gs = m.groups[g]
+            pend = None if gs.pending is None else (gs.pending[1] - t, gs.pending[2].key)
+            tr = d.tracks[g]
+            man.append((gs.status, gs.replan, gs.phase, pend, gs.plan_key, gs.locs_used,
+                        None if tr is None else (tr.seq, tr.loop_start, tr.index, tr.arrived,
+                                                 tr.best),
+                        d.idle[g], d.waited[g], g in d._reported))
+        return (self.schedule.phase(t), d.turn, env_part, tuple(man),
+                tuple(d.cells[r] for r in robots))
+
+    def step(self, t: int) -> bool:
+        """Look for each part's lasso at the start of step ``t``; return whether all have one."""
+        for i in range(len(self.parts)):
+            if self.lassos[i] is not None:
+                continue
+            key = self._key(i, t)
+            j = self.seen[i].get(key)
+            if j is not None and not any(j <= u < t for u in self.coupled):
+                self.lassos[i] = (j, t - j)
+                continue
+            self.seen[i][key] = t
+        return all(x is not None for x in self.lassos)
+
+    def compose(self, trace: Sequence[Mapping[str, Any]], length: int) -> list[dict[str, Any]]:
+        """Return steps ``J .. J+length-1`` of the run from the parts' lassos (``J`` = start)."""
+        start = self.start
+        out = []
+        for u in range(start, start + length):
+            rec: dict[str, Any] = {"type": "step", "t": u, "sensors": {}, "locations": {},
+                                   "robots": {}}
+            for (_, robots, sensors), lasso in zip(self.parts, self.lassos, strict=True):
+                assert lasso is not None
+                j, q = lasso
+                src = trace[j + (u - j) % q]
+                for s in sensors:
+                    rec["sensors"][s] = src["sensors"][s]
+                    if s in src["locations"]:
+                        rec["locations"][s] = src["locations"][s]
+                for r in robots:
+                    rec["robots"][r] = src["robots"][r]
+            first = trace[0]
+            rec["sensors"] = {s: rec["sensors"][s] for s in first["sensors"]}
+            rec["locations"] = {s: rec["locations"][s] for s in first["locations"]}
+            rec["robots"] = {r: rec["robots"][r] for r in first["robots"]}
+            out.append(rec)
+        return out
+
+    @property
+    def start(self) -> int:
+        """Return the first step from which every part is on its loop."""
+        return max(x[0] for x in self.lassos if x is not None)
+
+    @property
+    def periods(self) -> dict[str, int]:
+        """Return each robot's period: its part's loop length."""
+        out: dict[str, int] = {}
+        for (_, robots, _), lasso in zip(self.parts, self.lassos, strict=True):
+            for r in robots:
+                out[r] = lasso[1] if lasso is not None else 1
+        return out
+
+    @property
+    def loop_length(self) -> int:
+        """Return the joint loop's length: the lcm of the parts' loop lengths."""
+        return math.lcm(*(x[1] for x in self.lassos if x is not None))
