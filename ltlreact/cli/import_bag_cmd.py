@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
-__all__ = ["HELP", "add_arguments", "run", "add_bag_arguments"]
+__all__ = ["HELP", "add_arguments", "run", "add_bag_arguments", "summary", "print_warnings"]
 
 HELP = "turn a recorded ROS 1 or ROS 2 bag into a trace for the monitor"
 
@@ -44,6 +45,12 @@ def summary(records: list[dict[str, object]], out: str) -> dict[str, object]:
             "start_s": records[0].get("start_s")}
 
 
+def print_warnings(records: list[dict[str, object]]) -> None:
+    """Print the import's warnings (the header's ``warnings``) to stderr."""
+    for w in records[0].get("warnings") or []:  # type: ignore[attr-defined]
+        print(f"ltlreact: warning: {w}", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Import the bag; return the exit code."""
     from ltlreact.ros import import_bag
@@ -52,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     records = import_bag(args.bag, spec, args.ros_map, args.out)
     info = summary(records, args.out)
+    print_warnings(records)
     if args.json:
         print(json.dumps(info))
     else:

@@ -72,7 +72,9 @@ def run(args: argparse.Namespace) -> int:
         os.close(fd)
         out = tmp
     try:
-        import_bag(bag, spec, args.ros_map, out)
+        from ltlreact.cli.import_bag_cmd import print_warnings
+
+        print_warnings(import_bag(bag, spec, args.ros_map, out))
         args.trace = out
         return _monitor_cli.run(args)
     finally:

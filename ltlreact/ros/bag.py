@@ -12,8 +12,9 @@ the window ends (a location: only while that message is younger than its
 
 Every defect of a bag is a :class:`BagError` (exit 2) that names the bag,
 the topic, the time and what to do: a bag that cannot be read, a missing
-topic, a message type the map gives no field for, a field that is not
-there, a pose outside the workspace, a clock going backwards.
+topic (a location's topic may be absent: the sensor was never located), a
+message type the map gives no field for, a field that is not there, a pose
+outside the workspace, a clock going backwards.
 """
 
 from __future__ import annotations
@@ -66,6 +67,8 @@ class Series:
     msgtype: str
     times: list[int] = field(default_factory=list)
     values: list[Any] = field(default_factory=list)
+    #: The topic is not in the bag (allowed for a location: no location at any step).
+    absent: bool = False
 
 
 def _get(msg: Any, path: str) -> Any:
@@ -136,8 +139,12 @@ def _read(reader: Any, bag: Path, rosmap: RosMap) -> dict[tuple[str, str], Serie
     topics = {c.topic: c for c in reader.connections}
     wants = _wanted(rosmap)
     by_topic: dict[str, list[_Want]] = {}
+    absent: list[_Want] = []
     for w in wants:
         conn = topics.get(w.channel.topic)
+        if conn is None and w.key[0] == "location":
+            absent.append(w)        # never located: a recorder drops a topic without messages
+            continue
         if conn is None:
             known = sorted(topics)
             raise BagError(f"topic {w.channel.topic} (the {w.key[0]} {w.key[1]!r} of the map) "
@@ -160,7 +167,9 @@ def _read(reader: Any, bag: Path, rosmap: RosMap) -> dict[tuple[str, str], Serie
                                 f" in the message) in the map, or publish one of {kinds}",
                            location=Location(file=str(bag)))
         by_topic.setdefault(w.channel.topic, []).append(w)
-    out = {w.key: Series(w.channel.topic, topics[w.channel.topic].msgtype) for w in wants}
+    out = {w.key: Series(w.channel.topic, topics[w.channel.topic].msgtype) for w in wants
+           if w not in absent}
+    out.update({w.key: Series(w.channel.topic, "", absent=True) for w in absent})
     conns = [c for c in reader.connections if c.topic in by_topic]
     last: dict[str, int] = {}
     for conn, bag_ns, raw in reader.messages(connections=conns):

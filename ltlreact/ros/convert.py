@@ -84,7 +84,10 @@ def bag_to_trace(bag: str | Path, spec: Spec, rosmap: RosMap) -> list[dict[str, 
         "spec": str(spec.source) if spec.source else (spec.name or "spec"),
         "spec_sha256": spec.sha256, "robots": list(spec.robots), "sensors": list(spec.sensors),
         "source": "ros-bag", "bag": str(bag), "map": rosmap.source,
-        "time_step": rosmap.time_step, "start_s": smp.start / 1e9}
+        "time_step": rosmap.time_step, "start_s": smp.start / 1e9,
+        "warnings": [f"topic {s.topic} (the location of {k[1]!r}) is not in the bag: "
+                     f"{k[1]!r} has no location at any step"
+                     for k, s in series.items() if s.absent]}
     records: list[dict[str, Any]] = [header, *steps]
     loop = _loop_start(steps, rosmap.lasso)
     if loop is not None:

@@ -32,7 +32,8 @@ class Message:
     topic: str
     ns: int
     msgtype: str
-    #: PoseStamped/PointStamped: the world point; Bool: the value.
+    #: PoseStamped/PointStamped: the world point; Bool: the value; another type: its
+    #: fields as a dict.
     value: Any
 
 
@@ -84,6 +85,8 @@ def trace_messages(records: list[dict[str, Any]], rosmap: RosMap, *,
 
 def _msg(ts: Any, m: Message, frame: str) -> Any:
     types = ts.types
+    if isinstance(m.value, dict):                   # any other type, its fields given
+        return types[m.msgtype](**m.value)
     if m.msgtype == "std_msgs/msg/Bool":
         return types["std_msgs/msg/Bool"](data=bool(m.value))
     Time = types["builtin_interfaces/msg/Time"]
