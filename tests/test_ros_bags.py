@@ -101,6 +101,30 @@ def test_round_trip_gives_the_same_trace_and_verdict(runs: Any, tmp_path: Path, 
     assert have.safety == want.safety == ()
 
 
+@pytest.mark.parametrize("kind", ["rosbag1", "mcap"])
+def test_odometry_poses_round_trip(runs: Any, tmp_path: Path, kind: str) -> None:
+    spec, records, _ = runs["warehouse"]
+    rosmap = load_map(_map_path("warehouse"), spec)
+    msgs = trace_messages(records, rosmap, pose_type="nav_msgs/msg/Odometry")
+    bag = write_bag(_bag_path(tmp_path, kind), msgs, kind)
+    assert _body(bag_to_trace(bag, spec, rosmap)) == _body(unroll(records))
+    text = Path(_map_path("warehouse")).read_text().replace(
+        "r2: {topic: /r2/pose}", "r2: {topic: /r2/pose, field: pose.pose.position}")
+    assert _body(bag_to_trace(bag, spec, parse_map(text, spec))) == _body(unroll(records))
+
+
+def test_an_absent_location_topic_is_never_located(runs: Any, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    spec, records, _ = runs["surveillance"]
+    rosmap = load_map(_map_path("surveillance"), spec)
+    first = records[:21]
+    assert all(r["locations"]["intrusion"] is None for r in first[1:])
+    bag = write_bag(tmp_path / "a.bag", trace_messages(first, rosmap), "rosbag1")
+    assert main(_import_args(bag, "surveillance", tmp_path / "t.jsonl")) == 0
+    assert "/uav/intruder_position (the location of 'intrusion') is not in the bag" in \
+        capsys.readouterr().err
+
+
 def test_import_bag_and_monitor_bag_on_the_command_line(runs: Any, tmp_path: Path,
                                                         capsys: pytest.CaptureFixture[str]
                                                         ) -> None:

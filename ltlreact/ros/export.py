@@ -58,8 +58,12 @@ def unroll(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def trace_messages(records: list[dict[str, Any]], rosmap: RosMap, *,
-                   start_ns: int = 1_000_000_000_000) -> list[Message]:
-    """Return the messages of a trace (a product lasso is unrolled first)."""
+                   start_ns: int = 1_000_000_000_000,
+                   pose_type: str = "geometry_msgs/msg/PoseStamped") -> list[Message]:
+    """Return the messages of a trace (a product lasso is unrolled first).
+
+    ``pose_type`` is ``geometry_msgs/msg/PoseStamped`` or ``nav_msgs/msg/Odometry``.
+    """
     records = unroll(records)
     steps = [r for r in records if r.get("type") == "step"]
     last = records[-1]
@@ -71,8 +75,7 @@ def trace_messages(records: list[dict[str, Any]], rosmap: RosMap, *,
     for t, step in enumerate(steps):
         ns = start_ns + t * dt
         for r, ch in rosmap.robots.items():
-            out.append(Message(ch.topic, ns, "geometry_msgs/msg/PoseStamped",
-                               tf.point(tuple(step["robots"][r]))))
+            out.append(Message(ch.topic, ns, pose_type, tf.point(tuple(step["robots"][r]))))
         for s, ch in rosmap.sensors.items():
             out.append(Message(ch.topic, ns, "std_msgs/msg/Bool", bool(step["sensors"][s])))
         for s, ch in rosmap.locations.items():
@@ -102,6 +105,17 @@ def _msg(ts: Any, m: Message, frame: str) -> Any:
     Quaternion = types["geometry_msgs/msg/Quaternion"]
     pose = types["geometry_msgs/msg/Pose"](position=point,
                                            orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+    if m.msgtype == "nav_msgs/msg/Odometry":
+        import numpy as np
+
+        V3 = types["geometry_msgs/msg/Vector3"]
+        twist = types["geometry_msgs/msg/Twist"](linear=V3(x=0.0, y=0.0, z=0.0),
+                                                 angular=V3(x=0.0, y=0.0, z=0.0))
+        cov = np.zeros(36, dtype=np.float64)
+        return types["nav_msgs/msg/Odometry"](
+            header=header, child_frame_id="base_link",
+            pose=types["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=cov),
+            twist=types["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=cov))
     return types["geometry_msgs/msg/PoseStamped"](header=header, pose=pose)
 
 
