@@ -41,3 +41,41 @@ def test_ws40_4_1_closes_as_a_product_where_the_joint_period_is_1_6_million_step
         assert all(cells[i] == cells[i + p] for i in range(len(cells) - p))
     assert res.trace_lines()[-1] == {"type": "lasso-product", "loop_start": res.loop_start,
                                      "periods": res.periods}
+
+
+# ---------------------------------------------------------------------- part lassos (issue 16)
+
+LONG = "tests/data/fuzz_long_loop.yaml"
+
+
+def test_parts_of_the_case_studies() -> None:
+    from ltlreact.problem import problem_from_spec
+    from ltlreact.sim.settle import components
+    from ltlreact.spec import load_spec
+
+    parts = components(problem_from_spec(load_spec(LONG)))
+    assert [p[0] for p in parts] == [("omega1",), ("omega2",), ("omega3",)]
+    assert parts[0][2] == ("low",) and parts[1][2] == ("alarm",) and parts[2][2] == ()
+    wh = components(problem_from_spec(load_spec("examples/warehouse/spec.yaml")))
+    assert [p[1] for p in wh] == [("r1", "r2"), ("r3",)]   # r3 flies: a part of its own
+
+
+def test_part_lassos_compose_the_run_exactly() -> None:
+    """A periodic battery alarm: the parts close after ~650 steps, the joint loop after 6946;
+    the composed trace is the unrolled run, step for step, for a whole joint loop and more."""
+    from ltlreact.sim import LoopConfig, Schedule, simulate
+    from ltlreact.spec import load_spec
+
+    spec = load_spec(LONG)
+    sch = Schedule(({"step": 3, "set": {"low": True}},), repeat=(1, 45))
+    res = simulate(spec, sch, LoopConfig(steps=500, max_steps=20000))
+    parts = res.summary()["lasso_parts"]
+    assert res.loop_start is not None and res.periods is None and parts
+    k, n = res.loop_start, len(res.trace)
+    assert n - k == math.lcm(*(p["period"] for p in parts))
+    assert max(p["loop_start"] + p["period"] for p in parts) < 1000 < n
+    full = simulate(spec, sch, LoopConfig(steps=n + 200, detect_lasso=False))
+    strip = [{x: v for x, v in s.items() if x != "t"} for s in full.trace]
+    ours = [{x: v for x, v in s.items() if x != "t"} for s in res.trace]
+    assert strip[:n] == ours
+    assert all(strip[i] == ours[k + (i - k) % (n - k)] for i in range(n, n + 200))

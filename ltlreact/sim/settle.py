@@ -29,6 +29,7 @@ False
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -213,8 +214,14 @@ class ComponentWatch:
                  schedule: Any) -> None:
         self.parts = components(problem)
         self.env, self.manager, self.dispatcher, self.schedule = env, manager, dispatcher, schedule
+        touched = {x for e in schedule.events for x, _ in (*e.set, *e.location)}
+        #: whether a part's state is hashed with the schedule's phase: its sensors have events
+        self.timed = [bool(touched & set(p[2])) for p in self.parts]
         self.seen: list[dict[Any, int]] = [{} for _ in self.parts]
         self.lassos: list[tuple[int, int] | None] = [None for _ in self.parts]
+        #: every part's state at every step from ``first`` on
+        self.keys: list[list[Any]] = [[] for _ in self.parts]
+        self.first: int | None = None
         #: steps whose dispatcher round coupled the parts (cooperative search or turn change)
         self.coupled: list[int] = []
         self._searches = dispatcher.stats["searches"]
@@ -249,17 +256,30 @@ class ComponentWatch:
                         None if tr is None else (tr.seq, tr.loop_start, tr.index, tr.arrived,
                                                  tr.best),
                         d.idle[g], d.waited[g], g in d._reported))
-        return (self.schedule.phase(t), d.turn, env_part, tuple(man),
+        return (self.schedule.phase(t) if self.timed[i] else 0, d.turn, env_part, tuple(man),
                 tuple(d.cells[r] for r in robots))
 
     def step(self, t: int) -> bool:
-        """Look for each part's lasso at the start of step ``t``; return whether all have one."""
+        """Look for each part's lasso at the start of step ``t``; return whether all have one.
+
+        A part whose lasso is known is checked at every later step: its state must be the
+        one its loop predicts (else another part's cooperative round moved it, and its
+        lasso is looked for again), so that every part is on its loop at the start.
+        """
+        if self.first is None:
+            self.first = t
         for i in range(len(self.parts)):
-            if self.lassos[i] is not None:
-                continue
             key = self._key(i, t)
+            self.keys[i].append(key)
+            lasso = self.lassos[i]
+            if lasso is not None:
+                j, q = lasso
+                if key == self.keys[i][j + (t - j) % q - self.first]:
+                    continue
+                self.lassos[i] = None           # left its loop: look again
             j = self.seen[i].get(key)
-            if j is not None and not any(j <= u < t for u in self.coupled):
+            k = bisect.bisect_left(self.coupled, j) if j is not None else 0
+            if j is not None and not (k < len(self.coupled) and self.coupled[k] < t):
                 self.lassos[i] = (j, t - j)
                 continue
             self.seen[i][key] = t
