@@ -273,15 +273,15 @@ class ComponentWatch:
             self.keys[i].append(key)
             lasso = self.lassos[i]
             if lasso is not None:
-                j, q = lasso
-                if key == self.keys[i][j + (t - j) % q - self.first]:
+                if key == self.keys[i][lasso[0] + (t - lasso[0]) % lasso[1] - self.first]:
                     continue
                 self.lassos[i] = None           # left its loop: look again
-            j = self.seen[i].get(key)
-            k = bisect.bisect_left(self.coupled, j) if j is not None else 0
-            if j is not None and not (k < len(self.coupled) and self.coupled[k] < t):
-                self.lassos[i] = (j, t - j)
-                continue
+            seen = self.seen[i].get(key)
+            if seen is not None:
+                k = bisect.bisect_left(self.coupled, seen)
+                if not (k < len(self.coupled) and self.coupled[k] < t):
+                    self.lassos[i] = (seen, t - seen)
+                    continue
             self.seen[i][key] = t
         return all(x is not None for x in self.lassos)
 
