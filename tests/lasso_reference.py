@@ -77,6 +77,29 @@ def formula_aps(formula: str) -> list[str]:
     return _CHECKERS.setdefault(formula, _Checker(formula)).aps
 
 
+def relevant_aps(formula: str) -> list[str]:
+    """Return the propositions the formula's truth depends on.
+
+    ``f`` depends on ``p`` iff ``f`` and ``f`` with ``p`` renamed to a fresh
+    ``p'`` differ: when ``f`` ignores ``p`` both ignore ``p`` and ``p'`` and
+    agree; when it does not, a word with ``p`` making ``f`` false and ``p'``
+    making the copy true separates them. A robot that serves none of these
+    propositions may as well stay put (``FG(!c | !a) & FG !a`` ignores ``c``).
+    """
+    f = spot.formula(formula)
+
+    def rename(ap: str) -> spot.formula:
+        fresh = spot.formula.ap(f"{ap}__renamed")
+
+        def walk(g: spot.formula) -> spot.formula:
+            if g.kind() == spot.op_ap and str(g.ap_name()) == ap:
+                return fresh
+            return g.map(walk)
+        return walk(f)
+
+    return [a for a in formula_aps(formula) if not spot.are_equivalent(f, rename(a))]
+
+
 def prefix_independent(formula: str) -> bool:
     f = spot.formula(formula)
     return bool(spot.are_equivalent(f, spot.formula.X(f)))

@@ -78,7 +78,7 @@ def _plans(tss, formula: str):
 
 def violations(tss, refs, formula: str, max_cycle: int) -> list[str]:
     """Return every claim of every engine that the reference refutes."""
-    aps = set(ref.formula_aps(formula))
+    aps = set(ref.relevant_aps(formula))
     busy = [i for i, r in enumerate(tss) if r.propositions & aps]
     rrefs = [refs[i] for i in busy]
     if rrefs:
@@ -92,9 +92,11 @@ def violations(tss, refs, formula: str, max_cycle: int) -> list[str]:
                 out.append(f"{engine}: NoPlan, the reference has {best}")
             continue
         names = [tss[i].name for i in busy]
-        jpre = [tuple(p.prefix[n][k] for n in names) for k in range(p.prefix_length)] \
+        # path_of pads a robot the plan leaves idle (it stays, at no cost): if the formula
+        # needed it, the validity or cost check below says so
+        jpre = [tuple(p.path_of(n)[0][k] for n in names) for k in range(p.prefix_length)] \
             if names else []
-        jsuf = [tuple(p.suffix[n][k] for n in names) for k in range(p.suffix_length)] \
+        jsuf = [tuple(p.path_of(n)[1][k] for n in names) for k in range(p.suffix_length)] \
             if names else [()]
         if rrefs:
             ok, cpre, csuf = ref.check_lasso(rrefs, formula, jpre, jsuf)
