@@ -350,6 +350,17 @@ def test_unreadable_and_missing_bags(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert "does not exist" in err
 
 
+@pytest.mark.parametrize("kind", ["rosbag1", "mcap", "sqlite3"])
+def test_truncated_bags_are_named(runs: Any, tmp_path: Path, kind: str,
+                                  capsys: pytest.CaptureFixture[str]) -> None:
+    bag, _ = _small_bag(runs, tmp_path, kind)
+    data = bag if kind == "rosbag1" else next(f for f in bag.iterdir()
+                                               if f.suffix in (".mcap", ".db3"))
+    data.write_bytes(data.read_bytes()[: data.stat().st_size // 2])
+    err = _cli_error(_import_args(bag, "surveillance", tmp_path / "t.jsonl"), capsys)
+    assert str(bag) in err and "cannot be read" in err
+
+
 def test_a_robot_without_a_pose_at_the_start_is_named(runs: Any, tmp_path: Path,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     bag, _ = _small_bag(runs, tmp_path, edit=lambda ms: [

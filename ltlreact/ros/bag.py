@@ -128,6 +128,12 @@ def read_bag(bag: str | Path, rosmap: RosMap) -> dict[tuple[str, str], Series]:
     reader = _open(path)
     try:
         return _read(reader, path, rosmap)
+    except LtlreactError:
+        raise
+    except Exception as exc:  # a damaged chunk found while reading: still no traceback
+        raise BagError(f"bag {path} cannot be read to the end: {type(exc).__name__}: {exc}",
+                       hint="the bag is damaged or truncated; record it again, or repair it "
+                            "(`rosbag reindex`, `ros2 bag reindex`)") from None
     finally:
         try:
             reader.close()
