@@ -132,13 +132,15 @@ def components(problem: Any) -> tuple[tuple[tuple[str, ...], tuple[str, ...], tu
                                       ...]:
     """Return the closed loop's independent parts: ``(groups, robots, sensors)`` per part.
 
-    Two groups are in one part when they have robots of one layer (the
-    dispatcher lets them wait for each other) or share a sensor; a sensor
-    belongs to the groups whose queries read it (``psi``, or a proposition
-    ``near`` it) and to the groups of the robots that can make its response.
-    Robots of no group hold their cells and join the part of their layer.
-    docs/theory.md, "Closing a trace", proves that the parts then evolve
-    independently as long as the dispatcher runs no cooperative round.
+    Two groups are in one part when they share a sensor; a sensor belongs to
+    the groups whose queries read it (``psi``, or a proposition ``near`` it)
+    and to the groups of the robots that can make its response. A robot of no
+    group is a part of its own (it holds its cell). Robots of one layer in
+    different parts meet only through the dispatcher, which
+    :class:`ComponentWatch` watches: docs/theory.md, "Part lassos", proves
+    that the parts evolve independently while no cooperative round runs and
+    no two robots of one layer in different parts come within one move of a
+    common cell.
 
     >>> from ltlreact.spec import load_spec
     >>> from ltlreact.problem import problem_from_spec
@@ -164,8 +166,8 @@ def components(problem: Any) -> tuple[tuple[tuple[str, ...], tuple[str, ...], tu
     def owner(r: str) -> str:
         return f"g:{group_of[r]}" if r in group_of else f"r:{r}"
 
-    for r, ts in problem.robots.items():
-        join(owner(r), f"L:{ts.layer}")
+    for r in problem.robots:
+        find(owner(r))
     for s in problem.sensors:
         find(f"s:{s}")
     for g in problem.groups:
@@ -222,8 +224,20 @@ class ComponentWatch:
         #: every part's state at every step from ``first`` on
         self.keys: list[list[Any]] = [[] for _ in self.parts]
         self.first: int | None = None
-        #: steps whose dispatcher round coupled the parts (cooperative search or turn change)
-        self.coupled: list[int] = []
+        #: per part, the steps whose dispatcher round may have coupled it to another part (a
+        #: cooperative search, a turn change, a robot of another part within reach)
+        self.coupled: list[list[int]] = [[] for _ in self.parts]
+        part_of = {r: i for i, p in enumerate(self.parts) for r in p[1]}
+        grouped = {r for g in problem.groups for r in g.robots}
+        layers: dict[str, list[str]] = {}
+        for r in sorted(grouped):
+            layers.setdefault(dispatcher.robots[r].layer, []).append(r)
+        #: pairs of robots of one layer in different parts (robots of no group never move)
+        self.pairs = [(r, s) for rs in layers.values() for x, r in enumerate(rs)
+                      for s in rs[x + 1:] if part_of[r] != part_of[s]]
+        self.part_of = part_of
+        self.cells: list[dict[str, Node]] = []
+        self._met: tuple[Any, bool] | None = None
         self._searches = dispatcher.stats["searches"]
         self._turn = dispatcher.turn
 
@@ -236,7 +250,9 @@ class ComponentWatch:
         """Note whether step ``t``'s dispatcher round coupled the parts."""
         d = self.dispatcher
         if d.stats["searches"] != self._searches or d.turn != self._turn:
-            self.coupled.append(t)
+            for c in self.coupled:
+                if not c or c[-1] != t:
+                    c.append(t)
         self._searches, self._turn = d.stats["searches"], d.turn
 
     def _key(self, i: int, t: int) -> Any:
@@ -268,6 +284,13 @@ class ComponentWatch:
         """
         if self.first is None:
             self.first = t
+        cells = dict(self.dispatcher.cells)
+        self.cells.append(cells)
+        for r, s in self.pairs:
+            if self._ball(r, cells[r]) & self._ball(s, cells[s]):
+                for i in (self.part_of[r], self.part_of[s]):
+                    if not self.coupled[i] or self.coupled[i][-1] != t:
+                        self.coupled[i].append(t)
         for i in range(len(self.parts)):
             key = self._key(i, t)
             self.keys[i].append(key)
@@ -278,12 +301,43 @@ class ComponentWatch:
                 self.lassos[i] = None           # left its loop: look again
             seen = self.seen[i].get(key)
             if seen is not None:
-                k = bisect.bisect_left(self.coupled, seen)
-                if not (k < len(self.coupled) and self.coupled[k] < t):
+                coupled = self.coupled[i]
+                k = bisect.bisect_left(coupled, seen)
+                if not (k < len(coupled) and coupled[k] < t):
                     self.lassos[i] = (seen, t - seen)
                     continue
             self.seen[i][key] = t
-        return all(x is not None for x in self.lassos)
+        return all(x is not None for x in self.lassos) and not self._may_meet()
+
+    def _ball(self, r: str, c: Node) -> set[Node]:
+        """Return ``c`` and the cells ``r`` can move to from it."""
+        return {c, *(n for n, _ in self.dispatcher.robots[r].moves[c])}
+
+    def _may_meet(self) -> bool:
+        """Return whether two robots of one layer in different parts ever come within reach
+        of a common cell on their loops (phases that co-occur: the Chinese remainder theorem)."""
+        memo = tuple(self.lassos)
+        if self._met is not None and self._met[0] == memo:
+            return self._met[1]
+        self._met = (memo, self._meet())
+        return self._met[1]
+
+    def _meet(self) -> bool:
+        first = self.first if self.first is not None else 0
+        for r, s in self.pairs:
+            la, lb = self.lassos[self.part_of[r]], self.lassos[self.part_of[s]]
+            if la is None or lb is None:
+                return True
+            g = math.gcd(la[1], lb[1])
+            near: dict[int, set[Node]] = {}
+            for i in range(la[1]):
+                u = la[0] + i
+                near.setdefault(u % g, set()).update(self._ball(r, self.cells[u - first][r]))
+            for k in range(lb[1]):
+                u = lb[0] + k
+                if near.get(u % g, set()) & self._ball(s, self.cells[u - first][s]):
+                    return True
+        return False
 
     def compose(self, trace: Sequence[Mapping[str, Any]], length: int) -> list[dict[str, Any]]:
         """Return steps ``J .. J+length-1`` of the run from the parts' lassos (``J`` = start)."""
