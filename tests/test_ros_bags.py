@@ -419,5 +419,12 @@ def test_map_file_problems_on_the_command_line(tmp_path: Path,
     assert "bad.yaml:" in err
 
 
+def test_the_documented_map_file_is_the_tested_one() -> None:
+    doc = (ROOT / "docs" / "ros.md").read_text()
+    block = doc.split("```yaml\n", 1)[1].split("```", 1)[0]
+    tested = Path(_map_path("surveillance")).read_text()
+    assert block.splitlines()[1:] == [ln for ln in tested.splitlines() if not ln.startswith("#")]
+
+
 def test_bag_errors_are_ltlreact_errors() -> None:
     assert issubclass(BagError, Exception) and BagError("x").exit_code == 2

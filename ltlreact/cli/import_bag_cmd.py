@@ -22,7 +22,7 @@ HELP = "turn a recorded ROS 1 or ROS 2 bag into a trace for the monitor"
 
 def add_bag_arguments(parser: argparse.ArgumentParser, *, required: bool) -> None:
     """Add ``--map`` (and, for ``monitor``, ``--bag``)."""
-    parser.add_argument("--map", required=required, dest="ros_map",
+    parser.add_argument("--map", required=required, dest="ros_map", metavar="MAP",
                         help="map file: topics, transform, time step (docs/ros.md)")
 
 
@@ -32,7 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ROS 1 .bag file, or ROS 2 bag directory (sqlite3 or MCAP)")
     parser.add_argument("--spec", required=True, help="spec file (docs/spec-format.md)")
     add_bag_arguments(parser, required=True)
-    parser.add_argument("--out", required=True, help="trace file to write (JSON Lines)")
+    parser.add_argument("--out", required=True, metavar="TRACE",
+                        help="trace file to write (JSON Lines)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 

@@ -33,12 +33,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         if action.dest == "trace":           # TRACE, or --bag and --map instead
             action.nargs = "?"
             action.default = None
-    parser.add_argument("--bag", default=None,
+    parser.add_argument("--bag", default=None, metavar="BAG",
                         help="a recorded ROS 1 or ROS 2 bag to import first (instead of TRACE; "
                              "needs --map; docs/ros.md)")
-    parser.add_argument("--map", dest="ros_map", default=None,
+    parser.add_argument("--map", dest="ros_map", default=None, metavar="MAP",
                         help="map file of the bag: topics, transform, time step")
-    parser.add_argument("--trace-out", default=None,
+    parser.add_argument("--trace-out", default=None, metavar="TRACE",
                         help="keep the bag's trace in this file (default: a temporary file)")
 
 
@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     tmp: str | None = None
     out = args.trace_out
     if out is None:
-        fd, tmp = tempfile.mkstemp(prefix="ltlreact-bag.", suffix=".jsonl")
+        name = os.path.basename(os.path.normpath(bag)) or "bag"
+        fd, tmp = tempfile.mkstemp(prefix=f"{name}.", suffix=".trace.jsonl")
         os.close(fd)
         out = tmp
     try:
