@@ -341,6 +341,19 @@ def test_a_clock_going_backwards_is_named(runs: Any, tmp_path: Path,
     assert main(_import_args(bag, "surveillance", tmp_path / "t.jsonl", str(m))) == 0
 
 
+def test_a_stamp_of_zero_is_named_not_a_billion_steps(runs: Any, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    spec, records, _ = runs["surveillance"]
+    rosmap = load_map(_map_path("surveillance"), spec)
+    msgs = trace_messages(records[:21], rosmap, start_ns=1_700_000_000 * 10**9)
+    # r1's battery's first message is stamped 0 s (bag time, no header: a clock not yet set)
+    msgs[3] = Message(msgs[3].topic, 0, msgs[3].msgtype, msgs[3].value)
+    bag = write_bag(tmp_path / "zero.bag", msgs, "rosbag1")
+    err = _cli_error(_import_args(bag, "surveillance", tmp_path / "t.jsonl"), capsys)
+    assert "the recording spans 1700000019.000 s" in err
+    assert "from 0.000 s (/r1/battery_ok)" in err and "start:" in err
+
+
 def test_unreadable_and_missing_bags(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     junk = tmp_path / "junk.bag"
     junk.write_bytes(b"#ROSBAG V2.0\n" + b"\x00\xff" * 50)

@@ -29,7 +29,8 @@ from typing import Any
 from ltlreact.errors import Location, LtlreactError
 from ltlreact.ros.mapfile import Channel, RosMap
 
-__all__ = ["BagError", "Series", "read_bag", "sample", "POSITION_FIELDS", "BOOL_FIELDS"]
+__all__ = ["BagError", "Series", "Samples", "read_bag", "sample", "POSITION_FIELDS", "BOOL_FIELDS",
+           "MAX_STEPS"]
 
 #: The field that holds a position, by message type (a map's ``field:`` overrides it).
 POSITION_FIELDS = {
@@ -41,6 +42,8 @@ POSITION_FIELDS = {
     "geometry_msgs/msg/TransformStamped": "transform.translation",
     "nav_msgs/msg/Odometry": "pose.pose.position",
 }
+#: The most steps a trace from a bag may have (a stamp of 0 would otherwise ask for billions).
+MAX_STEPS = 1_000_000
 #: The field that holds a sensor's value, by message type.
 BOOL_FIELDS = {"std_msgs/msg/Bool": "data"}
 
@@ -269,6 +272,16 @@ def sample(series: Mapping[tuple[str, str], Series], rosmap: RosMap,
                        f"({_fmt_time(end)})", hint="set `start:` within the recording",
                        location=Location(file=str(bag)))
     n = (end - start + dt // 2) // dt + 1
+    if n > MAX_STEPS:
+        first_topic = min((s for s in series.values() if s.times), key=lambda s: s.times[0])
+        last_topic = max((s for s in series.values() if s.times), key=lambda s: s.times[-1])
+        raise BagError(f"the recording spans {(end - start) / 1e9:.3f} s, {n} steps of "
+                       f"{rosmap.time_step} s (over {MAX_STEPS}): from {_fmt_time(start)} "
+                       f"({first_topic.topic if rosmap.start is None else 'the map start'}) "
+                       f"to {_fmt_time(end)} ({last_topic.topic})",
+                       hint="a message stamped before its clock was set (time 0)? set the "
+                            "map's `start:`, use `clock: receive`, or a longer time_step",
+                       location=Location(file=str(bag)))
     values: dict[tuple[str, str], list[Any]] = {}
     times: dict[tuple[str, str], list[int | None]] = {}
     for key, s in series.items():
