@@ -13,7 +13,9 @@ same campaign adds run N+1, a different one is refused unless ``--fresh``;
 
 Exit codes (docs/cli.md): 0 no counterexample and every example concluded;
 1 a counterexample; 2 bad input; 3 some examples were inconclusive (no lasso
-within ``--steps``: raise it); 4 a worker failed; 130 interrupted. ``--json``
+within the horizon: raise ``--max-steps``; a warning on stderr); 4 a worker
+failed; 130 interrupted. ``--cluster ADDRESS|local`` runs the examples on a
+Dask cluster (:mod:`ltlreact.fuzz.cluster`). ``--json``
 prints the campaign summary (``DIR/summary.json``) as one object.
 """
 
@@ -126,9 +128,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"replay: ltlreact simulate {args.spec} --events {cex['file']} --policy "
               f"{args.policy} --steps {args.steps} --out RUN")
     elif result.inconclusive:
-        print(f"INCONCLUSIVE: {result.inconclusive} of {s['examples']} examples found no "
-              f"lasso within --steps {args.steps}, so no verdict covers them; raise --steps "
-              f"(the closed loop repeats once every group's plan has cycled); wrote "
+        print(f"INCONCLUSIVE: {result.inconclusive} of {s['examples']} examples closed no "
+              f"lasso within their horizon (up to --max-steps {args.max_steps}), so no "
+              f"verdict covers them: neither a pass nor a failure; raise --max-steps (their "
+              f"results/ records give the steps run); wrote {args.out}/summary.json",
+              file=sys.stderr)
+        print(f"inconclusive: {result.inconclusive} of {s['examples']} examples; wrote "
               f"{args.out}/summary.json")
     else:
         print(f"no counterexample; every example concluded; wrote {args.out}/summary.json")
