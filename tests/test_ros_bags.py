@@ -432,6 +432,15 @@ def test_map_file_problems_on_the_command_line(tmp_path: Path,
     assert "bad.yaml:" in err
 
 
+def test_a_graph_workspace_is_refused_at_the_transform() -> None:
+    spec = load_spec(DATA / "graph-spec.yaml")
+    text = ("time_step: 1\ntransform: {origin: [0, 0], resolution: 1}\n"
+            "robots: {r1: {topic: /p}}\nsensors: {s: {topic: /s}}\n")
+    with pytest.raises(SpecErrors, match=r"m.yaml:2:12: transform: the spec's workspace is a "
+                                         r"graph"):
+        parse_map(text, spec, file="m.yaml")
+
+
 def test_the_documented_map_file_is_the_tested_one() -> None:
     doc = (ROOT / "docs" / "ros.md").read_text()
     block = doc.split("```yaml\n", 1)[1].split("```", 1)[0]
