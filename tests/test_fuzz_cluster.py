@@ -119,3 +119,44 @@ def test_campaign_survives_a_killed_worker(cluster: tuple[str, list[subprocess.P
     assert run["exit_code"] == camp.returncode and run["examples"] == 20
     assert run["cluster"]["workers_lost"]
     assert all(f"results/{n}" in manifest["files"] for n in results)
+
+
+def test_ctrl_c_keeps_finished_chunks_and_a_rerun_is_run_2(
+        cluster: tuple[str, list[subprocess.Popen[bytes]]], tmp_path: Path) -> None:
+    address, _ = cluster
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "ltlreact", "fuzz", str(SPEC), "--examples", "200",
+           "--schedules", "finite", "--keep-going", "--cluster", address, "--out", str(out),
+           "--json", "--no-progress"]
+    camp = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and camp.poll() is None:
+            if (out / "results").is_dir() and len(list((out / "results").glob("*.json"))) >= 8:
+                break
+            time.sleep(0.05)
+        t0 = time.monotonic()
+        camp.send_signal(signal.SIGINT)
+        stdout, stderr = camp.communicate(timeout=60)
+        took = time.monotonic() - t0
+    finally:
+        _stop([camp])
+    assert camp.returncode == 130, stderr.decode()[-2000:]
+    assert took < 15, took
+    summary = json.loads(stdout)
+    assert summary["interrupted"] and 8 <= summary["examples"] < 200
+    manifest = json.loads((out / "manifest.json").read_text())
+    run = manifest["runs"][-1]
+    assert run["interrupted"] and run["exit_code"] == 130
+    kept = sorted(p.name for p in (out / "results").glob("r1-*.json"))
+    assert len(kept) == summary["examples"]
+    assert all(f"results/{n}" in manifest["files"] for n in kept)
+    # the same campaign again: run 2, next to run 1's files, on new seeds
+    again = subprocess.run([*cmd[:cmd.index("200")], "8", *cmd[cmd.index("200") + 1:]],
+                           capture_output=True, cwd=ROOT, timeout=240)
+    assert again.returncode in (0, 3), again.stderr.decode()[-2000:]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert [r["run"] for r in manifest["runs"]] == [1, 2]
+    assert len(list((out / "results").glob("r2-*.json"))) == 8
+    assert sorted(p.name for p in (out / "results").glob("r1-*.json")) == kept
