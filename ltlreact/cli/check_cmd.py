@@ -18,6 +18,7 @@ from pathlib import Path
 
 from ltlreact.checking import ActivationLimits, CheckResult, check_file
 from ltlreact.cli.common import DEFAULT_SPEC, default_spec, group_label, group_name
+from ltlreact.spec import Limits
 
 __all__ = ["HELP", "add_arguments", "run"]
 
@@ -53,6 +54,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"spec files (default: {DEFAULT_SPEC})")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object (see docs/spec-format.md)")
+    parser.add_argument("--allow-outside-paths", action="store_true",
+                        help="accept an events path that leads outside the spec's folder "
+                             "(refused by default: a spec may not make check read any file)")
     parser.add_argument("--no-product", action="store_true",
                         help="skip the checks that need the planner (product emptiness and "
                              "activation sets)")
@@ -131,7 +135,9 @@ def run(args: argparse.Namespace) -> int:
             return 2
     bounds = ActivationLimits(max_sets=args.max_activation_sets,
                               budget_s=args.activation_budget)
-    results = [check_file(f, product=not args.no_product, activation=bounds) for f in files]
+    limits = Limits(allow_outside_paths=args.allow_outside_paths)
+    results = [check_file(f, limits=limits, product=not args.no_product, activation=bounds)
+               for f in files]
     valid = all(r.valid for r in results)
     if args.json:
         docs = [_json(r) for r in results]

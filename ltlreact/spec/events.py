@@ -20,6 +20,14 @@ from ltlreact.spec.yamlloc import KeyPath, load_located
 __all__ = ["load_event_file", "load_events"]
 
 
+def _looks_like_events(data: object) -> bool:
+    """Return whether ``data`` has an event file's shape (a list, or a map with ``events``)."""
+    if isinstance(data, list):
+        return all(isinstance(e, dict) for e in data)
+    return isinstance(data, dict) and "events" in data and \
+        all(isinstance(k, str) for k in data)
+
+
 def load_events(path: str | Path, spec: Spec, *, limits: Limits | None = None
                 ) -> tuple[Event, ...]:
     """Return the events of the event file ``path``, checked against ``spec``.
@@ -46,6 +54,12 @@ def load_event_file(path: str | Path, spec: Spec, *, limits: Limits | None = Non
     except SpecError as exc:
         raise SpecErrors([exc]) from None
     ctx = Collector(file=str(p), locs=locs)
+    if not _looks_like_events(data):
+        # say what is wrong without quoting the file: it may be any file of the machine
+        raise SpecErrors([SpecError(
+            f"{p} is not an event file: its top level is neither a list of events nor a "
+            "mapping with an `events` list", location=ctx.locs.location(()),
+            hint="give a file written as docs/spec-format.md describes (events, repeat)")])
     root: KeyPath = ()
     if isinstance(data, list):
         data = {"events": data}

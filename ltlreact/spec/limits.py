@@ -41,3 +41,6 @@ class Limits:
     #: the queries it does not reach are reported as notes ("not concluded")
     product_check_s: float = 6.0
     translate_memory_mb: int = 1024
+    #: whether a path named in a spec (``events``) may lead outside the spec's folder tree;
+    #: off, so that a spec cannot make ltlreact read (and report on) any file of the machine
+    allow_outside_paths: bool = False

@@ -128,6 +128,11 @@ def _events_file(ctx: Collector, root: Path, events: str, lim: Limits) -> Path |
                 "the spec file")
         return None
     path = root / events
+    if not lim.allow_outside_paths and "\0" not in events and not _inside(root, path):
+        ctx.err(("events",), f"event file {short(events)} is outside the spec's folder "
+                f"{root}", "move the event file into the spec's folder (or below it); "
+                "`ltlreact check --allow-outside-paths` accepts it where it is")
+        return None
     try:
         found = "\0" not in events and path.is_file()
     except (OSError, ValueError) as exc:
@@ -139,6 +144,14 @@ def _events_file(ctx: Collector, root: Path, events: str, lim: Limits) -> Path |
         ctx.err(("events",), f"event file {short(events)} not found (looked for {path})",
                 "give a path relative to the spec file")
     return path
+
+
+def _inside(root: Path, path: Path) -> bool:
+    """Return whether ``path`` (symbolic links followed) lies in ``root``'s folder tree."""
+    try:
+        return path.resolve().is_relative_to(root.resolve())
+    except (OSError, ValueError, RuntimeError):
+        return False
 
 
 def _events_ok(ctx: Collector, spec: Spec, events_path: Path, lim: Limits) -> bool:
