@@ -177,6 +177,10 @@ CASES: tuple[Case, ...] = (
     Case("ws40_4+1", SCALABILITY / "ws40_4+1.yaml", formats=ONE_FORMAT),
     Case("ws40_8+2", SCALABILITY / "ws40_8+2.yaml", formats=ONE_FORMAT),
     Case("ws40_12+4", SCALABILITY / "ws40_12+4.yaml", formats=ONE_FORMAT),
+    # examples/scalability/stretch: past the paper (60x60 16+6, 80x80 24+8), about 10-20 s
+    # per run
+    Case("ws60_16+6", SCALABILITY / "stretch" / "ws60_16+6.yaml", formats=ONE_FORMAT),
+    Case("ws80_24+8", SCALABILITY / "stretch" / "ws80_24+8.yaml", formats=ONE_FORMAT),
     # our own: 6x6 grid, 2 UGVs + 1 UAV, 3 queries, one formula of > 20 syntax nodes
     Case("grid6", DATA / "grid6.yaml"),
     Case("one-robot-large", REPO / "tests" / "data" / "one-robot-large.yaml"),
