@@ -338,7 +338,9 @@ def _translate_now(text: str, max_states: int) -> Buchi:
         raise TranslationLimit(
             f"the Büchi automaton of {text!r} has {len(edges)} states, over the "
             f"limit of {max_states}")
-    aps = frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
+    # the automaton's own propositions: Spot drops those the language does not depend on
+    # (FG(b & G !(a & X X X !b)) reads only b), so robots serving only them stay idle
+    aps = frozenset(str(ap.ap_name()) for ap in aut.ap())
     return Buchi(formula=str(f.to_str()), aps=aps, init=init,
                  edges=tuple(tuple(es) for es in edges), degeneralization=(
                      "ordered" if ordered and nsets > 0 else "subset"))
@@ -489,7 +491,7 @@ def _parity_now(text: str, max_states: int) -> ParityAutomaton:
         marks = list((aut.state_acc_sets(e.src) if state_acc else e.acc).sets())
         color = max(marks) if marks else -1   # "colored" gives one; none would be the least
         out[e.src].append((int(e.dst), _cubes(e.cond, varname), int(color)))
-    aps = frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(f))
+    aps = frozenset(str(ap.ap_name()) for ap in aut.ap())
     return ParityAutomaton(formula=str(f.to_str()), aps=aps,
                            init=int(aut.get_init_state_number()),
                            edges=tuple(tuple(es) for es in out))
