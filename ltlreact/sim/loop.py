@@ -395,6 +395,10 @@ class _Loop:
             if lengths else None
         if self.needed is not None and self.limit < self.needed <= max_steps:
             self.limit = self.needed
+        elif self.needed is not None and self.needed > max_steps and (
+                self.watch is not None or self.comp is not None):
+            # the joint loop is out of reach, but product or part lassos may close far earlier
+            self.limit = max(self.limit, max_steps)
 
     def _step(self, t: int) -> None:
         """Run step ``t``: events, manager, trace record, responses, dispatcher."""
