@@ -147,7 +147,8 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
 
 def _symmetric(r: RobotTS) -> bool:
     """Return whether every move of ``r`` can be undone (grids, undirected roadmaps)."""
-    return all(any(w == u for w, _ in r.moves[v]) for u, out in r.moves.items() for v, _ in out)
+    moves = {(u, v) for u, out in r.moves.items() for v, _ in out}
+    return all((v, u) in moves for u, v in moves)
 
 
 def _gf_feasible(group: Sequence[RobotTS], gf: tuple[frozenset[str], ...]) -> bool:

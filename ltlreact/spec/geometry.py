@@ -121,6 +121,11 @@ def edges_of(ws: Workspace) -> dict[str, list[tuple[str, int]]]:
     return adj
 
 
+#: The offsets of every motion in 2-D and 3-D grids (a table: offsets() is pure).
+_OFFSETS: dict[tuple[object, int], tuple[tuple[int, ...], ...]] = {
+    (m, d): offsets(m, d) for m in (4, 8, 6, 26) for d in (2, 3) if not (m in (6, 26) and d == 2)}
+
+
 def neighbours(ws: Workspace, cell: Node, motion: Motion,
                blocked: frozenset[tuple[int, ...]] | None = None) -> list[Node]:
     """Return the free cells one move of ``motion`` away from ``cell``."""
@@ -131,7 +136,15 @@ def neighbours(ws: Workspace, cell: Node, motion: Motion,
     blocked = obstacles(ws) if blocked is None else blocked
     size = ws.grid.size
     out: list[Node] = []
-    for off in offsets(motion, len(size)):
+    if len(size) == 2 and len(cell) == 2:   # the common case, without tuple building per axis
+        w, h = size
+        x, y = cell
+        for dx, dy in _OFFSETS[(motion, 2)]:
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < w and 0 <= ny < h and (c2 := (nx, ny)) not in blocked:
+                out.append(c2)
+        return out
+    for off in _OFFSETS.get((motion, len(size))) or offsets(motion, len(size)):
         nxt = tuple(a + b for a, b in zip(cell, off, strict=False))
         if all(0 <= c < n for c, n in zip(nxt, size, strict=False)) and nxt not in blocked:
             out.append(nxt)
