@@ -168,6 +168,9 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
     gf = _BY_NAME["gf-cover"]
     if not gf.applies(problem):
         raise NotApplicable("not a conjunction of GF")
+    if not cache.gf_conjuncts(formula):
+        # equivalent to true (FG(a | !a)): no robot is needed; the automaton route knows it
+        raise NotApplicable("the formula is equivalent to true")
     got = gf.solve(problem)
     conj = cache.gf_conjuncts(formula) or ()
     if not got.optimal and len(conj) <= CHEAP_TRANSLATION_CONJUNCTS \
