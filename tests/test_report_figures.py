@@ -15,6 +15,7 @@ from typing import Any
 
 import pytest
 
+from ltlreact.report import bench_figures as bf
 from ltlreact.report import bench_report as br
 from ltlreact.report import build_report, load_bench, load_run
 from ltlreact.report import figures as figs
@@ -55,10 +56,10 @@ def test_run_figures_fit_and_read_at_print_size(run: Any, width: str) -> None:
 @pytest.mark.parametrize("width", ["column", "page"])
 def test_benchmark_figures_fit_and_read_at_print_size(benches: Any, width: str) -> None:
     named = br.by_name(benches)
-    made = [br.grid_figure(benches, width=width), br.robots_figure(benches, width=width),
-            br.table3_figure(named["table3"], width=width),
-            br.throughput_figure(benches, width=width),
-            br.replan_figure(named["table3"], width=width)]
+    made = [bf.grid_figure(benches, width=width), bf.robots_figure(benches, width=width),
+            bf.table3_figure(named["table3"], width=width),
+            bf.throughput_figure(benches, width=width),
+            bf.replan_figure(named["table3"], width=width)]
     assert all(f is not None for f in made)
     for fig in made:
         _check(fig, width)
@@ -174,7 +175,7 @@ def test_stretch_replan_distribution(tmp_path: Path) -> None:
         c["result"]["row"] = "ws60_16+6"
     (tmp_path / "stretch.json").write_text(json.dumps(data))
     (stretch,) = load_bench(tmp_path / "stretch.json")
-    times = br.replan_times(stretch)
+    times = bf.replan_times(stretch)
     assert list(times) == ["ws60_16+6"] and len(times["ws60_16+6"]) > 10
     res = build_report([tmp_path / "stretch.json"], tmp_path / "out", formats=("md", "png"))
     assert (tmp_path / "out" / "figures" / "bench-stretch-replan.png").is_file()

@@ -474,6 +474,7 @@ class _Builder:
 
     def _bench_results(self, benches: Sequence[BenchData]) -> None:
         """Write every benchmark's compact tables and the figures drawn from them."""
+        from ltlreact.report import bench_figures as bf
         from ltlreact.report import bench_report as br
 
         named = br.by_name(benches)
@@ -492,7 +493,7 @@ class _Builder:
                              if n in named)
 
         w = self.width
-        fig = br.grid_figure(benches, width=w)
+        fig = bf.grid_figure(benches, width=w)
         if fig is not None:
             src, _ = br.mtstar_measured([b.path.parent for b in benches])
             self.figure(fig, "bench-grid-size",
@@ -501,7 +502,7 @@ class _Builder:
                         "beside MT* on MT*'s workspaces"
                         + (f" (MT* measured, {src.parent.name}/README.md)" if src else "")
                         + f". {where('baseline', 'plan_mtstar')}")
-        fig = br.robots_figure(benches, width=w)
+        fig = bf.robots_figure(benches, width=w)
         if fig is not None:
             self.figure(fig, "bench-robots",
                         "Planning time against the number of robots (log scale): ltlreact, "
@@ -509,20 +510,20 @@ class _Builder:
                         "on MT*'s 9 × 9 workspace, the Table III rows beside the paper's PT. "
                         + where("baseline", "plan_mtstar", "plan_scalability"))
         if "table3" in named:
-            fig = br.table3_figure(named["table3"], width=w)
+            fig = bf.table3_figure(named["table3"], width=w)
             if fig is not None:
                 self.figure(fig, "bench-table3",
                             "Table III per row: our PT and RT (wait and preempt policies) "
                             "beside the paper's, mean ± sd as error bars (log scale). "
                             + where("table3"))
         if "stretch" in named:
-            fig = br.replan_figure(named["stretch"], width=w)
+            fig = bf.replan_figure(named["stretch"], width=w)
             if fig is not None:
                 self.figure(fig, "bench-stretch-replan",
                             "Re-plan times of the stretch rows (past the paper): the "
                             "planning time of every plan that answered an event. "
                             + where("stretch"))
-        fig = br.throughput_figure(benches, width=w)
+        fig = bf.throughput_figure(benches, width=w)
         if fig is not None:
             self.figure(fig, "bench-throughput",
                         "Throughput of the independent monitor (trace steps per second, "
