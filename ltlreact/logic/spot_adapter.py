@@ -5,6 +5,10 @@ Everything Spot does for ltlreact goes through the functions here: parsing
 satisfiability and equivalence, translation to a :class:`~ltlreact.logic.buchi.Buchi`
 under a time and memory limit, and checking an ultimately periodic word.
 
+Why one module of over 600 lines: CONTRIBUTING keeps one adapter around
+Spot, so that a change of Spot's API (or of its process-dependent printing)
+is met in one place; splitting it would spread ``import spot`` again.
+
 References: A. Duret-Lutz et al., "From Spot 2.0 to Spot 2.10: What's new?",
 CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
 """

@@ -12,6 +12,10 @@ including the vector figures. Layout of the output directory
     OUT/figures/<run>-timeline.{png,svg,pdf}   OUT/figures/<run>-epochs.{...}
     OUT/tables/<run>-queries.tex  OUT/tables/table3.tex
     OUT/inputs/<run>-events.yaml   (the run's events, to regenerate the run)
+
+Why one module of over 600 lines: ``_Builder`` is the one place that decides
+what a report holds, section by section (run, fuzz campaign, benchmarks);
+what it draws and how it renders live in figures, bench_figures and blocks.
 """
 
 from __future__ import annotations

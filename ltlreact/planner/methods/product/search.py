@@ -2,6 +2,9 @@
 
 The ``exact`` engine, and the ``fast`` engine's last resort. Simple and
 obviously correct, for small instances and for checking the other methods.
+Why one module of over 600 lines: the search and the proofs of its claims
+(rounds, prefix bound, routes over the automata of ``planner.rounds``) share
+the explored product, and the reference is easiest to audit read in one piece.
 Steps (docs/planning.md states the objective precisely):
 
 1. Explore every reachable product state by Dijkstra from the initial states
