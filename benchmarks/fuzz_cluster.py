@@ -97,7 +97,7 @@ def _one(mode: str, examples: int, schedules: str, policy: str) -> dict[str, Any
             _stop(procs)
     s = res.summary()
     return {"mode": mode, "cluster": "tcp://127.0.0.1:PORT" if mode == "scheduler" else cluster,
-            "examples": s["examples"], "wall_s": round(wall, 2),
+            "examples": s["examples"], "events": s["events"], "wall_s": round(wall, 2),
             "examples_per_min": round(s["examples"] / wall * 60, 1), "verdicts": s["verdicts"],
             "load_before": round(load, 2), "target_met": s["examples"] / wall * 60 >= 100}
 

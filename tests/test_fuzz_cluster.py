@@ -19,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from ltlreact.fuzz.cluster import chunks as cluster_chunks
+
 ROOT = Path(__file__).resolve().parent.parent
 DASK = Path(sys.executable).with_name("dask")
 SPEC = ROOT / "examples" / "surveillance" / "spec.yaml"
@@ -111,8 +113,9 @@ def test_campaign_survives_a_killed_worker(cluster: tuple[str, list[subprocess.P
         rec = json.loads((out / "results" / name).read_text())
         chunks.setdefault(rec["worker"], []).append(rec["example"])
     # every chunk ran whole, once: its examples 1..budget
-    assert sorted(chunks) == list(range(5))
-    assert all(sorted(v) == [1, 2, 3, 4] for v in chunks.values())
+    budgets = cluster_chunks(20)
+    assert sorted(chunks) == list(range(len(budgets)))
+    assert all(sorted(chunks[i]) == list(range(1, b + 1)) for i, b in enumerate(budgets))
     assert summary["cluster"]["workers_lost"], summary["cluster"]
     manifest = json.loads((out / "manifest.json").read_text())
     run = manifest["runs"][-1]

@@ -40,8 +40,10 @@ from ltlreact.errors import LtlreactError
 __all__ = ["Bundle", "ClusterRun", "bundle", "chunks", "connect", "run_chunk", "CHUNK"]
 
 #: Examples per chunk (one Dask task): small enough that a lost worker costs little and
-#: results stream back, large enough that the task overhead stays small.
-CHUNK = 4
+#: results stream back, large enough that the task overhead stays small and that a chunk's
+#: Hypothesis run gets past its first, simplest examples (with 4 a quarter of a campaign was
+#: schedules of no or one event).
+CHUNK = 10
 
 #: Per worker process: spec content digest -> the loaded spec and the planning caches.
 _STATE: dict[str, dict[str, Any]] = {}

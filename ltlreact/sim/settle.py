@@ -139,8 +139,7 @@ def components(problem: Any) -> tuple[tuple[tuple[str, ...], tuple[str, ...], tu
     different parts meet only through the dispatcher, which
     :class:`ComponentWatch` watches: docs/theory.md, "Part lassos", proves
     that the parts evolve independently while no cooperative round runs and
-    no two robots of one layer in different parts come within one move of a
-    common cell.
+    no robot of one layer stands a move away from a robot of another part.
 
     >>> from ltlreact.spec import load_spec
     >>> from ltlreact.problem import problem_from_spec
@@ -287,7 +286,7 @@ class ComponentWatch:
         cells = dict(self.dispatcher.cells)
         self.cells.append(cells)
         for r, s in self.pairs:
-            if self._ball(r, cells[r]) & self._ball(s, cells[s]):
+            if cells[s] in self._ball(r, cells[r]) or cells[r] in self._ball(s, cells[s]):
                 for i in (self.part_of[r], self.part_of[s]):
                     if not self.coupled[i] or self.coupled[i][-1] != t:
                         self.coupled[i].append(t)
@@ -314,8 +313,10 @@ class ComponentWatch:
         return {c, *(n for n, _ in self.dispatcher.robots[r].moves[c])}
 
     def _may_meet(self) -> bool:
-        """Return whether two robots of one layer in different parts ever come within reach
-        of a common cell on their loops (phases that co-occur: the Chinese remainder theorem)."""
+        """Return whether two robots of one layer in different parts ever stand next to each
+        other or head for one cell at phases of their loops that occur at one step (phases
+        ``i``, ``k`` of loops starting at ``j_a``, ``j_b`` do iff ``j_a + i = j_b + k`` modulo
+        the gcd of the loop lengths: the Chinese remainder theorem)."""
         memo = tuple(self.lassos)
         if self._met is not None and self._met[0] == memo:
             return self._met[1]
@@ -329,15 +330,26 @@ class ComponentWatch:
             if la is None or lb is None:
                 return True
             g = math.gcd(la[1], lb[1])
-            near: dict[int, set[Node]] = {}
-            for i in range(la[1]):
-                u = la[0] + i
-                near.setdefault(u % g, set()).update(self._ball(r, self.cells[u - first][r]))
-            for k in range(lb[1]):
-                u = lb[0] + k
-                if near.get(u % g, set()) & self._ball(s, self.cells[u - first][s]):
+            a, b = self._classes(r, la, g, first), self._classes(s, lb, g, first)
+            for rho, (at_a, ball_a, next_a) in a.items():
+                at_b, ball_b, next_b = b.get(rho, (set(), set(), set()))
+                if ball_a & at_b or ball_b & at_a or next_a & next_b:
                     return True
         return False
+
+    def _classes(self, r: str, lasso: tuple[int, int], g: int, first: int
+                 ) -> dict[int, tuple[set[Node], set[Node], set[Node]]]:
+        """Return, per phase class mod ``g``, ``r``'s cells, their reach and its next cells."""
+        j, q = lasso
+        out: dict[int, tuple[set[Node], set[Node], set[Node]]] = {}
+        for i in range(q):
+            c = self.cells[j + i - first][r]
+            nxt = self.cells[j + (i + 1) % q - first][r]
+            at, ball, following = out.setdefault((j + i) % g, (set(), set(), set()))
+            at.add(c)
+            ball.update(self._ball(r, c))
+            following.add(nxt)
+        return out
 
     def compose(self, trace: Sequence[Mapping[str, Any]], length: int) -> list[dict[str, Any]]:
         """Return steps ``J .. J+length-1`` of the run from the parts' lassos (``J`` = start)."""
