@@ -5,8 +5,8 @@ under seeded random events and checks each trace with the installed
 ``ltlreact monitor --route R`` as a user would (a new process per check,
 so the figure includes start-up). Two kinds of trace per target length N:
 
-- ``finite``: the run cut at exactly N steps (``max_steps = N``): the
-  monitor reads every step and answers inconclusive (exit 3);
+- ``finite``: the run cut at exactly N steps, events all along and no lasso
+  looked for: the monitor reads every step and answers inconclusive (exit 3);
 - ``lasso``: random events until about N/2, then the loop is left to
   close (the horizon may grow to 3N): a real lasso the monitor decides.
 
@@ -47,7 +47,8 @@ def _trace(kind: str, n: int, seed: int, where: Path) -> dict[str, Any]:
 
     spec = load_spec(SPEC)
     if kind == "finite":
-        config = LoopConfig(steps=n, max_steps=n, seed=seed, random_rate=0.01)
+        config = LoopConfig(steps=n, max_steps=n, seed=seed, random_rate=0.01,
+                            detect_lasso=False)
     else:
         config = LoopConfig(steps=n, max_steps=3 * n, seed=seed, random_rate=0.01,
                             random_last=n // 2)
