@@ -1,0 +1,47 @@
+"""The counterexamples of the issue-16 campaigns (examples/regressions/, docs/findings.md).
+
+Each is an admissible periodic schedule under which ``preempt`` starves phi1
+(omega1 never completes its patrol suffix, p2 is never visited); the same
+schedule satisfies Phi under ``wait``. Every run closes (joint lasso).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import monitors
+from ltlreact.fuzz import judge
+from ltlreact.sim import LoopConfig, simulate
+from ltlreact.sim.schedule import load_schedule
+from ltlreact.spec import load_spec
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEC = ROOT / "examples" / "surveillance" / "spec.yaml"
+FILES = ["surveillance-preempt-periodic-battery-intruder.yaml",
+         "surveillance-preempt-periodic-moving-intruder.yaml",
+         "surveillance-preempt-periodic-intruder-28.yaml",
+         "surveillance-preempt-periodic-intruder-26.yaml"]
+
+
+def _run(name: str, policy: str):  # noqa: ANN202 - a Judgement and the run
+    spec = load_spec(SPEC)
+    sch = load_schedule(ROOT / "examples" / "regressions" / name, spec)
+    res = simulate(spec, sch, LoopConfig(policy=policy, steps=500, max_steps=20000))
+    return judge(monitors.load_spec(SPEC), res), res
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_preempt_starves_phi1(name: str) -> None:
+    j, res = _run(name, "preempt")
+    assert res.loop_start is not None
+    assert j.verdict == "violated"
+    assert [q for q, v in j.queries.items() if v == "violated"] == ["phi1"]
+    assert all("p2 is never visited" in f for f in j.failures)
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_wait_satisfies_the_same_schedule(name: str) -> None:
+    j, res = _run(name, "wait")
+    assert res.loop_start is not None and j.verdict == "satisfied", j.failures
