@@ -59,18 +59,24 @@ def _cube_possible(cube: Cube, letters: Sequence[frozenset[frozenset[str]]]) -> 
             return False
         options.append(ok)
 
+    # what robots i.. can still make true, and the answers per (robot, still needed): with
+    # many alike robots (64 in check's limit case) the plain search took seconds per cube
+    rest: list[frozenset[str]] = [frozenset()] * (len(options) + 1)
+    for i in range(len(options) - 1, -1, -1):
+        rest[i] = rest[i + 1].union(*options[i])
+    memo: dict[tuple[int, frozenset[str]], bool] = {}
+
     def cover(i: int, need: frozenset[str]) -> bool:
         if not need:
             return True
-        if i == len(options):
+        if i == len(options) or not need <= rest[i]:
             return False
-        rest: set[str] = set()
-        for opt in options[i:]:
-            for x in opt:
-                rest |= x
-        if not need <= rest:
-            return False
-        return any(cover(i + 1, need - x) for x in sorted(options[i], key=len, reverse=True))
+        key = (i, need)
+        got = memo.get(key)
+        if got is None:
+            got = memo[key] = any(cover(i + 1, need - x)
+                                  for x in sorted(options[i], key=len, reverse=True))
+        return got
 
     return cover(0, pos)
 
