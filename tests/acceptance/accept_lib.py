@@ -169,6 +169,12 @@ CASES: tuple[Case, ...] = (
     Case("regression-preempt-starvation", SURVEILLANCE,
          REGRESSIONS / "surveillance-preempt-periodic-starvation.yaml",
          outcome={"wait": 0, "preempt": 1}, check_plan=False),
+    # the re-run preempt/periodic campaign's counterexamples (examples/regressions/README.md):
+    # phi1 starved under preempt, satisfied under wait
+    *(Case(f"regression-{name}", SURVEILLANCE,
+           REGRESSIONS / f"surveillance-preempt-periodic-{name}.yaml",
+           outcome={"wait": 0, "preempt": 1}, check_plan=False, formats=ONE_FORMAT)
+      for name in ("battery-intruder", "intruder-26", "intruder-28", "moving-intruder")),
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
