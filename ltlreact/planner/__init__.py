@@ -199,5 +199,5 @@ def feasible(robots: Sequence[RobotTS], formula: str, *, limits: Limits = DEFAUL
         return _gf_feasible(group, gf)
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
     deadline = None if limits.time_limit_s is None else time.monotonic() + limits.time_limit_s
-    return nonempty(Product(needed_robots(group, buchi.aps), buchi), limits=limits,
-                    deadline=deadline)
+    return nonempty(Product(needed_robots(group, buchi.aps), buchi, deadline=deadline),
+                    limits=limits, deadline=deadline)

@@ -31,9 +31,10 @@ the check is exact); :attr:`Product.pruned_edges` counts the dropped edges.
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Iterator, Sequence
 
-from ltlreact.errors import LtlreactError
+from ltlreact.errors import LtlreactError, PlannerLimit
 from ltlreact.logic.buchi import Buchi, Cube, Guard, guard_holds
 from ltlreact.planner.graphs import reachable_nodes
 from ltlreact.ts import Node, RobotTS
@@ -89,7 +90,8 @@ class Product:
     ``stay_cost``).
     """
 
-    def __init__(self, robots: Sequence[RobotTS], buchi: Buchi, *, prune: bool = True) -> None:
+    def __init__(self, robots: Sequence[RobotTS], buchi: Buchi, *, prune: bool = True,
+                 deadline: float | None = None) -> None:
         self.robots: tuple[RobotTS, ...] = tuple(robots)
         names = [r.name for r in self.robots]
         if len(set(names)) != len(names):
@@ -108,6 +110,9 @@ class Product:
         edges: list[tuple[tuple[int, Guard, bool], ...]] = []
         pruned = 0
         for es in buchi.edges:
+            if deadline is not None and time.monotonic() > deadline:
+                raise PlannerLimit("the time limit ran out while building the product "
+                                   f"({len(self.robots)} robots)", hint="raise time_limit_s")
             kept = []
             for e in es:
                 guard = tuple(c for c in e.guard if _cube_possible(c, self.letters)) \
