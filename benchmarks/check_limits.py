@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -91,7 +92,7 @@ def _queries() -> dict[str, Any]:
     return d
 
 
-CASES = {"grid-250000-cells": _grid, "robots-64": _robots, "formula-depth-190": _nested,
+CASES = {"grid-250000-cells": _grid, "robots-64": _robots, "formula-nested-95-rounds": _nested,
          "formula-4000-chars": _long, "queries-512": _queries}
 
 
@@ -129,7 +130,9 @@ def main(argv: list[str] | None = None) -> int:
             spec = Path(tmp) / f"{name}.yaml"
             spec.write_text(yaml.safe_dump(build(), sort_keys=False), encoding="utf-8")
             t0 = time.perf_counter()
+            load = round(os.getloadavg()[0], 2)
             case = _run(spec)
+            case["load_before"] = load   # the machine is shared: a loaded one runs slower
             case["within_target"] = case["seconds"] <= TARGET_S and case["peak_mb"] <= TARGET_MB
             result["cases"][name] = case
             print(f"{name:20s} exit {case['exit']}  {case['seconds']:6.1f} s  "
