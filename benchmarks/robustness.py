@@ -171,9 +171,13 @@ def _copy_seed_dir(seed: Path, work: Path) -> Path:
     return dest / f"mutant-{seed.stem}.yaml"
 
 
-def run(n_specs: int, n_traces: int, seed: int, bound: float, progress: bool
-        ) -> dict[str, Any]:
-    """Run the campaign; return the result document."""
+def run(n_specs: int, n_traces: int, seed: int, bound: float, progress: bool,
+        readers: frozenset[str] = frozenset({"checker", "loader"})) -> dict[str, Any]:
+    """Run the campaign; return the result document.
+
+    ``readers`` picks which spec readers see the mutants (the same mutants in
+    the same order either way: the seed draws them, not the readers).
+    """
     rng = random.Random(seed)
     checker, loader, traces = Tally(), Tally(), Tally()
     with tempfile.TemporaryDirectory(prefix="ltlreact-robustness-") as tmp:
@@ -185,12 +189,14 @@ def run(n_specs: int, n_traces: int, seed: int, bound: float, progress: bool
             kind, data = mutate_spec(text, rng)
             path = _copy_seed_dir(src, work)
             path.write_bytes(data)
-            s = time.perf_counter()
-            checker.add(kind, *ltlreact_outcome(path, bound))
-            checker.seconds += time.perf_counter() - s
-            s = time.perf_counter()
-            loader.add(kind, *monitor_outcome(lambda p=path: monitor_load_spec(p), bound))
-            loader.seconds += time.perf_counter() - s
+            if "checker" in readers:
+                s = time.perf_counter()
+                checker.add(kind, *ltlreact_outcome(path, bound))
+                checker.seconds += time.perf_counter() - s
+            if "loader" in readers:
+                s = time.perf_counter()
+                loader.add(kind, *monitor_outcome(lambda p=path: monitor_load_spec(p), bound))
+                loader.seconds += time.perf_counter() - s
             if progress and (i + 1) % 500 == 0:
                 print(f"specs {i + 1}/{n_specs} {time.perf_counter() - t0:.0f} s "
                       f"checker {dict(checker.counts)} loader {dict(loader.counts)}",
@@ -220,9 +226,10 @@ def run(n_specs: int, n_traces: int, seed: int, bound: float, progress: bool
         "trace_runs": [{"spec": f"examples/{n}/spec.yaml", "simulate": e} for n, e in TRACE_RUNS],
         "spec_kinds": list(SPEC_KINDS),
         "trace_kinds": list(TRACE_KINDS),
-        "readers": {"ltlreact_checker": checker.as_dict(),
-                    "monitor_spec_loader": loader.as_dict(),
-                    "monitor_traces": traces.as_dict()},
+        "readers": {**({"ltlreact_checker": checker.as_dict()} if "checker" in readers else {}),
+                    **({"monitor_spec_loader": loader.as_dict()} if "loader" in readers
+                       else {}),
+                    **({"monitor_traces": traces.as_dict()} if n_traces else {})},
         "machine": machine_info(),
     }
 
@@ -245,9 +252,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--bound", type=float, default=10.0,
                     help="seconds per input before it counts as a hang (default 10)")
     ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--readers", default="checker,loader",
+                    help="spec readers to drive: checker, loader or both (default both)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
-    doc = run(args.specs, args.traces, args.seed, args.bound, not args.quiet)
+    readers = frozenset(x.strip() for x in args.readers.split(",") if x.strip())
+    if not readers <= {"checker", "loader"}:
+        ap.error(f"--readers {args.readers}: give checker, loader or checker,loader")
+    doc = run(args.specs, args.traces, args.seed, args.bound, not args.quiet, readers)
+    doc["command"] += f" --readers {','.join(sorted(readers))}"
     write_atomic(args.out, json.dumps(doc, indent=2) + "\n")
     print(table(doc))
     return 0 if all(r["target_met"] for r in doc["readers"].values()) else 1
