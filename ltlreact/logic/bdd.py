@@ -33,10 +33,10 @@ contract. Its size is bounded: past ``max_nodes`` nodes it raises
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 
 from ltlreact.errors import LtlreactError
+from ltlreact.logic.boolexpr import Parser
 
 __all__ = ["BDD", "BddLimit", "FALSE", "TRUE", "MAX_VARS"]
 
@@ -48,8 +48,6 @@ MAX_VARS = 400
 FALSE = 0
 TRUE = 1
 
-_TOKEN = re.compile(r"\s*(<->|->|xor\b|[!&|()^~]|\"[^\"]+\"|[A-Za-z_][A-Za-z0-9_]*|\d+)")
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 class BddLimit(LtlreactError):
@@ -194,7 +192,7 @@ class BDD:
         >>> m.condition("a -> b") == m.or_(m.not_(m.var("a")), m.var("b"))
         True
         """
-        return _Parser(self, text).parse()
+        return Parser(text, _Nodes(self)).parse()
 
     # ------------------------------------------------------------ quantifying
 
@@ -353,88 +351,28 @@ class BDD:
         return out
 
 
-class _Parser:
-    """Recursive descent over the grammar of :mod:`ltlreact.logic.boolexpr`."""
+class _Nodes:
+    """The :class:`~ltlreact.logic.boolexpr.Algebra` of one manager's BDD nodes."""
 
-    def __init__(self, m: BDD, text: str) -> None:
+    names_hint = "a condition uses the manager's variables and Boolean operators"
+
+    def __init__(self, m: BDD) -> None:
         self.m = m
-        self.text = text
-        self.toks: list[str] = []
-        pos = 0
-        body = text.rstrip()
-        while pos < len(body):
-            mt = _TOKEN.match(body, pos)
-            if mt is None:
-                raise LtlreactError(f"condition {text!r}: cannot read {body[pos:]!r}",
-                                    hint="a condition uses sensor names, !, &, |, ->, <->, xor")
-            self.toks.append(mt.group(1).strip('"'))
-            pos = mt.end()
-        self.i = 0
 
-    def peek(self) -> str | None:
-        return self.toks[self.i] if self.i < len(self.toks) else None
+    def const(self, value: bool) -> int:
+        return TRUE if value else FALSE
 
-    def take(self) -> str:
-        tok = self.peek()
-        if tok is None:
-            raise LtlreactError(f"condition {self.text!r} ends early", hint="check the parentheses")
-        self.i += 1
-        return tok
+    def var(self, name: str) -> int | None:
+        return self.m.var(name) if name in self.m.level else None
 
-    def parse(self) -> int:
-        f = self.equiv()
-        if self.peek() is not None:
-            raise LtlreactError(f"condition {self.text!r}: unexpected {self.peek()!r}",
-                                hint="check the operators")
-        return f
+    def not_(self, a: int) -> int:
+        return self.m.not_(a)
 
-    def equiv(self) -> int:
-        left = self.implies()
-        while self.peek() in ("<->", "xor", "^"):
-            op = self.take()
-            right = self.implies()
-            left = self.m.iff(left, right)
-            if op != "<->":
-                left = self.m.not_(left)
-        return left
+    def all_(self, parts: list[int]) -> int:
+        return self.m.and_(*parts)
 
-    def implies(self) -> int:
-        left = self.disj()
-        if self.peek() == "->":
-            self.take()
-            return self.m.or_(self.m.not_(left), self.implies())
-        return left
+    def any_(self, parts: list[int]) -> int:
+        return self.m.or_(*parts)
 
-    def disj(self) -> int:
-        r = self.conj()
-        while self.peek() == "|":
-            self.take()
-            r = self.m.or_(r, self.conj())
-        return r
-
-    def conj(self) -> int:
-        r = self.unary()
-        while self.peek() == "&":
-            self.take()
-            r = self.m.and_(r, self.unary())
-        return r
-
-    def unary(self) -> int:
-        tok = self.take()
-        if tok in ("!", "~"):
-            return self.m.not_(self.unary())
-        if tok == "(":
-            inner = self.equiv()
-            if self.take() != ")":
-                raise LtlreactError(f"condition {self.text!r}: missing ')'",
-                                    hint="check the parentheses")
-            return inner
-        if tok in ("1", "true"):
-            return TRUE
-        if tok in ("0", "false"):
-            return FALSE
-        if not _NAME.fullmatch(tok) or tok not in self.m.level:
-            raise LtlreactError(f"condition {self.text!r}: unexpected {tok!r}",
-                                hint="a condition uses the manager's variables and Boolean "
-                                     "operators")
-        return self.m.var(tok)
+    def iff(self, a: int, b: int) -> int:
+        return self.m.iff(a, b)

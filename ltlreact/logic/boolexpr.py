@@ -19,13 +19,15 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Mapping
+from typing import Generic, Protocol, TypeVar
 
 from ltlreact.errors import LtlreactError
 
-__all__ = ["Condition", "compile_condition", "condition_names"]
+__all__ = ["Algebra", "Condition", "Parser", "compile_condition", "condition_names"]
 
 Condition = Callable[[Mapping[str, bool]], bool]
 
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _TOKEN = re.compile(r"\s*(<->|->|xor\b|[!&|()^~]|\"[^\"]+\"|[A-Za-z_][A-Za-z0-9_]*|\d+)")
 
 
@@ -44,11 +46,36 @@ def _tokens(text: str) -> list[str]:
     return out
 
 
-class _Parser:
-    def __init__(self, text: str) -> None:
+T = TypeVar("T")
+
+
+class Algebra(Protocol[T]):
+    """What a condition is built into: closures here, BDD nodes in :mod:`ltlreact.logic.bdd`."""
+
+    #: the hint of an error about an unknown name
+    names_hint: str
+
+    def const(self, value: bool) -> T: ...
+
+    def var(self, name: str) -> T | None: ...   # None: not a name of this algebra
+
+    def not_(self, a: T) -> T: ...
+
+    def all_(self, parts: list[T]) -> T: ...
+
+    def any_(self, parts: list[T]) -> T: ...
+
+    def iff(self, a: T, b: T) -> T: ...
+
+
+class Parser(Generic[T]):
+    """Recursive descent over the grammar above, building into an :class:`Algebra`."""
+
+    def __init__(self, text: str, algebra: Algebra[T]) -> None:
         self.text = text
         self.toks = _tokens(text)
         self.i = 0
+        self.a = algebra
 
     def peek(self) -> str | None:
         return self.toks[self.i] if self.i < len(self.toks) else None
@@ -61,55 +88,47 @@ class _Parser:
         self.i += 1
         return tok
 
-    def parse(self) -> Condition:
+    def parse(self) -> T:
         f = self.equiv()
         if self.peek() is not None:
             raise LtlreactError(f"condition {self.text!r}: unexpected {self.peek()!r}",
                                 hint="check the operators")
         return f
 
-    def equiv(self) -> Condition:
+    def equiv(self) -> T:
         left = self.implies()
         while self.peek() in ("<->", "xor", "^"):
             op = self.take()
-            right = self.implies()
-            if op == "<->":
-                left = (lambda a, b: lambda v: a(v) == b(v))(left, right)
-            else:
-                left = (lambda a, b: lambda v: a(v) != b(v))(left, right)
+            left = self.a.iff(left, self.implies())
+            if op != "<->":
+                left = self.a.not_(left)
         return left
 
-    def implies(self) -> Condition:
+    def implies(self) -> T:
         left = self.disj()
         if self.peek() == "->":
             self.take()
-            right = self.implies()
-            return lambda v: (not left(v)) or right(v)
+            return self.a.any_([self.a.not_(left), self.implies()])
         return left
 
-    def disj(self) -> Condition:
+    def disj(self) -> T:
         parts = [self.conj()]
         while self.peek() == "|":
             self.take()
             parts.append(self.conj())
-        if len(parts) == 1:
-            return parts[0]
-        return lambda v: any(p(v) for p in parts)
+        return parts[0] if len(parts) == 1 else self.a.any_(parts)
 
-    def conj(self) -> Condition:
+    def conj(self) -> T:
         parts = [self.unary()]
         while self.peek() == "&":
             self.take()
             parts.append(self.unary())
-        if len(parts) == 1:
-            return parts[0]
-        return lambda v: all(p(v) for p in parts)
+        return parts[0] if len(parts) == 1 else self.a.all_(parts)
 
-    def unary(self) -> Condition:
+    def unary(self) -> T:
         tok = self.take()
         if tok in ("!", "~"):
-            inner = self.unary()
-            return lambda v: not inner(v)
+            return self.a.not_(self.unary())
         if tok == "(":
             inner = self.equiv()
             if self.take() != ")":
@@ -117,14 +136,25 @@ class _Parser:
                                     hint="check the parentheses")
             return inner
         if tok in ("1", "true"):
-            return lambda v: True
+            return self.a.const(True)
         if tok in ("0", "false"):
-            return lambda v: False
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", tok):
+            return self.a.const(False)
+        got = self.a.var(tok) if _NAME.fullmatch(tok) else None
+        if got is None:
             raise LtlreactError(f"condition {self.text!r}: unexpected {tok!r}",
-                                hint="a condition uses sensor names and Boolean operators")
-        name = tok
+                                hint=self.a.names_hint)
+        return got
 
+
+class _Closures:
+    """Conditions as closures over sensor values (what the manager evaluates each step)."""
+
+    names_hint = "a condition uses sensor names and Boolean operators"
+
+    def const(self, value: bool) -> Condition:
+        return lambda v: value
+
+    def var(self, name: str) -> Condition:
         def read(v: Mapping[str, bool]) -> bool:
             try:
                 return bool(v[name])
@@ -133,10 +163,22 @@ class _Parser:
                                     hint="declare the sensor under `sensors:`") from None
         return read
 
+    def not_(self, a: Condition) -> Condition:
+        return lambda v: not a(v)
+
+    def all_(self, parts: list[Condition]) -> Condition:
+        return lambda v: all(p(v) for p in parts)
+
+    def any_(self, parts: list[Condition]) -> Condition:
+        return lambda v: any(p(v) for p in parts)
+
+    def iff(self, a: Condition, b: Condition) -> Condition:
+        return lambda v: a(v) == b(v)
+
 
 def compile_condition(text: str) -> Condition:
     """Return a function from sensor values to the truth of ``text``."""
-    return _Parser(text).parse()
+    return Parser(text, _Closures()).parse()
 
 
 def condition_names(text: str) -> frozenset[str]:
