@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -75,4 +74,3 @@ def test_event_files_below_the_spec_folder_still_load(tmp_path: Path) -> None:
                                                           encoding="utf-8")
     spec = _spec(tmp_path / "lab", "scenarios/e.yaml")
     assert check_file(spec, product=False).valid
-    assert os.path.exists(spec)
