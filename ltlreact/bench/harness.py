@@ -18,6 +18,14 @@ The file holds the machine (CPU, cores), the versions, the seeds, the
 parameters and results of every case and the summary; its layout is
 docs/benchmarks.md, "Result files".
 
+With ``cluster`` (a Dask scheduler address, or ``local`` for a LocalCluster
+of ``jobs`` single-threaded worker processes) every case is one Dask task:
+the worker imports the benchmark file by its path (so the workers need the
+same checkout at the same path, as they need ltlreact installed), runs the
+case and sends its record back; records are written as they finish, in case
+order, in the same file format (plus ``"cluster"`` with the address and the
+workers seen, and each record's ``"worker"``).
+
 >>> c = Case("ws20_4+1/wait/seed1", {"row": "ws20_4+1", "policy": "wait"}, seed=1)
 >>> c.params["policy"], c.seed
 ('wait', 1)
@@ -25,6 +33,7 @@ docs/benchmarks.md, "Result files".
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import importlib.util
 import json
@@ -53,6 +62,7 @@ __all__ = [
     "write_json_atomic",
     "run_benchmark",
     "run_suite",
+    "run_case_record",
 ]
 
 #: The ``format`` field of every result file, and its version.
@@ -239,13 +249,108 @@ def _versions(machine: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+def run_case_record(bench: Benchmark, case: Case, ctx: Context) -> dict[str, Any]:
+    """Run one case; return its record (``status`` ``ok`` with ``result``, or ``error``)."""
+    c0 = time.perf_counter()
+    rec: dict[str, Any] = {"id": case.id, "params": dict(case.params), "seed": case.seed}
+    try:
+        rec["result"] = bench.run_case(case, ctx)
+        rec["status"] = "ok"
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a failed case is a result too
+        rec["status"] = "error"
+        rec["error"] = f"{type(exc).__name__}: {exc}"
+    rec["wall_s"] = round(time.perf_counter() - c0, 6)
+    return rec
+
+
+#: Per Dask worker process: benchmark file -> its loaded module (imported once).
+_LOADED: dict[str, Benchmark] = {}
+
+
+def _remote_case(path: str, case: tuple[str, dict[str, Any], int | None], ctx: Context
+                 ) -> dict[str, Any]:
+    """Run one case on a Dask worker (a Case's params do not pickle: they travel as a dict)."""
+    import os
+    import socket
+
+    bench = _LOADED.get(path)
+    if bench is None:
+        bench = _LOADED[path] = load_benchmark(path)
+    rec = run_case_record(bench, Case(case[0], case[1], seed=case[2]), ctx)
+    rec["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return rec
+
+
+def _connect(address: str, jobs: int) -> tuple[Any, Any]:
+    """Return ``(client, cluster)``: a LocalCluster of ``jobs`` workers for ``local``."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    for name in ("distributed", "distributed.nanny", "distributed.worker",
+                 "distributed.scheduler", "distributed.core"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    if address == "local":
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+            raise LtlreactError(f"jobs={jobs!r} is invalid",
+                                hint="pass the LocalCluster's worker count, an integer >= 1")
+        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+        return Client(cluster), cluster
+    try:
+        return Client(address, timeout="10s"), None
+    except (OSError, TimeoutError) as exc:
+        raise LtlreactError(f"cannot reach the Dask scheduler at {address}: {exc}",
+                            hint="start one with `dask scheduler` and workers with `dask "
+                                 "worker ADDRESS`, or pass --cluster local") from None
+
+
+def _on_cluster(bench: Benchmark, cases: Sequence[Case], ctx: Context, address: str,
+                jobs: int, done: Callable[[dict[str, Any]], None]) -> list[str]:
+    """Run ``cases`` as Dask tasks; hand each finished record to ``done``; return workers."""
+    from distributed import as_completed
+
+    client, cluster = _connect(address, jobs)
+    futures: list[Any] = []
+    try:
+        path = str(bench.path.resolve())
+        futures = [client.submit(_remote_case, path, (c.id, dict(c.params), c.seed), ctx,
+                                 pure=False, key=f"ltlreact-bench-{bench.name}-{i}-{c.id}")
+                   for i, c in enumerate(cases)]
+        by_key = {f.key: c for f, c in zip(futures, cases, strict=True)}
+        workers: set[str] = set()
+        for f in as_completed(futures):
+            if f.status == "finished":
+                rec = f.result()
+            else:                               # e.g. KilledWorker: the case is an error
+                c = by_key[f.key]
+                rec = {"id": c.id, "params": dict(c.params), "seed": c.seed,
+                       "status": "error", "error": f"{f.exception()!r}", "wall_s": 0.0}
+            workers.add(str(rec.get("worker", "")))
+            done(rec)
+        return sorted(w for w in workers if w)
+    finally:
+        with contextlib.suppress(Exception):
+            client.cancel(futures, force=True)
+        with contextlib.suppress(Exception):
+            client.close(timeout=5)
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=5)
+
+
 def run_benchmark(bench: Benchmark, ctx: Context, *, progress: Progress | None = None,
-                  machine: Mapping[str, Any] | None = None) -> Path:
+                  machine: Mapping[str, Any] | None = None, cluster: str | None = None,
+                  jobs: int = 2) -> Path:
     """Run every case of ``bench``; rewrite ``<ctx.out>/<NAME>.json`` after each; return it.
 
     A case that raises is recorded with ``"status": "error"`` and the suite
     goes on. On KeyboardInterrupt the file is written with the finished
     cases and ``"status": "interrupted"`` before the interrupt propagates.
+    ``cluster``: run the cases on a Dask cluster (an address, or ``local``
+    for a LocalCluster of ``jobs`` workers); records stream back as they end.
     """
     cases = bench.cases(ctx.quick)
     mach = dict(machine) if machine is not None else machine_info(ctx.bench_dir)
@@ -260,6 +365,9 @@ def run_benchmark(bench: Benchmark, ctx: Context, *, progress: Progress | None =
         "cases": [], "summary": {},
     }
     records: list[dict[str, Any]] = doc["cases"]
+    if cluster is not None:
+        doc["cluster"] = {"address": cluster, "workers": []}
+        order = {c.id: i for i, c in enumerate(cases)}
 
     def save(status: str) -> None:
         doc["status"] = status
@@ -275,26 +383,26 @@ def run_benchmark(bench: Benchmark, ctx: Context, *, progress: Progress | None =
         write_json_atomic(path, doc)
 
     save("running")
+
+    def finished(rec: dict[str, Any]) -> None:
+        records.append(rec)
+        if cluster is not None:
+            records.sort(key=lambda r: order[r["id"]])
+            seen = doc["cluster"]["workers"]
+            if rec.get("worker") and rec["worker"] not in seen:
+                seen.append(rec["worker"])
+        save("running")
+        if progress is not None:
+            progress(ProgressEvent(bench.name, len(records) - 1, len(cases), rec["id"], "done",
+                                   status=rec["status"], seconds=rec["wall_s"]))
+
     try:
-        for i, case in enumerate(cases):
+        if cluster is not None:
+            _on_cluster(bench, cases, ctx, cluster, jobs, finished)
+        for i, case in enumerate(cases if cluster is None else ()):
             if progress is not None:
                 progress(ProgressEvent(bench.name, i, len(cases), case.id, "start"))
-            c0 = time.perf_counter()
-            rec: dict[str, Any] = {"id": case.id, "params": dict(case.params), "seed": case.seed}
-            try:
-                rec["result"] = bench.run_case(case, ctx)
-                rec["status"] = "ok"
-            except (KeyboardInterrupt, SystemExit):
-                raise
-            except Exception as exc:  # noqa: BLE001 - a failed case is a result too
-                rec["status"] = "error"
-                rec["error"] = f"{type(exc).__name__}: {exc}"
-            rec["wall_s"] = round(time.perf_counter() - c0, 6)
-            records.append(rec)
-            save("running")
-            if progress is not None:
-                progress(ProgressEvent(bench.name, i, len(cases), case.id, "done",
-                                       status=rec["status"], seconds=rec["wall_s"]))
+            finished(run_case_record(bench, case, ctx))
     except KeyboardInterrupt:
         save("interrupted")
         raise
@@ -308,9 +416,13 @@ def run_benchmark(bench: Benchmark, ctx: Context, *, progress: Progress | None =
 
 
 def run_suite(names: Sequence[str] | None, out: str | Path, *, quick: bool = False,
-              bench_dir: str | Path | None = None, progress: Progress | None = None
-              ) -> list[Path]:
-    """Run the benchmarks ``names`` (all when empty or None) and return their result files."""
+              bench_dir: str | Path | None = None, progress: Progress | None = None,
+              cluster: str | None = None, jobs: int = 2) -> list[Path]:
+    """Run the benchmarks ``names`` (all when empty or None) and return their result files.
+
+    ``cluster``/``jobs``: run each benchmark's cases on a Dask cluster
+    (:func:`run_benchmark`).
+    """
     d = Path(bench_dir) if bench_dir is not None else default_bench_dir()
     found = discover(d)
     wanted: Iterable[str] = names if names else sorted(found)
@@ -323,5 +435,5 @@ def run_suite(names: Sequence[str] | None, out: str | Path, *, quick: bool = Fal
     paths = []
     for n in wanted:
         paths.append(run_benchmark(load_benchmark(found[n]), ctx, progress=progress,
-                                   machine=machine))
+                                   machine=machine, cluster=cluster, jobs=jobs))
     return paths

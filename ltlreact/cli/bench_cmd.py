@@ -4,7 +4,9 @@ Runs the benchmarks of the repository's ``benchmarks/`` directory (all of
 them when no NAME is given) through :mod:`ltlreact.bench`, with a progress
 bar on stderr, and writes ``DIR/<NAME>.json`` after every case (an
 interrupted suite keeps what finished). ``--quick`` runs the seconds-long
-smoke version of each benchmark. Exit codes: 0 every case ran, 1 some case
+smoke version of each benchmark. ``--cluster ADDRESS|local`` runs the cases
+on a Dask cluster (``local``: a LocalCluster of ``--jobs`` workers), results
+streamed back into the same files. Exit codes: 0 every case ran, 1 some case
 failed, 2 usage error, 130 interrupted. See docs/benchmarks.md.
 """
 
@@ -78,6 +80,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "benchmarks/)")
     parser.add_argument("--list", action="store_true", help="list the benchmarks and exit")
     parser.add_argument("--no-progress", action="store_true", help="do not draw a progress bar")
+    parser.add_argument("--cluster", metavar="ADDRESS", default=None,
+                        help="run the cases on a Dask cluster: a scheduler address "
+                             "(tcp://HOST:8786) or 'local' (a LocalCluster of --jobs workers); "
+                             "the workers need this checkout at the same path")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="workers of a --cluster local LocalCluster (default 2)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -92,9 +100,17 @@ def run(args: argparse.Namespace) -> int:
     from ltlreact.fileio import check_output_dir
 
     check_output_dir(args.out)
+    if args.jobs is not None and args.jobs < 1:
+        print(f"ltlreact bench: --jobs {args.jobs} is invalid: pass an integer >= 1",
+              file=sys.stderr)
+        return 2
+    if args.jobs is not None and args.cluster != "local":
+        print("ltlreact bench: --jobs sizes a LocalCluster: pass it with --cluster local",
+              file=sys.stderr)
+        return 2
     progress = None if args.no_progress else ProgressBar(sys.stderr)
     paths = run_suite(args.names, args.out, quick=args.quick, bench_dir=args.bench_dir,
-                      progress=progress)
+                      progress=progress, cluster=args.cluster, jobs=args.jobs or 2)
     import json
 
     failed = 0
