@@ -44,19 +44,24 @@ from __future__ import annotations
 
 import math
 import statistics
+import threading
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from monitors import finite, spot_route
+from monitors.bounds import VERDICT_ROUTES, Bounds, RouteStatus
 from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
 from monitors.labels import label_word, robot_prop
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
+from monitors.routes import Job, run_own, run_spot
 from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety
 from monitors.spec import Query, Spec, load_spec
 from monitors.trace import Trace, read_trace
@@ -77,7 +82,8 @@ class QueryResult:
 
     ``loop_length``: the loop of the lasso the query was decided on (``n -
     loop_start`` on a joint lasso, ``L_q`` on a product lasso, None on a
-    finite trace).
+    finite trace). ``verdict_from``: the routes that gave the verdict
+    (``both``, ``spot`` or ``own``; None when inconclusive on a lasso).
     """
 
     name: str
@@ -88,10 +94,12 @@ class QueryResult:
     explanation: str | None = None
     loop_environment: tuple[Mapping[str, bool], ...] = ()
     loop_length: int | None = None
+    verdict_from: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """Return the result as JSON-ready data."""
-        return {"verdict": self.verdict, "formula": self.formula,
+        return {"verdict": self.verdict, "verdict_from": self.verdict_from,
+                "formula": self.formula,
                 "activations": self.activations, "response": dict(self.response),
                 "explanation": self.explanation,
                 "loop_environment": [dict(v) for v in self.loop_environment],
@@ -108,6 +116,10 @@ class Report:
     ``location``, :data:`monitors.safety.ENVIRONMENT_KINDS`), which are not
     robot faults. ``explanation`` says why Phi is violated on a finite trace.
     ``periods`` is the robots' periods of a product lasso (None otherwise).
+    ``route_status`` says what each verdict route did (finished, or not
+    finished within its bound and why, with its time); ``verdict_from``
+    which routes gave the verdict: ``both``, ``spot`` or ``own`` (every
+    decision taken by that route), ``mixed``, or None when inconclusive.
     """
 
     trace: str
@@ -122,6 +134,8 @@ class Report:
     environment: tuple[Violation, ...] = field(default=())
     explanation: str | None = None
     periods: Mapping[str, int] | None = None
+    route_status: Mapping[str, RouteStatus] = field(default_factory=dict)
+    verdict_from: str | None = None
 
     @property
     def lasso_kind(self) -> str | None:
@@ -135,7 +149,8 @@ class Report:
         """Return the exit code of docs/cli.md.
 
         1 when Phi is violated or a robot-side safety monitor fired, else 3
-        when the verdict is inconclusive (a finite trace), else 0. Environment
+        when the verdict is inconclusive (a finite trace, or a lasso on which
+        no route finished a query within its bounds), else 0. Environment
         findings never change it.
         """
         if self.verdict == "violated" or self.safety:
@@ -148,7 +163,9 @@ class Report:
                 "steps": self.steps, "loop_start": self.loop_start,
                 "lasso_kind": self.lasso_kind,
                 "periods": dict(self.periods) if self.periods is not None else None,
-                "routes": list(self.routes), "explanation": self.explanation,
+                "routes": list(self.routes), "verdict_from": self.verdict_from,
+                "route_status": {r: st.as_dict() for r, st in self.route_status.items()},
+                "explanation": self.explanation,
                 "queries": {q.name: q.as_dict() for q in self.queries},
                 "safety": [v.as_dict() for v in self.safety],
                 "safety_ok": not self.safety,
@@ -157,7 +174,8 @@ class Report:
 
 
 def check_files(trace_path: str | Path, spec_path: str | Path, *, route: str = "both",
-                hash_check: bool = True) -> Report:
+                hash_check: bool = True, bounds: Bounds | None = None,
+                method: str = "auto") -> Report:
     """Read the spec and the trace files and :func:`check` them."""
     spec = load_spec(spec_path)
     trace = read_trace(trace_path, spec)
@@ -170,42 +188,47 @@ def check_files(trace_path: str | Path, spec_path: str | Path, *, route: str = "
                                  hint="check the trace against the spec it was made with, "
                                       "or pass --no-hash-check")
         warnings.append(msg)
-    return check(spec, trace, route=route, warnings=tuple(warnings))
+    return check(spec, trace, route=route, warnings=tuple(warnings), bounds=bounds,
+                 method=method)
 
 
 def check(spec: Spec, trace: Trace, *, route: str = "both",
-          warnings: tuple[str, ...] = ()) -> Report:
-    """Return the report of ``trace`` against ``spec``."""
+          warnings: tuple[str, ...] = (), bounds: Bounds | None = None,
+          method: str = "auto") -> Report:
+    """Return the report of ``trace`` against ``spec``.
+
+    ``bounds``: the routes' time and size bounds on a lasso trace (default:
+    no time bound, both routes in this process; :mod:`monitors.bounds`).
+    ``method``: how the Spot route checks a formula
+    (:data:`monitors.spot_route.METHODS`).
+    """
     if route not in ROUTES:
         raise MonitorError(f"unknown route {route!r}", hint=f"use one of {', '.join(ROUTES)}")
+    if method not in spot_route.METHODS:
+        raise MonitorError(f"unknown Spot-route method {method!r}",
+                           hint=f"use one of {', '.join(spot_route.METHODS)}")
+    bounds = bounds if bounds is not None else Bounds()
     lasso = trace.loop_start is not None
     routes = {"both": ("spot", "own"), "spot": ("spot",), "own": ("own",)}[route]
+    missing = None
     if "spot" in routes and not spot_route.available():
         if route == "spot":
             spot_route.require()  # raises the "Spot missing" error
         routes = ("own",)
+        missing = "Spot is not installed"
         warnings = warnings + ("Spot is not installed: verdicts from the own evaluator only",)
-    results = []
+    results: list[QueryResult] = []
     why: str | None = None
-    if trace.periods is not None:
-        results = _product_results(spec, trace, routes)
-        phi_verdict = "satisfied" if all(r.verdict == "satisfied" for r in results) \
-            else "violated"
-    elif lasso:
-        word = label_word(spec, trace)
-        values = evaluate(spec.phi, word)
-        where = f"trace {trace.path}, {trace.n} steps, loop from step {trace.loop_start}"
-        memo: dict[Formula, bool] = {}  # Spot's verdicts on this word: Phi reuses its queries'
-        for q in spec.queries:
-            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo, where)
-            results.append(_query_result(q, verdict, word, values, trace))
-        phi_verdict = _lasso_verdict(spec.phi, word, values, routes, trace, memo, where)
-        mine = all(r.verdict == "satisfied" for r in results)
-        if (phi_verdict == "satisfied") != mine:
-            raise RouteDisagreement(
-                f"the verdict of Phi ({phi_verdict}) is not the conjunction of the query "
-                f"verdicts; formula {to_spot(spec.phi)}", file=trace.path)
+    status: dict[str, RouteStatus] = {}
+    verdict_from: str | None
+    if lasso:
+        results, phi_verdict, status, verdict_from = _lasso_results(spec, trace, routes,
+                                                                    bounds, method)
+        for st in status.values():
+            if st.status == "not finished":
+                warnings = warnings + (f"the {st.route} route did not finish: {st.reason}",)
     else:
+        t0 = time.monotonic()
         word = label_word(spec, trace)
         values = evaluate(spec.phi, word)
         decider = finite.Decider(routes, trace.path)
@@ -214,13 +237,115 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
             results.append(_query_result(q, verdict, word, values, trace, reason))
         phi_verdict, why = finite.phi_verdict(spec.queries, [v for v, _ in found], decider)
         warnings = warnings + tuple(w for w in decider.warnings if w not in warnings)
+        took = time.monotonic() - t0
+        for name in routes:  # a finite trace's decisions are bounded by steps, not by time
+            status[name] = RouteStatus(name, "finished", took, None, len(found), len(found))
+        verdict_from = "both" if len(routes) == 2 else routes[0]
+    for name in VERDICT_ROUTES:
+        if name not in status:
+            status[name] = RouteStatus(name, "not run", 0.0, bounds.timeout_s[name], 0, 0,
+                                       missing if name == "spot" and missing else
+                                       f"not asked for (--route {route})")
     findings = check_safety(spec, trace)
     return Report(trace=trace.path, spec=spec.path, steps=trace.n, loop_start=trace.loop_start,
                   verdict=phi_verdict, routes=routes, queries=tuple(results),
                   safety=tuple(v for v in findings if v.kind not in ENVIRONMENT_KINDS),
                   warnings=warnings,
                   environment=tuple(v for v in findings if v.kind in ENVIRONMENT_KINDS),
-                  explanation=why, periods=trace.periods)
+                  explanation=why, periods=trace.periods,
+                  route_status=MappingProxyType(status), verdict_from=verdict_from)
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Queries decided on one lasso word (``pos[t]``: the word's position of step ``t``)."""
+
+    word: Word
+    queries: tuple[Query, ...]
+    where: str
+    pos: NDArray[np.int64] | None = None
+    shown: str | None = None
+
+
+def _lasso_results(spec: Spec, trace: Trace, routes: tuple[str, ...], bounds: Bounds,
+                   method: str) -> tuple[list[QueryResult], str, dict[str, RouteStatus],
+                                         str | None]:
+    """Return the query results, Phi's verdict, the routes' status and where the verdict came from.
+
+    On a joint lasso Phi is decided on the word with the queries (both
+    routes, which must agree with the conjunction of the query verdicts); on
+    a product lasso it is the conjunction of the queries, each on its own lasso.
+    """
+    if trace.periods is not None:
+        groups = _product_groups(spec, trace)
+        joint = False
+    else:
+        where = f"trace {trace.path}, {trace.n} steps, loop from step {trace.loop_start}"
+        groups = [_Group(label_word(spec, trace), tuple(spec.queries), where)]
+        joint = True
+    jobs = [Job(g.word, tuple(q.formula for q in g.queries) + ((spec.phi,) if joint else ()),
+                g.where) for g in groups]
+    status: dict[str, RouteStatus] = {}
+    spot_verdicts: dict[tuple[int, int], bool] = {}
+    own = None
+    if "spot" in routes and bounds.timeout_s["spot"] is not None and "own" in routes:
+        box: dict[str, Any] = {}  # the Spot child works while the own route runs here
+        thread = threading.Thread(target=lambda: box.update(
+            out=run_spot(jobs, bounds, method)), daemon=True)
+        thread.start()
+        own = run_own(jobs, bounds)
+        thread.join()
+        spot_verdicts, status["spot"] = box["out"]
+    else:
+        if "spot" in routes:
+            spot_verdicts, status["spot"] = run_spot(jobs, bounds, method)
+        if "own" in routes:
+            own = run_own(jobs, bounds)
+    if own is not None:
+        status["own"] = own.status
+    own_verdicts = own.verdicts if own is not None else {}
+    decided: dict[tuple[int, int], tuple[bool, str]] = {}
+    for j, job in enumerate(jobs):
+        for i, f in enumerate(job.formulas):
+            a, b = spot_verdicts.get((j, i)), own_verdicts.get((j, i))
+            if a is not None and b is not None and a != b:
+                raise RouteDisagreement(
+                    f"Spot says the trace {'satisfies' if a else 'violates'} "
+                    f"{to_spot(f)}, the own evaluator says it "
+                    f"{'satisfies' if b else 'violates'} it ({job.where})", file=trace.path)
+            if a is not None or b is not None:
+                decided[(j, i)] = (bool(a if a is not None else b),
+                                   "both" if a is not None and b is not None
+                                   else "spot" if a is not None else "own")
+    out: dict[str, QueryResult] = {}
+    for j, g in enumerate(groups):
+        values = own.values.get(j) if own is not None else None
+        for i, q in enumerate(g.queries):
+            got = decided.get((j, i))
+            verdict = "inconclusive" if got is None else \
+                "satisfied" if got[0] else "violated"
+            out[q.name] = _query_result(q, verdict, g.word, values, trace, pos=g.pos,
+                                        periods_shown=g.shown,
+                                        verdict_from=None if got is None else got[1])
+    results = [out[q.name] for q in spec.queries]
+    verdicts = [r.verdict for r in results]
+    conj = "violated" if "violated" in verdicts else \
+        "satisfied" if all(v == "satisfied" for v in verdicts) else "inconclusive"
+    phi_verdict = conj
+    if joint:
+        got = decided.get((0, len(spec.queries)))
+        if got is not None:
+            phi_verdict = "satisfied" if got[0] else "violated"
+            if conj != "inconclusive" and phi_verdict != conj:
+                raise RouteDisagreement(
+                    f"the verdict of Phi ({phi_verdict}) is not the conjunction of the query "
+                    f"verdicts; formula {to_spot(spec.phi)}", file=trace.path)
+    froms = {x[1] for x in decided.values()}
+    verdict_from = None if phi_verdict == "inconclusive" else \
+        "both" if froms == {"both"} else \
+        "own" if all(k in own_verdicts for k in decided) else \
+        "spot" if all(k in spot_verdicts for k in decided) else "mixed"
+    return results, phi_verdict, status, verdict_from
 
 
 def query_robots(spec: Spec, f: Formula) -> frozenset[str]:
@@ -240,8 +365,8 @@ def query_loop_length(periods: Mapping[str, int], robots: frozenset[str]) -> int
     return math.lcm(1, *(periods[r] for r in robots))
 
 
-def _product_results(spec: Spec, trace: Trace, routes: tuple[str, ...]) -> list[QueryResult]:
-    """Return the query results of a product-lasso trace, each query on its own lasso."""
+def _product_groups(spec: Spec, trace: Trace) -> list[_Group]:
+    """Return the lasso groups of a product-lasso trace: each query on its own lasso."""
     assert trace.periods is not None and trace.loop_start is not None
     periods, k = trace.periods, trace.loop_start
     robots_of = {q.name: query_robots(spec, q.formula) for q in spec.queries}
@@ -259,25 +384,18 @@ def _product_results(spec: Spec, trace: Trace, routes: tuple[str, ...]) -> list[
     by_robots: dict[frozenset[str], list[Query]] = {}
     for q in spec.queries:
         by_robots.setdefault(robots_of[q.name], []).append(q)
-    out: dict[str, QueryResult] = {}
+    groups = []
     for rs, queries in by_robots.items():
         length = lengths[queries[0].name]
         word = _product_word(spec, trace, [q.formula for q in queries], length, columns)
-        values: dict[Formula, NDArray[np.bool_]] = {}
-        for q in queries:
-            values.update(evaluate(q.formula, word))
         shown = ", ".join(f"{r} {periods[r]}" for r in sorted(rs)) or "none"
         where = (f"trace {trace.path}, {trace.n} steps, a product lasso from step {k}; the "
                  f"query's own lasso: loop of {length} steps, steps {k}..{k + length - 1} "
                  f"(periods of its robots: {shown})")
-        memo: dict[Formula, bool] = {}
         pos = np.arange(trace.n, dtype=np.int64)
         pos[k:] = k + (pos[k:] - k) % length
-        for q in queries:
-            verdict = _lasso_verdict(q.formula, word, values, routes, trace, memo, where)
-            out[q.name] = _query_result(q, verdict, word, values, trace, pos=pos,
-                                        periods_shown=shown)
-    return [out[q.name] for q in spec.queries]
+        groups.append(_Group(word, tuple(queries), where, pos, shown))
+    return groups
 
 
 def _product_word(spec: Spec, trace: Trace, formulas: Sequence[Formula], length: int,
@@ -310,32 +428,31 @@ def _product_word(spec: Spec, trace: Trace, formulas: Sequence[Formula], length:
     return Word(k + length, k, values)
 
 
-def _lasso_verdict(f: Formula, word: Word, values: Mapping[Formula, NDArray[np.bool_]],
-                   routes: tuple[str, ...], trace: Trace,
-                   memo: dict[Formula, bool] | None = None, where: str = "") -> str:
-    own = bool(values[f][0])
-    if "spot" in routes:
-        theirs = spot_route.satisfies(f, word, memo=memo)
-        if "own" in routes and theirs != own:
-            raise RouteDisagreement(
-                f"Spot says the trace {'satisfies' if theirs else 'violates'} "
-                f"{to_spot(f)}, the own evaluator says it "
-                f"{'satisfies' if own else 'violates'} it ({where})", file=trace.path)
-        own = theirs
-    return "satisfied" if own else "violated"
-
-
 def _query_result(q: Query, verdict: str, word: Word,
-                  values: Mapping[Formula, NDArray[np.bool_]], trace: Trace,
+                  values: Mapping[Formula, NDArray[np.bool_]] | None, trace: Trace,
                   explanation: str | None = None, *, pos: NDArray[np.int64] | None = None,
-                  periods_shown: str | None = None) -> QueryResult:
+                  periods_shown: str | None = None,
+                  verdict_from: str | None = None) -> QueryResult:
     """Return the result of ``q``; ``pos[t]``: the word's position of recorded step ``t``.
 
     ``pos`` None: the word's positions are the recorded steps (a joint lasso
-    or a finite trace).
+    or a finite trace). ``values`` None: the own route did not finish on this
+    word, so the activations are counted (``psi`` is Boolean) but the
+    response times and the explanation are not computed.
     """
     if pos is None:
         pos = np.arange(trace.n, dtype=np.int64)
+    loop_length = None if word.loop_start is None else word.n - word.loop_start
+    if values is None:
+        psi = evaluate(q.psi, word)[q.psi][pos]
+        act = psi.copy()
+        act[1:] &= ~psi[:-1]
+        count = int(act.sum())
+        return QueryResult(q.name, to_spot(q.formula), verdict, count, {
+            "count": count, "answered": None, "min": None, "median": None, "max": None,
+            "unanswered": [], "unanswered_count": None,
+            "note": "not computed: the own route did not finish on this lasso"},
+            None, (), loop_length, verdict_from)
     psi = values[q.psi][pos]  # on the recorded steps
     weak = q.formula.args[0].args[1].args[0]  # phi W !psi
     act = psi.copy()
@@ -372,8 +489,7 @@ def _query_result(q: Query, verdict: str, word: Word,
                        f"{k}..{word.n - 1}), but {q.phi} fails at step {bad}: "
                        f"{explain(q.phi, bad, word, values)}")
     return QueryResult(q.name, to_spot(q.formula), verdict, int(len(starts)), response,
-                       explanation, env,
-                       None if word.loop_start is None else word.n - word.loop_start)
+                       explanation, env, loop_length, verdict_from)
 
 
 def _order(word: Word, i: int) -> list[int]:

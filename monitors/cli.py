@@ -2,7 +2,8 @@
 
 Exit codes (docs/cli.md): 0 satisfied; 1 violated or a robot-side safety
 violation; 2 a malformed trace or spec (with the line at fault); 3
-inconclusive (a finite trace); 4 an internal error (the two routes disagree).
+inconclusive (a finite trace, or a lasso no route decided within its
+bounds, ``--route-timeout``); 4 an internal error (the two routes disagree).
 Environment findings (the events break the environment's own assumption) are
 listed but do not change the code. A closed stdout (``... | head -1``) ends
 the command quietly with code 0.
@@ -19,6 +20,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn, TextIO
 
+from monitors.bounds import DEFAULT_TIMEOUT_S, Bounds
 from monitors.check import ROUTES, Report, check_files
 from monitors.errors import MonitorError, RouteDisagreement
 from monitors.safety import Violation
@@ -35,9 +37,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "docs/trace-format.md)")
     parser.add_argument("--spec", required=True, help="spec file the trace was made with")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
-    parser.add_argument("--route", choices=ROUTES, default="both",
+    parser.add_argument("--route", "--routes", dest="route", choices=ROUTES, default="both",
                         help="verdict route: Spot, the own evaluator, or both (default; "
                              "they must agree)")
+    parser.add_argument("--route-timeout", dest="route_timeout", action="append",
+                        default=None, metavar="S",
+                        help="time bound per trace per route on a lasso, in seconds "
+                             f"(default {DEFAULT_TIMEOUT_S:g}); ROUTE=S bounds one route "
+                             "(spot=5), none for no bound; repeatable. A route past its "
+                             "bound is reported 'not finished' and the verdict comes from "
+                             "the other; neither: inconclusive (exit 3)")
     parser.add_argument("--no-hash-check", dest="hash_check", action="store_false",
                         help="accept a trace whose header hash differs from the spec's")
 
@@ -59,15 +68,31 @@ def render(report: Report) -> str:
         word += (" (some continuation of this finite trace satisfies Phi, a pure liveness "
                  "property, and some does not: add a lasso record to get satisfied or "
                  "violated)")
-    lines.append(f"Phi: {word}  [routes: {', '.join(report.routes)}]")
+    lines.append(f"Phi: {word}  [routes: {', '.join(report.routes)}"
+                 + (f"; verdict from {report.verdict_from}]"
+                    if report.verdict_from not in (None, "both") else "]"))
+    for name, st in report.route_status.items():
+        if st.status == "not run":
+            continue
+        bound = "no time bound" if st.bound_s is None else f"bound {st.bound_s:g} s"
+        if st.finished:
+            lines.append(f"  route {name}: finished in {st.seconds:.2f} s ({bound})")
+        else:
+            lines.append(f"  route {name}: NOT FINISHED within its bound ({bound}; "
+                         f"{st.decided} of {st.total} decisions in {st.seconds:.2f} s): "
+                         f"{st.reason}")
     if report.explanation:
         lines.append(f"  why: {report.explanation}")
     for q in report.queries:
         r = q.response
         stats = (f"response min {r['min']} median {r['median']} max {r['max']}"
-                 if r["answered"] else "no answered activation")
+                 if r["answered"] else "response times not computed (the own route did not "
+                 "finish)" if r["answered"] is None else "no answered activation")
         un = f", {r['unanswered_count']} unanswered" if r["unanswered_count"] else ""
-        lines.append(f"  {q.name}: {q.verdict}; {q.activations} activations, {stats}{un}")
+        src = f" (from {q.verdict_from} only)" if q.verdict_from in ("spot", "own") \
+            and report.routes == ("spot", "own") else ""
+        lines.append(f"  {q.name}: {q.verdict}{src}; {q.activations} activations, "
+                     f"{stats}{un}")
         if q.explanation:
             lines.append(f"    why: {q.explanation}")
             for env in q.loop_environment[:5]:
@@ -100,8 +125,9 @@ def run(args: argparse.Namespace, out: TextIO | None = None,
     out = out if out is not None else sys.stdout
     err = err if err is not None else sys.stderr
     try:
+        timeouts = Bounds.parse_timeouts(getattr(args, "route_timeout", None) or [])
         report = check_files(args.trace, args.spec, route=args.route,
-                             hash_check=args.hash_check)
+                             hash_check=args.hash_check, bounds=Bounds(timeout_s=timeouts))
     except MonitorError as exc:
         label = "INTERNAL ERROR" if isinstance(exc, RouteDisagreement) else "error"
         print(f"monitor: {label}: {exc}", file=err)

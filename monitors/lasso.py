@@ -25,12 +25,14 @@ and against Spot.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+from monitors.bounds import NotFinished
 from monitors.errors import MonitorError
 from monitors.ltl import Formula, parse
 
@@ -113,11 +115,23 @@ def _until(word: Word, a: BoolArray, b: BoolArray, weak: bool) -> BoolArray:
     return strong
 
 
-def evaluate(f: Formula, word: Word) -> dict[Formula, BoolArray]:
-    """Return the value of every subformula of ``f`` at every position of ``word``."""
-    val: dict[Formula, BoolArray] = {}
+def evaluate(f: Formula, word: Word, *, deadline: float | None = None,
+             known: Mapping[Formula, BoolArray] | None = None) -> dict[Formula, BoolArray]:
+    """Return the value of every subformula of ``f`` at every position of ``word``.
+
+    ``deadline`` (a :func:`time.monotonic` instant): raise
+    :class:`~monitors.bounds.NotFinished` when it passes (checked between
+    subformulas, each one array operation). ``known``: values already
+    computed on this word, reused.
+    """
+    val: dict[Formula, BoolArray] = dict(known) if known else {}
     n = word.n
     for g in f.subformulas():
+        if g in val:
+            continue
+        if deadline is not None and time.monotonic() > deadline:
+            raise NotFinished(f"the own evaluator ran past its time bound at subformula "
+                              f"{_short(g)} (on a lasso of {n} positions)")
         op = g.op
         args = [val[a] for a in g.args]
         if op == "ap":
@@ -159,6 +173,11 @@ def evaluate(f: Formula, word: Word) -> dict[Formula, BoolArray]:
         r.setflags(write=False)
         val[g] = r
     return val
+
+
+def _short(g: Formula, width: int = 80) -> str:
+    text = str(g)
+    return text if len(text) <= width else text[: width - 3] + "..."
 
 
 def holds(f: Formula | str, word: Word) -> bool:

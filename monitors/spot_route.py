@@ -32,6 +32,23 @@ all of Phi's atoms with the union of every query's ``!Phi_i`` automaton: the
 product grows with the sum of all the automata times the word, for each query,
 and Phi's verdict is then computed twice.
 
+**Parts** (:func:`satisfies` with ``method="parts"``, the default for a
+formula of more than :data:`PARTS_ABOVE` temporal operators, e.g. a query of
+sixteen ``F`` conjuncts): the negation of the whole formula is never
+translated. The formula is cut, bottom-up, into parts of at most
+:data:`PART_TEMPORAL` temporal operators; each inner part ``g`` gets a
+fresh atom whose value at every position ``i`` of the lasso is Spot's
+verdict on the suffix from ``i``, read off one product of ``aut(!g)`` with
+the lasso's finite structure entered at every position (:func:`part_values`:
+Spot's SCC decomposition, ``spot.scc_info``, of that product; a position
+satisfies ``g`` iff no accepting SCC is reachable from it). The truth of a
+formula at ``i`` depends only on the truth of its subformulas at ``i`` and
+after, so the formula with its parts replaced by their atoms has the same
+verdict; the last, top part is then checked as above. Each product has the
+part's small automaton times the lasso; for a stutter-invariant part the
+lasso's runs of equal letters are one position each (a suffix from inside
+a run is stutter-equivalent to the suffix from its start).
+
 References: Spot 2.13 (``twa_word``, ``is_stutter_invariant``); Peled &
 Wilke, "Stutter-invariant temporal properties are expressible without the
 next-time operator", IPL 63(5), 1997.
@@ -46,12 +63,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from monitors.bounds import NotFinished
 from monitors.errors import MonitorError
 from monitors.lasso import Word
-from monitors.ltl import Formula, to_spot
+from monitors.ltl import Formula, ap, to_spot
 
 __all__ = ["available", "require", "spot_version", "compress", "satisfies", "is_valid",
-           "is_unsatisfiable"]
+           "is_unsatisfiable", "part_values", "METHODS", "PARTS_ABOVE", "PART_TEMPORAL"]
+
+#: How :func:`satisfies` checks one formula: the automaton of its whole negation,
+#: its parts (see the module docstring), or ``auto`` (parts above :data:`PARTS_ABOVE`).
+METHODS = ("auto", "whole", "parts")
+#: ``auto`` checks a formula of more temporal operators than this by its parts.
+PARTS_ABOVE = 8
+#: The most temporal operators of one part.
+PART_TEMPORAL = 4
 
 try:  # pragma: no cover - exercised by the environment
     import spot  # isort: skip
@@ -198,28 +224,173 @@ def _letters(columns: list[NDArray[np.bool_]], n: int
     return np.asarray(inverse, dtype=np.int64).reshape(-1), letters
 
 
-def satisfies(f: Formula, word: Word, *, memo: dict[Formula, bool] | None = None) -> bool:
+def satisfies(f: Formula, word: Word, *, memo: dict[Formula, bool] | None = None,
+              method: str = "auto", max_states: int | None = None,
+              part_temporal: int = PART_TEMPORAL) -> bool:
     """Return Spot's verdict: whether the lasso ``word`` satisfies ``f``.
 
     A conjunction is decided conjunct by conjunct (first failing one stops).
     ``memo`` keeps the verdicts found on this ``word`` (pass the same dict for
-    the same word only), so Phi after its queries costs nothing.
+    the same word only), so Phi after its queries costs nothing. ``method``:
+    one of :data:`METHODS`. ``max_states``: raise
+    :class:`~monitors.bounds.NotFinished` instead of building a product of
+    more states (automaton states times lasso positions).
     """
     require()
+    if method not in METHODS:
+        raise MonitorError(f"unknown Spot-route method {method!r}",
+                           hint=f"use one of {', '.join(METHODS)}")
     if word.loop_start is None:
         raise MonitorError("Spot's route needs a lasso word")
     if memo is not None and f in memo:
         return memo[f]
     if f.op == "and":
-        verdict = all(satisfies(g, word, memo=memo) for g in f.args)
+        verdict = all(satisfies(g, word, memo=memo, method=method, max_states=max_states,
+                                part_temporal=part_temporal) for g in f.args)
+    elif method == "parts" or (method == "auto" and _temporal(f) > PARTS_ABOVE):
+        top, parted = _split(f, word, max_states, part_temporal)
+        verdict = _satisfies_one(top, parted, max_states)
     else:
-        verdict = _satisfies_one(f, word)
+        verdict = _satisfies_one(f, word, max_states)
     if memo is not None:
         memo[f] = verdict
     return verdict
 
 
-def _satisfies_one(f: Formula, word: Word) -> bool:
+def _temporal(f: Formula) -> int:
+    """Return the number of temporal operators of ``f`` (shared subformulas once)."""
+    return sum(1 for g in f.subformulas() if g.op in _TEMPORAL)
+
+
+_TEMPORAL = frozenset(("X", "F", "G", "U", "W", "R", "M"))
+
+
+def _split(f: Formula, word: Word, max_states: int | None,
+           part_temporal: int) -> tuple[Formula, Word]:
+    """Return ``f`` with its inner parts replaced by fresh atoms, and the word with them.
+
+    Bottom-up: a node keeps its rebuilt children while it has at most
+    ``part_temporal`` temporal operators; past that, each child with a
+    temporal operator becomes a part, evaluated at every position of the
+    lasso (:func:`part_values`) and replaced by a fresh atom.
+    """
+    if part_temporal < 1:
+        raise MonitorError(f"part_temporal must be >= 1, got {part_temporal}")
+    values = dict(word.values)
+    taken = set(values) | set(f.atoms())
+    fresh: dict[Formula, Formula] = {}  # a part -> its atom
+    new: dict[Formula, Formula] = {}
+    count: dict[Formula, int] = {}  # temporal operators of the rebuilt node (as a tree)
+    current = word
+
+    def atom_for(part: Formula) -> Formula:
+        nonlocal current
+        got = fresh.get(part)
+        if got is None:
+            name = f"_part{len(fresh)}"
+            while name in taken:
+                name = "_" + name
+            taken.add(name)
+            values[name] = part_values(part, current, max_states)
+            current = Word(word.n, word.loop_start, values)
+            got = fresh[part] = ap(name)
+            count[got] = 0
+        return got
+
+    for g in f.subformulas():
+        args = tuple(new[a] for a in g.args)
+        own = 1 if g.op in _TEMPORAL else 0
+        total = own + sum(count[a] for a in args)
+        if total > part_temporal:
+            args = tuple(atom_for(a) if count[a] else a for a in args)
+            total = own
+        h = Formula(g.op, args, g.name)
+        new[g] = h
+        count[h] = total
+    return new[f], current
+
+
+def part_values(g: Formula, word: Word, max_states: int | None = None) -> NDArray[np.bool_]:
+    """Return, per position ``i`` of the lasso ``word``, Spot's verdict on its suffix from ``i``.
+
+    One product of ``aut(!g)`` with the lasso entered at every position (a
+    fresh initial state leads to position ``i`` with the automaton's initial
+    state, for every ``i``); ``spot.scc_info`` numbers its SCCs in reverse
+    topological order, so one pass finds the SCCs that reach an accepting
+    one, and position ``i`` satisfies ``g`` iff its entry reaches none. For a
+    stutter-invariant ``g`` each run of equal letters (not across the loop's
+    start) is one position.
+    """
+    require()
+    k = word.loop_start
+    if k is None:
+        raise MonitorError("Spot's route needs a lasso word")
+    aut = _negated_automaton(g)
+    acc = aut.acc()
+    if not (acc.is_generalized_buchi() or acc.is_t() or acc.is_f()):  # pragma: no cover
+        raise MonitorError(f"Spot's automaton of the negation of {to_spot(g)} has "
+                           f"acceptance {aut.get_acceptance()}, not generalized Büchi")
+    atoms = sorted(g.atoms())
+    n = word.n
+    ids, letters = _letters([word.atom(a) for a in atoms], n)
+    # the positions of the product: one per run of equal letters when g is stutter-invariant
+    if _stutter_invariant(g):
+        start = np.ones(n, dtype=np.bool_)
+        start[1:] = ids[1:] != ids[:-1]
+        start[k] = True
+        block = np.cumsum(start) - 1
+        heads = np.nonzero(start)[0]
+    else:
+        block = np.arange(n)
+        heads = np.arange(n)
+    m = len(heads)
+    loop_block = int(block[k])
+    ns = aut.num_states()
+    if max_states is not None and ns * m > max_states:
+        raise NotFinished(f"the product of the automaton of !({_show(g)}) ({ns} states) with "
+                          f"the lasso ({m} positions) would have {ns * m:,} states, over the "
+                          f"bound of {max_states:,}")
+    bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
+    letter_bdds = []
+    for row in letters:
+        b = buddy.bddtrue
+        for v, on in zip(bvars, row, strict=False):
+            b = b & (v if on else -v)
+        letter_bdds.append(b)
+    edges = [[(e.dst, e.cond, e.acc) for e in aut.out(q)] for q in range(ns)]
+    fits: dict[tuple[int, int, int], bool] = {}
+    prod = spot.make_twa_graph(aut.get_dict())
+    prod.copy_acceptance_of(aut)
+    prod.new_states(ns * m + 1)
+    entry = ns * m
+    q0 = aut.get_init_state_number()
+    for b in range(m):
+        lid = int(ids[heads[b]])
+        nxt = b + 1 if b + 1 < m else loop_block
+        for q in range(ns):
+            for j, (dst, cond, acc) in enumerate(edges[q]):
+                key = (lid, q, j)
+                ok = fits.get(key)
+                if ok is None:
+                    ok = fits[key] = (letter_bdds[lid] & cond) != buddy.bddfalse
+                if ok:
+                    prod.new_edge(b * ns + q, nxt * ns + dst, buddy.bddtrue, acc)
+        prod.new_edge(entry, b * ns + q0, buddy.bddtrue)
+    prod.set_init_state(entry)
+    si = spot.scc_info(prod)
+    reach = [False] * si.scc_count()
+    for c in range(si.scc_count()):
+        reach[c] = bool(si.is_accepting_scc(c)) or any(reach[d] for d in si.succ(c))
+    sat = np.array([not reach[si.scc_of(b * ns + q0)] for b in range(m)], dtype=np.bool_)
+    return sat[block]
+
+
+def _show(g: Formula, width: int = 80) -> str:
+    text = str(g)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def _satisfies_one(f: Formula, word: Word, max_states: int | None = None) -> bool:
     """Return whether ``word`` satisfies ``f``: one product with the automaton of ``!f``."""
     aut = _negated_automaton(f)
     atoms = sorted(f.atoms())
@@ -231,6 +402,12 @@ def _satisfies_one(f: Formula, word: Word) -> bool:
         first, start = start, 0
     ids, letters = _letters([word.atom(a)[first:] for a in atoms], word.n - first)
     prefix, loop = compress(ids, start, stutter=_stutter_invariant(f))
+    size = aut.num_states() * (len(prefix) + len(loop))
+    if max_states is not None and size > max_states:
+        raise NotFinished(f"the product of the automaton of !({_show(f)}) "
+                          f"({aut.num_states()} states) with the lasso ({len(prefix)} + "
+                          f"{len(loop)} letters) would have {size:,} states, over the bound "
+                          f"of {max_states:,}")
     bvars = [buddy.bdd_ithvar(aut.register_ap(a)) for a in atoms]
     cache: dict[int, Any] = {}
 

@@ -107,8 +107,9 @@ def test_environment_break_is_listed_apart_and_keeps_the_exit_code(
 def test_route_disagreement_exits_4(files, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                     capsys: pytest.CaptureFixture[str]) -> None:
     sp, spec = files
-    monkeypatch.setattr(spot_route, "satisfies", lambda f, word, memo=None: False)
-    assert cli(tmp_path, sp, lines(spec)) == 4
+    monkeypatch.setattr(spot_route, "satisfies", lambda f, word, **kw: False)
+    # without a time bound the Spot route runs in this process, where the patch is
+    assert cli(tmp_path, sp, lines(spec), "--route-timeout", "spot=none") == 4
     err = capsys.readouterr().err
     assert "monitor: INTERNAL ERROR: " in err and "Traceback" not in err
 
