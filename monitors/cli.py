@@ -24,6 +24,7 @@ from monitors.bounds import DEFAULT_TIMEOUT_S, Bounds
 from monitors.check import ROUTES, Report, check_files
 from monitors.errors import MonitorError, RouteDisagreement
 from monitors.safety import Violation
+from monitors.spot_route import METHODS, PARTS_ABOVE
 
 __all__ = ["add_arguments", "run", "main", "render", "HELP"]
 
@@ -47,6 +48,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(spot=5), none for no bound; repeatable. A route past its "
                              "bound is reported 'not finished' and the verdict comes from "
                              "the other; neither: inconclusive (exit 3)")
+    parser.add_argument("--spot-method", dest="spot_method", choices=METHODS, default="auto",
+                        help="how the Spot route checks a formula on a lasso: the automaton "
+                             "of its whole negation, its parts (small automata, each on the "
+                             "lasso's structure), or auto (default: parts for a formula of "
+                             f"over {PARTS_ABOVE} temporal operators)")
     parser.add_argument("--no-hash-check", dest="hash_check", action="store_false",
                         help="accept a trace whose header hash differs from the spec's")
 
@@ -70,7 +76,8 @@ def render(report: Report) -> str:
                  "violated)")
     lines.append(f"Phi: {word}  [routes: {', '.join(report.routes)}"
                  + (f"; verdict from {report.verdict_from}]"
-                    if report.verdict_from not in (None, "both") else "]"))
+                    if report.verdict_from not in (None, "both") and len(report.routes) == 2
+                    else "]"))
     for name, st in report.route_status.items():
         if st.status == "not run":
             continue
@@ -127,7 +134,8 @@ def run(args: argparse.Namespace, out: TextIO | None = None,
     try:
         timeouts = Bounds.parse_timeouts(getattr(args, "route_timeout", None) or [])
         report = check_files(args.trace, args.spec, route=args.route,
-                             hash_check=args.hash_check, bounds=Bounds(timeout_s=timeouts))
+                             hash_check=args.hash_check, bounds=Bounds(timeout_s=timeouts),
+                             method=getattr(args, "spot_method", "auto"))
     except MonitorError as exc:
         label = "INTERNAL ERROR" if isinstance(exc, RouteDisagreement) else "error"
         print(f"monitor: {label}: {exc}", file=err)

@@ -11,7 +11,7 @@ from monitors.check import check
 from monitors.lasso import Word, evaluate
 from monitors.ltl import Formula, ap, to_spot
 from monitors.spec import Spec
-from monitors.spot_route import compress, satisfies
+from monitors.spot_route import compress, part_values, satisfies
 from monitors.trace import parse_trace
 from monitors.tracefile import trace_lines
 
@@ -151,3 +151,38 @@ def test_conjunction_is_checked_conjunct_by_conjunct(fs: list[Formula], w: Word)
             break
     memo[f] = not verdict  # the memo is trusted: a stored verdict is returned as is
     assert satisfies(f, w, memo=memo) is (not verdict)
+
+
+@st.composite
+def lasso_words(draw: st.DrawFn) -> Word:
+    letters = draw(st.lists(st.frozensets(st.sampled_from(PROPS)), min_size=1, max_size=8))
+    k = draw(st.integers(0, len(letters) - 1))
+    return Word.from_letters(letters, k, PROPS)
+
+
+@given(temporal(PROPS), st.one_of(stuttering_words(), lasso_words()))
+def test_part_values_are_the_verdicts_on_every_suffix(f: Formula, w: Word) -> None:
+    # Spot's verdict at every position at once equals the own evaluator's
+    assert part_values(f, w).tolist() == evaluate(f, w)[f].tolist()
+
+
+@given(st.lists(temporal(PROPS), min_size=1, max_size=3), st.integers(1, 3),
+       st.one_of(stuttering_words(), lasso_words()))
+def test_the_parts_method_agrees_with_the_whole_automaton(fs: list[Formula], cut: int,
+                                                          w: Word) -> None:
+    # nested, so that parts are cut at every depth
+    f = fs[0]
+    for g in fs[1:]:
+        f = Formula("U", (Formula("F", (f,)), Formula("G", (g,))))
+    whole = satisfies(f, w, method="whole")
+    assert satisfies(f, w, method="parts", part_temporal=cut) == whole
+    assert whole == bool(evaluate(f, w)[f][0])
+
+
+@given(st.data())
+def test_routes_agree_with_the_parts_method_on_random_specs(data: st.DataObject) -> None:
+    spec = data.draw(fragment_specs())
+    trace = parse_trace(data.draw(lasso_lines(spec)), spec)
+    parts = check(spec, trace, route="both", method="parts")  # raises on a disagreement
+    assert parts.verdict == check(spec, trace, route="own").verdict
+    assert parts.verdict_from == "both"
