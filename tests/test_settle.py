@@ -79,3 +79,102 @@ def test_part_lassos_compose_the_run_exactly() -> None:
     ours = [{x: v for x, v in s.items() if x != "t"} for s in res.trace]
     assert strip[:n] == ours
     assert all(strip[i] == ours[k + (i - k) % (n - k)] for i in range(n, n + 200))
+
+
+# ------------------------------------------------- read sets and runs closed on parts (issue 16)
+
+WS20 = "examples/scalability/ws20_4+1.yaml"
+#: A periodic ws20_4+1 schedule of the fuzzer (seed 0): its parts close by step ~1,260, its
+#: joint loop (the lcm of 682, 806, 186, 372 and 930 steps) is 265,980 steps long.
+WS20_PERIODIC = {"events": [
+    {"step": 1, "set": {"intrusion2": True}}, {"step": 2, "set": {"bu1": False}},
+    {"step": 3, "location": {"intrusion1": [7, 13]}},
+    {"step": 4, "location": {"intrusion1": [7, 14]}},
+    {"step": 5, "set": {"intrusion3": True}}, {"step": 6, "location": {"intrusion3": [3, 6]}},
+    {"step": 7, "location": {"intrusion3": [3, 7]}},
+    {"step": 8, "location": {"intrusion4": [17, 7]}},
+    {"step": 9, "location": {"intrusion4": [16, 7]}},
+    {"step": 10, "location": {"intrusion4": [17, 7]}},
+    {"step": 11, "location": {"intrusion4": [18, 7]}}, {"step": 31, "set": {"b3_1": False}},
+    {"step": 34, "set": {"intrusion1": True}}, {"step": 48, "set": {"intrusion1": True}}],
+    "repeat": (2, 62)}
+#: A finite ws20_4+1 schedule whose composed joint lasso is 37,192 steps (fits in 100,000).
+WS20_FINITE = ({"step": 3, "set": {"b2_1": False}}, {"step": 29, "set": {"intrusion2": True}},
+               {"step": 34, "set": {"b2_1": False}}, {"step": 37, "set": {"intrusion3": True}},
+               {"step": 56, "location": {"intrusion4": [18, 8]}})
+
+
+@given(st.integers(0, 15), st.integers(0, 15), st.sets(st.integers(0, 15), max_size=8),
+       st.sets(st.integers(0, 15), max_size=3))
+def test_a_greedy_move_reads_only_its_read_set(here: int, goal: int, occupied: set[int],
+                                               walls: set[int]) -> None:
+    """Whatever stands outside the read set, the dispatcher's greedy move is the same."""
+    from ltlreact.dispatcher import Dispatcher
+    from ltlreact.sim.settle import read_set
+    from ltlreact.ts import RobotTS
+
+    cells = [(x, y) for x in range(4) for y in range(4) if x * 4 + y not in walls - {here}]
+    free = set(cells)
+    grid = {c: [((c[0] + dx, c[1] + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                if (c[0] + dx, c[1] + dy) in free] for c in cells}
+    start, target = divmod(here, 4), divmod(goal, 4)
+    if target not in free:
+        target = start
+    d = Dispatcher({"a": RobotTS.build("a", grid, start=start, stay_cost=0, labels={})},
+                   {"g": ("a",)})
+    occ = {("ground", divmod(c, 4)) for c in occupied} | {("ground", start)}
+    layer = d.robots["a"].layer
+    occ = {(layer, c) for _, c in occ}
+    reads = read_set(d, "a", start, target)
+    kept = {(layer, c) for _, c in occ if c in reads or c == start}
+    assert d._greedy("a", target, occ) == d._greedy("a", target, kept)
+
+
+def _projection(step: dict, robots: list[str], sensors: list[str]) -> tuple:
+    return (tuple(step["robots"][r] for r in robots),
+            tuple(step["sensors"][s] for s in sensors),
+            tuple(step["locations"].get(s) for s in sensors))
+
+
+def test_ws20_closes_on_its_parts_and_each_part_repeats_in_the_unrolled_run() -> None:
+    """Neighbouring UGVs stand next to each other but read no cell of the other: the parts
+    close on their own lassos; the run unrolled 4,000 steps past that agrees with every
+    part's loop at every step, and the monitor judges every query on its part's lasso."""
+    import monitors
+    from ltlreact.fuzz import judge
+    from ltlreact.sim import Schedule
+
+    spec = load_spec(WS20)
+    sch = Schedule(tuple(WS20_PERIODIC["events"]), repeat=WS20_PERIODIC["repeat"])
+    res = simulate(spec, sch, LoopConfig(steps=500, max_steps=20000, workers=0))
+    assert res.closed_on_parts and res.summary()["lasso_kind"] == "parts"
+    parts = res.extra["lasso_parts"]
+    assert len(parts) == 5 and math.lcm(*(p["period"] for p in parts)) > 100_000
+    n = len(res.trace)
+    full = simulate(spec, sch, LoopConfig(steps=n + 4000, detect_lasso=False, workers=0))
+    assert [_projection(s, list(s["robots"]), list(s["sensors"])) for s in full.trace[:n]] == \
+           [_projection(s, list(s["robots"]), list(s["sensors"])) for s in res.trace]
+    for p in parts:
+        j, q = p["loop_start"], p["period"]
+        proj = [_projection(s, p["robots"], p["sensors"]) for s in full.trace]
+        assert all(proj[t] == proj[j + (t - j) % q] for t in range(j, n + 4000))
+    j = judge(monitors.load_spec(WS20), res)
+    assert j.verdict == "satisfied" and not j.failures
+    assert sorted(j.queries) == sorted(q.name for g in res.problem.groups for q in g.queries)
+
+
+def test_judging_per_part_gives_the_joint_lassos_verdicts(monkeypatch) -> None:
+    """The same run closed jointly (a 37,192-step lasso) and on its parts (the joint lasso
+    refused): the monitor's verdict of every query is the same."""
+    import monitors
+    from ltlreact.fuzz import judge
+    from ltlreact.sim import loop
+
+    spec, mspec = load_spec(WS20), monitors.load_spec(WS20)
+    joint = simulate(spec, WS20_FINITE, LoopConfig(steps=500, max_steps=20000, workers=0))
+    assert joint.loop_start is not None and len(joint.trace) > 20000
+    monkeypatch.setattr(loop, "COMPOSE_STEPS", 0)
+    parts = simulate(spec, WS20_FINITE, LoopConfig(steps=500, max_steps=20000, workers=0))
+    assert parts.closed_on_parts and len(parts.trace) < len(joint.trace)
+    a, b = judge(mspec, joint), judge(mspec, parts)
+    assert a.verdict == b.verdict == "satisfied" and a.queries == b.queries

@@ -115,6 +115,29 @@ class RunResult:
             out.append({"type": "lasso", "loop_start": self.loop_start})
         return out
 
+    @property
+    def closed_on_parts(self) -> bool:
+        """Return whether the run closed on its parts' own lassos (no joint trace written)."""
+        return self.loop_start is None and "parts_start" in self.extra
+
+    def part_traces(self) -> list[tuple[dict[str, Any], list[dict[str, Any]]]]:
+        """Return, per part of a run closed on its parts, the part and its lasso trace.
+
+        Part ``p`` with lasso ``(j, Q)`` (``loop_start``, ``period``): the recorded
+        steps ``0 .. j+Q-1`` looping at ``j``. Its groups' queries, its robots and its
+        sensors have on this lasso the word they have on the run (docs/theory.md, "Part
+        lassos"); the other parts' do not (they jump at the wrap), so only the part's
+        own queries, robots and sensors may be read from it.
+        """
+        if not self.closed_on_parts:
+            return []
+        out = []
+        for part in self.extra["lasso_parts"]:
+            j, q = int(part["loop_start"]), int(part["period"])
+            out.append((part, [self.header, *self.trace[:j + q],
+                               {"type": "lasso", "loop_start": j}]))
+        return out
+
     def response_times(self) -> dict[str, list[int]]:
         """Return, per sensor, the steps from each change to its response's completion."""
         out: dict[str, list[int]] = {}
@@ -150,8 +173,8 @@ class RunResult:
             "engine": self.engine, "plan_latency": self.plan_latency,
             "steps_limit": self.steps, "steps": len(self.trace), "loop_start": self.loop_start,
             "lasso": self.loop_start is not None,
-            "lasso_kind": None if self.loop_start is None else (
-                "product" if self.periods is not None else "joint"),
+            "lasso_kind": ("parts" if self.closed_on_parts else None) if self.loop_start is None
+            else ("product" if self.periods is not None else "joint"),
             "lasso_periods": self.periods, "last_event_step": self.last_event_step,
             "plans": len(made),
             "plans_failed": sum(1 for p in made if p.get("outcome") != "planned"),
@@ -306,6 +329,8 @@ class _Loop:
         self.needed: int | None = None
         #: The parts' own lassos when the trace was composed from them.
         self.parts: list[dict[str, Any]] | None = None
+        #: The parts' common start when the run closed on its parts' lassos alone.
+        self.parts_start: int | None = None
         self.cycles: tuple[int, ...] = ()
         self.n_disp_log = 0
         self.watch = _ProductWatch(self.env, self.manager, self.dispatcher) \
@@ -349,7 +374,15 @@ class _Loop:
         return self.comp is not None and self.comp.step(t) and self._compose(t)
 
     def _compose(self, t: int) -> bool:
-        """Close the trace from the parts' own lassos (docs/theory.md); False to go on."""
+        """Close the trace from the parts' own lassos (docs/theory.md); False to go on.
+
+        The composed steps must equal the recorded ones from the parts' common start to
+        ``t``. A joint lasso is written when it is short (within --steps, or up to
+        :data:`COMPOSE_STEPS`), a product lasso when the sensors are constant; otherwise
+        the run stops with its recorded (finite) trace and ``extra["lasso_parts"]``: each
+        part's word is that of the lasso ``trace[:loop_start + period]`` looping at its
+        ``loop_start`` (:meth:`RunResult.part_traces`), which the monitor judges per part.
+        """
         comp = self.comp
         assert comp is not None
         start, length, periods = comp.start, comp.loop_length, comp.periods
@@ -360,24 +393,25 @@ class _Loop:
         product = settled and start + length > self.config.steps
         span = max(periods.values()) if product else length
         cap = max(self.limit, COMPOSE_STEPS)
-        if not product and start + length > cap:
-            self.needed = start + length
-            self.comp = None                    # no trace that short: go on to the horizon
-            return False
-        steps = comp.compose(self.trace, span)
+        joint = product or start + length <= cap
+        steps = comp.compose(self.trace, max(span, t - start) if joint else t - start)
         if steps[:t - start] != self.trace[start:t]:
             # the parts did not evolve on their own: a bug of the decomposition; say so
             self.env.log.append({"step": t, "type": "component-lasso-mismatch",
                                  "parts": [list(p[0]) for p in comp.parts]})
             self.comp = None
             return False
-        self.trace[start:] = steps
-        self.loop_start = start
-        self.periods = periods if product else None
         self.parts = [{"groups": list(g), "robots": list(r), "sensors": list(x),
                        "loop_start": lasso[0], "period": lasso[1]}
                       for (g, r, x), lasso in zip(comp.parts, comp.lassos, strict=True)
                       if lasso is not None]
+        if not joint:
+            # no joint trace that short: the run's word is the parts' lassos, judged per part
+            self.parts_start = start
+            return True
+        self.trace[start:] = steps[:span]
+        self.loop_start = start
+        self.periods = periods if product else None
         return True
 
     def _grow_horizon(self, t: int, max_steps: int) -> None:
@@ -414,6 +448,8 @@ class _Loop:
                            "locations": {s: _cell(v) for s, v in env.locations.items()},
                            "robots": {r: _cell(c) for r, c in cells.items()}})
         env.respond(t, cells)
+        if self.comp is not None and t > self.source.last_event:
+            self.comp.before_dispatch(t)        # which cells the robots' moves read
         dispatcher.step()       # bounded; what it cannot repair is a logged fault
         for rec in dispatcher.log[self.n_disp_log:]:
             env.log.append({"step": t, **rec})
@@ -425,10 +461,12 @@ class _Loop:
         extra: dict[str, Any] = {"repeat": list(repeat)} if repeat is not None else {}
         if config.max_steps is not None:
             extra["max_steps"] = config.max_steps
-            if self.loop_start is None and self.needed is not None:
+            if self.loop_start is None and self.needed is not None and self.parts is None:
                 extra["horizon_needed"] = self.needed
         if self.parts is not None:
             extra["lasso_parts"] = self.parts
+        if self.parts_start is not None:
+            extra["parts_start"] = self.parts_start
         return RunResult(problem=self.problem, policy=config.policy, seed=config.seed,
                          steps=config.steps, plan_latency=config.plan_latency,
                          engine=config.engine, header=_header(self.problem, config),

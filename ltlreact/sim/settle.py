@@ -36,7 +36,8 @@ from typing import Any
 
 from ltlreact.ts import Node
 
-__all__ = ["robot_cycles", "planned_cycles", "cycles_collide", "any_collision"]
+__all__ = ["robot_cycles", "planned_cycles", "cycles_collide", "any_collision", "read_set",
+           "components", "ComponentWatch"]
 
 
 def robot_cycles(env: Any, manager: Any, dispatcher: Any) -> dict[str, tuple[Node, ...]] | None:
@@ -126,6 +127,43 @@ def any_collision(cycles: Mapping[str, Sequence[Node]], layers: Mapping[str, str
 
 
 # --------------------------------------------------------------------------- component lassos
+
+
+def read_set(dispatcher: Any, r: str, here: Node, goal: Node | None) -> frozenset[Node]:
+    """Return the cells whose occupancy decides robot ``r``'s greedy move toward ``goal``.
+
+    The dispatcher's greedy move (``Dispatcher._greedy``) takes the first
+    neighbour of least distance to the goal, preferring a free one; it stays
+    when no neighbour is closer than ``here`` or as close and free. So the
+    occupancy of a cell changes the move only when that cell is one of
+    several neighbours of least distance, or of the same distance as
+    ``here``: those cells are the read set. A robot that follows its plan
+    (its goal one move away, or its own cell) reads no cell.
+
+    >>> from ltlreact.dispatcher import Dispatcher
+    >>> from ltlreact.ts import RobotTS
+    >>> sq = {(x, y): [((x + dx, y + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+    ...                if 0 <= x + dx < 3 and 0 <= y + dy < 3] for x in range(3) for y in range(3)}
+    >>> d = Dispatcher({"a": RobotTS.build("a", sq, start=(0, 0), stay_cost=0, labels={})},
+    ...                {"g": ("a",)})
+    >>> sorted(read_set(d, "a", (0, 0), (1, 1)))      # two shortest first steps
+    [(0, 1), (1, 0)]
+    >>> read_set(d, "a", (0, 0), (1, 0)), read_set(d, "a", (0, 0), (0, 0))
+    (frozenset(), frozenset())
+    """
+    if goal is None or goal == here:
+        return frozenset()
+    far = 1 << 30
+    dist = dispatcher.distances(r, goal)
+    d_here = dist.get(here, far)
+    near = [n for n, _ in dispatcher.robots[r].moves[here] if n != here]
+    if not near:
+        return frozenset()
+    best = min(dist.get(n, far) for n in near)
+    tied = frozenset(n for n in near if dist.get(n, far) == best)
+    if best < d_here and len(tied) == 1:
+        return frozenset()                  # one strictly closer cell: taken, free or not
+    return tied if best <= d_here else frozenset()
 
 
 def components(problem: Any) -> tuple[tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]],
@@ -234,8 +272,11 @@ class ComponentWatch:
         #: pairs of robots of one layer in different parts (robots of no group never move)
         self.pairs = [(r, s) for rs in layers.values() for x, r in enumerate(rs)
                       for s in rs[x + 1:] if part_of[r] != part_of[s]]
+        self._paired = sorted({r for pair in self.pairs for r in pair})
         self.part_of = part_of
         self.cells: list[dict[str, Node]] = []
+        #: per step from ``first`` on: each paired robot's read set (:func:`read_set`)
+        self.reads: list[dict[str, frozenset[Node]]] = []
         self._met: tuple[Any, bool] | None = None
         self._searches = dispatcher.stats["searches"]
         self._turn = dispatcher.turn
@@ -244,6 +285,24 @@ class ComponentWatch:
     def useful(self) -> bool:
         """Return whether there are at least two parts (else the joint lasso is the same)."""
         return len(self.parts) > 1
+
+    def before_dispatch(self, t: int) -> None:
+        """Note, before step ``t``'s dispatcher round, which cells each robot's move reads.
+
+        Called after the manager's step (the goals are those the dispatcher will use), on
+        the cells of the start of step ``t`` (which :meth:`step` recorded). A robot of
+        another part standing on a cell of a robot's read set couples the two parts.
+        """
+        d = self.dispatcher
+        cells = d.cells
+        goals = d._goals()
+        reads = {r: read_set(d, r, cells[r], goals.get(r)) for r in self._paired}
+        self.reads.append(reads)
+        for r, s in self.pairs:
+            if cells[s] in reads[r] or cells[r] in reads[s]:
+                for i in (self.part_of[r], self.part_of[s]):
+                    if not self.coupled[i] or self.coupled[i][-1] != t:
+                        self.coupled[i].append(t)
 
     def after_step(self, t: int) -> None:
         """Note whether step ``t``'s dispatcher round coupled the parts."""
@@ -283,13 +342,7 @@ class ComponentWatch:
         """
         if self.first is None:
             self.first = t
-        cells = dict(self.dispatcher.cells)
-        self.cells.append(cells)
-        for r, s in self.pairs:
-            if cells[s] in self._ball(r, cells[r]) or cells[r] in self._ball(s, cells[s]):
-                for i in (self.part_of[r], self.part_of[s]):
-                    if not self.coupled[i] or self.coupled[i][-1] != t:
-                        self.coupled[i].append(t)
+        self.cells.append(dict(self.dispatcher.cells))
         for i in range(len(self.parts)):
             key = self._key(i, t)
             self.keys[i].append(key)
@@ -308,15 +361,12 @@ class ComponentWatch:
             self.seen[i][key] = t
         return all(x is not None for x in self.lassos) and not self._may_meet()
 
-    def _ball(self, r: str, c: Node) -> set[Node]:
-        """Return ``c`` and the cells ``r`` can move to from it."""
-        return {c, *(n for n, _ in self.dispatcher.robots[r].moves[c])}
-
     def _may_meet(self) -> bool:
-        """Return whether two robots of one layer in different parts ever stand next to each
-        other or head for one cell at phases of their loops that occur at one step (phases
-        ``i``, ``k`` of loops starting at ``j_a``, ``j_b`` do iff ``j_a + i = j_b + k`` modulo
-        the gcd of the loop lengths: the Chinese remainder theorem)."""
+        """Return whether two robots of one layer in different parts may ever interact on
+        their loops: at phases that occur at one step (phases ``i``, ``k`` of loops
+        starting at ``j_a``, ``j_b`` do iff ``j_a + i = j_b + k`` modulo the gcd of the
+        loop lengths: the Chinese remainder theorem), one stands on a cell of the other's
+        read set, both stand on one cell or head for one cell, or they swap cells."""
         memo = tuple(self.lassos)
         if self._met is not None and self._met[0] == memo:
             return self._met[1]
@@ -331,24 +381,28 @@ class ComponentWatch:
                 return True
             g = math.gcd(la[1], lb[1])
             a, b = self._classes(r, la, g, first), self._classes(s, lb, g, first)
-            for rho, (at_a, ball_a, next_a) in a.items():
-                at_b, ball_b, next_b = b.get(rho, (set(), set(), set()))
-                if ball_a & at_b or ball_b & at_a or next_a & next_b:
+            for rho, (at_a, read_a, next_a, moves_a) in a.items():
+                at_b, read_b, next_b, moves_b = b.get(rho, (set(), set(), set(), set()))
+                if read_a & at_b or read_b & at_a or at_a & at_b or next_a & next_b \
+                        or any((n, c) in moves_b for c, n in moves_a):
                     return True
         return False
 
     def _classes(self, r: str, lasso: tuple[int, int], g: int, first: int
-                 ) -> dict[int, tuple[set[Node], set[Node], set[Node]]]:
-        """Return, per phase class mod ``g``, ``r``'s cells, their reach and its next cells."""
+                 ) -> dict[int, tuple[set[Node], set[Node], set[Node], set[tuple[Node, Node]]]]:
+        """Return, per phase class mod ``g``, ``r``'s cells, read sets, next cells and moves."""
         j, q = lasso
-        out: dict[int, tuple[set[Node], set[Node], set[Node]]] = {}
+        out: dict[int, tuple[set[Node], set[Node], set[Node], set[tuple[Node, Node]]]] = {}
         for i in range(q):
             c = self.cells[j + i - first][r]
             nxt = self.cells[j + (i + 1) % q - first][r]
-            at, ball, following = out.setdefault((j + i) % g, (set(), set(), set()))
+            at, read, following, moves = out.setdefault((j + i) % g,
+                                                        (set(), set(), set(), set()))
             at.add(c)
-            ball.update(self._ball(r, c))
+            read.update(self.reads[j + i - first][r])
             following.add(nxt)
+            if nxt != c:
+                moves.add((c, nxt))
         return out
 
     def compose(self, trace: Sequence[Mapping[str, Any]], length: int) -> list[dict[str, Any]]:
