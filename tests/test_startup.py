@@ -1,13 +1,19 @@
-"""Start-up: ``ltlreact VERB`` imports that verb's module only (no numba, matplotlib, monitor)."""
+"""Start-up: ``ltlreact VERB`` imports that verb's module only; small plans load no numba."""
 
 from __future__ import annotations
 
+import json
+import random
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from ltlreact.cli.main import COMMANDS, _parser
+from ltlreact.errors import NoPlan
+from ltlreact.planner import PlannerCache, methods, plan
+from ltlreact.ts import RobotTS
 
 _PROBE = ("import sys; from ltlreact.cli.main import _parser; _parser(['plan', 'spec.yaml']); "
           "print(sorted(m for m in ('numba', 'matplotlib', 'monitors', 'networkx', "
@@ -30,3 +36,109 @@ def test_help_and_unknown_verbs_still_list_every_verb(argv: list[str]) -> None:
 def test_a_verb_alone_parses_as_before() -> None:
     args = _parser(["plan", "s.yaml", "--json"]).parse_args(["plan", "s.yaml", "--json"])
     assert args.command == "plan" and args.json
+
+
+# --- small instances never load numba; both kernel routes give the same plan -------------
+
+_SMALL_SPEC = """version: 1
+workspace: {grid: {size: [6, 5], obstacles: [[2, 2], [3, 2]]}}
+robots:
+  r1: {start: [0, 0], motion: 4, stay_cost: 0}
+  r2: {start: [5, 4], motion: 4, stay_cost: 0}
+propositions:
+  a: {cells: [[0, 4]], robots: [r1, r2]}
+  b: {cells: [[5, 0]], robots: [r1, r2]}
+  c: {cells: [[3, 3], [1, 1]], robots: [r1]}
+sensors: {}
+queries: [{name: q, when: "true", then: "F a & F b & F c"}]
+"""
+
+_PLAN_PROBE = ("import sys, json; from ltlreact.cli.main import main; import ltlreact.planner"
+               ".methods as m; {setup}; code = main(['plan', sys.argv[1], '--json']); "
+               "print(json.dumps(sorted(x for x in ('numba', 'matplotlib', "
+               "'ltlreact.planner.methods.gf_cover._kernels') if x in sys.modules)), "
+               "file=sys.stderr); sys.exit(code)")
+
+
+def _plan_process(tmp_path: Path, setup: str = "pass") -> tuple[list[dict[str, object]], list[str]]:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(_SMALL_SPEC, encoding="utf-8")
+    out = subprocess.run([sys.executable, "-c", _PLAN_PROBE.format(setup=setup), str(spec)],
+                         capture_output=True, text=True, timeout=300, check=False)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout), json.loads(out.stderr.strip().splitlines()[-1])
+
+
+def test_a_small_plan_loads_neither_numba_nor_the_compiled_kernels(tmp_path: Path) -> None:
+    groups, loaded = _plan_process(tmp_path)
+    assert loaded == []
+    assert groups[0]["cost"] == {"prefix": 5, "suffix": 8}   # the exact engine's optimum
+
+
+def test_past_the_threshold_the_compiled_kernels_are_loaded(tmp_path: Path) -> None:
+    small, _ = _plan_process(tmp_path)
+    groups, loaded = _plan_process(tmp_path, "m.INTERPRET_MAX_ELEMENTS['gf_cover'] = -1")
+    assert loaded == ["ltlreact.planner.methods.gf_cover._kernels", "numba"]
+    assert [g["cost"] for g in groups] == [g["cost"] for g in small]
+    assert [(g["prefix"], g["suffix"]) for g in groups] == [(g["prefix"], g["suffix"])
+                                                            for g in small]
+
+
+def _grid_robots(seed: int, n: int, stay: int) -> list[RobotTS]:
+    rng = random.Random(seed)
+    w, h = rng.randint(4, 8), rng.randint(3, 7)
+    free = {(x, y) for x in range(w) for y in range(h)}
+    free -= set(rng.sample(sorted(free), k=len(free) // 6))
+    # keep the largest connected part, so every robot reaches every key
+    start0 = min(free)
+    part, todo = {start0}, [start0]
+    while todo:
+        x, y = todo.pop()
+        for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if c in free and c not in part:
+                part.add(c)
+                todo.append(c)
+    cells = sorted(part)
+    moves = {c: [((c[0] + dx, c[1] + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                 if (c[0] + dx, c[1] + dy) in part] for c in cells}
+    robots = []
+    for i in range(n):
+        labels: dict[tuple[int, int], set[str]] = {}
+        for prop in ("a", "b", "c", "d"):
+            for c in rng.sample(cells, k=rng.randint(0 if i else 1, 2)):
+                labels.setdefault(c, set()).add(prop)
+        robots.append(RobotTS.build(f"r{i}", moves, start=rng.choice(cells), stay_cost=stay,
+                                    labels=labels, propositions={"a", "b", "c", "d"}))
+    return robots
+
+
+def _plans(monkeypatch: pytest.MonkeyPatch, limit: int, cases: list[tuple[int, int, int]],
+           formula: str) -> list[tuple[object, ...]]:
+    monkeypatch.setattr(methods, "USE_LOADED", False)
+    monkeypatch.setitem(methods.INTERPRET_MAX_ELEMENTS, "gf_cover", limit)
+    out: list[tuple[object, ...]] = []
+    for seed, n, stay in cases:
+        try:
+            p = plan(_grid_robots(seed, n, stay), formula, cache=PlannerCache())
+        except NoPlan as exc:
+            out.append(("no plan", exc.message))
+            continue
+        assert p.stats.get("method") == "gf-cover"
+        out.append((p.cost_prefix, p.cost_suffix, p.optimal, p.prefix, p.suffix))
+    return out
+
+
+@pytest.mark.parametrize("formula", ["FG(F a & F b & F c)", "GF a & GF (b | d) & GF c & GF d"])
+def test_interpreted_and_compiled_kernels_plan_the_same(monkeypatch: pytest.MonkeyPatch,
+                                                        formula: str) -> None:
+    cases = [(seed, n, stay) for seed in range(6) for n, stay in ((1, 0), (2, 0), (3, 0),
+                                                                   (2, 1), (3, 1))]
+    interpreted = _plans(monkeypatch, 10**12, cases, formula)
+    compiled = _plans(monkeypatch, -1, cases, formula)
+    assert interpreted == compiled
+    assert sum(isinstance(x[0], int) for x in compiled) >= len(cases) // 2
+
+
+def test_kernels_of_an_unknown_method_are_refused() -> None:
+    with pytest.raises(ValueError, match="no compiled kernels"):
+        methods.kernels("product")

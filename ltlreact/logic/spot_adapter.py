@@ -23,6 +23,7 @@ from typing import Any
 
 from ltlreact import children
 from ltlreact.errors import FormulaSyntaxError, SpotMissing, TranslationLimit
+from ltlreact.logic import translation_cache
 from ltlreact.logic.buchi import Buchi, BuchiEdge, Cube, Guard
 
 __all__ = [
@@ -40,6 +41,8 @@ __all__ = [
     "are_equivalent",
     "match_fragment",
     "translate",
+    "TRANSLATE_OPTIONS",
+    "PARITY_OPTIONS",
     "ParityAutomaton",
     "translate_parity",
     "word_satisfies",
@@ -404,21 +407,39 @@ def _child(conn: Any, text: str, max_states: int, memory_bytes: int,
         conn.close()
 
 
+#: The translation options, part of every on-disk cache key (change it with them).
+TRANSLATE_OPTIONS = f"ltl2tgba TGBA small high; subset<={SUBSET_MAX_SETS} else ordered"
+#: The options of :func:`translate_parity`, part of its cache keys.
+PARITY_OPTIONS = "parity max even deterministic colored high"
+
+
 def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_000,
               memory_mb: int = 4096) -> Buchi:
     """Return a Büchi automaton of ``text`` (Spot's ltl2tgba, degeneralised).
 
     Large formulas are translated in a child process that is stopped after
     ``timeout`` seconds or ``memory_mb`` MiB, raising :class:`TranslationLimit`.
-    Nothing is cached here: the planner keeps translations in its
-    :class:`~ltlreact.planner.cache.PlannerCache`.
+    Translations are kept on disk per formula text, options and Spot version
+    (:mod:`ltlreact.logic.translation_cache`; ``LTLREACT_NO_CACHE=1`` turns it
+    off): a cached automaton is the one Spot gave, read back as the same
+    :class:`Buchi`, and one over ``max_states`` is translated again (so the
+    limit is met the same way). Within a process the planner keeps
+    translations in its :class:`~ltlreact.planner.cache.PlannerCache`.
 
     >>> b = translate("GF a")
     >>> b.num_states, sorted(b.aps)
     (1, ['a'])
     """
     require_spot()
+    disk = translation_cache.default_cache()
+    version = spot_version() or ""
+    if disk is not None:
+        hit = disk.load_buchi(version, TRANSLATE_OPTIONS, text)
+        if hit is not None and hit.num_states <= max_states:
+            return hit
     got: Buchi = _limited(_translate_now, parse(text), timeout, max_states, memory_mb)
+    if disk is not None:
+        disk.store_buchi(version, TRANSLATE_OPTIONS, text, got)
     return got
 
 
@@ -501,21 +522,53 @@ def _parity_now(text: str, max_states: int) -> ParityAutomaton:
                            edges=tuple(tuple(es) for es in out))
 
 
+def _parity_to_json(a: ParityAutomaton) -> dict[str, Any]:
+    return {"formula": a.formula, "aps": sorted(a.aps), "init": a.init,
+            "edges": [[[dst, [[sorted(p), sorted(n)] for p, n in g], color]
+                       for dst, g, color in es] for es in a.edges]}
+
+
+def _parity_from_json(data: dict[str, Any]) -> ParityAutomaton:
+    n = len(data["edges"])
+    edges = []
+    for es in data["edges"]:
+        row = []
+        for dst, g, color in es:
+            if not (isinstance(dst, int) and 0 <= dst < n and isinstance(color, int)):
+                raise ValueError("malformed parity edge")
+            row.append((dst, tuple((frozenset(map(str, p)), frozenset(map(str, q)))
+                                   for p, q in g), color))
+        edges.append(tuple(row))
+    init = data["init"]
+    if not (isinstance(init, int) and 0 <= init < n and isinstance(data["formula"], str)):
+        raise ValueError("malformed parity header")
+    return ParityAutomaton(formula=data["formula"], aps=frozenset(map(str, data["aps"])),
+                           init=init, edges=tuple(edges))
+
+
 def translate_parity(text: str, *, timeout: float | None = 60.0, max_states: int = 10_000,
                      memory_mb: int = 4096) -> ParityAutomaton:
     """Return a deterministic parity automaton of ``text`` (Spot: parity max even, colored).
 
     Limited like :func:`translate` (:class:`TranslationLimit` past ``timeout``,
-    ``memory_mb`` or ``max_states``). The planner uses it to prove that one
-    round of a cycle stands for its repetition (docs/planning.md, "Which
-    automaton").
+    ``memory_mb`` or ``max_states``) and cached on disk like it. The planner
+    uses it to prove that one round of a cycle stands for its repetition
+    (docs/planning.md, "Which automaton").
 
     >>> a = translate_parity("FG a")
     >>> a.num_states, sorted({c for es in a.edges for _, _, c in es})
     (1, [0, 1])
     """
     require_spot()
+    disk = translation_cache.default_cache()
+    key = ["parity", PARITY_OPTIONS, spot_version() or "", text]
+    if disk is not None:
+        hit = disk.load(key, _parity_from_json)
+        if hit is not None and hit.num_states <= max_states:
+            return hit
     got: ParityAutomaton = _limited(_parity_now, parse(text), timeout, max_states, memory_mb)
+    if disk is not None:
+        disk.store(key, _parity_to_json(got))
     return got
 
 

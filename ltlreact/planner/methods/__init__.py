@@ -9,11 +9,22 @@ returns a :class:`~ltlreact.planner.model.Plan` or raises
 portfolio then tries the next method), :class:`~ltlreact.errors.NoPlan` or
 :class:`~ltlreact.errors.PlannerLimit`.
 
-:func:`kernels` is the one way compiled code is loaded: it imports a
-method's ``_kernels`` module, whose functions numba compiles on first use or
-loads from its on-disk cache. Loaded machine code is process-wide, like any
-import; it holds no planning results (those live in a
-:class:`~ltlreact.planner.cache.PlannerCache`).
+:func:`kernels` is the one way compiled code is loaded: it returns a
+method's ``_kernels`` functions. For the methods listed in
+:data:`INTERPRET_MAX_ELEMENTS` each call is dispatched by its size: a call
+whose array arguments hold at most that many elements in all runs the
+kernel's own source in the interpreter (numba's decorators read as the
+identity, as ``NUMBA_DISABLE_JIT`` does, but without importing numba at
+all), a larger one runs the numba-compiled function, compiled on first use
+or loaded from numba's on-disk cache (``cache=True``). Importing numba and
+loading the machine code cost 0.5-1 s per process, while the small calls of
+a small instance take milliseconds interpreted, so a small instance never
+loads numba. Both routes run the same code on the same arrays, so they
+return the same values (tests/test_startup.py plans the same optimum both
+ways). Once a method's compiled module is loaded in the process (a large
+call, or :mod:`ltlreact.planner.warmup`) every call of it is compiled.
+Loaded code is process-wide, like any import; it holds no planning results
+(those live in a :class:`~ltlreact.planner.cache.PlannerCache`).
 
 May import: ``ltlreact.errors``, ``ltlreact.logic``, ``ltlreact.ts`` and
 the planner's own ``model``, ``cache`` and ``graphs``; never the packages
@@ -22,9 +33,14 @@ after the planner (manager, sim, cli) nor spec, workspace or grouping.
 
 from __future__ import annotations
 
+import builtins
+import contextlib
+import functools
 import importlib
+import importlib.util
+import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Protocol
@@ -35,7 +51,8 @@ from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.model import Limits, Objective, Plan
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["Problem", "Method", "NotApplicable", "kernels", "lasso_costs", "paths_plan"]
+__all__ = ["Problem", "Method", "NotApplicable", "kernels", "compiled_kernels",
+           "INTERPRET_MAX_ELEMENTS", "lasso_costs", "paths_plan"]
 
 ENGINE = "fast"
 
@@ -71,13 +88,124 @@ class Method(Protocol):
         ...
 
 
-def kernels(method: str) -> ModuleType:
-    """Return the compiled kernels of ``method`` (``"gf_cover"`` or ``"keys"``), imported once.
+#: Per method, the largest call (array elements over all its arguments) that runs
+#: interpreted while the method's compiled module is not loaded. ``gf_cover``'s
+#: kernels do at most ``k`` (<= 20) passes over their arrays, so their time follows
+#: the size: 20,000 elements take at most about 0.1 s interpreted on this machine
+#: kind (docs/benchmarks.md, "Start-up"). ``keys`` is not listed: its search
+#: explores an abstract graph that its tables do not bound (14,523 abstract states
+#: from tables of a few hundred entries on MT*'s ws9_r3 phi2), so it is always
+#: compiled.
+INTERPRET_MAX_ELEMENTS: dict[str, int] = {"gf_cover": 20_000}
 
-    Importing numba costs about 0.2 s, so no method imports its kernels
-    before it needs them.
+#: Test switch: when False, a loaded compiled module does not force the compiled
+#: route (so a test can run both routes in one process).
+USE_LOADED = True
+
+
+def _module_name(method: str) -> str:
+    if method not in ("gf_cover", "keys"):
+        raise ValueError(f"no compiled kernels for method {method!r} (gf_cover or keys)")
+    return f"ltlreact.planner.methods.{method}._kernels"
+
+
+def compiled_kernels(method: str) -> ModuleType:
+    """Return the numba-compiled ``_kernels`` module of ``method`` (imports numba)."""
+    return importlib.import_module(_module_name(method))
+
+
+class _NumbaStandIn(ModuleType):
+    """What ``import numba`` gives the interpreted kernels: decorators that change nothing."""
+
+    def __init__(self) -> None:
+        super().__init__("numba")
+
+    @staticmethod
+    def njit(*args: Any, **kwargs: Any) -> Any:
+        """Return the function itself (``@njit`` and ``@njit(cache=True)`` alike)."""
+        if len(args) == 1 and callable(args[0]) and not kwargs:
+            return args[0]
+        return lambda fn: fn
+
+    @staticmethod
+    def objmode(**types: str) -> contextlib.AbstractContextManager[None]:
+        """Return a context that does nothing (the code inside is Python already)."""
+        return contextlib.nullcontext()
+
+
+_STAND_IN = _NumbaStandIn()
+
+
+def _import(name: str, globals: Any = None, locals: Any = None,  # noqa: A002
+            fromlist: Sequence[str] = (), level: int = 0) -> Any:
+    if level == 0 and (name == "numba" or name.startswith("numba.")):
+        return _STAND_IN
+    return builtins.__import__(name, globals, locals, fromlist, level)
+
+
+@functools.cache
+def _interpreted(method: str) -> ModuleType:
+    """Return ``method``'s ``_kernels`` source executed as plain Python (numba not imported)."""
+    name = _module_name(method)
+    found = importlib.util.find_spec(name)
+    if found is None or found.origin is None:  # pragma: no cover - an installation fault
+        raise ImportError(f"cannot find {name}")
+    with open(found.origin, encoding="utf-8") as fh:
+        code = compile(fh.read(), found.origin, "exec")
+    mod = ModuleType(f"{name}[interpreted]")
+    mod.__file__ = found.origin
+    mod.__dict__["__builtins__"] = dict(vars(builtins), __import__=_import)
+    exec(code, mod.__dict__)  # noqa: S102 - our own installed module, run without numba
+    return mod
+
+
+def _elements(args: tuple[Any, ...]) -> int:
+    n = 0
+    for a in args:
+        size = getattr(a, "size", None)
+        if isinstance(size, int):
+            n += size
+        elif isinstance(a, (list, tuple)):
+            n += len(a)
+    return n
+
+
+def _dispatcher(method: str, fname: str) -> Callable[..., Any]:
+    name = _module_name(method)
+    interpreted = getattr(_interpreted(method), fname)
+
+    def call(*args: Any) -> Any:
+        loaded = USE_LOADED and name in sys.modules
+        if loaded or _elements(args) > INTERPRET_MAX_ELEMENTS[method]:
+            return getattr(compiled_kernels(method), fname)(*args)
+        return interpreted(*args)
+
+    call.__name__ = fname
+    call.__doc__ = interpreted.__doc__
+    return call
+
+
+@functools.cache
+def _dispatching(method: str) -> ModuleType:
+    src = _interpreted(method)
+    mod = ModuleType(f"{_module_name(method)}[dispatch]", src.__doc__)
+    for key in getattr(src, "__all__", ()):
+        value = getattr(src, key)
+        setattr(mod, key, _dispatcher(method, key) if callable(value) else value)
+    return mod
+
+
+def kernels(method: str) -> ModuleType:
+    """Return the kernels of ``method`` (``"gf_cover"`` or ``"keys"``), loaded once.
+
+    For ``gf_cover``, a module whose functions run interpreted or compiled by
+    the size of each call (:data:`INTERPRET_MAX_ELEMENTS`); for ``keys``, the
+    compiled module. Numba is imported only when a call is compiled.
     """
-    return importlib.import_module(f"ltlreact.planner.methods.{method}._kernels")
+    if method in INTERPRET_MAX_ELEMENTS and not (USE_LOADED
+                                                 and _module_name(method) in sys.modules):
+        return _dispatching(method)
+    return compiled_kernels(method)
 
 
 def _cost(ts: RobotTS, a: Node, b: Node) -> int:
