@@ -9,7 +9,7 @@ import pytest
 
 import monitors
 from ltlreact.cli.main import main
-from ltlreact.fuzz import FuzzConfig, run_campaign
+from ltlreact.fuzz import FuzzConfig, run_campaign, worker_seed
 from ltlreact.planner import plan as real_plan
 from ltlreact.spec import load_event_file, load_spec
 
@@ -32,10 +32,27 @@ def test_clean_spec_campaign_passes_and_writes_results(tmp_path: Path) -> None:
 
 
 def test_jobs_two_runs_the_whole_budget_with_distinct_seeds(tmp_path: Path) -> None:
-    res = run_campaign(FuzzConfig(spec=TINY, out=str(tmp_path), examples=8, jobs=2,
+    res = run_campaign(FuzzConfig(spec=TINY, out=str(tmp_path), examples=14, jobs=2,
                                   schedules="periodic", policy="preempt"))
-    assert res.examples == 8 and res.exit_code == 0
-    assert len({w["seed"] for w in res.workers}) == 2
+    assert res.examples == 14 and res.exit_code == 0
+    # two chunks (10 and 4 examples), seeded as a cluster's chunks 0 and 1
+    assert sorted(w["seed"] for w in res.workers) == sorted(worker_seed(0, i) for i in (0, 1))
+
+
+def test_the_pool_draws_the_cluster_chunks_examples(tmp_path: Path) -> None:
+    """--jobs 2 runs the chunks a Dask cluster would run: the same examples, chunk by chunk."""
+    from ltlreact.fuzz.cluster import bundle, run_chunk
+
+    cfg = FuzzConfig(spec=TINY, out=str(tmp_path / "pool"), examples=14, jobs=2,
+                     schedules="both", keep_going=True)
+    run_campaign(cfg)
+    pool = {}
+    for p in sorted((tmp_path / "pool" / "results").glob("*.json")):
+        r = json.loads(p.read_text())
+        pool.setdefault(r["worker"], []).append(r["schedule"])
+    chunked = {i: [r["schedule"] for r in run_chunk(cfg, bundle(TINY), i, b, 1, {})["records"]]
+               for i, b in enumerate((10, 4))}
+    assert pool == chunked
 
 
 def test_same_seed_same_examples(tmp_path: Path) -> None:

@@ -316,7 +316,8 @@ def _save_failure(db: Any, key: bytes) -> None:
 def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[dict[str, Any]],
                 None], plan_fn: Any = None, *, run: int = 1, guard: InterruptGuard | None = None,
                 parent: int | None = None, spec_path: str | None = None,
-                preloaded: dict[str, Any] | None = None) -> dict[str, Any]:
+                preloaded: dict[str, Any] | None = None,
+                database_dir: Path | None = None) -> dict[str, Any]:
     """Run one Hypothesis campaign of ``budget`` examples; return the worker's outcome.
 
     Every finished example is written to ``results/rRUN-wI-gK.json`` and, when it
@@ -325,7 +326,8 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
     pid this worker must not outlive (checked at every step). ``spec_path``: where
     to read the spec (a cluster worker's copy; ``config.spec`` names it in the
     files). ``preloaded``: the loaded spec and the planning caches, kept between calls
-    of one process (a cluster worker runs many chunks).
+    of one process (a cluster worker runs many chunks). ``database_dir``: the example
+    database's directory (default ``DIR/hypothesis``).
     """
     from hypothesis import HealthCheck, Phase, Verbosity, given, seed, settings, target
     from hypothesis.internal.reflection import function_digest
@@ -361,7 +363,7 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
         if parent is not None and os.getppid() != parent:
             os._exit(1)   # the campaign is gone: write nothing more
 
-    db = _database(out / "hypothesis", config.keep_going)
+    db = _database(database_dir or out / "hypothesis", config.keep_going)
 
     def prop(schedule: Schedule) -> None:
         alive()
@@ -544,22 +546,64 @@ def _run_cluster(camp: CampaignDir, config: FuzzConfig, rec: _Recorder,
     return run_on_cluster(config, str(config.cluster), camp.run, db, on_chunk, guard.check)
 
 
-def _child(config: FuzzConfig, index: int, budget: int, q: Any, plan_fn: Any, run: int,
+def _child(config: FuzzConfig, tasks: Any, q: Any, plan_fn: Any, run: int,
            parent: int) -> None:
+    """Run chunks from ``tasks`` until its end marker (None) in a forked worker.
+
+    Chunk ``i`` is the Hypothesis run of a cluster's chunk ``i`` (same seed, same
+    budget; chunk 0 replays the campaign's example database, the others start from an
+    empty one of their own, merged into it when they end), so a campaign draws the same
+    examples on this machine's pool as on a Dask cluster.
+    """
+    import shutil
+    import tempfile
+
+    from ltlreact.fuzz.cluster import CHUNK, chunks
+
+    budgets = chunks(config.examples, CHUNK)
+    state: dict[str, Any] = {}
+    db = Path(config.out) / "hypothesis"
     with InterruptGuard() as guard:
-        try:
-            outcome = _run_worker(config, index, budget, q.put, plan_fn, run=run, guard=guard,
-                                  parent=parent)
-            q.put({"kind": "end", "outcome": outcome})
-        except KeyboardInterrupt:
-            guard.honour()
-            q.put({"kind": "end", "outcome": {"worker": index, "interrupted": True}})
-        except BaseException as exc:  # reported to the parent, which raises it
-            q.put({"kind": "error", "worker": index, "error": f"{type(exc).__name__}: {exc}"})
+        while True:
+            i = tasks.get()
+            if i is None:
+                return
+            private = None if i == 0 else Path(tempfile.mkdtemp(prefix="ltlreact-fuzz-db-"))
+            try:
+                outcome = _run_worker(config, i, budgets[i], q.put, plan_fn, run=run,
+                                      guard=guard, parent=parent, preloaded=state,
+                                      database_dir=private)
+                if private is not None:
+                    _merge_database(private, db)
+                q.put({"kind": "end", "outcome": outcome})
+                if outcome.get("interrupted"):
+                    return
+            except KeyboardInterrupt:
+                guard.honour()
+                q.put({"kind": "end", "outcome": {"worker": i, "interrupted": True}})
+                return
+            except BaseException as exc:  # reported to the parent, which raises it
+                q.put({"kind": "error", "worker": i, "error": f"{type(exc).__name__}: {exc}"})
+                return
+            finally:
+                if private is not None:
+                    shutil.rmtree(private, ignore_errors=True)
+
+
+def _merge_database(src: Path, dst: Path) -> None:
+    """Copy the example database entries of ``src`` that ``dst`` lacks into ``dst``."""
+    for f in sorted(src.rglob("*")):
+        if f.is_file():
+            target = dst / f.relative_to(src)
+            if not target.exists():
+                target.parent.mkdir(parents=True, exist_ok=True)
+                part = dst.parent / f".db-merge-{os.getpid()}.tmp"  # not in the database
+                part.write_bytes(f.read_bytes())
+                os.replace(part, target)            # atomic: a reader never sees half
 
 
 def _stop_workers(procs: list[Any], q: Any, on_msg: Callable[[dict[str, Any]], None],
-                  ended: int, deadline_s: float = 0.6) -> None:
+                  deadline_s: float = 0.6) -> None:
     """Interrupt the workers, take their last messages for ``deadline_s``, kill the rest."""
     for p in procs:
         if p.is_alive() and p.pid is not None:
@@ -568,13 +612,15 @@ def _stop_workers(procs: list[Any], q: Any, on_msg: Callable[[dict[str, Any]], N
             except OSError:
                 pass
     deadline = time.monotonic() + deadline_s
-    while ended < len(procs) and time.monotonic() < deadline:
+    while time.monotonic() < deadline:
         try:
-            msg = q.get(timeout=max(0.01, deadline - time.monotonic()))
-        except (queue.Empty, OSError, EOFError, ValueError):
+            msg = q.get(timeout=max(0.01, min(0.05, deadline - time.monotonic())))
+        except queue.Empty:
+            if not any(p.is_alive() for p in procs):
+                break
+            continue
+        except (OSError, EOFError, ValueError):
             break
-        if msg["kind"] != "example":
-            ended += 1
         on_msg(msg)
     for p in procs:
         if p.is_alive():
@@ -631,39 +677,48 @@ def _run(camp: CampaignDir, config: FuzzConfig,
                 guard.honour()
                 interrupted = True
         else:
+            from ltlreact.fuzz.cluster import CHUNK, chunks
+
+            n_chunks = len(chunks(config.examples, CHUNK))
             ctx = mp.get_context("fork")
-            q = ctx.Queue()
+            q, tasks = ctx.Queue(), ctx.Queue()
+            for i in range(n_chunks):
+                tasks.put(i)
+            for _ in range(config.jobs):
+                tasks.put(None)
             # not daemons: a campaign's planner must be able to start Spot's limited translation
-            procs = [children.start(ctx, _child, (config, i, b, q, plan_fn, camp.run,
+            procs = [children.start(ctx, _child, (config, tasks, q, plan_fn, camp.run,
                                                   os.getpid()), name="ltlreact-fuzz")
-                     for i, b in enumerate(budgets)]
+                     for _ in range(min(config.jobs, n_chunks))]
             ended = 0
 
             def on_msg(msg: dict[str, Any]) -> None:
-                nonlocal interrupted
+                nonlocal interrupted, ended
                 if msg["kind"] == "example":
                     rec(msg)
-                elif msg["kind"] == "end":
+                    return
+                ended += 1
+                if msg["kind"] == "end":
                     outcomes.append(msg["outcome"])
                     interrupted |= bool(msg["outcome"].get("interrupted"))
                 else:
-                    errors.append(f"worker {msg['worker']}: {msg['error']}")
+                    errors.append(f"chunk {msg['worker']}: {msg['error']}")
 
             try:
-                while ended < len(procs):
+                while ended < n_chunks and not interrupted and not errors:
                     try:
                         msg = q.get(timeout=0.5)
                     except queue.Empty:
                         if not any(p.is_alive() for p in procs):
                             break
                         continue
-                    if msg["kind"] != "example":
-                        ended += 1
                     on_msg(msg)
+                if interrupted or errors:
+                    _stop_workers(procs, q, on_msg)
             except KeyboardInterrupt:
                 guard.honour()
                 interrupted = True
-                _stop_workers(procs, q, on_msg, ended)
+                _stop_workers(procs, q, on_msg)
             finally:
                 for p in procs:
                     p.join(timeout=5)
