@@ -22,6 +22,12 @@ may be:
   (one per even color ``p``: the edges of color ``<= p``, accepting when
   ``p``), each with a fresh initial state ``iota`` that may wait and then
   enter any state (sound for prefix-independent formulas only).
+- :func:`fg_inner` and :func:`unlabelled_entry`: a reduced spec
+  ``FG(phi_1) & .. & FG(phi_k)`` is planned on the automaton of
+  ``G(phi_1 & .. & phi_k)`` (phi's own automaton when phi is closed under
+  suffixes, as MT*'s phi2 is) when every robot can walk from its start to
+  any cell over unlabelled cells: the same cycles, so the same optimum
+  (docs/planning.md, "Planning FG(phi) on phi's automaton").
 
 >>> primitive_period([(0,), (1,), (0,), (1,)]), primitive_period([(0,), (0,), (1,)])
 (2, 3)
@@ -48,7 +54,8 @@ from ltlreact.ts import RobotTS
 
 __all__ = ["joint_letters", "one_round", "round_bound", "primitive_period", "parity_shape",
            "iota_slices", "gf_automaton", "Automata", "automata_for", "MONOID_CAP",
-           "LETTERS_CAP", "GF_SKIP_MAX"]
+           "LETTERS_CAP", "GF_SKIP_MAX", "fg_inner", "unlabelled_entry", "choose_automata",
+           "FG_ENTRY"]
 
 #: :func:`one_round` gives up (answers False: not proven) past this many monoid elements.
 MONOID_CAP = 20_000
@@ -252,12 +259,19 @@ class Automata:
     rounds: int
     route: str
     prefix_independent: bool
+    #: The route holds only if every robot starts unlabelled and reaches every cell over
+    #: unlabelled cells (:func:`unlabelled_entry`); :func:`choose_automata` checks it.
+    needs_unlabelled_entry: bool = False
 
 
 #: Test switch (mutation tests): trust any automaton to need one round, unproven.
 ASSUME_ONE_ROUND = False
+#: The route that plans ``FG(phi)`` on the automaton of ``G(phi)`` (:func:`fg_inner`).
+FG_ENTRY = "fg-entry"
 #: The routes of :func:`automata_for`, in the order they are tried.
-ROUTES = ("buchi", "gf-skip", "parity", "buchi-rounds")
+ROUTES = ("buchi", FG_ENTRY, "gf-skip", "parity", "buchi-rounds")
+#: Test switch (mutation tests): take the ``fg-entry`` route without :func:`unlabelled_entry`.
+SKIP_ENTRY_CHECK = False
 
 
 def robot_letters(robots: Sequence[RobotTS],
@@ -285,6 +299,10 @@ def automata_for(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *
         return Automata((buchi,), True, 1, "buchi", pi)
     if "buchi" in routes and one_round(buchi, letters):
         return Automata((buchi,), True, 1, "buchi", pi)
+    if FG_ENTRY in routes:
+        got = _fg_entry(robots, buchi, cache, timeout, pi)
+        if got is not None:
+            return got
     if "gf-skip" in routes:
         try:
             gf = cache.gf_conjuncts(buchi.formula)
@@ -300,3 +318,147 @@ def automata_for(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *
         if pa is not None and one_round(parity_shape(pa), letters):
             return Automata(tuple(b for _, b in iota_slices(pa)), True, 1, "parity", pi)
     return Automata((buchi,), False, round_bound(buchi, letters), "buchi-rounds", pi)
+
+
+def _split_top(text: str, sep: str) -> list[str]:
+    """Return ``text`` split at ``sep`` outside parentheses and quoted names."""
+    parts: list[str] = []
+    depth = 0
+    quoted = False
+    start = 0
+    i = 0
+    while i < len(text):
+        ch = text[i]
+        if quoted:
+            if ch == "\\":
+                i += 1
+            elif ch == '"':
+                quoted = False
+        elif ch == '"':
+            quoted = True
+        elif ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+        elif depth == 0 and text.startswith(sep, i):
+            parts.append(text[start:i])
+            i += len(sep)
+            start = i
+            continue
+        i += 1
+    parts.append(text[start:])
+    return parts
+
+
+def _closes_at_end(text: str) -> bool:
+    """Return whether ``text`` is ``( .. )`` with the first parenthesis closing last."""
+    depth = 0
+    quoted = False
+    i = 0
+    while i < len(text):
+        ch = text[i]
+        if quoted:
+            if ch == "\\":
+                i += 1
+            elif ch == '"':
+                quoted = False
+        elif ch == '"':
+            quoted = True
+        elif ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+            if depth == 0 and i != len(text) - 1:
+                return False
+        i += 1
+    return depth == 0 and text.startswith("(")
+
+
+def fg_inner(formula: str, cache: PlannerCache) -> str | None:
+    """Return ``phi_1 & .. & phi_k`` if ``formula`` is ``FG(phi_1) & .. & FG(phi_k)``, else None.
+
+    Read from the canonical text, and confirmed by Spot: the canonical text
+    of the conjunction rebuilt from the parts must be ``formula``'s own (the
+    same syntax tree), so a misread of the text can only miss the shape.
+
+    >>> c = PlannerCache()
+    >>> fg_inner("FG(a & X b) & FG c", c)
+    '(a & Xb) & (c)'
+    >>> fg_inner("FG a & F b", c) is None, fg_inner("GF a", c) is None
+    (True, True)
+    """
+    text = cache.canonical(formula)
+    inner: list[str] = []
+    for part in _split_top(text, " & "):
+        if not part.startswith("FG") or len(part) == 2:
+            return None
+        rest = part[2:]
+        if rest.startswith("("):
+            if not _closes_at_end(rest):
+                return None
+            rest = rest[1:-1]
+        inner.append(rest)
+    rebuilt = " & ".join(f"FG({x})" for x in inner)
+    try:
+        if cache.canonical(rebuilt) != text:
+            return None
+    except LtlreactError:
+        return None
+    return " & ".join(f"({x})" for x in inner)
+
+
+def _fg_entry(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache,
+              timeout: float | None, pi: bool) -> Automata | None:
+    """Return the ``fg-entry`` choice: the automaton of ``G(phi)``, if one round is proven."""
+    inner = fg_inner(buchi.formula, cache) if pi else None
+    if inner is None:
+        return None
+    try:
+        theta = cache.translate(f"G({inner})", timeout=timeout)
+    except LtlreactError:
+        return None
+    empty: frozenset[str] = frozenset()
+    if all(d != theta.init for d, _ in theta.step(theta.init, empty)):
+        return None   # the empty letter must keep the automaton at its initial state
+    if not one_round(theta, joint_letters(robot_letters(robots, theta.aps))):
+        return None
+    return Automata((theta,), True, 1, FG_ENTRY, pi, needs_unlabelled_entry=True)
+
+
+def unlabelled_entry(robots: Sequence[RobotTS], aps: frozenset[str]) -> bool:
+    """Return whether every robot starts unlabelled and reaches every cell over unlabelled cells.
+
+    Labels are restricted to ``aps``; the cell reached may be labelled, the
+    cells before it (the start included) may not.
+    """
+    for r in robots:
+        if r.label(r.start) & aps:
+            return False
+        seen = {r.start}
+        stack = [r.start]
+        while stack:
+            u = stack.pop()
+            for v, _ in r.moves[u]:
+                if v not in seen:
+                    seen.add(v)
+                    if not r.label(v) & aps:
+                        stack.append(v)
+        if len(seen) != len(reachable_nodes(r)):
+            return False
+    return True
+
+
+def choose_automata(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *,
+                    timeout: float | None = 60.0, routes: Sequence[str] = ROUTES) -> Automata:
+    """Return ``cache.automata(..)`` for ``robots``, past the ``fg-entry`` route where it fails.
+
+    :func:`automata_for` is cached per automaton and letters, so the route's
+    condition on the robots' starts (:func:`unlabelled_entry`) is checked
+    here, on every call.
+    """
+    choice: Automata = cache.automata(robots, buchi, timeout=timeout, routes=routes)
+    if choice.needs_unlabelled_entry and not SKIP_ENTRY_CHECK \
+            and not unlabelled_entry(robots, choice.automata[0].aps):
+        choice = cache.automata(robots, buchi, timeout=timeout,
+                                routes=tuple(r for r in routes if r != FG_ENTRY))
+    return choice

@@ -60,7 +60,7 @@ from ltlreact.planner.methods import Problem, lasso_costs, paths_plan
 from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
 from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.model import Plan
-from ltlreact.planner.rounds import primitive_period
+from ltlreact.planner.rounds import choose_automata, primitive_period
 
 #: Test switch (mutation tests): cut the suffix walk ``C^k`` to its primitive root ``C``.
 REDUCE_ROUNDS = True
@@ -88,8 +88,8 @@ class KeysMethod:
         buchi = problem.buchi
         if buchi is None:
             raise ValueError("the keys method needs the automaton")
-        choice = problem.cache.automata(problem.robots, buchi,
-                                        timeout=problem.limits.translate_timeout_s)
+        choice = choose_automata(problem.robots, buchi, problem.cache,
+                                 timeout=problem.limits.translate_timeout_s)
         best: tuple[tuple[int, int], KeySolution] | None = None
         for aut in choice.automata:
             try:

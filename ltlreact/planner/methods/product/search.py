@@ -48,7 +48,7 @@ from ltlreact.planner.model import (
     Plan,
     PlanStats,
 )
-from ltlreact.planner.rounds import ROUTES, Automata, primitive_period
+from ltlreact.planner.rounds import ROUTES, Automata, choose_automata, primitive_period
 from ltlreact.ts import RobotTS
 
 __all__ = ["ProductGraph", "explore", "nonempty", "solve"]
@@ -305,8 +305,8 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
     if deadline is None and limits.time_limit_s is not None:
         deadline = t0 + limits.time_limit_s
     cache = PlannerCache() if cache is None else cache
-    choice: Automata = cache.automata(robots, buchi, timeout=limits.translate_timeout_s,
-                                      routes=routes)
+    choice: Automata = choose_automata(robots, buchi, cache,
+                                       timeout=limits.translate_timeout_s, routes=routes)
     lexi = objective.kind != "weighted"
     joint: JointDistances | None = None
     found: list[_Found] = []
