@@ -75,13 +75,25 @@ def test_a_small_plan_loads_neither_numba_nor_the_compiled_kernels(tmp_path: Pat
     assert groups[0]["cost"] == {"prefix": 5, "suffix": 8}   # the exact engine's optimum
 
 
-def test_past_the_threshold_the_compiled_kernels_are_loaded(tmp_path: Path) -> None:
+@pytest.mark.parametrize("setup", ["m.INTERPRET_MAX_WORK['gf_cover'] = -1",
+                                   "m.INTERPRET_BUDGET['gf_cover'] = 1000"])
+def test_past_the_threshold_the_compiled_kernels_are_loaded(tmp_path: Path, setup: str) -> None:
     small, _ = _plan_process(tmp_path)
-    groups, loaded = _plan_process(tmp_path, "m.INTERPRET_MAX_ELEMENTS['gf_cover'] = -1")
+    groups, loaded = _plan_process(tmp_path, setup)
     assert loaded == ["ltlreact.planner.methods.gf_cover._kernels", "numba"]
     assert [g["cost"] for g in groups] == [g["cost"] for g in small]
     assert [(g["prefix"], g["suffix"]) for g in groups] == [(g["prefix"], g["suffix"])
                                                             for g in small]
+
+
+def test_the_work_estimate_counts_elements_conjunct_sets_and_sources() -> None:
+    import numpy as np
+
+    a = np.zeros((3, 4))
+    assert methods._work(("x", "y"), (a, [1, 2])) == 14
+    assert methods._work(("k", "x"), (np.int64(3), a)) == 13 << 3   # a numpy scalar is one element
+    assert methods._work(("indptr", "srcs"), (a, np.arange(5))) == 17 * 5
+    assert methods._work(("x",), (7,)) == 1
 
 
 def _grid_robots(seed: int, n: int, stay: int) -> list[RobotTS]:
@@ -115,7 +127,7 @@ def _grid_robots(seed: int, n: int, stay: int) -> list[RobotTS]:
 def _plans(monkeypatch: pytest.MonkeyPatch, limit: int, cases: list[tuple[int, int, int]],
            formula: str) -> list[tuple[object, ...]]:
     monkeypatch.setattr(methods, "USE_LOADED", False)
-    monkeypatch.setitem(methods.INTERPRET_MAX_ELEMENTS, "gf_cover", limit)
+    monkeypatch.setitem(methods.INTERPRET_MAX_WORK, "gf_cover", limit)
     out: list[tuple[object, ...]] = []
     for seed, n, stay in cases:
         try:

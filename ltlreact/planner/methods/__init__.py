@@ -11,9 +11,11 @@ portfolio then tries the next method), :class:`~ltlreact.errors.NoPlan` or
 
 :func:`kernels` is the one way compiled code is loaded: it returns a
 method's ``_kernels`` functions. For the methods listed in
-:data:`INTERPRET_MAX_ELEMENTS` each call is dispatched by its size: a call
-whose array arguments hold at most that many elements in all runs the
-kernel's own source in the interpreter (numba's decorators read as the
+:data:`INTERPRET_MAX_WORK` each call is dispatched by its size: a call
+whose estimated work (array elements, times ``2^k`` over conjunct sets)
+is at most that, while the process has run less than
+:data:`INTERPRET_BUDGET` interpreted, runs the kernel's own source in the
+interpreter (numba's decorators read as the
 identity, as ``NUMBA_DISABLE_JIT`` does, but without importing numba at
 all), a larger one runs the numba-compiled function, compiled on first use
 or loaded from numba's on-disk cache (``cache=True``). Importing numba and
@@ -38,6 +40,7 @@ import contextlib
 import functools
 import importlib
 import importlib.util
+import inspect
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -52,7 +55,7 @@ from ltlreact.planner.model import Limits, Objective, Plan
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["Problem", "Method", "NotApplicable", "kernels", "compiled_kernels",
-           "INTERPRET_MAX_ELEMENTS", "lasso_costs", "paths_plan"]
+           "INTERPRET_MAX_WORK", "INTERPRET_BUDGET", "lasso_costs", "paths_plan"]
 
 ENGINE = "fast"
 
@@ -88,15 +91,21 @@ class Method(Protocol):
         ...
 
 
-#: Per method, the largest call (array elements over all its arguments) that runs
-#: interpreted while the method's compiled module is not loaded. ``gf_cover``'s
-#: kernels do at most ``k`` (<= 20) passes over their arrays, so their time follows
-#: the size: 20,000 elements take at most about 0.1 s interpreted on this machine
-#: kind (docs/benchmarks.md, "Start-up"). ``keys`` is not listed: its search
-#: explores an abstract graph that its tables do not bound (14,523 abstract states
-#: from tables of a few hundred entries on MT*'s ws9_r3 phi2), so it is always
-#: compiled.
-INTERPRET_MAX_ELEMENTS: dict[str, int] = {"gf_cover": 20_000}
+#: Per method, the largest call (in :func:`_work`'s units: array elements, times
+#: ``2^k`` for a kernel over conjunct sets, times the sources of a search) that runs
+#: interpreted while the method's compiled module is not loaded. One unit costs
+#: about 1 us interpreted on this machine kind at load 8 (docs/benchmarks.md,
+#: "Start-up"): MT*'s 50x50 maps make calls of at most 71,538 units, 0.07 s, and
+#: 0.3 s for a whole plan, against 0.7-1 s to import numba and load machine code.
+#: ``keys`` is not listed: its search explores an abstract graph its tables do not
+#: bound (14,523 abstract states from tables of a few hundred entries on MT*'s
+#: ws9_r3 phi2), so it is always compiled.
+INTERPRET_MAX_WORK: dict[str, int] = {"gf_cover": 200_000}
+#: Per method, the units a process runs interpreted in all; past them every call is
+#: compiled (a long-running process, such as the manager re-planning, pays numba's
+#: load once and then runs at full speed).
+INTERPRET_BUDGET: dict[str, int] = {"gf_cover": 2_000_000}
+_SPENT: dict[str, int] = {}
 
 #: Test switch: when False, a loaded compiled module does not force the compiled
 #: route (so a test can run both routes in one process).
@@ -159,7 +168,7 @@ def _interpreted(method: str) -> ModuleType:
     return mod
 
 
-def _elements(args: tuple[Any, ...]) -> int:
+def _elements(args: Sequence[Any]) -> int:
     n = 0
     for a in args:
         size = getattr(a, "size", None)
@@ -170,14 +179,41 @@ def _elements(args: tuple[Any, ...]) -> int:
     return n
 
 
+def _work(params: Sequence[str], args: Sequence[Any]) -> int:
+    """Return an upper estimate of a kernel call's steps: its elements, times 2^k and sources.
+
+    A kernel over conjunct sets (a parameter ``k``) may loop over all ``2^k``
+    sets for each element, and a search from several sources (``srcs``) once
+    per source; over-estimating only sends a call to the compiled route.
+    """
+    work = max(1, _elements(args))
+    for name, a in zip(params, args, strict=False):
+        if name == "k" and isinstance(a, (int, _np_integer())):
+            work <<= min(int(a), 62)
+        elif name == "srcs":
+            work *= max(1, _elements((a,)))
+    return work
+
+
+def _np_integer() -> type:
+    """Return numpy's integer scalar type if numpy is imported, else ``int``."""
+    np = sys.modules.get("numpy")
+    return np.integer if np is not None else int
+
+
 def _dispatcher(method: str, fname: str) -> Callable[..., Any]:
     name = _module_name(method)
     interpreted = getattr(_interpreted(method), fname)
+    params = tuple(inspect.signature(interpreted).parameters)
 
     def call(*args: Any) -> Any:
         loaded = USE_LOADED and name in sys.modules
-        if loaded or _elements(args) > INTERPRET_MAX_ELEMENTS[method]:
+        work = _work(params, args)
+        spent = _SPENT.get(method, 0) + work
+        if loaded or work > INTERPRET_MAX_WORK[method] or (
+                USE_LOADED and spent > INTERPRET_BUDGET[method]):
             return getattr(compiled_kernels(method), fname)(*args)
+        _SPENT[method] = spent
         return interpreted(*args)
 
     call.__name__ = fname
@@ -199,10 +235,10 @@ def kernels(method: str) -> ModuleType:
     """Return the kernels of ``method`` (``"gf_cover"`` or ``"keys"``), loaded once.
 
     For ``gf_cover``, a module whose functions run interpreted or compiled by
-    the size of each call (:data:`INTERPRET_MAX_ELEMENTS`); for ``keys``, the
+    the size of each call (:data:`INTERPRET_MAX_WORK`, :data:`INTERPRET_BUDGET`); for ``keys``, the
     compiled module. Numba is imported only when a call is compiled.
     """
-    if method in INTERPRET_MAX_ELEMENTS and not (USE_LOADED
+    if method in INTERPRET_MAX_WORK and not (USE_LOADED
                                                  and _module_name(method) in sys.modules):
         return _dispatching(method)
     return compiled_kernels(method)
