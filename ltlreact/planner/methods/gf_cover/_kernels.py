@@ -18,7 +18,8 @@ from numba import njit
 
 __all__ = ["INF", "bfs_rows", "key_matrices", "held_karp", "held_karp_root",
            "held_karp_root_bits",
-           "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets", "zeta_mod",
+           "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets",
+           "zeta_count",
            "cover_total_mod", "union_counts_mod", "forced_edge",
            "optimal_edges"]
 
@@ -251,89 +252,112 @@ def hamiltonian_paths(k, masks, D, limit, bits, max_rows):  # type: ignore[no-un
 
     Only walks that can still close into a cycle of at most ``limit`` moves
     are kept (a partial walk ``a .. j`` of length ``h`` closes in at least
-    ``h + D[j, a]`` moves, by the triangle inequality). The table is sparse:
-    ``idx[a, S]`` is the row of ``pool`` holding ``(a, S, .)`` (``-1``: no
-    such walk), and ``pool[row, b]`` the moves (``2^30``: none). Returns
-    ``(idx, pool, used)``; ``used == -1`` when more than ``max_rows`` rows
-    would be needed (the caller then gives up). ``bits``: key ``m`` serves
-    exactly conjunct ``m``. Pull form, as :func:`held_karp_root`.
+    ``h + D[j, a]`` moves, by the triangle inequality; so every prefix of a
+    kept walk is kept, and the kept values do not depend on ``limit``). The
+    table is sparse: ``idx[a, S]`` is the row of ``pool`` holding
+    ``(a, S, .)`` (``-1``: no such walk), and ``pool[row, b]`` the moves
+    (``2^30``: none). Returns ``(idx, pool, used)``; ``used == -1`` when
+    more than ``max_rows`` rows would be needed (the caller then gives up).
+
+    Push form over the kept rows only: a row ``(a, P)`` extends its walks
+    ``a .. j`` to every key ``m`` adding a conjunct (``S = P | masks[m]``),
+    rows taken in order of ``|S|`` (a row's walks all come from rows of
+    smaller sets, so a row is final when its turn comes). Only the kept
+    rows are visited, not all ``2^k`` sets. ``bits`` is accepted for the
+    callers' signature (the push form needs no special case).
     """
     size = 1 << k
     n = masks.shape[0]
     inf = np.int32(1 << 30)
     idx = np.full((n, size), -1, np.int32)
-    pool = np.empty((max(1, min(max_rows, 1024)), n), np.int32)
+    cap = max(1, min(max_rows, 1024))
+    pool = np.empty((cap, n), np.int32)
+    rowS = np.empty(cap, np.int64)
     used = 0
-    DT = D.T.copy()
-    keyof = np.zeros(37, np.int64)  # bits mode: the key serving a conjunct, by residue mod 37
-    served = 0
+    pop = np.zeros(n, np.int64)
     for m in range(n):
-        keyof[masks[m] % 37] = m
-        served |= masks[m]
-    row = np.empty(n, np.int32)
+        x = masks[m]
+        while x:
+            x &= x - 1
+            pop[m] += 1
     for a in range(n):
-        ma = masks[a]
-        free = served & ~ma
-        X = 0
-        while True:
-            T = ma | X
-            for m in range(n):
-                row[m] = inf
-            live = False
-            if X == 0:
-                row[a] = 0
-                live = True
-            elif bits:
-                xs = X
-                while xs:
-                    bm = xs & -xs
-                    xs ^= bm
-                    r = idx[a, T ^ bm]
-                    if r < 0:
+        first = used
+        if used == max_rows:
+            return idx, pool, -1
+        if used == pool.shape[0]:
+            bigger = np.empty((min(max_rows, 2 * used), n), np.int32)
+            bigger[:used] = pool[:used]
+            pool = bigger
+            rs = np.empty(bigger.shape[0], np.int64)
+            rs[:used] = rowS[:used]
+            rowS = rs
+        idx[a, masks[a]] = used
+        rowS[used] = masks[a]
+        for m in range(n):
+            pool[used, m] = inf
+        pool[used, a] = 0
+        used += 1
+        # rows of a by set size: count sizes present, then scan per size
+        lo = pop[a]
+        for level in range(lo, k + 1):
+            found = False
+            for r in range(first, used):
+                S = rowS[r]
+                c = 0
+                x = S
+                while x:
+                    x &= x - 1
+                    c += 1
+                if c != level:
+                    continue
+                found = True
+                for j in range(n):
+                    h = np.int64(pool[r, j])
+                    if h >= inf:
                         continue
-                    m = keyof[bm % 37]
-                    best = np.int64(inf)
-                    for j in range(n):
-                        w = np.int64(pool[r, j]) + DT[m, j]
-                        best = w if w < best else best
-                    if best <= limit - D[m, a]:
-                        row[m] = best
-                        live = True
-            else:
-                for m in range(n):
-                    mm = masks[m]
-                    if (mm & ~T) != 0:
-                        continue
-                    best = np.int64(inf)
-                    base = T & ~mm
-                    y = (mm - 1) & mm
-                    while True:
-                        P = base | y
-                        r = idx[a, P] if (P & ma) == ma else -1
-                        if r >= 0:
-                            for j in range(n):
-                                w = np.int64(pool[r, j]) + DT[m, j]
-                                best = w if w < best else best
-                        if y == 0:
-                            break
-                        y = (y - 1) & mm
-                    if best <= limit - D[m, a]:
-                        row[m] = best
-                        live = True
-            if live:
-                if used == max_rows:
-                    return idx, pool, -1
-                if used == pool.shape[0]:  # grow the pool geometrically
-                    bigger = np.empty((min(max_rows, 2 * used), n), np.int32)
-                    bigger[:used] = pool[:used]
-                    pool = bigger
-                idx[a, T] = used
-                for m in range(n):
-                    pool[used, m] = row[m]
-                used += 1
-            if X == free:
-                break
-            X = (X - free) & free
+                    for m in range(n):
+                        mm = masks[m]
+                        if (mm & ~S) == 0:
+                            continue
+                        v = h + D[j, m]
+                        if v + D[m, a] > limit:
+                            continue
+                        T = S | mm
+                        r2 = idx[a, T]
+                        if r2 < 0:
+                            if used == max_rows:
+                                return idx, pool, -1
+                            if used == pool.shape[0]:  # grow the pool geometrically
+                                bigger = np.empty((min(max_rows, 2 * used), n), np.int32)
+                                bigger[:used] = pool[:used]
+                                pool = bigger
+                                rs = np.empty(bigger.shape[0], np.int64)
+                                rs[:used] = rowS[:used]
+                                rowS = rs
+                            r2 = used
+                            idx[a, T] = r2
+                            rowS[r2] = T
+                            for q in range(n):
+                                pool[r2, q] = inf
+                            used += 1
+                        if v < pool[r2, m]:
+                            pool[r2, m] = np.int32(v)
+            if not found and level > lo:
+                # no row of this size; larger rows may still exist (a key adds several
+                # conjuncts), so continue unless none is left
+                more = False
+                for r in range(first, used):
+                    S = rowS[r]
+                    c = 0
+                    x = S
+                    while x:
+                        x &= x - 1
+                        c += 1
+                    if c > level:
+                        more = True
+                        break
+                if not more:
+                    break
     return idx, pool, used
 
 
@@ -373,7 +397,8 @@ def entry_of_sets(idx, pool, D, R, masks, limit, k):  # type: ignore[no-untyped-
     :func:`hamiltonian_paths`) closed through a cell ``c`` back to ``a`` has
     ``H + d(b, c) + d(c, a)`` moves; the least ``ds[c]`` with
     ``d(b, c) + d(c, a) <= limit - H`` is ``R[b, a, limit - H]``. Also
-    returns the ``(a, b)`` attaining it.
+    returns the ``(a, b)`` attaining it. Only the sets ``S`` containing
+    ``masks[a]`` can have a row of ``a``, so only those are visited.
     """
     size = 1 << k
     n = masks.shape[0]
@@ -381,36 +406,67 @@ def entry_of_sets(idx, pool, D, R, masks, limit, k):  # type: ignore[no-untyped-
     out = np.full(size, INF, np.int64)
     oa = np.full(size, -1, np.int64)
     ob = np.full(size, -1, np.int64)
+    full = size - 1
     for a in range(n):
-        for S in range(size):
+        ma = masks[a]
+        free = full & ~ma
+        X = 0
+        while True:
+            S = ma | X
             r = idx[a, S]
-            if r < 0:
-                continue
-            for b in range(n):
-                h = pool[r, b]
-                if h >= inf or h + D[b, a] > limit:
-                    continue
-                e = R[b, a, limit - h]
-                if e < out[S]:
-                    out[S] = e
-                    oa[S] = a
-                    ob[S] = b
+            if r >= 0:
+                for b in range(n):
+                    h = pool[r, b]
+                    if h >= inf or h + D[b, a] > limit:
+                        continue
+                    e = R[b, a, limit - h]
+                    if e < out[S]:
+                        out[S] = e
+                        oa[S] = a
+                        ob[S] = b
+            if X == free:
+                break
+            X = (X - free) & free
     return out, oa, ob
 
 
 @njit(cache=True)
-def zeta_mod(fam, k, P):  # type: ignore[no-untyped-def]
-    """Return ``z[X] = #{S <= X : fam[S]}`` modulo ``P`` for every ``X`` (``P < 2^62``)."""
+def zeta_count(fam, k):  # type: ignore[no-untyped-def]
+    """Return ``z[X] = #{S <= X : fam[S]}`` exactly (at most ``2^k``, so below every prime).
+
+    Equal to the transform modulo any prime ``P > 2^k``: one transform
+    serves every prime of the exact checks. int32 (``k <= 30``); the three
+    lowest bits are summed within blocks of 8, the others block against
+    block (plain adds that vectorise).
+    """
     size = 1 << k
-    z = np.empty(size, np.int64)
+    z = np.empty(size, np.int32)
     for S in range(size):
         z[S] = 1 if fam[S] else 0
-    for b in range(k):
+    low = 3 if k >= 3 else 0
+    if low:
+        for base in range(0, size, 8):
+            a0 = z[base]
+            a1 = z[base + 1] + a0
+            a2 = z[base + 2] + a0
+            a3 = z[base + 3] + a2 + z[base + 1]
+            a4 = z[base + 4] + a0
+            a5 = z[base + 5] + a4 + z[base + 1]
+            a6 = z[base + 6] + a4 + z[base + 2]
+            a7 = z[base + 7] + z[base + 6] + z[base + 5] + z[base + 3] + z[base + 4] \
+                + z[base + 2] + z[base + 1] + a0
+            z[base + 1] = a1
+            z[base + 2] = a2
+            z[base + 3] = a3
+            z[base + 4] = a4
+            z[base + 5] = a5
+            z[base + 6] = a6
+            z[base + 7] = a7
+    for b in range(low, k):
         step = 1 << b
-        for base in range(0, size, 2 * step):  # blocks: S with bit b against S without it
-            for i in range(base + step, base + 2 * step):
-                v = z[i] + z[i - step]
-                z[i] = v - P if v >= P else v
+        for base in range(0, size, 2 * step):
+            for i in range(base, base + step):
+                z[i + step] += z[i]
     return z
 
 
@@ -429,18 +485,40 @@ def _parity(x):  # type: ignore[no-untyped-def]
 def cover_total_mod(zs, universe, P):  # type: ignore[no-untyped-def]
     """Return, modulo ``P < 2^31``, the number of tuples (a set per family) of union ``universe``.
 
-    ``zs[i]`` is :func:`zeta_mod` of family ``i`` (downward closed), so the
-    count is ``sum over X <= universe of (-1)^|universe - X| prod_i zs[i, X]``
-    (inclusion-exclusion); it is positive iff the families can cover
-    ``universe``.
+    ``zs[i]`` is :func:`zeta_count` of family ``i`` (downward closed, counts
+    below ``2^30``), so the count is ``sum over X <= universe of
+    (-1)^|universe - X| prod_i zs[i, X]`` (inclusion-exclusion); it is
+    positive iff the families can cover ``universe``. For the Mersenne prime
+    ``2^31 - 1`` the reduction is a shift and an add (no division).
     """
     m = zs.shape[0]
     total = np.int64(0)
+    M31 = np.int64(2147483647)
     X = 0
+    if P == M31:
+        while True:
+            prod = np.int64(1)
+            for i in range(m):
+                v = prod * np.int64(zs[i, X])  # < 2^31 * 2^30
+                v = (v & M31) + (v >> 31)
+                v = (v & M31) + (v >> 31)
+                prod = v - M31 if v >= M31 else v
+            if _parity(universe ^ X):
+                total -= prod
+                if total < 0:
+                    total += P
+            else:
+                total += prod
+                if total >= P:
+                    total -= P
+            if X == universe:
+                break
+            X = (X - universe) & universe
+        return total
     while True:
         prod = np.int64(1)
         for i in range(m):
-            prod = (prod * zs[i, X]) % P
+            prod = (prod * np.int64(zs[i, X])) % P
         if _parity(universe ^ X):
             total -= prod
             if total < 0:
@@ -464,10 +542,18 @@ def union_counts_mod(zs, k, P):  # type: ignore[no-untyped-def]
     size = 1 << k
     m = zs.shape[0]
     g = np.empty(size, np.int64)
+    M31 = np.int64(2147483647)
     for X in range(size):
         prod = np.int64(1)
-        for i in range(m):
-            prod = (prod * zs[i, X]) % P
+        if P == M31:  # a shift and an add instead of a division
+            for i in range(m):
+                v = prod * np.int64(zs[i, X])
+                v = (v & M31) + (v >> 31)
+                v = (v & M31) + (v >> 31)
+                prod = v - M31 if v >= M31 else v
+        else:
+            for i in range(m):
+                prod = (prod * np.int64(zs[i, X])) % P
         g[X] = prod
     for b in range(k):
         step = 1 << b

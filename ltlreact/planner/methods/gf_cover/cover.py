@@ -27,23 +27,40 @@ _PRIMES = (2_147_483_647, 2_147_483_629, 2_147_483_587, 2_147_483_579, 2_147_483
            2_147_483_549, 2_147_483_543, 2_147_483_497)
 
 
-def _zetas(fams: Sequence[np.ndarray], k: int, P: int) -> np.ndarray:
-    """Return the zeta transforms of ``fams`` modulo ``P`` (one row each; equal ones once)."""
+def _zetas(fams: Sequence[np.ndarray], k: int,
+           seen: dict[bytes, np.ndarray] | None = None) -> np.ndarray:
+    """Return the zeta transforms of ``fams`` (one row each; equal families once).
+
+    The counts are exact and below ``2^k <= 2^20``, so below every prime of
+    :data:`_PRIMES`: the same rows serve every modulus. ``seen`` keeps the
+    transforms between calls on the same families.
+    """
+    if k > 30:
+        raise NotApplicable("internal: zeta counts past 2^30")
     K = kernels("gf_cover")
-    seen: dict[bytes, np.ndarray] = {}
+    seen = {} if seen is None else seen
     rows = []
     for fam in fams:
         key = np.packbits(fam).tobytes()
         z = seen.get(key)
         if z is None:
-            z = seen[key] = K.zeta_mod(fam, k, P)
+            z = seen[key] = K.zeta_count(fam, k)
         rows.append(z)
-    return np.stack(rows) if rows else np.zeros((0, 1 << k), dtype=np.int64)
+    return np.stack(rows) if rows else np.zeros((0, 1 << k), dtype=np.int32)
 
 
-def _primes_for(k: int, m: int) -> tuple[int, ...]:
-    """Return the primes whose product exceeds ``2^(k m)``, a bound on every count."""
-    need = (k * m) // 30 + 1
+def _primes_for(zs: np.ndarray, universe: int) -> tuple[int, ...]:
+    """Return primes whose product exceeds every count of tuples of union within ``universe``.
+
+    Such a count is at most ``B = prod_i zs[i, universe]`` (each family's
+    number of subsets of ``universe``), and each prime exceeds ``2^30``, so
+    ``B.bit_length() // 30 + 1`` of them have a product above ``B``: a count
+    that is 0 modulo each is 0 (Chinese remainders).
+    """
+    bound = 1
+    for z in zs[:, universe].tolist():
+        bound *= int(z)
+    need = bound.bit_length() // 30 + 1
     if need > len(_PRIMES):
         raise NotApplicable("too many robots and conjuncts for exact cover counts")
     return _PRIMES[:need]
@@ -59,8 +76,9 @@ def covers(fams: Sequence[np.ndarray], universe: int, k: int, *, exact: bool) ->
     if not fams:
         return universe == 0
     K = kernels("gf_cover")
-    for P in _primes_for(k, len(fams)) if exact else _PRIMES[:1]:
-        if K.cover_total_mod(_zetas(fams, k, P), universe, P) != 0:
+    zs = _zetas(fams, k)
+    for P in _primes_for(zs, universe) if exact else _PRIMES[:1]:
+        if K.cover_total_mod(zs, universe, P) != 0:
             return True
     return False
 
@@ -75,12 +93,14 @@ def recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
         pop += (idx >> b) & 1
     out: list[int] = []
     rest = universe
+    seen: dict[bytes, np.ndarray] = {}
     for i in range(len(fams) - 1):
         later = fams[i + 1:]
         subs = idx[(idx & ~rest) == 0]
         cov = np.zeros(size, dtype=np.bool_)
-        for P in _primes_for(k, len(later)):
-            cov |= K.union_counts_mod(_zetas(later, k, P), k, P) != 0
+        zs = _zetas(later, k, seen)
+        for P in _primes_for(zs, size - 1):
+            cov |= K.union_counts_mod(zs, k, P) != 0
             ok = fams[i][subs] & cov[rest ^ subs]
             if ok.any():
                 s = int(subs[np.argmax(np.where(ok, pop[subs], -1))])
@@ -137,15 +157,38 @@ def combine_sum(tabs: Sequence[Lex], full: int, k: int) -> list[int]:
     return sets[::-1]
 
 
-def least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int) -> int:
+def least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int,
+          hint: int | None = None) -> int:
     """Return the least ``i < n`` whose families cover ``full`` (monotone in ``i``; ``n - 1`` does).
 
     Bisection on counts modulo one prime (a "yes" is a proof); the answer's
     minimality is then confirmed exactly at ``i - 1``, and the bisection
-    redone exactly in the (unlikely) case a "no" was wrong.
+    redone exactly in the (unlikely) case a "no" was wrong. ``hint`` (a
+    guess, such as the answer of a similar earlier question) only orders
+    the probes: the search gallops from it (``hint``, then steps of 1, 2,
+    4, .. away) before bisecting, and the answer is the same with or
+    without it.
     """
     for exact in (False, True):
         lo, hi = 0, n - 1
+        if hint is not None and 0 <= hint < n - 1:
+            if covers(fams_at(hint), full, k, exact=exact):
+                hi, step = hint, 1
+                while hi - step >= lo:
+                    probe = hi - step
+                    if covers(fams_at(probe), full, k, exact=exact):
+                        hi, step = probe, step * 2
+                    else:
+                        lo = probe + 1
+                        break
+            else:
+                lo, step = hint + 1, 1
+                while lo + step - 1 < hi:
+                    probe = lo + step - 1
+                    if covers(fams_at(probe), full, k, exact=exact):
+                        hi = probe
+                        break
+                    lo, step = probe + 1, step * 2
         while lo < hi:
             mid = (lo + hi) // 2
             if covers(fams_at(mid), full, k, exact=exact):

@@ -64,6 +64,9 @@ class MoveGraph:
         #: start-independent tables (tour lengths, path tables), a few, newest last
         self._tables: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
         self._bytes: dict[tuple[Any, ...], int] = {}
+        #: the last answers of the min-max searches, by question kind: only the order in
+        #: which :func:`~.cover.least` probes (the answer does not depend on them)
+        self.hints: dict[tuple[Any, ...], int] = {}
 
     def memo(self, key: tuple[Any, ...], make: Callable[[], Any]) -> Any:
         """Return the table ``make()`` computes, kept under ``key`` for later re-plans.

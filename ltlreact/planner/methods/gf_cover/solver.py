@@ -8,6 +8,7 @@ assembles the per-robot paths. The module docstring of
 
 from __future__ import annotations
 
+import bisect
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from ltlreact.planner.methods.gf_cover.graph import (
     MAX_CONJUNCTS,
     MAX_PATH_TABLE,
     GfRobot,
+    MoveGraph,
 )
 from ltlreact.planner.methods.gf_cover.tours import Lex, Tour, key_path, tour_lengths
 from ltlreact.ts import Node, RobotTS
@@ -215,7 +217,35 @@ def _candidates(tabs: Sequence[np.ndarray], ku: int) -> list[int]:
     lb = max(int(t[0]) for t in tabs)
     for j in range(ku):
         lb = max(lb, min(int(t[1 << j]) for t in tabs))
-    return sorted({int(x) for t in tabs for x in np.unique(t) if lb <= x < INF})
+    seen: set[bytes] = set()
+    parts = []
+    for t in tabs:  # robots alike have equal tables: each distinct one once
+        key = t.tobytes()
+        if key not in seen:
+            seen.add(key)
+            parts.append(t[(t >= lb) & (t < INF)])
+    vals = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+    if not vals.size:
+        return []
+    top = int(vals.max())
+    if top - lb <= 4 * vals.size:  # small integers: a histogram instead of a sort
+        return (np.flatnonzero(np.bincount(vals - lb, minlength=top - lb + 1)) + lb).tolist()
+    return [int(x) for x in np.unique(vals)]
+
+
+def _hint(g: MoveGraph, key: tuple[Any, ...], vals: Sequence[int]) -> int | None:
+    """Return the index in ``vals`` of the answer last given under ``key`` (a probe order only)."""
+    last = g.hints.get(key)
+    if last is None or not vals:
+        return None
+    return min(len(vals) - 1, bisect.bisect_left(vals, last))
+
+
+def _remember(g: MoveGraph, key: tuple[Any, ...], value: int) -> None:
+    """Keep ``value`` as the hint of ``key`` (a few hundred at most)."""
+    if len(g.hints) >= 256 and key not in g.hints:
+        g.hints.clear()
+    g.hints[key] = value
 
 
 def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[RobotTS] = (),
@@ -248,7 +278,11 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
         vals = _candidates(ts, ku)
         if not vals or not covers([t < INF for t in ts], fullu, ku, exact=True):
             return int(INF)
-        return vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], fullu, ku)]
+        hkey = ("L", ku, len(rbs))
+        got = vals[least(len(vals), lambda i: [t <= vals[i] for t in ts], fullu, ku,
+                         hint=_hint(rbs[0].g, hkey, vals))]
+        _remember(rbs[0].g, hkey, got)
+        return got
 
     # keyed by the graphs themselves (kept alive by the key), not their ids
     Lstar = rbs[0].g.memo(("L", ku, tuple((sd.rb.g, sd.k, *sd.rb.signature[1:])
@@ -283,7 +317,10 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
         sets = [s0, fullu ^ s0]
     else:
         kv = _candidates(es, ku)
-        Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], fullu, ku)]
+        hkey = ("K", ku, tuple(rb.ts.name for rb in rbs))
+        Kstar = kv[least(len(kv), lambda i: [e <= kv[i] for e in es], fullu, ku,
+                         hint=_hint(rbs[0].g, hkey, kv))]
+        _remember(rbs[0].g, hkey, Kstar)
         sets = recover([e <= Kstar for e in es], fullu, ku)
     walks: list[list[int]] = []
     entries: list[int] = []
