@@ -41,6 +41,7 @@ import functools
 import importlib
 import importlib.util
 import inspect
+import operator
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -188,17 +189,15 @@ def _work(params: Sequence[str], args: Sequence[Any]) -> int:
     """
     work = max(1, _elements(args))
     for name, a in zip(params, args, strict=False):
-        if name == "k" and isinstance(a, (int, _np_integer())):
-            work <<= min(int(a), 62)
+        if name == "k":
+            try:
+                k = operator.index(a)
+            except TypeError:
+                continue
+            work <<= max(0, min(k, 62))
         elif name == "srcs":
             work *= max(1, _elements((a,)))
     return work
-
-
-def _np_integer() -> type:
-    """Return numpy's integer scalar type if numpy is imported, else ``int``."""
-    np = sys.modules.get("numpy")
-    return np.integer if np is not None else int
 
 
 def _dispatcher(method: str, fname: str) -> Callable[..., Any]:
