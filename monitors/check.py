@@ -46,7 +46,7 @@ import math
 import statistics
 import threading
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 from monitors import finite, spot_route
 from monitors.bounds import VERDICT_ROUTES, Bounds, RouteStatus
 from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
-from monitors.labels import label_word, robot_prop
+from monitors.labels import atom_robots, label_word, product_word
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
 from monitors.routes import Job, run_own, run_spot
@@ -350,8 +350,7 @@ def _lasso_results(spec: Spec, trace: Trace, routes: tuple[str, ...], bounds: Bo
 
 def query_robots(spec: Spec, f: Formula) -> frozenset[str]:
     """Return the robots whose cells decide ``f``: the ``robots`` of its propositions."""
-    return frozenset(r for a in f.atoms() if a in spec.propositions
-                     for r in spec.propositions[a].robots)
+    return atom_robots(spec, f.atoms())
 
 
 def query_loop_length(periods: Mapping[str, int], robots: frozenset[str]) -> int:
@@ -387,7 +386,8 @@ def _product_groups(spec: Spec, trace: Trace) -> list[_Group]:
     groups = []
     for rs, queries in by_robots.items():
         length = lengths[queries[0].name]
-        word = _product_word(spec, trace, [q.formula for q in queries], length, columns)
+        atoms = set().union(*(q.formula.atoms() for q in queries))
+        word = product_word(spec, trace, atoms, length, columns)
         shown = ", ".join(f"{r} {periods[r]}" for r in sorted(rs)) or "none"
         where = (f"trace {trace.path}, {trace.n} steps, a product lasso from step {k}; the "
                  f"query's own lasso: loop of {length} steps, steps {k}..{k + length - 1} "
@@ -396,36 +396,6 @@ def _product_groups(spec: Spec, trace: Trace) -> list[_Group]:
         pos[k:] = k + (pos[k:] - k) % length
         groups.append(_Group(word, tuple(queries), where, pos, shown))
     return groups
-
-
-def _product_word(spec: Spec, trace: Trace, formulas: Sequence[Formula], length: int,
-                  columns: dict[tuple[str, str], NDArray[np.bool_]]) -> Word:
-    """Return the lasso of ``formulas``' atoms: prefix ``0..k-1``, a loop of ``length`` steps.
-
-    Loop position ``k + i`` has the sensors of step ``k`` and robot ``r`` at
-    its cell of step ``k + (i mod P_r)``. ``columns`` caches what robot makes
-    which proposition true at each recorded step.
-    """
-    assert trace.periods is not None and trace.loop_start is not None
-    k = trace.loop_start
-    prefix = np.arange(k, dtype=np.int64)
-    loop = np.arange(length, dtype=np.int64)
-    env = np.concatenate((prefix, np.full(length, k, dtype=np.int64)))
-    atoms = sorted(set().union(*(f.atoms() for f in formulas)))
-    values: dict[str, NDArray[np.bool_]] = {}
-    for a in atoms:
-        if a in trace.sensors:
-            values[a] = np.ascontiguousarray(trace.sensor_values[env, trace.sensors.index(a)])
-        elif a in spec.propositions:
-            acc = np.zeros(k + length, dtype=np.bool_)
-            for r in sorted(spec.propositions[a].robots):
-                col = columns.get((a, r))
-                if col is None:
-                    col = columns[(a, r)] = robot_prop(spec, trace, a, r)
-                idx = np.concatenate((prefix, k + loop % trace.periods[r]))
-                acc |= col[idx]
-            values[a] = acc
-    return Word(k + length, k, values)
 
 
 def _query_result(q: Query, verdict: str, word: Word,

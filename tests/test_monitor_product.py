@@ -22,6 +22,8 @@ from hypothesis import strategies as st
 from monitors.check import Report, check, check_files
 from monitors.cli import main as monitor_main
 from monitors.errors import MalformedTrace, MonitorError
+from monitors.labels import label_word
+from monitors.lasso import Word, evaluate
 from monitors.ltl import Formula, ap, to_spot
 from monitors.safety import Violation, crt_step, cycle_conflicts
 from monitors.spec import Cell, Spec
@@ -168,6 +170,36 @@ def test_product_lasso_equals_its_joint_expansion(spec: Spec, lasso: Lasso, extr
         assert a.lasso_kind == "product" and dict(a.periods or {}) == lasso.periods
     both = check(spec, product, route="both")  # the two routes agree on the product
     assert both.verdict == a.verdict
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(product_specs(), lassos(), st.integers(0, 2))
+def test_label_word_of_a_product_lasso_is_its_infinite_word(spec: Spec, lasso: Lasso,
+                                                            extra: int) -> None:
+    # label_word once read the recorded steps of a product lasso as one joint loop
+    product = label_word(spec, parse_trace(lasso.product(spec, extra), spec))
+    joint = label_word(spec, parse_trace(lasso.joint(spec), spec))
+    assert product.loop_start == joint.loop_start == lasso.k
+    assert (joint.n - lasso.k) % (product.n - lasso.k) == 0  # only the propositions' robots
+    horizon = lasso.k + 2 * math.lcm(*lasso.periods.values())
+
+    def unrolled(w: Word, a: str) -> list[bool]:
+        return [bool(w.atom(a)[i if i < w.n else lasso.k + (i - lasso.k) % (w.n - lasso.k)])
+                for i in range(horizon)]
+
+    assert set(product.values) == set(joint.values)
+    for a in joint.values:
+        assert unrolled(product, a) == unrolled(joint, a), a
+    for q in spec.queries:
+        assert bool(evaluate(q.formula, product)[q.formula][0]) == \
+            bool(evaluate(q.formula, joint)[q.formula][0])
+
+
+def test_label_word_refuses_too_long_a_joint_loop() -> None:
+    spec = two_group_spec()
+    trace = parse_trace(coprime(spec).product(spec), spec)
+    with pytest.raises(MonitorError, match="joint loop is"):
+        label_word(spec, trace, max_loop=2)
 
 
 @settings(max_examples=300, deadline=None)
