@@ -10,7 +10,9 @@ choosing: ``scripts/setup.sh`` runs it once after installing (so that the
 first ``ltlreact run`` plans at full speed), and the benchmarks run it
 before they start their clocks. The calls below reach every compiled route:
 one robot, several robots with free and with paid stays, a lone robot's
-re-plan from another cell, and the key abstraction.
+re-plan from another cell, and the key abstraction. Loading the compiled
+modules first makes :func:`~ltlreact.planner.methods.kernels` use them for
+every call (small calls would otherwise run interpreted and load nothing).
 
 Run ``python -m ltlreact.planner.warmup`` to do it from a shell.
 
@@ -33,9 +35,12 @@ def load_kernels() -> float:
     if _LOADED:
         return 0.0
     from ltlreact.planner import PlannerCache, fast, plan
+    from ltlreact.planner.methods import compiled_kernels
     from ltlreact.ts import Node, RobotTS
 
     t0 = time.perf_counter()
+    for method in ("gf_cover", "keys"):  # loaded: every later call of them is compiled
+        compiled_kernels(method)
     line: dict[Node, list[tuple[Node, int]]] = {
         x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] for x in range(6)}
     formula = "FG(F a & F b & F c)"
