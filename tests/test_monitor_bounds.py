@@ -195,3 +195,16 @@ def test_the_scanner_sees_a_live_worker() -> None:
         proc.wait(timeout=30)
     assert b'"error"' in out and proc.returncode == 1
     assert proc.pid not in workers_of_this_process()
+
+
+def test_the_run_report_says_which_route_did_not_finish() -> None:
+    from ltlreact.report.render import _route_bounds_text
+
+    spec, lines = spec_and_lines()
+    rep = check(spec, parse_trace(lines, spec),
+                bounds=Bounds(timeout_s={"spot": 0.01, "own": None}))
+    text = _route_bounds_text(rep.as_dict())
+    assert "the spot route did not finish within its bound of 0.01 s" in text
+    assert "the verdict comes from the own route" in text
+    both = check(spec, parse_trace(lines, spec))
+    assert _route_bounds_text(both.as_dict()) == ""

@@ -235,7 +235,8 @@ class _Builder:
                f"{esc.markdown_code(str(s.get('spec_sha256'))[:16] + '…')}). "
                f"**Independent monitor**: Phi is "
                f"**{esc.markdown(str(monitor.get('verdict')).upper())}** "
-               f"(routes: {esc.markdown(', '.join(monitor.get('routes', [])) or 'none')}); "
+               f"(routes: {esc.markdown(', '.join(monitor.get('routes', [])) or 'none')}"
+               f"{_route_bounds_text(monitor)}); "
                "per query: "
                f"{verdicts}. Robot safety: "
                + ("ok (motion, collisions)." if not safety
@@ -622,6 +623,28 @@ def latex_document(title: str, body: str) -> str:
             + body + "\\clearpage\n\\end{document}\n")
 
 
+def _route_bounds_text(monitor: Mapping[str, Any]) -> str:
+    """Return what the report says of routes that did not finish within their bounds."""
+    status = monitor.get("route_status")
+    if not isinstance(status, Mapping):
+        return ""
+    parts = []
+    for name, st in status.items():
+        if isinstance(st, Mapping) and st.get("status") == "not finished":
+            bound = st.get("bound_s")
+            within = f"its bound of {bound:g} s" if isinstance(bound, (int, float)) \
+                else "its size bound"
+            parts.append(f"the {esc.markdown(str(name))} route did not finish within "
+                         f"{within} ({esc.markdown(str(st.get('reason')))})")
+    if not parts:
+        return ""
+    src = monitor.get("verdict_from")
+    return "; " + "; ".join(parts) + (
+        f"; the verdict comes from the {esc.markdown(str(src))} route" if src in ("spot", "own")
+        else "; no route decided Phi: inconclusive" if src is None else
+        f"; verdicts from {esc.markdown(str(src))} routes")
+
+
 def _run_data(run: RunData, monitor: Mapping[str, Any], rows: Sequence[met.QueryRow],
               resp: Sequence[Mapping[str, Any]], eps: Sequence[met.Epoch],
               groups: Sequence[met.GroupInfo]) -> dict[str, Any]:
@@ -629,6 +652,8 @@ def _run_data(run: RunData, monitor: Mapping[str, Any], rows: Sequence[met.Query
     return {
         "dir": str(run.path), "summary": met._thaw(run.summary),
         "monitor": {"verdict": monitor.get("verdict"), "routes": monitor.get("routes"),
+                    "verdict_from": monitor.get("verdict_from"),
+                    "route_status": met._thaw(monitor.get("route_status") or {}),
                     "safety": len(monitor.get("safety", []))},
         "queries": {q.name: {"group": q.group, "activations": q.activations,
                              "verdict": q.verdict,
