@@ -53,20 +53,27 @@ planner's ``model``, ``cache``, ``graphs`` and :mod:`ltlreact.planner.methods`.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 from ltlreact.errors import NotApplicable
 from ltlreact.planner.methods import Problem, paths_plan
-from ltlreact.planner.methods.gf_cover.graph import MAX_CONJUNCTS, MAX_KEY_NODES, MAX_PATH_TABLE
+from ltlreact.planner.methods.gf_cover.bounded import BoundedSolution, solve_bounded
+from ltlreact.planner.methods.gf_cover.graph import (
+    MAX_CONJUNCTS,
+    MAX_KEY_NODES,
+    MAX_PATH_TABLE,
+    OutOfReach,
+)
 from ltlreact.planner.methods.gf_cover.solver import GFSolution, solve_gf
 from ltlreact.planner.model import Plan
 
-__all__ = ["GFSolution", "solve_gf", "GfCoverMethod", "METHOD", "MAX_CONJUNCTS",
-           "MAX_KEY_NODES", "MAX_PATH_TABLE"]
+__all__ = ["GFSolution", "solve_gf", "BoundedSolution", "solve_bounded", "OutOfReach",
+           "GfCoverMethod", "METHOD", "MAX_CONJUNCTS", "MAX_KEY_NODES", "MAX_PATH_TABLE"]
 
 
 class GfCoverMethod:
-    """The ``gf-cover`` method: the paper's objective, a conjunction of ``GF`` (text suffices)."""
+    """The ``gf-cover`` method: the paper's objective, a conjunction of GF (text suffices)."""
 
     name = "gf-cover"
 
@@ -76,18 +83,46 @@ class GfCoverMethod:
                 and problem.cache.gf_conjuncts(problem.formula) is not None)
 
     def solve(self, problem: Problem) -> Plan:
-        """Return the ``gf-cover`` plan (suffix proven; prefix proven unless the stats say)."""
+        """Return the ``gf-cover`` plan (suffix proven; prefix proven unless the stats say).
+
+        Past the exact search's reach (:class:`OutOfReach`), the best plan
+        found with a proven lower bound (:mod:`.bounded`): ``optimal`` false,
+        ``gap`` the suffix cost minus that bound.
+        """
         t0 = time.monotonic()
         conj = problem.cache.gf_conjuncts(problem.formula)
         if conj is None:
             raise NotApplicable("not a conjunction of GF")
-        sol = solve_gf(problem.robots, conj, problem.cache)
+        try:
+            sol = solve_gf(problem.robots, conj, problem.cache, deadline=problem.deadline)
+        except OutOfReach as exc:
+            return self._bounded(problem, conj, t0, exc.message)
         stats = {"method": self.name, "gf_case": sol.case, "conjuncts": len(conj)}
         return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
                           stats=stats, t0=t0,
                           unproven_note="suffix cost proven optimal; the prefix is the best "
                                         "found (stay-paid robots with slack), proven lower "
                                         "bound 0")
+
+    def _bounded(self, problem: Problem, conj: tuple[frozenset[str], ...], t0: float,
+                 why: str) -> Plan:
+        """Return the best plan found past the exact search, with its proven bound."""
+        b = solve_bounded(problem.robots, conj, problem.cache, deadline=problem.deadline)
+        stats = {"method": self.name, "gf_case": b.case, "conjuncts": len(conj),
+                 "gf_route": "bounded", "gf_bound_conjuncts": len(b.bound_conjuncts),
+                 "gf_exact_out_of_reach": why}
+        got = paths_plan(problem, b.prefix, b.suffix, proven_prefix=False, stats=stats, t0=t0,
+                         suffix_lower_bound=b.suffix_lower_bound,
+                         unproven_note="suffix cost proven optimal (it meets the bound of "
+                                       "a sub-problem solved exactly); the prefix is the "
+                                       "best found, proven lower bound 0")
+        if got.gap > 0:
+            note = (f"exact search out of reach ({why}): the best plan found; suffix cost "
+                    f"{got.cost_suffix} against a proven lower bound of "
+                    f"{b.suffix_lower_bound:g} (the exact optimum of {len(b.bound_conjuncts)} "
+                    f"of the {len(conj)} conjuncts); prefix lower bound 0")
+            got = dataclasses.replace(got, stats={**got.stats, "note": note})
+        return got
 
 
 #: The method object the portfolio uses.

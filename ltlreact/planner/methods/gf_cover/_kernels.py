@@ -482,43 +482,38 @@ def _parity(x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _mulmod(a, z, P, c):  # type: ignore[no-untyped-def]
+    """Return ``a * z mod P`` for ``a < P = 2^31 - c`` (``0 < c < 2^8``) and ``z < 2^30``.
+
+    ``2^31 = c (mod P)``, so ``v = hi 2^31 + lo = c hi + lo``: two folds and
+    a subtraction, no division.
+    """
+    v = a * z  # < 2^61
+    v = (v & 2147483647) + c * (v >> 31)  # < 2^31 + 2^38
+    v = (v & 2147483647) + c * (v >> 31)  # < 2^31 + 2^16
+    while v >= P:
+        v -= P
+    return v
+
+
+@njit(cache=True)
 def cover_total_mod(zs, universe, P):  # type: ignore[no-untyped-def]
-    """Return, modulo ``P < 2^31``, the number of tuples (a set per family) of union ``universe``.
+    """Return, modulo ``P`` (a prime ``2^31 - c``, ``0 < c < 2^8``), the number of tuples
+    (a set per family) of union ``universe``.
 
     ``zs[i]`` is :func:`zeta_count` of family ``i`` (downward closed, counts
     below ``2^30``), so the count is ``sum over X <= universe of
     (-1)^|universe - X| prod_i zs[i, X]`` (inclusion-exclusion); it is
-    positive iff the families can cover ``universe``. For the Mersenne prime
-    ``2^31 - 1`` the reduction is a shift and an add (no division).
+    positive iff the families can cover ``universe``.
     """
     m = zs.shape[0]
+    c = np.int64(2147483648) - P
     total = np.int64(0)
-    M31 = np.int64(2147483647)
     X = 0
-    if P == M31:
-        while True:
-            prod = np.int64(1)
-            for i in range(m):
-                v = prod * np.int64(zs[i, X])  # < 2^31 * 2^30
-                v = (v & M31) + (v >> 31)
-                v = (v & M31) + (v >> 31)
-                prod = v - M31 if v >= M31 else v
-            if _parity(universe ^ X):
-                total -= prod
-                if total < 0:
-                    total += P
-            else:
-                total += prod
-                if total >= P:
-                    total -= P
-            if X == universe:
-                break
-            X = (X - universe) & universe
-        return total
     while True:
         prod = np.int64(1)
         for i in range(m):
-            prod = (prod * np.int64(zs[i, X])) % P
+            prod = _mulmod(prod, np.int64(zs[i, X]), P, c)
         if _parity(universe ^ X):
             total -= prod
             if total < 0:
@@ -535,25 +530,19 @@ def cover_total_mod(zs, universe, P):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def union_counts_mod(zs, k, P):  # type: ignore[no-untyped-def]
-    """Return, for every ``Y``, the number of tuples with union exactly ``Y``, modulo ``P < 2^31``.
+    """Return, for every ``Y``, the number of tuples with union exactly ``Y``, modulo ``P``.
 
-    The product of the families' zeta transforms, Möbius-inverted.
+    ``P`` as in :func:`cover_total_mod`. The product of the families' zeta
+    transforms, Möbius-inverted.
     """
     size = 1 << k
     m = zs.shape[0]
+    c = np.int64(2147483648) - P
     g = np.empty(size, np.int64)
-    M31 = np.int64(2147483647)
     for X in range(size):
         prod = np.int64(1)
-        if P == M31:  # a shift and an add instead of a division
-            for i in range(m):
-                v = prod * np.int64(zs[i, X])
-                v = (v & M31) + (v >> 31)
-                v = (v & M31) + (v >> 31)
-                prod = v - M31 if v >= M31 else v
-        else:
-            for i in range(m):
-                prod = (prod * np.int64(zs[i, X])) % P
+        for i in range(m):
+            prod = _mulmod(prod, np.int64(zs[i, X]), P, c)
         g[X] = prod
     for b in range(k):
         step = 1 << b

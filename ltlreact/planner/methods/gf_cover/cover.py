@@ -15,7 +15,7 @@ import numpy as np
 
 from ltlreact.errors import NoPlan, NotApplicable
 from ltlreact.planner.methods import kernels
-from ltlreact.planner.methods.gf_cover.graph import INF
+from ltlreact.planner.methods.gf_cover.graph import INF, OutOfReach
 from ltlreact.planner.methods.gf_cover.tours import Lex
 
 __all__ = ["covers", "recover", "combine_sum", "least", "min_max_pair"]
@@ -23,6 +23,8 @@ __all__ = ["covers", "recover", "combine_sum", "least", "min_max_pair"]
 
 #: The eight largest primes below 2^31: residues multiply within int64, and
 #: ``n`` of them decide exactly whether a count below ``2^(30 n)`` is zero.
+#: Each is ``2^31 - c`` with ``c < 2^8``, which the kernels reduce without a
+#: division (``_kernels._mulmod``).
 _PRIMES = (2_147_483_647, 2_147_483_629, 2_147_483_587, 2_147_483_579, 2_147_483_563,
            2_147_483_549, 2_147_483_543, 2_147_483_497)
 
@@ -62,7 +64,7 @@ def _primes_for(zs: np.ndarray, universe: int) -> tuple[int, ...]:
         bound *= int(z)
     need = bound.bit_length() // 30 + 1
     if need > len(_PRIMES):
-        raise NotApplicable("too many robots and conjuncts for exact cover counts")
+        raise OutOfReach("too many robots and conjuncts for exact cover counts")
     return _PRIMES[:need]
 
 

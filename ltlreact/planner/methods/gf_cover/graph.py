@@ -20,7 +20,16 @@ from ltlreact.planner.methods import kernels
 from ltlreact.ts import RobotTS
 
 __all__ = ["MAX_CONJUNCTS", "MAX_KEY_NODES", "MAX_PATH_TABLE", "INF", "INF32", "MoveGraph",
-           "GfRobot"]
+           "GfRobot", "OutOfReach"]
+
+
+class OutOfReach(NotApplicable):
+    """The exact search applies but is out of reach (its size, or the planner's deadline).
+
+    :class:`~ltlreact.planner.methods.gf_cover.GfCoverMethod` then plans with
+    :mod:`.bounded` (the best plan found, with a proven lower bound) instead
+    of giving the formula to the automaton route.
+    """
 
 #: Largest number of conjuncts handled (the DP is over 2^k subsets).
 MAX_CONJUNCTS = 20
@@ -61,8 +70,9 @@ class MoveGraph:
         if not np.array_equal(fwd, np.sort(self.indices.astype(np.int64) * n + src)):
             raise NotApplicable("directed moves")
         self._rows: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        #: start-independent tables (tour lengths, path tables), a few, newest last
-        self._tables: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
+        #: start-independent tables by kind (tour lengths, path tables), a few, newest last
+        self._stores: dict[str, OrderedDict[tuple[Any, ...], Any]] = {
+            kind: OrderedDict() for kind in _MAX_TABLES}
         self._bytes: dict[tuple[Any, ...], int] = {}
         #: the last answers of the min-max searches, by question kind: only the order in
         #: which :func:`~.cover.least` probes (the answer does not depend on them)
@@ -72,19 +82,25 @@ class MoveGraph:
         """Return the table ``make()`` computes, kept under ``key`` for later re-plans.
 
         Tour lengths and path tables do not depend on the robot's start, so
-        a re-plan from another cell reuses them. At most
-        :data:`_MAX_TABLES` are kept (path tables can be tens of MiB).
+        a re-plan from another cell reuses them. Path tables (``key[0] ==
+        "H"``, one per cycle bound, tens of MiB) are kept apart from the
+        tour lengths (a few MiB each) and from the least cycles (``"L"``,
+        numbers), so a run of re-plans with new cycle bounds does not push
+        out the tour lengths: at most :data:`_MAX_TABLES` of each kind, and
+        :data:`_MAX_TABLE_BYTES` in all.
         """
-        got = self._tables.get(key)
+        kind = _KIND.get(key[0], "lengths")
+        store = self._stores[kind]
+        got = store.get(key)
         if got is None:
-            got = self._tables[key] = make()
+            got = store[key] = make()
             self._bytes[key] = _nbytes(got)
-            while len(self._tables) > 1 and (len(self._tables) > _MAX_TABLES
-                                             or sum(self._bytes.values()) > _MAX_TABLE_BYTES):
-                old, _ = self._tables.popitem(last=False)
+            while len(store) > 1 and (len(store) > _MAX_TABLES[kind]
+                                      or sum(self._bytes.values()) > _MAX_TABLE_BYTES):
+                old, _ = store.popitem(last=False)
                 del self._bytes[old]
         else:
-            self._tables.move_to_end(key)
+            store.move_to_end(key)
         return got
 
     def trees(self, srcs: Sequence[int]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -100,8 +116,10 @@ class MoveGraph:
         return [self._rows[s] for s in srcs]
 
 
-#: Start-independent tables kept per move structure, at most this many ...
-_MAX_TABLES = 32
+#: Start-independent tables kept per move structure, at most this many of each kind ...
+_MAX_TABLES = {"lengths": 32, "paths": 32, "answers": 1024}
+#: ... the kind of a table by the first item of its key ...
+_KIND = {"H": "paths", "L": "answers"}
 #: ... and of at most this many bytes of arrays in all.
 _MAX_TABLE_BYTES = 512 << 20
 
@@ -120,7 +138,8 @@ def _nbytes(obj: Any) -> int:
 class GfRobot:
     """Integer-indexed view of one robot for the solver: key cells, masks, distances."""
 
-    def __init__(self, ts: RobotTS, conj: Sequence[frozenset[str]], cache: PlannerCache) -> None:
+    def __init__(self, ts: RobotTS, conj: Sequence[frozenset[str]], cache: PlannerCache, *,
+                 max_keys: int | None = MAX_KEY_NODES) -> None:
         self.ts = ts
         g = cache.graph(ts, MoveGraph)
         self.g = g
@@ -143,8 +162,8 @@ class GfRobot:
             if m:
                 keys.append(i)
                 masks.append(m)
-        if len(keys) > MAX_KEY_NODES:
-            raise NotApplicable("too many key cells")
+        if max_keys is not None and len(keys) > max_keys:
+            raise OutOfReach("too many key cells")
         #: every key serves one conjunct, no two the same: Held-Karp runs as a plain TSP
         self.bits = (all(m & (m - 1) == 0 for m in masks) and len(set(masks)) == len(masks))
         order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if self.bits

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bisect
 import functools
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -33,11 +34,12 @@ from ltlreact.planner.methods.gf_cover.graph import (
     MAX_PATH_TABLE,
     GfRobot,
     MoveGraph,
+    OutOfReach,
 )
 from ltlreact.planner.methods.gf_cover.tours import Lex, Tour, key_path, tour_lengths
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["GFSolution", "solve_gf"]
+__all__ = ["GFSolution", "solve_gf", "assemble"]
 
 
 @dataclass(frozen=True)
@@ -51,16 +53,18 @@ class GFSolution:
 
 
 def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
-             cache: PlannerCache) -> GFSolution:
+             cache: PlannerCache, *, deadline: float | None = None) -> GFSolution:
     """Return an optimal lasso for ``GF(|D_1) & ..`` over ``conj``; see the module docstring.
 
     Tables that do not depend on the starts are kept in ``cache``. Raise
-    :class:`~ltlreact.errors.NotApplicable` when a precondition fails and
+    :class:`~ltlreact.errors.NotApplicable` when a precondition fails,
+    :class:`~.graph.OutOfReach` (one of them) when the tables are too large
+    or ``deadline`` (``time.monotonic()``) passes between two stages, and
     :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served.
     """
     k = len(conj)
     if k > MAX_CONJUNCTS and len(robots) == 1:
-        raise NotApplicable("too many conjuncts")
+        raise OutOfReach("too many conjuncts")
     rbs = [GfRobot(r, conj, cache) for r in robots]
     zero = all(rb.ts.stay_cost == 0 for rb in rbs)
     paid = all(rb.ts.stay_cost == rb.mu for rb in rbs)
@@ -87,7 +91,7 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
         if lex.T[full] >= INF:
             raise NoPlan("the robots cannot jointly serve every conjunct")
         walk, e = lex.entry_walk(full)
-        return _assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
+        return assemble(rbs, [walk], [e], zero, "stay-free" if zero else "stay-paid",
                          max(1, int(lex.t[full])), proven=True)
     if zero and k >= REDUCE_FREE_FROM:
         return _solve_free_reduced(robots, conj, rbs, cache)
@@ -96,11 +100,17 @@ def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
         sets = combine_sum(tabs, full, k)
         walks, entries = zip(*(tb.entry_walk(s) for tb, s in zip(tabs, sets, strict=True)),
                              strict=True)
-        return _assemble(rbs, list(walks), list(entries), True, "stay-free", 1, proven=True)
-    return _solve_paid(rbs, k, full, robots, conj, cache)
+        return assemble(rbs, list(walks), list(entries), True, "stay-free", 1, proven=True)
+    return _solve_paid(rbs, k, full, robots, conj, cache, deadline)
 
 
-def _assemble(rbs: Sequence[GfRobot], walks: Sequence[list[int]], entries: Sequence[int],
+def _check_deadline(deadline: float | None) -> None:
+    """Raise :class:`OutOfReach` when ``deadline`` has passed."""
+    if deadline is not None and time.monotonic() > deadline:
+        raise OutOfReach("the planner's deadline passed during the exact search")
+
+
+def assemble(rbs: Sequence[GfRobot], walks: Sequence[list[int]], entries: Sequence[int],
               zero: bool, case: str, L: int, *, proven: bool) -> GFSolution:
     """Return the lasso: each robot walks to its entry, waits, then repeats its walk.
 
@@ -152,7 +162,7 @@ def _solve_tour(rb: GfRobot, k: int, zero: bool, tour: Tour) -> GFSolution:
     c = int(np.argmin(cand))
     if int(cand[c]) != e:
         raise NotApplicable("internal: entry table mismatch")
-    return _assemble([rb], [rb.walk(order, c)], [e], zero, "stay-free" if zero else "stay-paid",
+    return assemble([rb], [rb.walk(order, c)], [e], zero, "stay-free" if zero else "stay-paid",
                      max(1, tour.L), proven=True)
 
 
@@ -249,8 +259,8 @@ def _remember(g: MoveGraph, key: tuple[Any, ...], value: int) -> None:
 
 
 def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[RobotTS] = (),
-                conj: Sequence[frozenset[str]] = (), cache: PlannerCache | None = None
-                ) -> GFSolution:
+                conj: Sequence[frozenset[str]] = (), cache: PlannerCache | None = None,
+                deadline: float | None = None) -> GFSolution:
     """Several robots that pay for every step: least cycle ``L``, then least latest entry.
 
     Past :data:`REDUCE_PAID_FROM` conjuncts the cover runs over the shared
@@ -262,7 +272,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
     else:
         sides, ku = [_Side(rb, k, 0) for rb in rbs], k
     if ku > MAX_CONJUNCTS or any(sd.k > MAX_CONJUNCTS for sd in sides):
-        raise NotApplicable("too many shared conjuncts")
+        raise OutOfReach("too many shared conjuncts")
     rbs = [sd.rb for sd in sides]
     fullu = (1 << ku) - 1
     K = kernels("gf_cover")
@@ -289,6 +299,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
                                           for sd in sides)), least_cycle)
     if Lstar >= INF:
         raise NoPlan("the robots cannot jointly serve every conjunct")
+    _check_deadline(deadline)
     L = max(1, Lstar)
     paths: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray]] = {}
     es: list[np.ndarray] = []
@@ -310,6 +321,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
         ec, src = K.superset_min(e, sd.k)
         es.append(sd.project(ec, ku))
         picks.append((sd.project(src, ku), ea, eb))
+    _check_deadline(deadline)
     if len(rbs) == 2:
         Kstar, s0 = min_max_pair(es[0], es[1], fullu)
         if Kstar >= INF:
@@ -344,7 +356,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
         entries.append(int(cand[c]))
     if max(entries) != Kstar:
         raise NotApplicable("internal: recovered entry differs from the optimum")
-    return _assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
+    return assemble(rbs, walks, entries, False, "stay-paid", L, proven=True)
 
 
 class _Projected:
@@ -360,14 +372,14 @@ def _solve_free_reduced(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]
     """Several stay-free robots, many conjuncts: the min-sum split over the shared ones."""
     sides, ku, _ = _reduce(robots, conj, rbs, cache)
     if ku > 12 or any(sd.k > MAX_CONJUNCTS for sd in sides):
-        raise NotApplicable("too many shared conjuncts for the min-sum convolution")
+        raise OutOfReach("too many shared conjuncts for the min-sum convolution")
     tabs = [Lex(sd.rb, sd.k, full_only=False) for sd in sides]
     proj = [_Projected(tb, sd, ku) for tb, sd in zip(tabs, sides, strict=True)]
     sets = combine_sum(proj, (1 << ku) - 1, ku)  # type: ignore[arg-type]
     walks, entries = zip(*(tb.entry_walk(s | sd.F) for tb, sd, s in zip(tabs, sides, sets,
                                                                          strict=True)),
                          strict=True)
-    return _assemble([sd.rb for sd in sides], list(walks), list(entries), True, "stay-free", 1,
+    return assemble([sd.rb for sd in sides], list(walks), list(entries), True, "stay-free", 1,
                      proven=True)
 
 
@@ -386,5 +398,5 @@ def _paid_unproven(sides: Sequence[_Side], ku: int, L: int,
     walks, entries = zip(*(tb.entry_walk(s | sd.F) for tb, sd, s in zip(tabs, sides, sets,
                                                                          strict=True)),
                          strict=True)
-    return _assemble([sd.rb for sd in sides], list(walks), list(entries), False, "stay-paid", L,
+    return assemble([sd.rb for sd in sides], list(walks), list(entries), False, "stay-paid", L,
                      proven=False)

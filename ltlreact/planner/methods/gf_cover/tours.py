@@ -18,7 +18,7 @@ from ltlreact.errors import NotApplicable
 from ltlreact.planner.methods import kernels
 from ltlreact.planner.methods.gf_cover.graph import INF, INF32, GfRobot
 
-__all__ = ["Lex", "Tour", "tour_lengths", "key_path"]
+__all__ = ["Lex", "Tour", "tour_lengths", "key_path", "enter"]
 
 
 class Lex:
@@ -142,21 +142,29 @@ class Lex:
 
     def entry_walk(self, mask: int) -> tuple[list[int], int]:
         """Return the walk of ``mask`` entered at its least-entry cell, and that entry."""
-        rb = self.rb
-        tour = self.tour(mask)
-        if not tour:
-            return [rb.start], 0
-        # the segment (last, first) of least E, then its closest cell (E is that distance)
-        si = min(range(len(tour)), key=lambda i: int(rb.E[tour[i - 1], tour[i]]))
-        a, b = tour[si - 1], tour[si]
-        on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
-        cand = np.where(on & (rb.ds >= 0), rb.ds, INF32)
-        c = int(np.argmin(cand))
-        e = int(cand[c])
-        if e != int(rb.E[a, b]):
-            raise NotApplicable("internal: entry table mismatch")
-        order = tour[si:] + tour[:si]
-        return rb.walk(order, c), e
+        return enter(self.rb, self.tour(mask))
+
+
+def enter(rb: GfRobot, tour: Sequence[int]) -> tuple[list[int], int]:
+    """Return the closed key walk ``tour`` entered at its cell closest to the start, and that entry.
+
+    The entry lies on the segment ``(last, first)`` of least ``E`` after
+    rotating the walk; an empty ``tour`` is the robot staying at its start.
+    """
+    tour = list(tour)
+    if not tour:
+        return [rb.start], 0
+    # the segment (last, first) of least E, then its closest cell (E is that distance)
+    si = min(range(len(tour)), key=lambda i: int(rb.E[tour[i - 1], tour[i]]))
+    a, b = tour[si - 1], tour[si]
+    on = (rb.rows[a] >= 0) & (rb.rows[a].astype(np.int64) + rb.rows[b] == rb.D[a, b])
+    cand = np.where(on & (rb.ds >= 0), rb.ds, INF32)
+    c = int(np.argmin(cand))
+    e = int(cand[c])
+    if e != int(rb.E[a, b]):
+        raise NotApplicable("internal: entry table mismatch")
+    order = tour[si:] + tour[:si]
+    return rb.walk(order, c), e
 
 
 class Tour:
