@@ -39,6 +39,7 @@ import builtins
 import contextlib
 import functools
 import importlib
+import importlib.machinery
 import importlib.util
 import inspect
 import operator
@@ -160,8 +161,10 @@ def _interpreted(method: str) -> ModuleType:
     found = importlib.util.find_spec(name)
     if found is None or found.origin is None:  # pragma: no cover - an installation fault
         raise ImportError(f"cannot find {name}")
-    with open(found.origin, encoding="utf-8") as fh:
-        code = compile(fh.read(), found.origin, "exec")
+    # the module's own bytecode (its __pycache__ file when current, as an import reads it)
+    code = importlib.machinery.SourceFileLoader(name, found.origin).get_code(name)
+    if code is None:  # pragma: no cover - a source loader always returns code
+        raise ImportError(f"no code for {name}")
     mod = ModuleType(f"{name}[interpreted]")
     mod.__file__ = found.origin
     mod.__dict__["__builtins__"] = dict(vars(builtins), __import__=_import)
