@@ -30,7 +30,7 @@ from ltlreact.errors import Location, LtlreactError
 from ltlreact.ros.mapfile import Channel, RosMap
 
 __all__ = ["BagError", "Series", "Samples", "read_bag", "sample", "POSITION_FIELDS", "BOOL_FIELDS",
-           "MAX_STEPS"]
+           "MAX_STEPS", "get_field", "position_of"]
 
 #: The field that holds a position, by message type (a map's ``field:`` overrides it).
 POSITION_FIELDS = {
@@ -74,7 +74,8 @@ class Series:
     absent: bool = False
 
 
-def _get(msg: Any, path: str) -> Any:
+def get_field(msg: Any, path: str) -> Any:
+    """Return the field at the dotted ``path`` of ``msg`` (``""``: the message itself)."""
     cur = msg
     for part in filter(None, path.split(".")):
         cur = getattr(cur, part)
@@ -89,7 +90,8 @@ def _stamp(msg: Any) -> int | None:
     return int(stamp.sec) * 1_000_000_000 + int(getattr(stamp, "nanosec", 0))
 
 
-def _position(value: Any) -> tuple[float, ...]:
+def position_of(value: Any) -> tuple[float, ...]:
+    """Return ``(x, y, z)`` of a ``geometry_msgs`` point or vector (z 0 when it has none)."""
     return (float(value.x), float(value.y), float(getattr(value, "z", 0.0)))
 
 
@@ -215,7 +217,7 @@ def _value(w: _Want, msg: Any, msgtype: str, ns: int, bag: Path) -> Any:
     path = w.channel.field if w.channel.field is not None else table[msgtype]
     where = Location(file=str(bag))
     try:
-        value = _get(msg, path)
+        value = get_field(msg, path)
     except AttributeError:
         raise BagError(f"topic {w.channel.topic}: {msgtype} has no field {path!r} "
                        f"(message at {_fmt_time(ns)})",
@@ -228,7 +230,7 @@ def _value(w: _Want, msg: Any, msgtype: str, ns: int, bag: Path) -> Any:
                        f"{type(value).__name__}, not a Boolean (message at {_fmt_time(ns)})",
                        hint="point `field:` at a bool field", location=where)
     try:
-        pos = _position(value)
+        pos = position_of(value)
     except (AttributeError, TypeError, ValueError):
         raise BagError(f"topic {w.channel.topic}: field {path or '(the message)'!r} of "
                        f"{msgtype} is not a point with x and y (message at {_fmt_time(ns)})",

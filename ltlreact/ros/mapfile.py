@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,8 +42,8 @@ from ltlreact.errors import SpecError, SpecErrors
 from ltlreact.spec.model import Spec
 from ltlreact.spec.yamlloc import KeyPath, Locations, load_located
 
-__all__ = ["Channel", "Transform", "RosMap", "load_map", "parse_map", "CLOCKS", "LASSO_CHOICES",
-           "MAX_MAP_BYTES"]
+__all__ = ["Channel", "Transform", "RosMap", "NodeTopics", "load_map", "parse_map", "CLOCKS",
+           "LASSO_CHOICES", "MAX_MAP_BYTES"]
 
 #: Where a message's time comes from: its ``header.stamp`` (when it has one) or the bag's.
 CLOCKS = ("header", "receive")
@@ -61,6 +62,8 @@ class Channel:
     type: str | None = None
     #: For locations: seconds a location message stays valid.
     timeout: float = 0.0
+    #: For robots, on the live node (``ltlreact ros``): the topic of its waypoints.
+    waypoints: str | None = None
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,24 @@ class Transform:
 
 
 @dataclass(frozen=True)
+class NodeTopics:
+    """The live node's own topics and settings (the map's ``node:`` section, docs/ros.md)."""
+
+    #: The frame of every published pose (``header.frame_id``).
+    frame_id: str = "map"
+    #: Each step's status (``std_msgs/String``, JSON).
+    status: str = "/ltlreact/status"
+    #: Group ``G``'s current plan is on ``{plans}/G`` (``std_msgs/String``, JSON, latched).
+    plans: str = "/ltlreact/plans"
+    #: Seconds a robot may take past its step's time to reach its cell (then: a fault).
+    arrival_timeout: float = 5.0
+
+    def waypoints(self, robot: str, channel: Channel) -> str:
+        """Return the topic of ``robot``'s waypoints (``/ROBOT/waypoints`` by default)."""
+        return channel.waypoints or f"/{robot}/waypoints"
+
+
+@dataclass(frozen=True)
 class RosMap:
     """A checked map file."""
 
@@ -117,10 +138,12 @@ class RosMap:
     clock: str = "header"
     lasso: str = "earliest"
     source: str | None = None
+    node: NodeTopics = NodeTopics()
 
 
 _TOP = ("version", "time_step", "start", "clock", "lasso", "transform", "robots", "sensors",
-        "locations")
+        "locations", "node")
+_NODE = ("frame_id", "status", "plans", "arrival_timeout")
 _CHANNEL = ("topic", "field", "type")
 
 
@@ -186,6 +209,11 @@ class _Checker:
                          "write it like `pose.pose.position`" if k == "field"
                          else "write it like `geometry_msgs/msg/PoseStamped`")
                 ok = False
+        waypoints = d.get("waypoints")
+        if "waypoints" in d and not _topic_name(waypoints):
+            self.err((*path, "waypoints"), f"needs a topic name starting with '/', not "
+                     f"{waypoints!r}", f"write `waypoints: /{path[-1]}/waypoints`")
+            ok = False
         timeout = default_timeout
         if "timeout" in d:
             t = self.number(d["timeout"], (*path, "timeout"), positive=True)
@@ -194,7 +222,7 @@ class _Checker:
         if not ok or not isinstance(topic, str):
             return None
         return Channel(topic=topic, field=d.get("field"), type=_norm_type(d.get("type")),
-                       timeout=timeout)
+                       timeout=timeout, waypoints=waypoints)
 
     def table(self, data: Any, path: tuple[str], names: list[str], what: str,
               extra: tuple[str, ...] = (), default_timeout: float = 0.0) -> dict[str, Channel]:
@@ -220,6 +248,41 @@ class _Checker:
 
 
 _SUFFIX = {"robot": "/pose", "location of sensor": "/pose"}
+
+
+def _topic_name(x: Any) -> bool:
+    """Return whether ``x`` is a ROS topic name: ``/`` then letters, digits, ``_`` and ``/``."""
+    return isinstance(x, str) and re.fullmatch(r"(/[A-Za-z][A-Za-z0-9_]*)+", x) is not None
+
+
+def _node(c: _Checker, data: Any) -> NodeTopics:
+    """Return the ``node:`` section (the live node's topics), recording its errors."""
+    if data is None:
+        return NodeTopics()
+    d = c.mapping(data, ("node",), "frame_id, status, plans, arrival_timeout")
+    if d is None:
+        return NodeTopics()
+    c.keys(d, _NODE, ("node",))
+    kw: dict[str, Any] = {}
+    for k in ("status", "plans"):
+        if k in d:
+            if _topic_name(d[k]):
+                kw[k] = d[k]
+            else:
+                c.err(("node", k), f"needs a topic name starting with '/', not {d[k]!r}",
+                      f"write `{k}: {getattr(NodeTopics, k)}`")
+    if "frame_id" in d:
+        if isinstance(d["frame_id"], str) and re.fullmatch(r"[A-Za-z_/][A-Za-z0-9_/]*",
+                                                           d["frame_id"]):
+            kw["frame_id"] = d["frame_id"]
+        else:
+            c.err(("node", "frame_id"), f"frame_id must be a frame name, not {d['frame_id']!r}",
+                  "write `frame_id: map` (the frame of the transform's world coordinates)")
+    if "arrival_timeout" in d:
+        v = c.number(d["arrival_timeout"], ("node", "arrival_timeout"), positive=True)
+        if v is not None:
+            kw["arrival_timeout"] = v
+    return NodeTopics(**kw)
 
 
 def format_key(path: KeyPath) -> str:
@@ -261,15 +324,18 @@ def parse_map(text: str, spec: Spec, *, file: str | None = None) -> RosMap:
         c.err(("lasso",), f"lasso must be one of {', '.join(LASSO_CHOICES)}, not {lasso!r}",
               "earliest (default), latest or none (a finite trace)")
     transform = _transform(c, data, spec)
-    robots = c.table(data.get("robots"), ("robots",), list(spec.robots), "robot")
+    robots = c.table(data.get("robots"), ("robots",), list(spec.robots), "robot",
+                     extra=("waypoints",))
     sensors = c.table(data.get("sensors"), ("sensors",), list(spec.sensors), "sensor")
     located = sorted(located_sensors(spec))
     locations = c.table(data.get("locations"), ("locations",), located, "location of sensor",
                         extra=("timeout",), default_timeout=dt or 1.0)
+    node = _node(c, data.get("node"))
     if c.errors or dt is None or transform is None:
         raise SpecErrors(c.errors)
     return RosMap(time_step=dt, transform=transform, robots=robots, sensors=sensors,
-                  locations=locations, start=start, clock=clock, lasso=lasso, source=file)
+                  locations=locations, start=start, clock=clock, lasso=lasso, source=file,
+                  node=node)
 
 
 def _transform(c: _Checker, data: Mapping[str, Any], spec: Spec) -> Transform | None:
