@@ -46,9 +46,9 @@ def spec_and_lines(r2: list[tuple[int, int]] | None = None) -> tuple[Spec, list[
                              [{"r1": c, "r2": d} for c, d in zip(TOUR, r2, strict=True)], 1)
 
 
-def workers_of_this_process() -> list[int]:
-    """Return the pids of live Spot workers started by this process (from /proc)."""
-    me = str(os.getpid())
+def workers_of_this_process(parent: int | None = None) -> list[int]:
+    """Return the pids of live Spot workers started by this process (or ``parent``)."""
+    me = str(os.getpid() if parent is None else parent)
     found = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -208,3 +208,73 @@ def test_the_run_report_says_which_route_did_not_finish() -> None:
     assert "the verdict comes from the own route" in text
     both = check(spec, parse_trace(lines, spec))
     assert _route_bounds_text(both.as_dict()) == ""
+
+
+HARD_JOB = """
+import numpy as np
+from monitors.bounds import Bounds
+from monitors.lasso import Word
+from monitors.ltl import parse
+from monitors.routes import Job, run_spot
+rng = np.random.default_rng(1)
+k = 8
+atoms = ["b"] + [f"u{i}" for i in range(k)] + [f"v{i}" for i in range(k)]
+vals = {a: rng.random(600) < 0.3 for a in atoms}
+vals["b"] = np.ones(600, dtype=bool)
+# one call into Spot's C++ of over a minute (the automaton of the whole negation, with X)
+f = parse("G(b -> F(" + " & ".join(f"(u{i} U X v{i})" for i in range(k)) + "))")
+job = Job(Word(600, 300, vals), (f,))
+"""
+HARD_SPOT = HARD_JOB + """
+run_spot([job], Bounds.uniform(600.0), method="whole")
+"""
+
+
+def test_a_worker_dies_with_its_parent() -> None:
+    import signal
+    import subprocess
+    import sys
+
+    parent = subprocess.Popen([sys.executable, "-c", HARD_SPOT], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while not workers_of_this_process(parent.pid) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        workers = workers_of_this_process(parent.pid)
+        assert len(workers) == 1, "the parent started no Spot worker"
+        # let it get past its start (which checks the parent itself) into Spot's C++
+        ticks = os.sysconf("SC_CLK_TCK")
+        while time.monotonic() < deadline:
+            fields = Path(f"/proc/{workers[0]}/stat").read_text().split(") ")[-1].split()
+            if (int(fields[11]) + int(fields[12])) / ticks > 1.5:  # utime + stime
+                break
+            time.sleep(0.05)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=30)
+        deadline = time.monotonic() + 30
+        while Path(f"/proc/{workers[0]}").exists() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        state = Path(f"/proc/{workers[0]}/stat")
+        gone = not state.exists() or state.read_text().split(") ")[-1].startswith("Z")
+        assert gone, "the Spot worker outlived its parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+
+
+def test_a_worker_past_its_bound_is_killed_inside_spot() -> None:
+    from monitors.routes import Job, run_spot
+
+    space: dict[str, object] = {}
+    exec(HARD_JOB, space)
+    job = space["job"]
+    assert isinstance(job, Job)
+    t0 = time.monotonic()
+    verdicts, status = run_spot([job], Bounds(timeout_s={"spot": 2.0}), method="whole")
+    took = time.monotonic() - t0
+    assert verdicts == {} and status.status == "not finished" and status.bound_s == 2.0
+    assert "within its bound of 2 s" in (status.reason or "")
+    assert took < 30  # killed at the bound, not after Spot's minute
+    assert workers_of_this_process() == []
