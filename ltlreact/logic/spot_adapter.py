@@ -15,13 +15,11 @@ CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ltlreact import children
 from ltlreact.errors import FormulaSyntaxError, SpotMissing, TranslationLimit
 from ltlreact.logic import translation_cache
 from ltlreact.logic.buchi import Buchi, BuchiEdge, Cube, Guard
@@ -448,6 +446,10 @@ def _limited(make: Callable[[str, int], Any], norm: str, timeout: float | None,
     """Return ``make(norm, max_states)``, in a child process stopped at the limits if large."""
     if timeout is None or formula_size(norm) <= SUBPROCESS_SIZE:
         return make(norm, max_states)
+    import multiprocessing as mp  # only here: a plan of small formulas never starts a child
+
+    from ltlreact import children
+
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
     # not a daemon (ltlreact.children): a planner worker may translate, and so may its child
