@@ -3,7 +3,10 @@
 Reads a spec file and a trace file (docs/trace-format.md) on its own, and
 gives the verdict of Phi and of every query on a lasso trace by two routes
 that must agree: Spot (:mod:`monitors.spot_route`) and an own evaluator of
-LTL on ultimately periodic words (:mod:`monitors.lasso`); on a finite trace,
+LTL on ultimately periodic words (:mod:`monitors.lasso`), each within a
+time and a size bound (:mod:`monitors.bounds`, :mod:`monitors.routes`: a
+route that cannot finish is reported "not finished" and the verdict comes
+from the other); on a finite trace,
 whether Phi can still be satisfied (:mod:`monitors.finite`, with the own
 tableau :mod:`monitors.tableau`). It also runs the safety monitors
 (:mod:`monitors.safety`: the robots' faults, and apart from them the events'
@@ -13,6 +16,7 @@ docs/monitor.md.
 
 from __future__ import annotations
 
+from monitors.bounds import Bounds, RouteStatus
 from monitors.check import ROUTES, QueryResult, Report, check, check_files
 from monitors.errors import (
     FormulaError,
@@ -28,6 +32,7 @@ from monitors.spec import Spec, load_spec
 from monitors.trace import Trace, parse_trace, read_trace
 
 __all__ = [
+    "Bounds",
     "ENVIRONMENT_KINDS",
     "ROBOT_KINDS",
     "ROUTES",
@@ -39,6 +44,7 @@ __all__ = [
     "QueryResult",
     "Report",
     "RouteDisagreement",
+    "RouteStatus",
     "Spec",
     "Trace",
     "Violation",
