@@ -12,6 +12,14 @@ is satisfiable); otherwise it is ``inconclusive``. Satisfiability is decided
 on the same routes: Spot, the own tableau (:mod:`monitors.tableau`), or both,
 which must agree.
 
+On a lasso each route works within the time and size bounds of
+:class:`~monitors.bounds.Bounds` (:mod:`monitors.routes`; the Spot route in a
+child process when it has a time bound). A route that hits one is "not
+finished" (:attr:`Report.route_status`); each query's verdict comes from the
+routes that decided it (:attr:`QueryResult.verdict_from`), and a query no
+route decided is ``inconclusive``, which makes Phi inconclusive unless
+another query is violated.
+
 The safety monitors' findings are split: :attr:`Report.safety` holds the
 robots' faults (start, cell, move, collision, swap), :attr:`Report.environment`
 the steps where the events break the environment's own assumption
