@@ -26,8 +26,8 @@ from ltlreact.errors import LtlreactError, SpotMissing
 __all__ = ["main", "COMMANDS"]
 
 #: Subcommands in the order ``ltlreact --help`` lists them.
-COMMANDS = ("run", "check", "schema", "plan", "simulate", "monitor", "import-bag", "fuzz",
-            "report", "prove", "bench")
+COMMANDS = ("run", "check", "schema", "plan", "simulate", "monitor", "import-bag", "ros",
+            "fuzz", "report", "prove", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
