@@ -33,7 +33,36 @@ from typing import Any
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["SearchTimeout", "check_time", "reachable_nodes", "bfs_tree", "dijkstra_table",
-           "dijkstra", "components", "chain"]
+           "dijkstra", "components", "chain", "MapMemo", "MAP_MEMO_SIZE"]
+
+#: Entries a :class:`MapMemo` keeps (the oldest goes first).
+MAP_MEMO_SIZE = 64
+
+
+class MapMemo:
+    """A bounded memo of start- or label-dependent tables of one move structure.
+
+    The planner keeps one per move structure and kind in its
+    :class:`~ltlreact.planner.cache.PlannerCache` (``cache.graph(ts, maker)``
+    with a maker that returns a new, empty memo), so every table still
+    belongs to the cache the caller owns; ``key`` must say everything else
+    the table depends on.
+    """
+
+    __slots__ = ("data",)
+
+    def __init__(self) -> None:
+        self.data: dict[Any, Any] = {}
+
+    def get(self, key: Any, make: Callable[[], Any]) -> Any:
+        """Return the table of ``key``, made by ``make()`` on a miss."""
+        got = self.data.get(key, self)
+        if got is self:
+            got = make()
+            self.data[key] = got
+            if len(self.data) > MAP_MEMO_SIZE:
+                del self.data[next(iter(self.data))]
+        return got
 
 
 class SearchTimeout(Exception):
@@ -49,14 +78,16 @@ def check_time(deadline: float | None) -> None:
 def reachable_nodes(ts: RobotTS, start: Node | None = None) -> frozenset[Node]:
     """Return the nodes ``ts`` can reach from ``start`` (default: its start)."""
     first = ts.start if start is None else start
+    moves = ts.moves
     seen = {first}
+    add = seen.add
     stack = [first]
+    pop, push = stack.pop, stack.append
     while stack:
-        n = stack.pop()
-        for v, _ in ts.moves[n]:
+        for v, _ in moves[pop()]:
             if v not in seen:
-                seen.add(v)
-                stack.append(v)
+                add(v)
+                push(v)
     return frozenset(seen)
 
 

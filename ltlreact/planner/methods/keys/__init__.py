@@ -95,7 +95,8 @@ class KeysMethod:
             try:
                 sol = solve_keys(problem.robots, aut, max_states=problem.limits.max_states,
                                  deadline=problem.deadline,
-                                 prefix_independent=choice.prefix_independent)
+                                 prefix_independent=choice.prefix_independent,
+                                 cache=problem.cache)
             except NoPlan:
                 continue
             pre_c, suf_c = lasso_costs(problem.robots, sol.prefix, sol.suffix)

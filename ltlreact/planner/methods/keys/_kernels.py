@@ -43,8 +43,8 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
     nd = np.empty((1024, n + 11), np.int64)
     ed = np.empty((8192, 3), np.int64)
     hsize = 4096
-    hkeys = np.full(hsize, -1, np.int64)
-    hvals = np.empty(hsize, np.int64)
+    # open addressing, key and node id side by side (one cache line per look-up)
+    ht = np.full((hsize, 2), -1, np.int64)
     nn = 0
     ne = 0
     heap = [(np.int64(0), np.int64(0))]
@@ -53,9 +53,9 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
         if nn >= max_states:
             return 1, z2, z1, z1, z1, z1, z1, z1, z1
         key = np.int64(q2)   # every robot at position 0
-        h = _slot(hkeys, hsize, key)
-        hkeys[h] = key
-        hvals[h] = nn
+        h = _slot(ht, hsize, key)
+        ht[h, 0] = key
+        ht[h, 1] = nn
         cfg0 = np.zeros(n, np.int64)
         _init_node(nd, nn, n, cfg0, q2, key)
         nd[nn, cd] = 0
@@ -82,6 +82,7 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                 return 2, z2, z1, z1, z1, z1, z1, z1, z1
         q = nd[u, cq]
         first = ne
+        any_acc = False
         for i in range(n):
             g = gbase[i] + nd[u, i]
             glo[i] = grp_ptr[g]
@@ -131,8 +132,8 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                                 cfg[i] = x
                                 key = key * radix[i] + x
                         key = key * nq + q2
-                        h = _slot(hkeys, hsize, key)
-                        v = -1 if hkeys[h] == -1 else hvals[h]
+                        h = _slot(ht, hsize, key)
+                        v = ht[h, 1]
                         if v == -1:
                             if nn >= max_states:
                                 return 1, z2, z1, z1, z1, z1, z1, z1, z1
@@ -140,12 +141,12 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                                 nd = _grown(nd, nn)
                             v = nn
                             nn += 1
-                            hkeys[h] = key
-                            hvals[h] = v
+                            ht[h, 0] = key
+                            ht[h, 1] = v
                             _init_node(nd, v, n, cfg, q2, key)
                             if 2 * nn > hsize:
                                 hsize *= 4
-                                hkeys, hvals = _rehash(nd, nn, ck, hsize)
+                                ht = _rehash(nd, nn, ck, hsize)
                         cm = cm1 if acc == 1 else cm0
                         if nd[v, cm] == u:
                             j = nd[v, cm + 1]
@@ -160,20 +161,23 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                             ed[ne, 1] = cost
                             ed[ne, 2] = acc
                             ne += 1
+                            if acc == 1:
+                                any_acc = True
+                        # relax now (the row of v is at hand): the least cost of u's edges
+                        # to v decides, as when relaxing after the expansion
+                        dv = d + cost
+                        if nd[v, cd] == -1 or dv < nd[v, cd]:
+                            nd[v, cd] = dv
+                            nd[v, cp] = u
+                            heapq.heappush(heap, (dv, v))
                     if not _odometer(osel, olo, ohi):  # the next options in the groups
                         break
             if not _odometer(gsel, glo, ghi):  # the next combination of groups
                 break
-        ne = _drop_dominated(ed, nd, u, first, ne, n)
+        if any_acc:
+            ne = _drop_dominated(ed, nd, u, first, ne, n)
         nd[u, cs] = first
         nd[u, ce] = ne
-        for j in range(first, ne):
-            v = ed[j, 0]
-            dv = d + ed[j, 1]
-            if nd[v, cd] == -1 or dv < nd[v, cd]:
-                nd[v, cd] = dv
-                nd[v, cp] = u
-                heapq.heappush(heap, (dv, v))
     ptr, dst, cst, acs = _csr(nd, ed, nn, ne, n)
     return (0, nd[:nn, :n].copy(), nd[:nn, cq].copy(), nd[:nn, cd].copy(), nd[:nn, cp].copy(),
             ptr, dst, cst, acs)
@@ -198,10 +202,10 @@ def _odometer(sel, lo, hi):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _slot(hkeys, hsize, key):  # type: ignore[no-untyped-def]
+def _slot(ht, hsize, key):  # type: ignore[no-untyped-def]
     """Return the slot of ``key`` in the open-addressing table, or the empty slot it would take."""
     h = (key * 0x2545F4914F6CDD1D) & (hsize - 1)
-    while hkeys[h] != -1 and hkeys[h] != key:
+    while ht[h, 0] != -1 and ht[h, 0] != key:
         h = (h + 1) & (hsize - 1)
     return h
 
@@ -209,14 +213,13 @@ def _slot(hkeys, hsize, key):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _rehash(nd, nn, ck, hsize):  # type: ignore[no-untyped-def]
     """Return a table of ``hsize`` slots holding the keys of nodes ``0 .. nn-1``."""
-    hkeys = np.full(hsize, -1, np.int64)
-    hvals = np.empty(hsize, np.int64)
+    ht = np.full((hsize, 2), -1, np.int64)
     for w in range(nn):
         kw = nd[w, ck]
-        hw = _slot(hkeys, hsize, kw)
-        hkeys[hw] = kw
-        hvals[hw] = w
-    return hkeys, hvals
+        hw = _slot(ht, hsize, kw)
+        ht[hw, 0] = kw
+        ht[hw, 1] = w
+    return ht
 
 
 @njit(cache=True)
@@ -258,6 +261,8 @@ def _drop_dominated(ed, nd, u, first, ne, n):  # type: ignore[no-untyped-def]
             ed[k, 0] = v
             ed[k, 1] = ed[j, 1]
             ed[k, 2] = ed[j, 2]
+            if ed[k, 2] == 1:   # later plain edges to v compare with it at its new slot
+                nd[v, ci1] = k
         k += 1
     return k
 

@@ -19,12 +19,47 @@ import numpy as np
 import numpy.typing as npt
 
 from ltlreact.errors import NotApplicable
-from ltlreact.planner.graphs import reachable_nodes
-from ltlreact.planner.methods.product.product import Product
+from ltlreact.logic.buchi import Buchi, guard_holds
+from ltlreact.planner.cache import PlannerCache
+from ltlreact.planner.graphs import MapMemo, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "Succ", "KeyRobot", "Holds", "Expander",
-           "AbstractGraph", "StateLimit", "ViaMemo", "advance", "pending_moves"]
+           "AbstractGraph", "StateLimit", "ViaMemo", "Stepper", "advance", "pending_moves"]
+
+
+class Stepper:
+    """The automaton's steps on joint letters, memoised (``Product.step`` without the product).
+
+    The letters the abstraction reads are unions of one robot label each, so
+    the cubes the product method prunes (no such letter meets them) never
+    hold on them: the answers are the product's.
+    """
+
+    def __init__(self, buchi: Buchi) -> None:
+        self.buchi = buchi
+        self._step: dict[tuple[int, frozenset[str]], tuple[tuple[int, bool], ...]] = {}
+
+    def step(self, q: int, letter: frozenset[str]) -> tuple[tuple[int, bool], ...]:
+        """Return ``(q', accepting)`` for each transition of ``q`` enabled by ``letter``."""
+        key = (q, letter)
+        got = self._step.get(key)
+        if got is None:
+            merged: dict[int, bool] = {}
+            for e in self.buchi.edges[q]:
+                if guard_holds(e.guard, letter):
+                    merged[e.dst] = merged.get(e.dst, False) or e.accepting
+            got = tuple(merged.items())
+            self._step[key] = got
+        return got
+
+
+def _reach_memo(_: RobotTS) -> MapMemo:
+    return MapMemo()
+
+
+def _search_memo(_: RobotTS) -> MapMemo:
+    return MapMemo()
 
 
 class StateLimit(Exception):
@@ -38,15 +73,17 @@ Rel = dict[int, tuple[bool, int]]   # q' -> (accepting, witness hold length)
 class KeyRobot:
     """Key cells, hops and shortest non-key paths of one robot."""
 
-    def __init__(self, ts: RobotTS, aps: frozenset[str], memo: ViaMemo | None = None) -> None:
-        costs = {c for succ in ts.moves.values() for _, c in succ}
+    def __init__(self, ts: RobotTS, aps: frozenset[str], memo: ViaMemo | None = None,
+                 cache: PlannerCache | None = None) -> None:
         if ts.stay_cost != 0:
             raise NotApplicable(f"robot {ts.name} pays for stays")
+        costs = (cache.graph(ts, _move_costs) if cache is not None else _move_costs(ts))
         if len(costs) > 1 or 0 in costs:
             raise NotApplicable(f"robot {ts.name} has non-uniform or zero move costs")
-        self.mu = costs.pop() if costs else 1
+        self.mu = next(iter(costs)) if costs else 1
         self.ts = ts
-        reach = reachable_nodes(ts)
+        reach = (cache.graph(ts, _reach_memo).get(ts.start, lambda: reachable_nodes(ts))
+                 if cache is not None else reachable_nodes(ts))
         cells = [ts.start] + sorted((n for n in reach if n != ts.start and ts.label(n) & aps),
                                     key=repr)
         self.cells: list[Node] = cells
@@ -54,7 +91,8 @@ class KeyRobot:
         self.lab = [ts.label(c) & aps for c in cells]
         # an unlabelled start is left for good: it is a plain cell for every path
         self.targets = {c for i, c in enumerate(cells) if i or self.lab[0]}
-        # robots on the same map with the same key cells share their searches
+        # robots on the same map with the same key cells share their searches (and with a
+        # cache, so do later calls: the searches depend on the moves and the key cells only)
         memo = [] if memo is None else memo
         targets = frozenset(self.targets)
         for moves, tg, found in memo:
@@ -62,7 +100,8 @@ class KeyRobot:
                 self._found = found
                 break
         else:
-            self._found = {}
+            self._found = ({} if cache is None
+                           else cache.graph(ts, _search_memo).get(targets, dict))
             memo.append((ts.moves, targets, self._found))
         self.hops: list[list[int]] = []
         self.via: list[list[tuple[int, int]]] = []
@@ -133,6 +172,10 @@ class KeyRobot:
         return [((k2, r - 1), 0, empty, False)]
 
 
+def _move_costs(ts: RobotTS) -> frozenset[int]:
+    return frozenset(c for succ in ts.moves.values() for _, c in succ)
+
+
 #: per map and key-cell set: cell -> its :meth:`KeyRobot._search`
 Found = dict[Node, list[tuple[Node, int, list[Node]]]]
 ViaMemo = list[tuple[Mapping[Node, Any], frozenset[Node], Found]]
@@ -164,7 +207,7 @@ def _key_distances(n: int, mu: int, hops: list[list[int]], via: list[list[tuple[
 class Holds:
     """Relations of the Büchi automaton over ``sigma^t`` (eventually periodic), memoised."""
 
-    def __init__(self, product: Product) -> None:
+    def __init__(self, product: Stepper) -> None:
         self.product = product
         self._seq: dict[tuple[int, frozenset[str]], tuple[list[frozenset[tuple[int, bool]]],
                                                          int]] = {}
@@ -233,6 +276,15 @@ class Holds:
         return out
 
 
+def _can_end(o: Opt, want: Pos) -> bool:
+    """Return whether option ``o`` can end its hold at ``want`` (long or short)."""
+    x, _, _, ready = o
+    if ready == want or x == want:
+        return True
+    return (not isinstance(x, int) and not isinstance(want, int) and x[0] == want[0]
+            and want[1] <= x[1])
+
+
 def advance(p: Pos, t: int) -> Pos:
     if isinstance(p, int):
         return p
@@ -249,7 +301,7 @@ Succ = list[tuple[Key, int, bool, Pay]]
 class Expander:
     """The macro edges out of one abstract node (the reference, in plain Python)."""
 
-    def __init__(self, rbs: Sequence[KeyRobot], product: Product, holds: Holds) -> None:
+    def __init__(self, rbs: Sequence[KeyRobot], product: Stepper, holds: Holds) -> None:
         self.rbs = rbs
         self.product = product
         self.holds = holds
@@ -294,6 +346,49 @@ class Expander:
         kept = [(v, c, a, pay) for (v, a), (c, pay) in merged.items()
                 if a or (v, True) not in merged or merged[(v, True)][0] > c]
         return kept, list(dict.fromkeys(v for v, _ in merged))
+
+    def pay(self, pos: tuple[Pos, ...], q: int, target: Key, accepting: bool) -> Pay:
+        """Return the pay of the cheapest kept edge ``(pos, q) -> target`` (accepting if asked).
+
+        The same edge as the first of least cost among :meth:`succ`'s to
+        ``target``, found over the options that can end at ``target``'s
+        positions only (in :meth:`succ`'s order, which filtering keeps).
+        """
+        product, holds = self.product, self.holds
+        tpos, tq = target
+        per = []
+        for i, p in enumerate(pos):
+            want = tpos[i]
+            groups = []
+            for lab, opts in self.options(i, p):
+                fit = tuple(o for o in opts if _can_end(o, want))
+                if fit:
+                    groups.append((lab, fit))
+            per.append(groups)
+        merged: dict[bool, tuple[int, Pay]] = {}
+        for labs in itertools.product(*per):
+            letter = frozenset().union(*(g[0] for g in labs))
+            if not product.step(q, letter):
+                continue
+            for combo in itertools.product(*(g[1] for g in labs)):
+                new, costs, rs, ready = zip(*combo, strict=True)
+                cost = sum(costs)
+                rmax = max(rs) or 1
+                for q2, acc, t, is_long in holds.plan(q, letter, rmax):
+                    if q2 != tq:
+                        continue
+                    cfg = ready if is_long else tuple(advance(x, t - 1) for x in new)
+                    if cfg != tpos:
+                        continue
+                    old = merged.get(acc)
+                    if old is None or cost < old[0]:
+                        merged[acc] = (cost, (new, t))
+        kept = [(a, c, pay) for a, (c, pay) in merged.items()
+                if a or True not in merged or merged[True][0] > c]
+        fit_edges = [(c, pay) for a, c, pay in kept if a or not accepting]
+        if not fit_edges:
+            raise ValueError("internal: no such edge in the key abstraction")
+        return min(fit_edges, key=lambda e: e[0])[1]
 
 
 @dataclass

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.logic.buchi import Buchi
+from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.graphs import SearchTimeout, bfs_tree
 from ltlreact.planner.methods.keys.abstraction import (
     AbstractGraph,
@@ -23,6 +24,7 @@ from ltlreact.planner.methods.keys.abstraction import (
     Pay,
     Pos,
     StateLimit,
+    Stepper,
     ViaMemo,
     advance,
 )
@@ -32,7 +34,7 @@ from ltlreact.planner.methods.keys.compiled import (
     kernel_tables,
 )
 from ltlreact.planner.methods.keys.reference import best_cycle, explore
-from ltlreact.planner.methods.product.product import Product, explain_no_plan
+from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["KeySolution", "solve_keys"]
@@ -52,17 +54,19 @@ class KeySolution:
 
 def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_000_000,
                deadline: float | None = None, prefix_independent: bool = False,
-               compiled: bool = True) -> KeySolution:
+               compiled: bool = True, cache: PlannerCache | None = None) -> KeySolution:
     """Return an optimal-suffix lasso by the key abstraction; see the module docstring.
 
     Raise :class:`NotApplicable` when a precondition fails, :class:`NoPlan`
     when no accepting lasso exists and :class:`PlannerLimit` past
     ``max_states`` abstract states or ``deadline``. ``compiled=False`` runs
     the plain-Python reference of the search (the same result, for tests).
+    ``cache`` keeps the robots' searches between calls (they do not depend on
+    the start cells).
     """
-    product = Product(robots, buchi)
+    product = Stepper(buchi)
     memo: ViaMemo = []
-    rbs = [KeyRobot(r, buchi.aps, memo) for r in robots]
+    rbs = [KeyRobot(r, buchi.aps, memo, cache) for r in robots]
     holds = Holds(product)
     ex = Expander(rbs, product, holds)
     n = len(rbs)
@@ -106,10 +110,8 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
 
 def _pay(ex: Expander, graph: AbstractGraph, u: int, w: int, accepting: bool) -> Pay:
     """Return the step and hold of the cheapest edge ``u -> w`` (accepting, if asked)."""
-    target = graph.node(w)
-    kept = ex.succ(*graph.node(u))[0]
-    return min((e for e in kept if e[0] == target and (e[2] or not accepting)),
-               key=lambda e: e[1])[3]
+    pos, q = graph.node(u)
+    return ex.pay(pos, q, graph.node(w), accepting)
 
 
 def _realise(rbs: Sequence[KeyRobot], pre_steps: list[tuple[Pos, ...]],
