@@ -30,6 +30,22 @@ if ! command -v spin >/dev/null 2>&1; then
     echo "setup: spin not found; install it (apt-get install spin) for 'ltlreact prove'" >&2
   fi
 fi
+# ROS 1 from Debian's packages runs `ltlreact ros` (the manager as a ROS node) and its live test
+# (tests/test_ros_live.py skips, saying why, without it). Debian installs rospy for
+# /usr/bin/python3; ltlreact.ros.ros1 finds it there when the venv's Python does not.
+ROS_DEBS="python3-rospy python3-rosmaster python3-roslaunch python3-geometry-msgs python3-nav-msgs python3-std-msgs"
+if ! { command -v rosmaster >/dev/null 2>&1 && command -v roslaunch >/dev/null 2>&1 && [ -f /usr/lib/python3/dist-packages/rospy/__init__.py ] \
+       && [ -d /usr/lib/python3/dist-packages/nav_msgs ] && [ -d /usr/lib/python3/dist-packages/geometry_msgs ]; }; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "setup: installing ROS 1 (Debian packages) for ltlreact ros"
+    # shellcheck disable=SC2086
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        --no-install-recommends $ROS_DEBS) >/dev/null 2>&1 \
+      || echo "setup: could not install ROS 1; 'ltlreact ros' and its live test need: apt-get install $ROS_DEBS" >&2
+  else
+    echo "setup: ROS 1 not found; for 'ltlreact ros' install (as root): apt-get install $ROS_DEBS" >&2
+  fi
+fi
 # A minimal TeX (Debian's packages; booktabs is in texlive-latex-extra) lets the test suite
 # compile report.tex (tests/test_report_latex.py skips, saying why, without it).
 if ! command -v pdflatex >/dev/null 2>&1; then
