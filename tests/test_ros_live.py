@@ -205,3 +205,20 @@ def test_sigint_and_a_lost_master_stop_the_node_with_the_trace_kept(graph: Graph
     summary = json.loads(graph.log("node").strip().splitlines()[-1])
     assert summary["stop"] == "master-lost"
     assert len((out / "trace.jsonl").read_text().splitlines()) == summary["steps"] + 1 >= 3
+
+
+def test_the_launch_file_resolves_both_nodes(tmp_path: Path) -> None:
+    launch = ROOT / "ltlreact/ros/launch"
+    env = {**os.environ, "ROS_PACKAGE_PATH": str(launch), "ROS_HOME": str(tmp_path)}
+    argv = ["roslaunch", "--args", "", "ltlreact_ros", "surveillance.launch", f"spec:={SPEC}",
+            f"map:={LIVE_MAP}", f"out:={tmp_path / 'run'}", "node_args:=--steps 5"]
+    lines = {}
+    for node in ("/ltlreact", "/ltlreact_simrobot"):
+        argv[2] = node
+        p = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=60)
+        assert p.returncode == 0, p.stdout + p.stderr
+        lines[node] = p.stdout
+    assert f"{launch}/bin/ltlreact_node {SPEC} --map {LIVE_MAP} --out {tmp_path / 'run'} " \
+           "--policy wait --steps 5 __name:=ltlreact" in lines["/ltlreact"]
+    assert f"{launch}/bin/ltlreact_simrobot {SPEC} --map {LIVE_MAP}" in lines["/ltlreact_simrobot"]
+    assert os.access(launch / "bin/ltlreact_node", os.X_OK)
