@@ -16,9 +16,22 @@ Public API (docs/ros.md):
 
 ``rosbags`` is imported only inside the functions that read or write a bag.
 
+The manager as a ROS 1 node (``ltlreact ros``, docs/ros.md, "The node"),
+in modules of their own (not imported here):
+
+- :mod:`ltlreact.ros.node`: the ROS-free real-time loop: the manager and
+  dispatcher of the simulator (:class:`~ltlreact.manager.Manager`,
+  :class:`~ltlreact.dispatcher.Dispatcher`) stepped on a clock from sampled
+  topics, the trace, the lasso; a ``Bridge`` protocol for the middleware;
+- :mod:`ltlreact.ros.ros1`: the ROS 1 bridge, the only module that imports
+  ``rospy`` (a ROS 2 adapter would sit beside it);
+- :mod:`ltlreact.ros.simrobot`: simulated robots that follow the waypoints;
+- ``launch/``: ``surveillance.launch`` in the ``ltlreact_ros`` ROS package.
+
 May import: ``ltlreact.errors``, ``ltlreact.fileio``, ``ltlreact.ts``,
-``ltlreact.spec`` and ``ltlreact.problem``; nothing above (sim, manager,
-cli), and never ``monitors``: the monitor is handed a trace file.
+``ltlreact.spec``, ``ltlreact.problem``, ``ltlreact.dispatcher`` and
+``ltlreact.manager``; nothing above (sim, cli), and never ``monitors``: the
+monitor is handed a trace file.
 """
 
 from __future__ import annotations
