@@ -10,7 +10,10 @@ Each verdict route works within a time bound and a size bound:
 - **size**: the Spot route refuses a product of an automaton with a lasso of
   more than ``max_product_states`` states (automaton states times lasso
   positions), the own route an evaluation of more than ``max_own_cells``
-  values (subformulas times positions of the lasso unrolled by one lap).
+  values (subformulas times positions of the lasso unrolled by one lap);
+  a Spot worker's address space is limited to ``worker_memory_mb``, so an
+  automaton that grows past it ends the route (Spot's ``std::bad_alloc``)
+  instead of the machine's memory.
 
 A route that hits a bound stops and says so (:class:`RouteStatus`,
 ``status = "not finished"``, with the bound and the reason); the verdicts it
@@ -35,7 +38,8 @@ from typing import Any
 
 from monitors.errors import MonitorError
 
-__all__ = ["DEFAULT_TIMEOUT_S", "MAX_PRODUCT_STATES", "MAX_OWN_CELLS", "VERDICT_ROUTES",
+__all__ = ["DEFAULT_TIMEOUT_S", "MAX_PRODUCT_STATES", "MAX_OWN_CELLS", "WORKER_MEMORY_MB",
+           "VERDICT_ROUTES",
            "Bounds", "RouteStatus", "NotFinished"]
 
 #: The command line's time bound per trace per route (seconds).
@@ -44,6 +48,8 @@ DEFAULT_TIMEOUT_S = 30.0
 MAX_PRODUCT_STATES = 10**7
 #: The own route's size bound: subformulas times unrolled positions of one lasso.
 MAX_OWN_CELLS = 2 * 10**8
+#: The address space of a Spot worker (MiB).
+WORKER_MEMORY_MB = 4096
 #: The routes that give lasso verdicts.
 VERDICT_ROUTES = ("spot", "own")
 
@@ -68,6 +74,7 @@ class Bounds:
         default_factory=lambda: MappingProxyType({r: None for r in VERDICT_ROUTES}))
     max_product_states: int = MAX_PRODUCT_STATES
     max_own_cells: int = MAX_OWN_CELLS
+    worker_memory_mb: int = WORKER_MEMORY_MB
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.timeout_s) - set(VERDICT_ROUTES))
@@ -80,7 +87,7 @@ class Bounds:
                                       and s > 0):
                 raise MonitorError(f"the time bound of route {r} must be a positive number "
                                    f"of seconds, got {s!r}")
-        for name in ("max_product_states", "max_own_cells"):
+        for name in ("max_product_states", "max_own_cells", "worker_memory_mb"):
             v = getattr(self, name)
             if type(v) is not int or v < 1:
                 raise MonitorError(f"{name} must be an integer >= 1, got {v!r}")

@@ -129,8 +129,7 @@ def run_spot(jobs: list[Job], bounds: Bounds, method: str = "auto") -> tuple[
         except NotFinished as exc:
             reason = exc.reason
     else:
-        reason = _spot_child(jobs, bounds.max_product_states, method, t0 + bound, bound,
-                             verdicts)
+        reason = _spot_child(jobs, bounds, method, t0 + bound, bound, verdicts)
     status = RouteStatus("spot", "finished" if reason is None else "not finished",
                          time.monotonic() - t0, bound, len(verdicts), _total(jobs), reason)
     return verdicts, status
@@ -146,10 +145,11 @@ def _child_env() -> dict[str, str]:
     return env
 
 
-def _spot_child(jobs: list[Job], max_states: int, method: str, deadline: float,
+def _spot_child(jobs: list[Job], bounds: Bounds, method: str, deadline: float,
                 bound: float, verdicts: dict[Key, bool]) -> str | None:
     """Run :func:`decide_spot` in a child until ``deadline``; return why it stopped, or None."""
-    payload = pickle.dumps({"jobs": jobs, "max_states": max_states, "method": method},
+    payload = pickle.dumps({"jobs": jobs, "max_states": bounds.max_product_states,
+                            "method": method, "memory_mb": bounds.worker_memory_mb},
                            protocol=pickle.HIGHEST_PROTOCOL)
     with tempfile.TemporaryFile() as errfile:
         proc = subprocess.Popen([sys.executable, "-m", "monitors.spot_worker"],
@@ -188,6 +188,9 @@ def _spot_child(jobs: list[Job], max_states: int, method: str, deadline: float,
                     tail = errfile.read().decode(errors="replace").strip().splitlines()[-3:]
                     reason = (f"the Spot worker ended with code {proc.returncode} "
                               f"({' / '.join(tail) or 'no message'})")
+                    if "bad_alloc" in reason or "MemoryError" in reason:
+                        reason += (f"; its memory is bounded to {bounds.worker_memory_mb} MiB "
+                                   "(monitors.bounds.Bounds.worker_memory_mb)")
                     break
                 buf += chunk
                 while b"\n" in buf:
@@ -230,6 +233,7 @@ def _worker_main() -> int:
 
     try:
         task = pickle.loads(sys.stdin.buffer.read())  # noqa: S301 - from our own parent
+        _limit_memory(int(task["memory_mb"]))
         decide_spot(task["jobs"], task["max_states"], task["method"],
                     lambda j, i, v: say({"verdict": [j, i, v]}))
     except NotFinished as exc:
@@ -240,6 +244,20 @@ def _worker_main() -> int:
         return 1
     say({"done": True})
     return 0
+
+
+def _limit_memory(mb: int) -> None:
+    """Bound this process's address space to ``mb`` MiB (where the platform allows it)."""
+    try:
+        import resource
+
+        limit = mb * 2**20
+        _, hard = resource.getrlimit(resource.RLIMIT_AS)
+        if hard != resource.RLIM_INFINITY:
+            limit = min(limit, hard)
+        resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+    except (ImportError, ValueError, OSError):  # not POSIX: the time bound still holds
+        pass
 
 
 def _die_with_parent() -> None:

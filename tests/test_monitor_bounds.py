@@ -278,3 +278,14 @@ def test_a_worker_past_its_bound_is_killed_inside_spot() -> None:
     assert "within its bound of 2 s" in (status.reason or "")
     assert took < 30  # killed at the bound, not after Spot's minute
     assert workers_of_this_process() == []
+
+
+def test_a_worker_past_its_memory_bound_is_not_finished() -> None:
+    spec, lines = spec_and_lines()
+    rep = check(spec, parse_trace(lines, spec),
+                bounds=Bounds(timeout_s={"spot": 60.0, "own": None}, worker_memory_mb=1))
+    spot = rep.route_status["spot"]
+    assert spot.status == "not finished", spot
+    assert "MemoryError" in (spot.reason or "") or "bad_alloc" in (spot.reason or "")
+    assert rep.verdict == "violated" and rep.verdict_from == "own"
+    assert workers_of_this_process() == []
