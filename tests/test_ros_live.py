@@ -222,3 +222,15 @@ def test_the_launch_file_resolves_both_nodes(tmp_path: Path) -> None:
            "--policy wait --steps 5 __name:=ltlreact" in lines["/ltlreact"]
     assert f"{launch}/bin/ltlreact_simrobot {SPEC} --map {LIVE_MAP}" in lines["/ltlreact_simrobot"]
     assert os.access(launch / "bin/ltlreact_node", os.X_OK)
+
+
+def test_no_master_is_a_clear_input_error(tmp_path: Path) -> None:
+    env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{_free_port()}",
+           "ROS_IP": "127.0.0.1", "ROS_HOME": str(tmp_path)}
+    p = subprocess.run([str(LTLREACT), "ros", str(SPEC), "--map", str(LIVE_MAP), "--out",
+                        str(tmp_path / "run")], env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "ltlreact: no ROS master answers at ROS_MASTER_URI=http://127.0.0.1:" in p.stderr
+    assert "hint: start one (`roscore`, or `rosmaster --core -p PORT`)" in p.stderr
+    assert "Traceback" not in p.stderr

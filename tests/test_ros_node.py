@@ -223,3 +223,34 @@ def test_node_config_is_checked() -> None:
         NodeConfig(steps=0)
     with pytest.raises(LtlreactError, match="lasso_after=-1 is invalid"):
         NodeConfig(lasso_after=-1)
+
+
+def test_without_rospy_the_error_names_the_apt_packages(monkeypatch: pytest.MonkeyPatch) -> None:
+    from ltlreact.ros import ros1
+
+    def missing() -> None:
+        raise ImportError("No module named 'rospy'")
+
+    monkeypatch.setattr(ros1, "_import", missing)
+    monkeypatch.setattr(ros1, "DEBIAN_DIST", "/nonexistent/dist-packages")
+    with pytest.raises(ros1.RosMissing) as exc:
+        ros1.load_ros1()
+    text = str(exc.value)
+    assert "ROS 1 is not installed for this Python (No module named 'rospy')" in text
+    assert "apt-get install python3-rospy python3-rosmaster python3-roslaunch " \
+           "python3-geometry-msgs python3-nav-msgs python3-std-msgs" in text
+    assert exc.value.exit_code == 2
+
+
+def test_a_topic_type_without_a_known_field_is_refused() -> None:
+    from ltlreact.ros.mapfile import Channel
+    from ltlreact.ros.ros1 import _channel_type
+
+    assert _channel_type("robot", "r2", Channel("/r2/odom", type="nav_msgs/msg/Odometry")) == \
+        ("nav_msgs/msg/Odometry", "pose.pose.position")
+    assert _channel_type("sensor", "b1", Channel("/b1")) == ("std_msgs/msg/Bool", "data")
+    assert _channel_type("sensor", "b1", Channel("/b1", field="ok", type="my_msgs/msg/Battery")) \
+        == ("my_msgs/msg/Battery", "ok")
+    with pytest.raises(LtlreactError, match=r"topic /i: the map gives no field of "
+                                            r"std_msgs/msg/String for the sensor 'intrusion'"):
+        _channel_type("sensor", "intrusion", Channel("/i", type="std_msgs/msg/String"))
