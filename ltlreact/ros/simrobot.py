@@ -122,7 +122,9 @@ def run(args: argparse.Namespace) -> int:
     init_node(ros, args.name)
     rospy, tf, frame = ros.rospy, rosmap.transform, rosmap.node.frame_id
     step = rosmap.time_step
-    bots = {r: SimRobot(r, tf.point(problem.robots[r].start), args.reach * step) for r in names}
+    starts = {r: problem.robots[r].start for r in names}
+    bots = {r: SimRobot(r, tf.point(c if isinstance(c, tuple) else (0, 0)), args.reach * step)
+            for r, c in starts.items()}     # a grid's cells are tuples (the map refuses graphs)
     stop = threading.Event()
     pubs, subs = {}, []
     for r in names:
