@@ -223,6 +223,8 @@ def test_node_config_is_checked() -> None:
         NodeConfig(steps=0)
     with pytest.raises(LtlreactError, match="lasso_after=-1 is invalid"):
         NodeConfig(lasso_after=-1)
+    with pytest.raises(LtlreactError, match="engine='slow' is invalid"):
+        NodeConfig(engine="slow")
 
 
 def test_without_rospy_the_error_names_the_apt_packages(monkeypatch: pytest.MonkeyPatch) -> None:

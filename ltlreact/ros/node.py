@@ -45,12 +45,14 @@ import threading
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Protocol
 
 from ltlreact.dispatcher import Dispatcher
 from ltlreact.errors import LtlreactError
 from ltlreact.fileio import write_atomic
 from ltlreact.manager import POLICIES, Backend, Manager
+from ltlreact.planner import ENGINES
 from ltlreact.problem import Problem
 from ltlreact.ros.convert import TRACE_FORMAT
 from ltlreact.ros.mapfile import RosMap
@@ -96,6 +98,9 @@ class NodeConfig:
         if self.policy not in POLICIES:
             raise LtlreactError(f"policy={self.policy!r} is invalid",
                                 hint=f"pass one of {', '.join(POLICIES)}")
+        if self.engine not in ENGINES:
+            raise LtlreactError(f"engine={self.engine!r} is invalid",
+                                hint=f"pass one of {', '.join(ENGINES)}")
         for name in ("plan_latency", "lasso_after", "checkpoint_every"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -325,10 +330,8 @@ class NodeRun:
                 "plans": sum(1 for p in self.planning if p.get("outcome") == "planned"),
                 "late_steps": sum(1 for e in self.events if e.get("type") == "late")}
 
-    def write(self, out: Any) -> None:
+    def write(self, out: str | Path) -> None:
         """Write ``trace.jsonl``, ``planning.jsonl`` and ``events.jsonl`` into ``out``."""
-        from pathlib import Path
-
         d = Path(out)
         d.mkdir(parents=True, exist_ok=True)
         write_atomic(d / "trace.jsonl", _jsonl(self.trace_records()))
@@ -349,7 +352,8 @@ class RealTimeLoop:
 
     def __init__(self, problem: Problem, rosmap: RosMap, controller: Controller, latest: Latest,
                  bridge: Bridge, clock: Clock, config: NodeConfig, *,
-                 header: Mapping[str, Any] | None = None, out: Any = None) -> None:
+                 header: Mapping[str, Any] | None = None, out: str | Path | None = None
+                 ) -> None:
         self.problem, self.rosmap, self.controller = problem, rosmap, controller
         self.latest, self.bridge, self.clock, self.config = latest, bridge, clock, config
         self.out = out
@@ -454,7 +458,9 @@ class RealTimeLoop:
         inputs = (tuple(sorted(smp.values.items())),
                   tuple(sorted(smp.locations.items(), key=str)))
         if inputs != self._inputs:
+            # an earlier state can no longer close a lasso (its loop would hold the change)
             self._inputs, self._changed = inputs, t
+            self._seen.clear()
         env = self.problem.environment
         if any(smp.values[s] != rule.normal for s, rule in env.items()):
             return False        # a response is pending: the environment is about to change
@@ -462,9 +468,6 @@ class RealTimeLoop:
         j = self._seen.get(key)
         if j is None:
             self._seen[key] = t
-            return False
-        if j < self._changed:
-            self._seen[key] = t             # the inputs changed since: a loop from t on
             return False
         if t < self.config.lasso_after:
             return False
