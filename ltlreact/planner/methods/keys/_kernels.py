@@ -28,10 +28,12 @@ _monotonic = time.monotonic
 @njit(cache=True)
 def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs,  # type: ignore[no-untyped-def]
                     o_ready, pos_r, pos_b, letters, step_ok, pl_row, pl_pre, pl_per, pe_ptr,
-                    pe_q2, pe_acc, pe_t, pe_long, init_q, nq, max_states, deadline):
+                    pe_q2, pe_acc, pe_t, pe_long, left0, init_q, nq, max_states, deadline):
     """Dijkstra over the abstract product, as :func:`.reference.explore`.
 
-    Status 1: past max_states, 2: past the deadline.
+    Status 1: past max_states, 2: past the deadline. A node with a robot still
+    on a start it leaves for good lies on no cycle: its edges are relaxed, not
+    kept.
     """
     n = radix.shape[0]
     z1 = np.zeros(0, np.int64)
@@ -83,6 +85,10 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
         q = nd[u, cq]
         first = ne
         any_acc = False
+        keep = True
+        for i in range(n):
+            if left0[i] == 1 and nd[u, i] == 0:
+                keep = False
         for i in range(n):
             g = gbase[i] + nd[u, i]
             glo[i] = grp_ptr[g]
@@ -148,7 +154,9 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                                 hsize *= 4
                                 ht = _rehash(nd, nn, ck, hsize)
                         cm = cm1 if acc == 1 else cm0
-                        if nd[v, cm] == u:
+                        if not keep:
+                            pass
+                        elif nd[v, cm] == u:
                             j = nd[v, cm + 1]
                             if cost < ed[j, 1]:
                                 ed[j, 1] = cost
@@ -354,7 +362,9 @@ def _tarjan(ptr, dst):  # type: ignore[no-untyped-def]
 def _reverse(ptr, dst, cost, acc, comp):  # type: ignore[no-untyped-def]
     """Return the predecessors (by source order) and the accepting edges inside a component.
 
-    Both by target, as CSR; and the targets of such accepting edges in order of first sight.
+    Both by target, as CSR, and only over edges inside a component (the
+    backward search never leaves its target's component); and the targets of
+    such accepting edges in order of first sight.
     """
     nn = ptr.shape[0] - 1
     pcnt = np.zeros(nn + 1, np.int64)
@@ -365,8 +375,10 @@ def _reverse(ptr, dst, cost, acc, comp):  # type: ignore[no-untyped-def]
     for a in range(nn):
         for j in range(ptr[a], ptr[a + 1]):
             b = dst[j]
+            if comp[a] != comp[b]:
+                continue
             pcnt[b + 1] += 1
-            if acc[j] == 1 and comp[a] == comp[b]:
+            if acc[j] == 1:
                 acnt[b + 1] += 1
                 if first_seen[b] == -1:
                     first_seen[b] = nb
@@ -383,10 +395,12 @@ def _reverse(ptr, dst, cost, acc, comp):  # type: ignore[no-untyped-def]
     for a in range(nn):
         for j in range(ptr[a], ptr[a + 1]):
             b = dst[j]
+            if comp[a] != comp[b]:
+                continue
             psrc[pfill[b]] = a
             pcst[pfill[b]] = cost[j]
             pfill[b] += 1
-            if acc[j] == 1 and comp[a] == comp[b]:
+            if acc[j] == 1:
                 asrc[afill[b]] = a
                 acst[afill[b]] = cost[j]
                 afill[b] += 1

@@ -84,6 +84,7 @@ class KernelTables:
     pe_acc: npt.NDArray[np.int64]
     pe_t: npt.NDArray[np.int64]
     pe_long: npt.NDArray[np.int64]
+    left0: npt.NDArray[np.int64]      # robot -> 1 if its start (position 0) is left for good
 
 
 def kernel_tables(ex: Expander, aps: Sequence[str], nq: int) -> KernelTables | None:
@@ -138,7 +139,8 @@ def kernel_tables(ex: Expander, aps: Sequence[str], nq: int) -> KernelTables | N
 
     return KernelTables(radix, gbase, pos_of, arr(grp_ptr), arr(grp_mask), arr(opt_ptr),
                         arr(o_new), arr(o_cost), arr(o_rs), arr(o_ready), arr(pos_r),
-                        arr(pos_b), arr(pos_tgt), arr(pos_pend), *plans)
+                        arr(pos_b), arr(pos_tgt), arr(pos_pend), *plans,
+                        left0=arr([int(rb.leaves_start) for rb in rbs]))
 
 
 def _plan_tables(ex: Expander, rbs: Sequence[KeyRobot], mask: Callable[[frozenset[str]], int],
@@ -195,8 +197,8 @@ def explore_compiled(tb: KernelTables, starts: list[tuple[int, int]], nq: int, m
     status, npos, nodeq, d0, par0, ptr, dst, cost, acc = k(
         tb.radix, tb.gbase, tb.grp_ptr, tb.grp_mask, tb.opt_ptr, tb.o_new, tb.o_cost, tb.o_rs,
         tb.o_ready, tb.pos_r, tb.pos_b, tb.letters, tb.step_ok, tb.pl_row, tb.pl_pre,
-        tb.pl_per, tb.pe_ptr, tb.pe_q2, tb.pe_acc, tb.pe_t, tb.pe_long, init_q, nq, max_states,
-        math.inf if deadline is None else deadline)
+        tb.pl_per, tb.pe_ptr, tb.pe_q2, tb.pe_acc, tb.pe_t, tb.pe_long, tb.left0, init_q, nq,
+        max_states, math.inf if deadline is None else deadline)
     if status == 1:
         raise StateLimit
     if status == 2:

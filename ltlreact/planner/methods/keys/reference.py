@@ -69,6 +69,9 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         if deadline is not None and pops & 255 == 0 and time.monotonic() > deadline:
             raise SearchTimeout
         es = out[u]
+        # a robot still on a start it leaves for good: u lies on no cycle, keep no edges
+        keep = not any(rb.leaves_start and p == 0 for rb, p in zip(ex.rbs, nodes[u][0],
+                                                                     strict=True))
         kept, seen = ex.succ(*nodes[u])
         for key in seen:
             if key not in index:
@@ -80,7 +83,8 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
                 d0[v] = nd
                 par0[v] = u
                 heapq.heappush(heap, (nd, v))
-            es.append((v, c, a))
+            if keep:
+                es.append((v, c, a))
     ptr = np.zeros(len(nodes) + 1, np.int64)
     ptr[1:] = np.cumsum([len(es) for es in out])
     flat = np.array([e for es in out for e in es], np.int64).reshape(-1, 3)
