@@ -43,7 +43,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--schedules", choices=("finite", "periodic", "both"), default="both",
                         help="schedule class (default both)")
     parser.add_argument("--jobs", type=int, default=1,
-                        help="parallel worker processes, one Hypothesis run each (default 1)")
+                        help="parallel worker processes (default 1); with more than one, "
+                             "they run the campaign's seeded chunks of 10 examples, the "
+                             "same examples a --cluster runs")
     parser.add_argument("--cluster", metavar="ADDRESS", default=None,
                         help="run the examples on a Dask cluster: a scheduler address "
                              "(tcp://HOST:8786) or 'local' (a LocalCluster of --jobs "
