@@ -137,10 +137,12 @@ def kernel_tables(ex: Expander, aps: Sequence[str], nq: int) -> KernelTables | N
     def arr(xs: list[int]) -> npt.NDArray[np.int64]:
         return np.array(xs, np.int64)
 
+    lets, step_ok, pl_row, pl_pre, pl_per, pe_ptr, pe_q2, pe_acc, pe_t, pe_long = plans
     return KernelTables(radix, gbase, pos_of, arr(grp_ptr), arr(grp_mask), arr(opt_ptr),
                         arr(o_new), arr(o_cost), arr(o_rs), arr(o_ready), arr(pos_r),
-                        arr(pos_b), arr(pos_tgt), arr(pos_pend), *plans,
-                        left0=arr([int(rb.leaves_start) for rb in rbs]))
+                        arr(pos_b), arr(pos_tgt), arr(pos_pend), lets, step_ok, pl_row,
+                        pl_pre, pl_per, pe_ptr, pe_q2, pe_acc, pe_t, pe_long,
+                        arr([int(rb.leaves_start) for rb in rbs]))
 
 
 def _plan_tables(ex: Expander, rbs: Sequence[KeyRobot], mask: Callable[[frozenset[str]], int],
