@@ -12,8 +12,9 @@ every 50 steps and when the node stops.
 It stops on SIGINT or SIGTERM, after ``--steps``, at the lasso with
 ``--stop-at-lasso``, or when the ROS master stops answering. Exit codes
 (docs/cli.md): 0 stopped by a signal, ``--steps`` or the lasso; 1 a robot
-did not reach its cell in time, or the ROS master was lost (the run so far
-is recorded either way); 2 bad input (spec, map file, ROS not installed, no
+did not reach its cell in time, the ROS master was lost, or ROS shut the
+node down (another node took its name; the run so far is recorded either
+way); 2 bad input (spec, map file, ROS not installed, no
 ROS master). ``--json`` prints the run's summary as one object.
 """
 
@@ -119,4 +120,4 @@ def run(args: argparse.Namespace) -> int:
               f"{info['late_steps']} late steps")
         if record.message:
             print(f"ltlreact ros: {record.message}")
-    return 1 if record.stop in ("fault", "master-lost") else 0
+    return 1 if record.stop in ("fault", "master-lost", "ros-shutdown") else 0

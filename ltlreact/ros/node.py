@@ -61,8 +61,9 @@ from ltlreact.ts import Node
 __all__ = ["NodeConfig", "Latest", "Sample", "Controller", "StepOutput", "Clock", "WallClock",
            "FakeClock", "Bridge", "RealTimeLoop", "NodeRun", "RuntimeFault", "STOP_REASONS"]
 
-#: Why a run ended: a signal, ``--steps``, the lasso, a lost ROS master, a fault.
-STOP_REASONS = ("signal", "steps", "lasso", "master-lost", "fault")
+#: Why a run ended: a signal, ``--steps``, the lasso, a lost ROS master, the middleware shut
+#: the node down, a fault (a robot not on its cell in time).
+STOP_REASONS = ("signal", "steps", "lasso", "master-lost", "ros-shutdown", "fault")
 #: How often (seconds) the loop looks at the stop flag and the poses while it waits.
 POLL_S = 0.005
 
@@ -410,7 +411,8 @@ class RealTimeLoop:
                 at = f"without a pose on {self.rosmap.robots[r].topic}"
             else:
                 at = f"on cell {_show(smp.cells[r])}"
-            what.append(f"robot {r!r} is {at}, not on its cell {_show(want[r])}")
+            mine = "its start cell" if t == 0 else "its cell"
+            what.append(f"robot {r!r} is {at}, not on {mine} {_show(want[r])}")
         when = "its start" if t == 0 else f"step {t}"
         return (f"{'; '.join(what)} {self.rosmap.node.arrival_timeout:g} s after {when}'s "
                 "time")

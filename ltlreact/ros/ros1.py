@@ -223,7 +223,13 @@ class Ros1Bridge:
         self.status.publish(self.ros.String(data=json.dumps(out.status(time_s))))
 
     def stop_reason(self) -> str | None:
-        """Return ``signal`` or ``master-lost`` once one happened, else None."""
+        """Return ``signal``, ``master-lost`` or ``ros-shutdown`` once one happened, else None.
+
+        ``ros-shutdown``: rospy shut the node down (another node registered under
+        its name, or ``rosnode kill``).
+        """
+        if self.stop is None and self.ros.rospy.is_shutdown():
+            self.stop = "ros-shutdown"
         return self.stop
 
     def watch_master(self, every: float = 0.5, misses: int = 3) -> threading.Thread:
