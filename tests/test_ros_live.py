@@ -186,6 +186,12 @@ def test_sigint_and_a_lost_master_stop_the_node_with_the_trace_kept(graph: Graph
     out = tmp_path / "signal"
     node = _node(graph, out)
     graph.wait_for(lambda: graph.has(0, "/ltlreact/status", "/ltlreact"), "the node")
+    for topic in ("/r1/waypoints", "/r2/waypoints", "/r3/goals", "/ltlreact/plans/omega1",
+                  "/ltlreact/plans/omega2"):
+        assert graph.has(0, topic, "/ltlreact"), topic
+    for topic in ("/r1/pose", "/r2/pose", "/r3/pose", "/uav/intrusion", "/r1/battery_ok",
+                  "/uav/intruder_position"):
+        assert graph.has(1, topic, "/ltlreact"), topic
     time.sleep(1.5)
     os.killpg(node.pid, signal.SIGINT)
     assert graph.wait(node, 30) == 0, graph.log("node")

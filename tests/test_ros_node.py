@@ -256,3 +256,34 @@ def test_a_topic_type_without_a_known_field_is_refused() -> None:
     with pytest.raises(LtlreactError, match=r"topic /i: the map gives no field of "
                                             r"std_msgs/msg/String for the sensor 'intrusion'"):
         _channel_type("sensor", "intrusion", Channel("/i", type="std_msgs/msg/String"))
+
+
+def test_ros_verb_without_rospy_is_exit_2(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    from ltlreact.cli.main import main
+    from ltlreact.ros import ros1
+
+    def missing() -> None:
+        raise ImportError("No module named 'rospy'")
+
+    monkeypatch.setattr(ros1, "_import", missing)
+    monkeypatch.setattr(ros1, "DEBIAN_DIST", str(tmp_path / "none"))
+    live = ROOT / "tests/data/ros/surveillance-live.map.yaml"
+    assert main(["ros", str(SPEC), "--map", str(live), "--out", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ltlreact: ROS 1 is not installed for this Python")
+    assert "hint: install Debian's ROS 1: `apt-get install python3-rospy" in err
+
+
+def test_simulated_robot_moves_in_a_straight_line_and_arrives() -> None:
+    from ltlreact.ros.simrobot import SimRobot
+
+    bot = SimRobot("r1", (0.0, 0.0, 0.0), reach_s=0.5)
+    assert bot.at(10.0) == ((0.0, 0.0, 0.0), False)
+    bot.go((1.0, 2.0, 0.0), 10.0)
+    assert bot.at(10.25) == ((0.5, 1.0, 0.0), False)
+    assert bot.at(10.5) == ((1.0, 2.0, 0.0), True)      # arrived: reported once
+    assert bot.at(11.0) == ((1.0, 2.0, 0.0), False)
+    bot.go((1.0, 3.0, 0.0), 11.0)
+    bot.go((0.0, 2.0, 0.0), 11.25)                      # a new waypoint from mid-way
+    assert bot.at(11.5)[0] == pytest.approx((0.5, 2.25, 0.0))
