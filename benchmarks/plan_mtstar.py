@@ -69,9 +69,13 @@ MTSTAR: dict[str, tuple[float, int, float, int, int]] = {
 
 
 def phi2(robots: int) -> str:
-    """Return the README's phi2 for 2 or 3 robots."""
-    gather = ("p9", "p17", "p25")[:robots]
-    upload = ("p10", "p18", "p26")[:robots]
+    """Return the README's phi2 for 2 or 3 robots (4: r4's gather p33 and upload p34).
+
+    Robot ``i`` (from 1) gathers with ``p(8i+1)`` and uploads with ``p(8i+2)``,
+    the README's numbering continued for a fourth robot.
+    """
+    gather = tuple(f"p{8 * i + 1}" for i in range(1, robots + 1))
+    upload = tuple(f"p{8 * i + 2}" for i in range(1, robots + 1))
     parts = ["G F p2"] + [f"G({g} -> X(!{g} U {u}))" for g, u in zip(gather, upload, strict=True)]
     parts.append(f"G(p2 -> ({' & '.join(gather)}))")
     return " & ".join(parts)
@@ -83,7 +87,11 @@ Q0 = "G F p1 & G F p2"
 
 def load_map(path: Path) -> list[RobotTS]:
     """Return the robots of one MT* workspace file (README semantics)."""
-    data = json.loads(path.read_text(encoding="utf-8"))
+    return robots_from_data(json.loads(path.read_text(encoding="utf-8")))
+
+
+def robots_from_data(data: dict[str, Any]) -> list[RobotTS]:
+    """Return the robots of one MT* workspace, given as the file's JSON object."""
     w, h = data["size"]
     blocked = {tuple(c) for c in data["obstacles"]}
     free = {(a, b) for a in range(w) for b in range(h)} - blocked
