@@ -163,18 +163,24 @@ def test_ws20_closes_on_its_parts_and_each_part_repeats_in_the_unrolled_run() ->
     assert sorted(j.queries) == sorted(q.name for g in res.problem.groups for q in g.queries)
 
 
-def test_judging_per_part_gives_the_joint_lassos_verdicts(monkeypatch) -> None:
-    """The same run closed jointly (a 37,192-step lasso) and on its parts (the joint lasso
-    refused): the monitor's verdict of every query is the same."""
+def test_judging_per_part_gives_the_joint_lassos_verdicts() -> None:
+    """The same runs closed jointly (a composed lasso of 6,946 and 37,192 steps) and on their
+    parts (``prefer_parts``, as the fuzzer runs them): the monitor's verdict of every
+    query is the same, from far fewer steps."""
     import monitors
     from ltlreact.fuzz import judge
-    from ltlreact.sim import loop
+    from ltlreact.sim import Schedule
 
-    spec, mspec = load_spec(WS20), monitors.load_spec(WS20)
-    joint = simulate(spec, WS20_FINITE, LoopConfig(steps=500, max_steps=20000, workers=0))
-    assert joint.loop_start is not None and len(joint.trace) > 20000
-    monkeypatch.setattr(loop, "COMPOSE_STEPS", 0)
-    parts = simulate(spec, WS20_FINITE, LoopConfig(steps=500, max_steps=20000, workers=0))
-    assert parts.closed_on_parts and len(parts.trace) < len(joint.trace)
-    a, b = judge(mspec, joint), judge(mspec, parts)
-    assert a.verdict == b.verdict == "satisfied" and a.queries == b.queries
+    cases = [(WS20, WS20_FINITE),
+             (LONG, Schedule(({"step": 3, "set": {"low": True}},), repeat=(1, 45)))]
+    for path, events in cases:
+        spec, mspec = load_spec(path), monitors.load_spec(path)
+        cfg = LoopConfig(steps=500, max_steps=20000, workers=0)
+        joint = simulate(spec, events, cfg)
+        assert joint.loop_start is not None and joint.extra["lasso_parts"]
+        assert len(joint.trace) > 6000
+        parts = simulate(spec, events, cfg, prefer_parts=True)
+        assert parts.closed_on_parts and len(parts.trace) < len(joint.trace) // 4
+        assert parts.trace == joint.trace[:len(parts.trace)]
+        a, b = judge(mspec, joint), judge(mspec, parts)
+        assert a.verdict == b.verdict == "satisfied" and a.queries == b.queries

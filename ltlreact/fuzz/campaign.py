@@ -369,7 +369,7 @@ def _run_worker(config: FuzzConfig, index: int, budget: int, report: Callable[[d
         alive()
         t0 = time.perf_counter()
         res = simulate(problem, schedule, loop, plan_fn=plan_fn, cache=cache,
-                       planner_cache=planner_cache, progress=alive)
+                       planner_cache=planner_cache, progress=alive, prefer_parts=True)
         j = judge(mspec, res)
         alive()
         wall = time.perf_counter() - t0

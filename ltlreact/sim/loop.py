@@ -213,7 +213,8 @@ def simulate(spec: Spec | Problem, events: Events = (), config: LoopConfig = DEF
              plan_fn: PlanFunction | None = None,
              cache: dict[tuple[Any, ...], PlanOutcome] | None = None,
              planner_cache: PlannerCache | None = None,
-             progress: Callable[[int, int], None] | None = None) -> RunResult:
+             progress: Callable[[int, int], None] | None = None,
+             prefer_parts: bool = False) -> RunResult:
     """Run the closed loop on ``spec`` (a :class:`~ltlreact.spec.model.Spec` or a Problem).
 
     ``events``: event models / dicts / :class:`TimedEvent` (an event file's
@@ -235,6 +236,12 @@ def simulate(spec: Spec | Problem, events: Events = (), config: LoopConfig = DEF
     the run has settled into independent robot cycles
     (:mod:`ltlreact.sim.settle`) whose joint period is longer than the
     longest of them, after one longest cycle has confirmed the prediction.
+    A run whose parts close on their own lassos (:mod:`ltlreact.sim.settle`)
+    is written as the joint lasso they compose when it has at most
+    :data:`COMPOSE_STEPS` steps, else it stops on the parts' lassos
+    (``RunResult.closed_on_parts``); ``prefer_parts`` stops on them already
+    when the joint lasso would be longer than ``config.steps`` (the fuzzer,
+    which judges each part on its own lasso: far fewer steps to read).
     """
     if not isinstance(config, LoopConfig):
         raise LtlreactError(f"config={config!r} is not a LoopConfig",
@@ -244,7 +251,7 @@ def simulate(spec: Spec | Problem, events: Events = (), config: LoopConfig = DEF
     backend = _backend(problem, config, plan_fn, cache, planner_cache)
     t0 = time.perf_counter()
     try:
-        loop = _Loop(problem, source, config, backend)
+        loop = _Loop(problem, source, config, backend, prefer_parts=prefer_parts)
         loop.run(progress)
     finally:
         backend.close()
@@ -314,7 +321,8 @@ class _Loop:
     """One run's state: the environment, manager, dispatcher, trace and lasso search."""
 
     def __init__(self, problem: Problem, source: _EventSource, config: LoopConfig,
-                 backend: Backend) -> None:
+                 backend: Backend, *, prefer_parts: bool = False) -> None:
+        self.prefer_parts = prefer_parts
         self.problem, self.source, self.config, self.backend = problem, source, config, backend
         self.dispatcher = Dispatcher(problem.robots, {g.name: g.robots for g in problem.groups},
                                      deadlock_after=config.deadlock_after)
@@ -393,7 +401,7 @@ class _Loop:
         product = settled and start + length > self.config.steps
         span = max(periods.values()) if product else length
         cap = max(self.limit, COMPOSE_STEPS)
-        joint = product or start + length <= cap
+        joint = product or start + length <= (self.config.steps if self.prefer_parts else cap)
         steps = comp.compose(self.trace, max(span, t - start) if joint else t - start)
         if steps[:t - start] != self.trace[start:t]:
             # the parts did not evolve on their own: a bug of the decomposition; say so
