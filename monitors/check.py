@@ -69,7 +69,7 @@ from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
 from monitors.labels import atom_robots, label_word, product_word
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
-from monitors.routes import Job, run_own, run_spot
+from monitors.routes import Job, run_finite, run_own, run_spot
 from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety
 from monitors.spec import Query, Spec, load_spec
 from monitors.trace import Trace, read_trace
@@ -235,20 +235,36 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
         for st in status.values():
             if st.status == "not finished":
                 warnings = warnings + (f"the {st.route} route did not finish: {st.reason}",)
+    elif any(bounds.timeout_s[r] is not None for r in routes):
+        got = run_finite(list(spec.queries), routes, bounds, trace.path)
+        status.update(got.status)
+        done = tuple(r for r in routes if status[r].finished)
+        verdict_from = "both" if len(done) == 2 else done[0] if done else None
+        word = label_word(spec, trace)
+        values = evaluate(spec.phi, word)
+        for q, (verdict, reason) in zip(spec.queries, got.found, strict=True):
+            results.append(_query_result(q, verdict, word, values, trace, reason,
+                                         verdict_from=verdict_from))
+        phi_verdict, why = got.phi
+        warnings = warnings + tuple(w for w in got.warnings if w not in warnings)
+        for st in status.values():
+            if st.status == "not finished":
+                warnings = warnings + (f"the {st.route} route did not finish: {st.reason}",)
     else:
         t0 = time.monotonic()
         word = label_word(spec, trace)
         values = evaluate(spec.phi, word)
         decider = finite.Decider(routes, trace.path)
         found = [finite.query_verdict(q, decider) for q in spec.queries]
+        verdict_from = "both" if len(routes) == 2 else routes[0]
         for q, (verdict, reason) in zip(spec.queries, found, strict=True):
-            results.append(_query_result(q, verdict, word, values, trace, reason))
+            results.append(_query_result(q, verdict, word, values, trace, reason,
+                                         verdict_from=verdict_from))
         phi_verdict, why = finite.phi_verdict(spec.queries, [v for v, _ in found], decider)
         warnings = warnings + tuple(w for w in decider.warnings if w not in warnings)
         took = time.monotonic() - t0
-        for name in routes:  # a finite trace's decisions are bounded by steps, not by time
+        for name in routes:  # no time bound: the decisions are bounded by tableau steps
             status[name] = RouteStatus(name, "finished", took, None, len(found), len(found))
-        verdict_from = "both" if len(routes) == 2 else routes[0]
     for name in VERDICT_ROUTES:
         if name not in status:
             status[name] = RouteStatus(name, "not run", 0.0, bounds.timeout_s[name], 0, 0,

@@ -36,15 +36,17 @@ Spot (:func:`monitors.spot_route.is_unsatisfiable`), the own tableau
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from monitors import spot_route, tableau
+from monitors.bounds import NotFinished
 from monitors.errors import RouteDisagreement
 from monitors.ltl import Formula, conj, neg, to_spot
 from monitors.spec import Query
 
-__all__ = ["Decider", "query_verdict", "phi_verdict"]
+__all__ = ["Decider", "query_verdict", "phi_verdict", "decide"]
 
 
 def _F(f: Formula) -> Formula:
@@ -57,17 +59,33 @@ def _G(f: Formula) -> Formula:
 
 @dataclass
 class Decider:
-    """Decide LTL satisfiability on ``routes`` ("spot", "own"); collect warnings."""
+    """Decide LTL satisfiability on ``routes`` ("spot", "own"); collect warnings.
+
+    ``preset``: the answers (by ``to_spot`` text) taken by the routes apart,
+    used instead of deciding (a formula not in it is undecided);
+    ``on_answer`` is told every answer; past ``deadline`` (a
+    :func:`time.monotonic` instant) the next decision raises
+    :class:`~monitors.bounds.NotFinished`.
+    """
 
     routes: tuple[str, ...]
     trace: str = "<trace>"
     warnings: list[str] = field(default_factory=list)
+    preset: Mapping[str, bool | None] | None = None
+    on_answer: Callable[[Formula, bool | None], None] | None = None
+    deadline: float | None = None
     _memo: dict[Formula, bool | None] = field(default_factory=dict, repr=False)
 
     def satisfiable(self, f: Formula) -> bool | None:
         """Return whether some infinite word satisfies ``f``; None when undecided."""
         if f in self._memo:
             return self._memo[f]
+        if self.preset is not None:
+            got = self._memo[f] = self.preset.get(to_spot(f))
+            return got
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise NotFinished(f"the {'/'.join(self.routes)} route ran past its time bound "
+                              f"before deciding whether {_short(f)} is satisfiable")
         own: bool | None = None
         if "own" in self.routes:
             try:
@@ -86,12 +104,26 @@ class Decider:
                     f"verdict of the finite trace {self.trace})", file=self.trace)
             answer = theirs
         self._memo[f] = answer
+        if self.on_answer is not None:
+            self.on_answer(f, answer)
         return answer
 
     def valid(self, f: Formula) -> bool | None:
         """Return whether every infinite word satisfies ``f``; None when undecided."""
         s = self.satisfiable(neg(f))
         return None if s is None else not s
+
+
+def _short(f: Formula, width: int = 80) -> str:
+    text = to_spot(f)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def decide(queries: Sequence[Query], d: Decider) -> tuple[list[tuple[str, str | None]],
+                                                          tuple[str, str | None]]:
+    """Return each query's finite-trace verdict and reason, and Phi's, decided by ``d``."""
+    found = [query_verdict(q, d) for q in queries]
+    return found, phi_verdict(queries, [v for v, _ in found], d)
 
 
 def query_verdict(q: Query, d: Decider) -> tuple[str, str | None]:

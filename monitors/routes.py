@@ -35,12 +35,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from monitors import spot_route
+from monitors import finite, spot_route
 from monitors.bounds import Bounds, NotFinished, RouteStatus
+from monitors.errors import RouteDisagreement
 from monitors.lasso import Word, evaluate
-from monitors.ltl import Formula
+from monitors.ltl import Formula, to_spot
+from monitors.spec import Query
 
-__all__ = ["Job", "OwnResult", "run_own", "run_spot", "decide_spot", "PARENT_ENV"]
+__all__ = ["Job", "OwnResult", "FiniteResult", "run_own", "run_spot", "run_finite",
+           "decide_spot", "PARENT_ENV"]
 
 #: The environment variable that tells a Spot worker its parent's pid.
 PARENT_ENV = "MONITORS_PARENT_PID"
@@ -135,6 +138,94 @@ def run_spot(jobs: list[Job], bounds: Bounds, method: str = "auto") -> tuple[
     return verdicts, status
 
 
+@dataclass(frozen=True)
+class FiniteResult:
+    """A finite trace's verdicts (query verdicts and reasons, Phi's), status and warnings."""
+
+    found: list[tuple[str, str | None]]
+    phi: tuple[str, str | None]
+    status: dict[str, RouteStatus]
+    warnings: list[str]
+
+
+def run_finite(queries: list[Query], routes: tuple[str, ...], bounds: Bounds,
+               trace: str) -> FiniteResult:
+    """Decide a finite trace's verdicts with each route apart, within its bounds.
+
+    Each route answers the satisfiability questions of :func:`monitors.finite.decide`
+    on its own (Spot in a worker when time-bounded, the own tableau here, past
+    its deadline no further question); answers both gave must agree. The
+    verdicts are then decided again on the answers, Spot's where it gave one:
+    a question neither answered is undecided, which keeps its verdict
+    inconclusive (sound either way).
+    """
+    answers: dict[str, dict[str, bool | None]] = {r: {} for r in routes}
+    status: dict[str, RouteStatus] = {}
+    warnings: list[str] = []
+
+    def spot_side() -> None:
+        bound = bounds.timeout_s["spot"]
+        t0 = time.monotonic()
+        got = answers["spot"]
+        reason = None
+        if bound is None:
+            finite.decide(queries, finite.Decider(
+                ("spot",), trace, on_answer=lambda f, a: got.__setitem__(to_spot(f), a)))
+        else:
+            def on_sat(msg: Mapping[str, Any]) -> None:
+                text, a = msg["sat"]
+                got[str(text)] = None if a is None else bool(a)
+
+            reason = _child({"kind": "finite", "queries": tuple(queries), "trace": trace,
+                             "memory_mb": bounds.worker_memory_mb}, bounds,
+                            t0 + bound, bound, "sat", on_sat,
+                            lambda: f"{len(got)} satisfiability questions answered")
+        status["spot"] = RouteStatus("spot", "finished" if reason is None else "not finished",
+                                     time.monotonic() - t0, bound, len(got), len(got), reason)
+
+    thread = None
+    if "spot" in routes:
+        if bounds.timeout_s["spot"] is not None and "own" in routes:
+            thread = threading.Thread(target=spot_side, daemon=True)
+            thread.start()
+        else:
+            spot_side()
+    if "own" in routes:
+        bound = bounds.timeout_s["own"]
+        t0 = time.monotonic()
+        got = answers["own"]
+        d = finite.Decider(("own",), trace, deadline=None if bound is None else t0 + bound,
+                           on_answer=lambda f, a: got.__setitem__(to_spot(f), a))
+        reason = None
+        try:
+            finite.decide(queries, d)
+        except NotFinished as exc:
+            reason = exc.reason
+        for w in d.warnings:  # said by the own route alone; Spot may answer for it
+            warnings.append(w.replace("the verdict stays inconclusive",
+                                      "Spot's answer is used where it gave one")
+                            if "spot" in routes else w)
+        status["own"] = RouteStatus("own", "finished" if reason is None else "not finished",
+                                    time.monotonic() - t0, bound, len(got), len(got), reason)
+    if thread is not None:
+        thread.join()
+    merged: dict[str, bool | None] = {}
+    for r in ("own", "spot"):  # Spot's answer wins where both gave one (they agree)
+        for text, a in answers.get(r, {}).items():
+            if a is not None or text not in merged:
+                merged[text] = a
+    mine, theirs = answers.get("own", {}), answers.get("spot", {})
+    for text in mine.keys() & theirs.keys():
+        a, b = theirs[text], mine[text]
+        if a is not None and b is not None and a != b:
+            raise RouteDisagreement(
+                f"Spot says {text} is {'' if a else 'un'}satisfiable, the own tableau says "
+                f"it is {'' if b else 'un'}satisfiable (deciding the verdict of the finite "
+                f"trace {trace})", file=trace)
+    found, phi = finite.decide(queries, finite.Decider(routes, trace, preset=merged))
+    return FiniteResult(found, phi, status, warnings)
+
+
 def _child_env() -> dict[str, str]:
     """Return the child's environment: this process's pid, and the path of ``monitors``."""
     env = dict(os.environ)
@@ -148,9 +239,25 @@ def _child_env() -> dict[str, str]:
 def _spot_child(jobs: list[Job], bounds: Bounds, method: str, deadline: float,
                 bound: float, verdicts: dict[Key, bool]) -> str | None:
     """Run :func:`decide_spot` in a child until ``deadline``; return why it stopped, or None."""
-    payload = pickle.dumps({"jobs": jobs, "max_states": bounds.max_product_states,
-                            "method": method, "memory_mb": bounds.worker_memory_mb},
-                           protocol=pickle.HIGHEST_PROTOCOL)
+    def on_verdict(msg: Mapping[str, Any]) -> None:
+        j, i, v = msg["verdict"]
+        verdicts[(int(j), int(i))] = bool(v)
+
+    return _child({"kind": "lasso", "jobs": jobs, "max_states": bounds.max_product_states,
+                   "method": method, "memory_mb": bounds.worker_memory_mb},
+                  bounds, deadline, bound, "verdict", on_verdict,
+                  lambda: f"{len(verdicts)} of {_total(jobs)} decisions taken")
+
+
+def _child(task: dict[str, Any], bounds: Bounds, deadline: float, bound: float, key: str,
+           on_message: Callable[[Mapping[str, Any]], None],
+           progress: Callable[[], str]) -> str | None:
+    """Run ``task`` in a Spot worker until ``deadline``; return why it stopped, or None.
+
+    Every message with ``key`` goes to ``on_message``; ``progress`` says how
+    far the worker got, for the reason of a route cut off at its bound.
+    """
+    payload = pickle.dumps(task, protocol=pickle.HIGHEST_PROTOCOL)
     with tempfile.TemporaryFile() as errfile:
         proc = subprocess.Popen([sys.executable, "-m", "monitors.spot_worker"],
                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE,
@@ -175,8 +282,7 @@ def _spot_child(jobs: list[Job], bounds: Bounds, method: str, deadline: float,
             while not done:
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    reason = (f"did not finish within its bound of {bound:g} s "
-                              f"({len(verdicts)} of {_total(jobs)} decisions taken)")
+                    reason = f"did not finish within its bound of {bound:g} s ({progress()})"
                     break
                 ready, _, _ = select.select([fd], [], [], left)
                 if not ready:
@@ -196,9 +302,8 @@ def _spot_child(jobs: list[Job], bounds: Bounds, method: str, deadline: float,
                 while b"\n" in buf:
                     line, buf = buf.split(b"\n", 1)
                     msg = json.loads(line)
-                    if "verdict" in msg:
-                        j, i, v = msg["verdict"]
-                        verdicts[(int(j), int(i))] = bool(v)
+                    if key in msg:
+                        on_message(msg)
                     elif "not_finished" in msg:
                         reason, done = str(msg["not_finished"]), True
                     elif "error" in msg:
@@ -234,8 +339,13 @@ def _worker_main() -> int:
     try:
         task = pickle.loads(sys.stdin.buffer.read())  # noqa: S301 - from our own parent
         _limit_memory(int(task["memory_mb"]))
-        decide_spot(task["jobs"], task["max_states"], task["method"],
-                    lambda j, i, v: say({"verdict": [j, i, v]}))
+        if task["kind"] == "finite":
+            finite.decide(task["queries"], finite.Decider(
+                ("spot",), task["trace"],
+                on_answer=lambda f, a: say({"sat": [to_spot(f), a]})))
+        else:
+            decide_spot(task["jobs"], task["max_states"], task["method"],
+                        lambda j, i, v: say({"verdict": [j, i, v]}))
     except NotFinished as exc:
         say({"not_finished": exc.reason})
         return 0

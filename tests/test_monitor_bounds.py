@@ -289,3 +289,42 @@ def test_a_worker_past_its_memory_bound_is_not_finished() -> None:
     assert "MemoryError" in (spot.reason or "") or "bad_alloc" in (spot.reason or "")
     assert rep.verdict == "violated" and rep.verdict_from == "own"
     assert workers_of_this_process() == []
+
+
+FINITE_CASES = [
+    ((("true", "F a"), ("true", "G !a")), "violated"),  # GF a & FG !a
+    ((("b | !b", "F a & G !a"), ("b", "F c")), "violated"),
+    ((("true", "F a"), ("b", "G !a")), "inconclusive"),
+    ((("b & !b", "F a"), ("d", "a | !a")), "satisfied"),
+]
+
+
+@pytest.mark.parametrize(("queries", "verdict"), FINITE_CASES)
+def test_a_finite_trace_under_bounds_has_the_unbounded_verdicts(queries, verdict) -> None:
+    from test_monitor_finite import finite_lines, spec_with
+
+    spec = spec_with(*queries)
+    trace = parse_trace(finite_lines(spec), spec)
+    free = check(spec, trace)
+    bounded = check(spec, trace, bounds=Bounds.uniform(60.0))
+    assert free.verdict == bounded.verdict == verdict
+    assert [q.verdict for q in free.queries] == [q.verdict for q in bounded.queries]
+    assert free.explanation == bounded.explanation
+    assert bounded.verdict_from == "both"
+    assert all(bounded.route_status[r].finished for r in ("spot", "own"))
+    # Spot cut off: the own tableau decides alone
+    alone = check(spec, trace, bounds=Bounds(timeout_s={"spot": 0.01, "own": 60.0}))
+    assert alone.route_status["spot"].status == "not finished"
+    assert alone.verdict == verdict and alone.verdict_from == "own"
+    assert workers_of_this_process() == []
+
+
+def test_a_finite_trace_neither_route_decides_is_inconclusive() -> None:
+    from test_monitor_finite import finite_lines, spec_with
+
+    spec = spec_with(("true", "F a"), ("true", "G !a"))  # violated when decided
+    rep = check(spec, parse_trace(finite_lines(spec), spec),
+                bounds=Bounds(timeout_s={"spot": 0.01, "own": 1e-9}))
+    assert rep.verdict == "inconclusive" and rep.exit_code == 3 and rep.verdict_from is None
+    assert all(rep.route_status[r].status == "not finished" for r in ("spot", "own"))
+    assert "time bound" in (rep.route_status["own"].reason or "")
