@@ -277,7 +277,8 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
                   warnings=warnings,
                   environment=tuple(v for v in findings if v.kind in ENVIRONMENT_KINDS),
                   explanation=why, periods=trace.periods,
-                  route_status=MappingProxyType(status), verdict_from=verdict_from)
+                  route_status=MappingProxyType({r: status[r] for r in VERDICT_ROUTES}),
+                  verdict_from=verdict_from)
 
 
 @dataclass(frozen=True)
