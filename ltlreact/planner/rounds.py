@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ltlreact.errors import LtlreactError
 from ltlreact.logic.buchi import TRUE_GUARD, Buchi, BuchiEdge
@@ -262,6 +262,9 @@ class Automata:
     #: The route holds only if every robot starts unlabelled and reaches every cell over
     #: unlabelled cells (:func:`unlabelled_entry`); :func:`choose_automata` checks it.
     needs_unlabelled_entry: bool = False
+    #: The methods' tables of these automata that depend on nothing else but the letters
+    #: (keyed by what they depend on; kept as long as the cache keeps this choice).
+    tables: dict[object, object] = field(default_factory=dict, compare=False, repr=False)
 
 
 #: Test switch (mutation tests): trust any automaton to need one round, unproven.
@@ -277,7 +280,15 @@ SKIP_ENTRY_CHECK = False
 def robot_letters(robots: Sequence[RobotTS],
                   aps: frozenset[str]) -> list[frozenset[frozenset[str]]]:
     """Return, per robot, the labels (restricted to ``aps``) of its reachable cells."""
-    return [frozenset(r.label(n) & aps for n in reachable_nodes(r)) for r in robots]
+    out = []
+    for r in robots:
+        reach = reachable_nodes(r)
+        labelled = [lab & aps for n, lab in r.labels.items() if n in reach]
+        got = {lab for lab in labelled if lab}
+        if len(got) < len(labelled) or len(labelled) < len(reach):
+            got.add(frozenset())   # a reachable cell with no proposition of aps
+        out.append(frozenset(got))
+    return out
 
 
 def automata_for(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *,

@@ -96,7 +96,7 @@ class KeysMethod:
                 sol = solve_keys(problem.robots, aut, max_states=problem.limits.max_states,
                                  deadline=problem.deadline,
                                  prefix_independent=choice.prefix_independent,
-                                 cache=problem.cache)
+                                 cache=problem.cache, tables=choice.tables)
             except NoPlan:
                 continue
             pre_c, suf_c = lasso_costs(problem.robots, sol.prefix, sol.suffix)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -33,6 +33,8 @@ __all__ = ["KernelTables", "kernel_tables", "explore_compiled", "best_cycle_comp
 
 _KEY_LIMIT = 2 ** 62
 _MAX_LETTERS = 1 << 16
+#: Plan tables a memo keeps (the oldest goes first).
+_MEMO_SIZE = 16
 
 
 def best_cycle_compiled(graph: AbstractGraph, rbs: Sequence[KeyRobot],
@@ -87,8 +89,13 @@ class KernelTables:
     left0: npt.NDArray[np.int64]      # robot -> 1 if its start (position 0) is left for good
 
 
-def kernel_tables(ex: Expander, aps: Sequence[str], nq: int) -> KernelTables | None:
-    """Return the kernel's tables, or None when they would not fit (then: plain Python)."""
+def kernel_tables(ex: Expander, aps: Sequence[str], nq: int,
+                  memo: dict[object, object] | None = None) -> KernelTables | None:
+    """Return the kernel's tables, or None when they would not fit (then: plain Python).
+
+    ``memo`` keeps the letter and hold-plan columns between calls: they depend
+    on the automaton, ``aps`` and the robots' key labels only.
+    """
     rbs = ex.rbs
     if len(aps) > 62:
         return None
@@ -130,7 +137,15 @@ def kernel_tables(ex: Expander, aps: Sequence[str], nq: int) -> KernelTables | N
             pos_b.append(lid[p] if isinstance(p, int) else lid[(p[0], 1)])
             pos_tgt.append(p if isinstance(p, int) else p[0])
             pos_pend.append(0 if isinstance(p, int) else rbs[i].mu * p[1])
-    plans = _plan_tables(ex, rbs, mask, aps, bit, nq)
+    key = ("keys-plan-tables", ex.product.buchi, tuple(aps),
+           tuple(frozenset(mask(lab) for lab in rb.lab) for rb in rbs))
+    plans = cast("tuple[Any, ...] | None", memo.get(key) if memo is not None else None)
+    if plans is None:
+        plans = _plan_tables(ex, rbs, mask, aps, bit, nq)
+        if memo is not None:
+            memo[key] = plans
+            while len(memo) > _MEMO_SIZE:
+                del memo[next(iter(memo))]
     if plans is None:
         return None
 

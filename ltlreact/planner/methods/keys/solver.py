@@ -54,7 +54,8 @@ class KeySolution:
 
 def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_000_000,
                deadline: float | None = None, prefix_independent: bool = False,
-               compiled: bool = True, cache: PlannerCache | None = None) -> KeySolution:
+               compiled: bool = True, cache: PlannerCache | None = None,
+               tables: dict[object, object] | None = None) -> KeySolution:
     """Return an optimal-suffix lasso by the key abstraction; see the module docstring.
 
     Raise :class:`NotApplicable` when a precondition fails, :class:`NoPlan`
@@ -62,7 +63,8 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     ``max_states`` abstract states or ``deadline``. ``compiled=False`` runs
     the plain-Python reference of the search (the same result, for tests).
     ``cache`` keeps the robots' searches between calls (they do not depend on
-    the start cells).
+    the start cells), ``tables`` the hold-plan tables of the automaton (those
+    of :attr:`~ltlreact.planner.rounds.Automata.tables`).
     """
     product = Stepper(buchi)
     memo: ViaMemo = []
@@ -73,7 +75,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     nq = buchi.num_states
     letter0 = frozenset().union(*(rb.lab[0] for rb in rbs))
     starts = [(q2, t) for q2, (_, t) in holds.long(buchi.init, letter0, 1).items()]
-    tb = kernel_tables(ex, sorted(buchi.aps), nq) if compiled else None
+    tb = kernel_tables(ex, sorted(buchi.aps), nq, tables) if compiled else None
     try:
         graph = (explore_compiled(tb, starts, nq, max_states, deadline) if tb is not None
                  else explore(ex, starts, n, max_states, deadline))
