@@ -136,8 +136,9 @@ class RouteStatus:
 
     ``status``: ``finished`` (every decision taken), ``not finished`` (it
     stopped at a bound, or failed: ``reason``), or ``not run`` (not asked
-    for, or Spot is missing). ``decided`` of ``total`` decisions were taken;
-    ``seconds`` is the route's wall time, ``bound_s`` its time bound.
+    for, or Spot is missing). ``decided`` of ``total`` decisions were taken
+    (``total`` None on a finite trace, whose questions depend on the
+    answers); ``seconds`` is the route's wall time, ``bound_s`` its time bound.
     """
 
     route: str
@@ -145,7 +146,7 @@ class RouteStatus:
     seconds: float
     bound_s: float | None
     decided: int
-    total: int
+    total: int | None
     reason: str | None = None
 
     @property

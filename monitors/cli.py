@@ -85,9 +85,10 @@ def render(report: Report) -> str:
         if st.finished:
             lines.append(f"  route {name}: finished in {st.seconds:.2f} s ({bound})")
         else:
+            done = f"{st.decided} of {st.total} decisions" if st.total is not None \
+                else f"{st.decided} questions answered"
             lines.append(f"  route {name}: NOT FINISHED within its bound ({bound}; "
-                         f"{st.decided} of {st.total} decisions in {st.seconds:.2f} s): "
-                         f"{st.reason}")
+                         f"{done} in {st.seconds:.2f} s): {st.reason}")
     if report.explanation:
         lines.append(f"  why: {report.explanation}")
     for q in report.queries:

@@ -181,7 +181,7 @@ def run_finite(queries: list[Query], routes: tuple[str, ...], bounds: Bounds,
                             t0 + bound, bound, "sat", on_sat,
                             lambda: f"{len(got)} satisfiability questions answered")
         status["spot"] = RouteStatus("spot", "finished" if reason is None else "not finished",
-                                     time.monotonic() - t0, bound, len(got), len(got), reason)
+                                     time.monotonic() - t0, bound, len(got), None, reason)
 
     thread = None
     if "spot" in routes:
@@ -206,7 +206,7 @@ def run_finite(queries: list[Query], routes: tuple[str, ...], bounds: Bounds,
                                       "Spot's answer is used where it gave one")
                             if "spot" in routes else w)
         status["own"] = RouteStatus("own", "finished" if reason is None else "not finished",
-                                    time.monotonic() - t0, bound, len(got), len(got), reason)
+                                    time.monotonic() - t0, bound, len(got), None, reason)
     if thread is not None:
         thread.join()
     merged: dict[str, bool | None] = {}
