@@ -22,7 +22,11 @@ SPEC = ROOT / "examples" / "surveillance" / "spec.yaml"
 FILES = ["surveillance-preempt-periodic-battery-intruder.yaml",
          "surveillance-preempt-periodic-moving-intruder.yaml",
          "surveillance-preempt-periodic-intruder-28.yaml",
-         "surveillance-preempt-periodic-intruder-26.yaml"]
+         "surveillance-preempt-periodic-intruder-26.yaml",
+         # the fourth round (read-set coupling, runs closed on their parts)
+         "surveillance-preempt-periodic-b3-intruder-23.yaml",
+         "surveillance-preempt-periodic-b2-intruder-26.yaml",
+         "surveillance-preempt-periodic-b2-b3-intruder-23.yaml"]
 
 
 def _run(name: str, policy: str):  # noqa: ANN202 - a Judgement and the run

@@ -174,7 +174,9 @@ CASES: tuple[Case, ...] = (
     *(Case(f"regression-{name}", SURVEILLANCE,
            REGRESSIONS / f"surveillance-preempt-periodic-{name}.yaml",
            outcome={"wait": 0, "preempt": 1}, check_plan=False, formats=ONE_FORMAT)
-      for name in ("battery-intruder", "intruder-26", "intruder-28", "moving-intruder")),
+      for name in ("battery-intruder", "intruder-26", "intruder-28", "moving-intruder",
+                   # the fourth round's (docs/findings.md): the same starvation
+                   "b3-intruder-23", "b2-intruder-26", "b2-b3-intruder-23")),
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),

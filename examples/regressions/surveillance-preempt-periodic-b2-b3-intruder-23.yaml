@@ -1,0 +1,22 @@
+# Found by the issue-16 fourth round of Theorem III.3's campaigns (docs/findings.md):
+# ltlreact fuzz examples/surveillance/spec.yaml --examples 100 --jobs 2
+#   --policy preempt --schedules periodic --keep-going (seed 0; r1-w7-g000004.yaml).
+# b2 low once at step 14, then b3 low and an intruder at (0, 10) every 23 steps.
+# Under preempt omega1 re-plans at every change the period brings and never completes
+# its patrol suffix, so p2 is never visited in the loop while psi_1 holds throughout:
+# phi1 violated (the preempt starvation of docs/findings.md). Satisfied under wait.
+# Open: a limitation of preempt.
+# Counterexample found by: ltlreact fuzz examples/surveillance/spec.yaml --seed 0 --policy preempt --schedules periodic
+# Replay: ltlreact simulate examples/surveillance/spec.yaml --events examples/regressions/surveillance-preempt-periodic-b2-b3-intruder-23.yaml --policy preempt --steps 500 --out run
+# Why it fails (monitor):
+#   phi1 violated: ((b1 & b2) | ((b1 | b2) & !intrusion)) holds at every step of the loop (steps 100..145), but (F p1 & F p2 & F p3 & F p4) fails at step 100: p2 is never visited in the loop (steps 100..145)
+events:
+- step: 14
+  set: {b2: false}
+- step: 17
+  set: {b3: false}
+- step: 18
+  set: {intrusion: true}
+  location:
+    intrusion: [0, 10]
+repeat: {start: 15, period: 23}
