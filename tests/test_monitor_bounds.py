@@ -247,7 +247,7 @@ def test_a_worker_dies_with_its_parent() -> None:
         ticks = os.sysconf("SC_CLK_TCK")
         while time.monotonic() < deadline:
             fields = Path(f"/proc/{workers[0]}/stat").read_text().split(") ")[-1].split()
-            if (int(fields[11]) + int(fields[12])) / ticks > 1.5:  # utime + stime
+            if (int(fields[11]) + int(fields[12])) / ticks > 0.8:  # utime + stime
                 break
             time.sleep(0.05)
         parent.send_signal(signal.SIGKILL)
