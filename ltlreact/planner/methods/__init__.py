@@ -98,7 +98,7 @@ class Method(Protocol):
 #: interpreted while the method's compiled module is not loaded. One unit costs
 #: about 1 us interpreted on this machine kind at load 8 (docs/benchmarks.md,
 #: "Start-up"): MT*'s 50x50 maps make calls of at most 71,538 units, 0.07 s, and
-#: 0.3 s for a whole plan, against 0.7-1 s to import numba and load machine code.
+#: 0.3 s for a whole plan, against 1.0-1.1 s to import numba and load machine code.
 #: ``keys`` is not listed: its search explores an abstract graph its tables do not
 #: bound (14,523 abstract states from tables of a few hundred entries on MT*'s
 #: ws9_r3 phi2), so it is always compiled.
@@ -109,8 +109,8 @@ INTERPRET_MAX_WORK: dict[str, int] = {"gf_cover": 200_000}
 INTERPRET_BUDGET: dict[str, int] = {"gf_cover": 2_000_000}
 _SPENT: dict[str, int] = {}
 
-#: Test switch: when False, a loaded compiled module does not force the compiled
-#: route (so a test can run both routes in one process).
+#: Test switch: when False, neither a loaded compiled module nor the spent budget
+#: forces the compiled route (so a test can run both routes in one process).
 USE_LOADED = True
 
 
