@@ -278,6 +278,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.only == "stretch":
         return 0
     result["cases"] = []
+    result["machine"] = machine_info()
     with tempfile.TemporaryDirectory() as tmp:
         for kind in ("finite", "lasso"):
             for n in lengths:
@@ -285,7 +286,9 @@ def main(argv: list[str] | None = None) -> int:
                 case = _trace(kind, n, args.seed, where)
                 case["checks"] = []
                 for route in ROUTES:
+                    load = os.getloadavg()
                     check = _monitor(where / "trace.jsonl", route)
+                    check["load_avg_before"] = [round(x, 2) for x in load]
                     check["peak_rss_mb"] = round(_peak_rss_kb(where / "trace.jsonl", route)
                                                  / 1024, 1)
                     case["checks"].append(check)
