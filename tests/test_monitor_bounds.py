@@ -162,6 +162,9 @@ def test_cli_route_timeout(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert cli(tmp_path, lines, "--route-timeout", "spot=0.01") == 1
     out = capsys.readouterr().out
     assert "verdict from own" in out and "route spot: NOT FINISHED" in out
+    assert cli(tmp_path, lines, "--routes", "own", "--json") == 1  # --routes: --route
+    data = json.loads(capsys.readouterr().out)
+    assert data["routes"] == ["own"] and data["route_status"]["spot"]["status"] == "not run"
     # neither route within its bound: inconclusive, exit 3, both reasons
     assert cli(tmp_path, lines, "--route-timeout", "1e-9", "--json") == 3
     data = json.loads(capsys.readouterr().out)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import spot
-from hypothesis import given
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from monitors.bounds import Bounds
 from monitors.check import check
 from monitors.lasso import Word, evaluate
 from monitors.ltl import Formula, ap, to_spot
@@ -186,3 +187,16 @@ def test_routes_agree_with_the_parts_method_on_random_specs(data: st.DataObject)
     parts = check(spec, trace, route="both", method="parts")  # raises on a disagreement
     assert parts.verdict == check(spec, trace, route="own").verdict
     assert parts.verdict_from == "both"
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_a_time_bounded_check_in_a_worker_gives_the_same_verdicts(data: st.DataObject) -> None:
+    # the Spot route in a child process (pickled words, streamed verdicts) == in process
+    spec = data.draw(fragment_specs())
+    trace = parse_trace(data.draw(lasso_lines(spec)), spec)
+    here = check(spec, trace, route="both")
+    there = check(spec, trace, route="both", bounds=Bounds.uniform(120.0))
+    assert there.route_status["spot"].finished and there.route_status["own"].finished
+    assert [q.verdict for q in there.queries] == [q.verdict for q in here.queries]
+    assert there.verdict == here.verdict and there.verdict_from == "both"
