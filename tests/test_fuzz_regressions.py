@@ -49,3 +49,41 @@ def test_preempt_starves_phi1(name: str) -> None:
 def test_wait_satisfies_the_same_schedule(name: str) -> None:
     j, res = _run(name, "wait")
     assert res.loop_start is not None and j.verdict == "satisfied", j.failures
+
+
+WS40 = ROOT / "examples" / "scalability" / "ws40_8+2.yaml"
+WS40_CEX = ROOT / "examples" / "regressions" / "ws40_8+2-preempt-periodic-starvation.yaml"
+
+
+def _ws40(policy: str):  # noqa: ANN202 - a Judgement and the run
+    spec = load_spec(WS40)
+    res = simulate(spec, load_schedule(WS40_CEX, spec),
+                   LoopConfig(policy=policy, steps=500, max_steps=20000, workers=0),
+                   prefer_parts=True)
+    return judge(monitors.load_spec(WS40), res), res
+
+
+@pytest.mark.slow      # a Table III row: about 8 s with its planning
+def test_ws40_preempt_starves_patrol1() -> None:
+    """The fourth round's Table III counterexample, judged on its parts as the fuzzer does."""
+    j, res = _ws40("preempt")
+    assert res.closed_on_parts and j.verdict == "violated"
+    assert [q for q, v in j.queries.items() if v == "violated"] == ["patrol1"]
+    assert all("a1_3 is never visited" in f for f in j.failures)
+
+
+@pytest.mark.slow
+def test_ws40_wait_satisfies_the_same_schedule() -> None:
+    j, res = _ws40("wait")
+    assert res.closed_on_parts and j.verdict == "satisfied", j.failures
+
+
+@pytest.mark.slow
+def test_ws40_preempt_violation_is_the_joint_lassos() -> None:
+    """Closed jointly instead (a composed 30,726-step lasso), the monitor finds the same."""
+    spec = load_spec(WS40)
+    res = simulate(spec, load_schedule(WS40_CEX, spec),
+                   LoopConfig(policy="preempt", steps=500, max_steps=20000, workers=0))
+    j = judge(monitors.load_spec(WS40), res)
+    assert res.loop_start is not None and j.verdict == "violated"
+    assert [q for q, v in j.queries.items() if v == "violated"] == ["patrol1"]
