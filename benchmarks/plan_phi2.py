@@ -209,6 +209,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"MT* data folder {DATA} not found; set LTLREACT_MTSTAR_DIR", file=sys.stderr)
         return 2
     limits = Limits(time_limit_s=args.time_limit)
+    try:
+        return _run(args, limits)
+    except (LtlreactError, OSError, subprocess.CalledProcessError) as exc:
+        print(f"plan_phi2: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(args: argparse.Namespace, limits: Limits) -> int:
     if args.rows_only:
         print(json.dumps(phi2_rows(args.runs, limits)))
         return 0
