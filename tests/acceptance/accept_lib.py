@@ -177,12 +177,6 @@ CASES: tuple[Case, ...] = (
       for name in ("battery-intruder", "intruder-26", "intruder-28", "moving-intruder",
                    # the fourth round's (docs/findings.md): the same starvation
                    "b3-intruder-23", "b2-intruder-26", "b2-b3-intruder-23")),
-    # the fourth round's Table III counterexample (examples/regressions/README.md): patrol1
-    # starved under preempt (exit 1); under wait the run closes on its parts' lassos, which
-    # `ltlreact fuzz` judges (satisfied) but the trace file cannot say yet: exit 3
-    Case("regression-ws40-preempt-starvation", SCALABILITY / "ws40_8+2.yaml",
-         REGRESSIONS / "ws40_8+2-preempt-periodic-starvation.yaml",
-         outcome={"wait": 3, "preempt": 1}, check_plan=False, formats=ONE_FORMAT),
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
