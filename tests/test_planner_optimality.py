@@ -12,6 +12,7 @@ and check that these checks fail.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -263,9 +264,13 @@ def test_mutation_prefix_over_product_entries_is_caught() -> None:
     best = ref.optimum(refs, f, 8)
     assert best is not None
     got = {}
+    # a fresh translation, not one read back from the on-disk cache of translations (whose
+    # state numbers come from the process that wrote it)
+    env = dict(os.environ, LTLREACT_NO_CACHE="1")
     for kind in ("fixed", "mutant"):
         out = subprocess.run([sys.executable, "-c", _FRESH, kind], capture_output=True,
-                             text=True, check=True, cwd=Path(__file__).parent).stdout
+                             text=True, check=True, cwd=Path(__file__).parent,
+                             env=env).stdout
         suffix, prefix, optimal = json.loads(out)
         got[kind] = optimal and (suffix, prefix) > (best.suffix, best.prefix)
     assert got == {"fixed": False, "mutant": True}

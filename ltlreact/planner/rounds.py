@@ -44,12 +44,13 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 
 from ltlreact.errors import LtlreactError
 from ltlreact.logic.buchi import TRUE_GUARD, Buchi, BuchiEdge
 from ltlreact.logic.spot_adapter import ParityAutomaton
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.graphs import components, reachable_nodes
+from ltlreact.planner.graphs import MapMemo, components, reachable_nodes
 from ltlreact.ts import RobotTS
 
 __all__ = ["joint_letters", "one_round", "round_bound", "primitive_period", "parity_shape",
@@ -436,27 +437,44 @@ def _fg_entry(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache,
     return Automata((theta,), True, 1, FG_ENTRY, pi, needs_unlabelled_entry=True)
 
 
-def unlabelled_entry(robots: Sequence[RobotTS], aps: frozenset[str]) -> bool:
+def unlabelled_entry(robots: Sequence[RobotTS], aps: frozenset[str],
+                     cache: PlannerCache | None = None) -> bool:
     """Return whether every robot starts unlabelled and reaches every cell over unlabelled cells.
 
     Labels are restricted to ``aps``; the cell reached may be labelled, the
-    cells before it (the start included) may not.
+    cells before it (the start included) may not. ``cache`` keeps the answer
+    per move structure, start and labelled cells.
     """
     for r in robots:
         if r.label(r.start) & aps:
             return False
-        seen = {r.start}
-        stack = [r.start]
-        while stack:
-            u = stack.pop()
-            for v, _ in r.moves[u]:
-                if v not in seen:
-                    seen.add(v)
-                    if not r.label(v) & aps:
-                        stack.append(v)
-        if len(seen) != len(reachable_nodes(r)):
+        if cache is None:
+            ok = _entry_open(r, aps)
+        else:
+            labelled = frozenset(n for n, lab in r.labels.items() if lab & aps)
+            ok = bool(cache.graph(r, _entry_memo).get((r.start, labelled),
+                                                      partial(_entry_open, r, aps)))
+        if not ok:
             return False
     return True
+
+
+def _entry_memo(_: RobotTS) -> MapMemo:
+    return MapMemo()
+
+
+def _entry_open(r: RobotTS, aps: frozenset[str]) -> bool:
+    """Return whether every cell ``r`` reaches is reached over unlabelled cells."""
+    seen = {r.start}
+    stack = [r.start]
+    while stack:
+        u = stack.pop()
+        for v, _ in r.moves[u]:
+            if v not in seen:
+                seen.add(v)
+                if not r.label(v) & aps:
+                    stack.append(v)
+    return len(seen) == len(reachable_nodes(r))
 
 
 def choose_automata(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *,
@@ -469,7 +487,7 @@ def choose_automata(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache
     """
     choice: Automata = cache.automata(robots, buchi, timeout=timeout, routes=routes)
     if choice.needs_unlabelled_entry and not SKIP_ENTRY_CHECK \
-            and not unlabelled_entry(robots, choice.automata[0].aps):
+            and not unlabelled_entry(robots, choice.automata[0].aps, cache):
         choice = cache.automata(robots, buchi, timeout=timeout,
                                 routes=tuple(r for r in routes if r != FG_ENTRY))
     return choice
