@@ -39,3 +39,27 @@ def test_run_checks_simulates_monitors_and_summarises(tmp_path, capsys) -> None:
 def test_simulate_rejects_a_bad_rate(tmp_path, capsys) -> None:
     code = main(["simulate", str(SURV), "--events", "random:x", "--out", str(tmp_path)])
     assert code == 2 and "RATE" in capsys.readouterr().err
+
+
+def test_run_bounds_the_monitor_routes(tmp_path, capsys) -> None:
+    """``run`` bounds each verdict route as ``monitor`` does: a Spot route past a tiny
+    bound is 'not finished', said so in the summary, and the verdict is the own route's."""
+    out = tmp_path / "b"
+    code = main(["run", str(SURV), "--out", str(out), "--workers", "0",
+                 "--route-timeout", "spot=0.001"])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    doc = json.loads((out / "monitor.json").read_text())
+    assert doc["verdict"] == "satisfied" and doc["verdict_from"] == "own"
+    assert doc["route_status"]["spot"]["status"] == "not finished"
+    assert doc["route_status"]["own"]["status"] == "finished"
+    assert "route spot: did not finish within its bound of 0.001 s" in text
+    assert "the verdict comes from own" in text
+
+
+def test_run_rejects_a_bad_route_timeout_before_simulating(tmp_path, capsys) -> None:
+    out = tmp_path / "x"
+    assert main(["run", str(SURV), "--out", str(out), "--route-timeout", "soon"]) == 2
+    err = capsys.readouterr().err
+    assert "--route-timeout soon" in err and "hint:" in err
+    assert not (out / "trace.jsonl").exists()

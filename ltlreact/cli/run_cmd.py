@@ -72,6 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="event file or random[:RATE] instead of the bundled one")
     parser.add_argument("--route", choices=("both", "spot", "own"), default="both",
                         help="the monitor's verdict route (default both; they must agree)")
+    parser.add_argument("--route-timeout", dest="route_timeout", action="append", default=None,
+                        metavar="S",
+                        help="the monitor's time bound per route, in seconds (default 30, as "
+                             "for monitor); ROUTE=S bounds one route, none for no bound. A "
+                             "route past its bound is reported 'not finished' and the verdict "
+                             "comes from the other")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
     add_loop_arguments(parser)
@@ -80,7 +86,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def stage_check(job: Job) -> None:
     """Check the spec (every located error, or the groups)."""
     from ltlreact.checking import check_file
+    from monitors.bounds import Bounds
+    from monitors.errors import MonitorError
 
+    try:    # a bad --route-timeout is a usage error: say so before simulating
+        Bounds.parse_timeouts(getattr(job.args, "route_timeout", None) or [])
+    except MonitorError as exc:
+        raise LtlreactError(str(exc).split("\n")[0], hint=exc.hint) from None
     if not job.spec_path.is_file():
         raise LtlreactError(f"no such spec file: {job.spec_path}",
                             hint="pass the path of a spec file (docs/spec-format.md), or no "
@@ -133,11 +145,14 @@ def stage_monitor(job: Job) -> None:
     # the submodule, not the package: an editable install made before monitors/__init__.py
     # existed sees ``monitors`` as a namespace package
     from ltlreact.fileio import write_atomic
+    from monitors.bounds import Bounds
     from monitors.check import check_files
     from monitors.errors import MonitorError
 
     try:
-        report = check_files(job.out / "trace.jsonl", job.spec_path, route=job.args.route)
+        timeouts = Bounds.parse_timeouts(getattr(job.args, "route_timeout", None) or [])
+        report = check_files(job.out / "trace.jsonl", job.spec_path, route=job.args.route,
+                             bounds=Bounds(timeout_s=timeouts))
     except MonitorError as exc:
         err = (InternalError if exc.exit_code >= 3 else LtlreactError)
         raise err(f"the monitor failed on {job.out / 'trace.jsonl'}: {exc}") from None
@@ -148,6 +163,10 @@ def stage_monitor(job: Job) -> None:
     job.lines.append(f"monitor: Phi {report.verdict.upper()} "
                      f"[routes: {', '.join(report.routes)}]; robot safety "
                      + ("ok" if not robot_side else f"{len(robot_side)} violation(s)"))
+    for name, st in report.route_status.items():
+        if st.status == "not finished":
+            job.lines.append(f"  route {name}: {st.reason or 'not finished'}; "
+                             f"the verdict comes from {report.verdict_from or 'no route'}")
     for v in robot_side[:10]:
         job.lines.append(f"  step {v.step}: {v.kind}: {v.message}")
     if env_side:
