@@ -196,3 +196,14 @@ def _check(spec, f: str, max_cycle: int) -> None:
     if best is not None and not isinstance(other, str) and not isinstance(mine, str) \
             and other is not None and mine is not None and other.optimal and mine.optimal:
         assert (mine.cost_suffix, mine.cost_prefix) == (other.cost_suffix, other.cost_prefix)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True, database=None)
+@given(st.booleans(), st.dictionaries(st.integers(0, 5), st.sets(st.sampled_from(APS), max_size=2),
+                                      max_size=6), st.sets(st.sampled_from(APS)))
+def test_robot_letters_is_every_reachable_label(moving, labels, aps) -> None:
+    line = {x: ([(x + d, 1) for d in (-1, 1) if 0 <= x + d < 6] if moving else [])
+            for x in range(6)}
+    r = RobotTS.build("r", line, start=0, stay_cost=0, labels=labels)
+    want = frozenset(r.label(x) & frozenset(aps) for x in rounds.reachable_nodes(r))
+    assert rounds.robot_letters([r], frozenset(aps)) == [want]

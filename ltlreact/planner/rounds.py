@@ -286,7 +286,7 @@ def robot_letters(robots: Sequence[RobotTS],
         reach = reachable_nodes(r)
         labelled = [lab & aps for n, lab in r.labels.items() if n in reach]
         got = {lab for lab in labelled if lab}
-        if len(got) < len(labelled) or len(labelled) < len(reach):
+        if len(labelled) < len(reach) or any(not lab for lab in labelled):
             got.add(frozenset())   # a reachable cell with no proposition of aps
         out.append(frozenset(got))
     return out
