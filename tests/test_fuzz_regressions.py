@@ -87,3 +87,30 @@ def test_ws40_preempt_violation_is_the_joint_lassos() -> None:
     j = judge(monitors.load_spec(WS40), res)
     assert res.loop_start is not None and j.verdict == "violated"
     assert [q for q, v in j.queries.items() if v == "violated"] == ["patrol1"]
+
+
+WS20 = ROOT / "examples" / "scalability" / "ws20_4+1.yaml"
+WS20_CEX = ROOT / "examples" / "regressions" / "ws20_4+1-wait-periodic-stale-follow.yaml"
+
+
+@pytest.mark.parametrize("prefer_parts", [True, pytest.param(False, marks=pytest.mark.slow)])
+def test_ws20_wait_follows_a_stale_intruder_location(prefer_parts: bool) -> None:
+    """The fourth round's wait counterexample: each plan follows where the intruder was when
+    it was made; judged on the parts and on the composed joint lasso alike."""
+    spec, mspec = load_spec(WS20), monitors.load_spec(WS20)
+    sch = load_schedule(WS20_CEX, spec)
+    cfg = LoopConfig(policy="wait", steps=500, max_steps=20000, workers=0)
+    res = simulate(spec, sch, cfg, prefer_parts=prefer_parts)
+    j = judge(mspec, res)
+    assert res.closed_on_parts == prefer_parts and j.verdict == "violated"
+    assert [q for q, v in j.queries.items() if v == "violated"] == ["follow1"]
+    assert all("follow1 is never visited" in f for f in j.failures)
+
+
+def test_ws20_preempt_catches_the_same_intruder() -> None:
+    spec, mspec = load_spec(WS20), monitors.load_spec(WS20)
+    res = simulate(spec, load_schedule(WS20_CEX, spec),
+                   LoopConfig(policy="preempt", steps=500, max_steps=20000, workers=0),
+                   prefer_parts=True)
+    j = judge(mspec, res)
+    assert j.verdict == "satisfied", j.failures

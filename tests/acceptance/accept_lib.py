@@ -177,6 +177,11 @@ CASES: tuple[Case, ...] = (
       for name in ("battery-intruder", "intruder-26", "intruder-28", "moving-intruder",
                    # the fourth round's (docs/findings.md): the same starvation
                    "b3-intruder-23", "b2-intruder-26", "b2-b3-intruder-23")),
+    # the fourth round's wait counterexample (examples/regressions/README.md): under wait
+    # omega1 follows a stale intruder location (follow1 violated); preempt catches it
+    Case("regression-ws20-wait-stale-follow", SCALABILITY / "ws20_4+1.yaml",
+         REGRESSIONS / "ws20_4+1-wait-periodic-stale-follow.yaml",
+         outcome={"wait": 1, "preempt": 0}, check_plan=False, formats=ONE_FORMAT),
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
