@@ -129,3 +129,26 @@ def test_keys_equals_exact_on_phi2(case) -> None:
     if formula.startswith("FG("):
         entry = rounds.unlabelled_entry(group, PlannerCache().translate(formula).aps)
         assert (k.stats["automaton"] == rounds.FG_ENTRY) <= entry
+
+
+def test_a_robot_may_stay_on_its_unlabelled_start_forever() -> None:
+    # edges on which a robot leaves its unlabelled start lie on no cycle, but staying there
+    # does (the slow optimality run found keys answering NoPlan here)
+    from ltlreact.planner.methods.keys import solve_keys
+
+    cache = PlannerCache()
+    line = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 3] for x in range(3)}
+    pair = {(0, 0): [((1, 0), 1)], (1, 0): [((0, 0), 1)]}
+    r1 = RobotTS.build("r1", pair, start=(1, 0), stay_cost=0, labels={(0, 0): {"a"}})
+    r2 = RobotTS.build("r2", line, start=(1, 0), stay_cost=0,
+                       labels={(0, 0): {"b"}, (2, 0): {"c"}})
+    for robots, formula, cost in (([r1], "FG(!a)", 0), ([r1, r2], "FG(!a) & GF b & GF c", 4)):
+        buchi = cache.translate(formula)
+        for compiled in (True, False):
+            sol = solve_keys(robots, buchi, compiled=compiled)
+            suffix_cost = sum(sum(1 for a, b in zip(s, s[1:] + s[:1], strict=True) if a != b)
+                              for s in sol.suffix)
+            assert suffix_cost == cost, (formula, compiled)
+            assert sol.suffix[0] == ((1, 0),) * len(sol.suffix[0])   # r1 stays on its start
+        p = plan(robots, formula, cache=cache)
+        assert p.cost_suffix == cost

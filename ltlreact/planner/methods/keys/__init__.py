@@ -46,9 +46,9 @@ The first call in a process loads the compiled kernels from numba's cache
 (about 0.3 s). What does not depend on the start cells is kept in the
 caller's :class:`~ltlreact.planner.cache.PlannerCache` for later calls: the
 robots' key searches and reach sets (per move structure and key cells) and
-the hold-plan tables (with the automata choice). A node with a robot still
-on the unlabelled start it leaves for good lies on no cycle, so its edges
-are relaxed for the prefix and not kept.
+the hold-plan tables (with the automata choice). An edge on which a robot
+leaves its unlabelled start (never re-entered) lies on no cycle, so it is
+relaxed for the prefix and not kept.
 
 May import: ``ltlreact.errors``, ``ltlreact.logic``, ``ltlreact.ts``, the
 planner's ``model``, ``cache``, ``graphs``, :mod:`ltlreact.planner.methods`

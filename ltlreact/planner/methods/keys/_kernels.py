@@ -31,9 +31,9 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                     pe_q2, pe_acc, pe_t, pe_long, left0, init_q, nq, max_states, deadline):
     """Dijkstra over the abstract product, as :func:`.reference.explore`.
 
-    Status 1: past max_states, 2: past the deadline. A node with a robot still
-    on a start it leaves for good lies on no cycle: its edges are relaxed, not
-    kept.
+    Status 1: past max_states, 2: past the deadline. An edge on which a robot
+    leaves a start it never re-enters (an unlabelled one) lies on no cycle: it
+    is relaxed, not kept.
     """
     n = radix.shape[0]
     z1 = np.zeros(0, np.int64)
@@ -85,10 +85,10 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
         q = nd[u, cq]
         first = ne
         any_acc = False
-        keep = True
+        at0 = False   # a robot on a start it never re-enters
         for i in range(n):
             if left0[i] == 1 and nd[u, i] == 0:
-                keep = False
+                at0 = True
         for i in range(n):
             g = gbase[i] + nd[u, i]
             glo[i] = grp_ptr[g]
@@ -154,6 +154,11 @@ def explore_kernel(radix, gbase, grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs
                                 hsize *= 4
                                 ht = _rehash(nd, nn, ck, hsize)
                         cm = cm1 if acc == 1 else cm0
+                        keep = True
+                        if at0:
+                            for i in range(n):
+                                if left0[i] == 1 and nd[u, i] == 0 and cfg[i] != 0:
+                                    keep = False
                         if not keep:
                             pass
                         elif nd[v, cm] == u:

@@ -90,7 +90,7 @@ class KeyRobot:
         self.index = {c: i for i, c in enumerate(cells)}
         self.lab = [ts.label(c) & aps for c in cells]
         # an unlabelled start is left for good: it is a plain cell for every path, so an
-        # abstract node with the robot still there lies on no cycle
+        # abstract edge on which the robot leaves it lies on no cycle
         self.targets = {c for i, c in enumerate(cells) if i or self.lab[0]}
         self.leaves_start = not self.lab[0]
         # robots on the same map with the same key cells share their searches (and with a

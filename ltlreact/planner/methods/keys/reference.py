@@ -69,9 +69,9 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         if deadline is not None and pops & 255 == 0 and time.monotonic() > deadline:
             raise SearchTimeout
         es = out[u]
-        # a robot still on a start it leaves for good: u lies on no cycle, keep no edges
-        keep = not any(rb.leaves_start and p == 0 for rb, p in zip(ex.rbs, nodes[u][0],
-                                                                     strict=True))
+        # an edge on which a robot leaves a start it never re-enters lies on no cycle
+        at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, nodes[u][0], strict=True))
+               if rb.leaves_start and p == 0]
         kept, seen = ex.succ(*nodes[u])
         for key in seen:
             if key not in index:
@@ -83,7 +83,7 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
                 d0[v] = nd
                 par0[v] = u
                 heapq.heappush(heap, (nd, v))
-            if keep:
+            if all(key[0][i] == 0 for i in at0):
                 es.append((v, c, a))
     ptr = np.zeros(len(nodes) + 1, np.int64)
     ptr[1:] = np.cumsum([len(es) for es in out])
