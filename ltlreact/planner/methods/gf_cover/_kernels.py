@@ -19,7 +19,7 @@ from numba import njit
 __all__ = ["INF", "bfs_rows", "key_matrices", "held_karp", "held_karp_root",
            "held_karp_root_bits",
            "superset_min", "hamiltonian_paths", "detour_table", "entry_of_sets",
-           "zeta_count",
+           "zeta_count", "close_rooted",
            "cover_total_mod", "union_counts_mod", "forced_edge",
            "optimal_edges"]
 
@@ -226,6 +226,31 @@ def held_karp(k, masks, D, E, dsk, sh, roots, H, inf, bits):  # type: ignore[no-
                 break
             X = (X - free) & free
     return best, best_f, best_v
+
+
+@njit(cache=True)
+def close_rooted(H, D, f):  # type: ignore[no-untyped-def]
+    """Return, per set ``X`` of the conjuncts above ``f``'s bit 0, the closed walk from ``f``.
+
+    ``H`` is a lengths-only table of :func:`held_karp_root_bits` from root
+    ``f`` serving conjunct 0 (rows ``1 | (X << 1)``); the walk closes back to
+    ``f``: ``min_j H[.., j] + D[j, f]`` (``INF`` when there is none).
+    """
+    half = H.shape[0] // 2
+    n = H.shape[1]
+    inf = np.int64(1 << 30)
+    out = np.full(half, INF, np.int64)
+    for X in range(half):
+        T = 1 | (X << 1)
+        best = INF
+        for j in range(n):
+            h = np.int64(H[T, j])
+            if h < inf:
+                v = h + D[j, f]
+                if v < best:
+                    best = v
+        out[X] = best
+    return out
 
 
 @njit(cache=True)

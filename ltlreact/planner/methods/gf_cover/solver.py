@@ -215,6 +215,36 @@ def _reduce(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]], rbs: Sequ
     return sides, ku, shared
 
 
+def _side_lengths(sd: _Side, ku: int) -> np.ndarray:
+    """Return a side's tour lengths on the sets it can take (those holding its private set ``F``).
+
+    A side always takes its private conjuncts, so only ``t[S | F]`` is read
+    (:meth:`_Side.project`). With one private conjunct ``p`` served by one
+    key ``g`` (a UAV's charger) and every key serving one conjunct, those
+    are the closed walks through ``g``: one Held-Karp run rooted at ``g``
+    (``2^ku`` sets, instead of ``2^(ku+1)`` sets from every root: about a
+    third of the time on the stretch UAVs), then the superset minimum over
+    the sets with ``p``. The same values as :func:`~.tours.tour_lengths`
+    there, and ``INF`` on the sets without ``p`` (never read). Otherwise the
+    full table of :func:`~.tours.tour_lengths`.
+    """
+    rb = sd.rb
+    n = len(rb.keys)
+    top = 1 << ku
+    # one key per conjunct, sorted by mask: key m serves shared conjunct m, key ku the private
+    if sd.k != ku + 1 or not rb.bits or n != ku + 1 or rb.masks != [1 << m for m in range(n)]:
+        return tour_lengths(rb, sd.k)
+    perm = np.asarray([ku, *range(ku)], dtype=np.int64)  # the private key first: the root
+    D = np.ascontiguousarray(rb.D[np.ix_(perm, perm)])
+    masks = np.asarray([1 << m for m in range(n)], dtype=np.int64)
+    K = kernels("gf_cover")
+    H = np.empty((top << 1, n), dtype=np.int32)
+    K.held_karp_root_bits(ku + 1, masks, D, np.zeros((n, n), dtype=np.int64),
+                          np.zeros(n, dtype=np.int64), np.int64(0), 0, H, np.int32(INF32))
+    with_p, _ = K.superset_min(K.close_rooted(H, D, 0), ku)
+    return np.concatenate([np.full(top, INF, dtype=np.int64), with_p])
+
+
 def _candidates(tabs: Sequence[np.ndarray], ku: int) -> list[int]:
     """Return the values a min-max cover over superset-closed ``tabs`` can take, pruned below.
 
@@ -267,8 +297,9 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
     conjuncts only (:func:`_reduce`); below it every conjunct is shared
     (the plans of the smaller instances stay as they were).
     """
+    shared: list[int] = []
     if k >= REDUCE_PAID_FROM and cache is not None:
-        sides, ku, _ = _reduce(robots, conj, rbs, cache)
+        sides, ku, shared = _reduce(robots, conj, rbs, cache)
     else:
         sides, ku = [_Side(rb, k, 0) for rb in rbs], k
     if ku > MAX_CONJUNCTS or any(sd.k > MAX_CONJUNCTS for sd in sides):
@@ -278,6 +309,7 @@ def _solve_paid(rbs: Sequence[GfRobot], k: int, full: int, robots: Sequence[Robo
     K = kernels("gf_cover")
     # superset-closed tour lengths t_i, and L, depend on keys and masks, not on starts
     ts_own = [sd.rb.g.memo(("t", sd.k, *sd.rb.signature[1:]),
+                           functools.partial(_side_lengths, sd, ku) if shared else
                            functools.partial(tour_lengths, sd.rb, sd.k)) for sd in sides]
     ts = [sd.project(t, ku) for sd, t in zip(sides, ts_own, strict=True)]
 
