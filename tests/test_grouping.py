@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from spec_helpers import BASE, check_text_file
 
 from ltlreact.grouping import Group, create_groups, overlap_graph, sigma
 from ltlreact.spec import load_spec
+
+SURV = Path(__file__).resolve().parents[1] / "examples" / "surveillance" / "spec.yaml"
 
 
 def test_surveillance_groups_example_iii_1() -> None:
@@ -47,3 +51,37 @@ def test_groups_partition_and_stable_order(tmp_path: Path) -> None:
     assert r.group_robots == (("r1",), (), ("r2",))
     names = [q for g in r.groups for q in g]
     assert sorted(names) == sorted({"q0", "q1", "q2", "q3"})
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.dictionaries(st.sampled_from([f"q{i}" for i in range(9)]),
+                       st.frozensets(st.sampled_from(["r1", "r2", "r3", "r4", "r5"]),
+                                     max_size=3), min_size=1))
+def test_union_find_components_are_the_overlap_graphs(sig) -> None:
+    """create_groups' union-find gives networkx's connected components of the graph
+    linking queries whose Sigma overlap (the paper's creategroup)."""
+    import networkx as nx
+
+    from ltlreact.grouping import _components
+
+    g = nx.Graph()
+    g.add_nodes_from(sig)
+    names = list(sig)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if sig[a] & sig[b]:
+                g.add_edge(a, b)
+    want = sorted(sorted(c) for c in nx.connected_components(g))
+    assert sorted(sorted(c) for c in _components(sig)) == want
+
+
+def test_planning_a_spec_does_not_import_networkx() -> None:
+    import subprocess
+    import sys
+    code = ("import sys; from ltlreact.spec import load_spec; "
+            "from ltlreact.grouping import create_groups; "
+            f"create_groups(load_spec({str(SURV)!r})); "
+            "print('networkx' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "False"
