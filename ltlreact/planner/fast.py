@@ -10,6 +10,8 @@ preconditions make it exact, reported as ``Plan.stats["method"]``:
    Table III reduced specs, MT*'s phi5), on undirected uniform-cost robots
    whose stays cost 0 or their move cost; used when the product is larger
    than :data:`SMALL_PRODUCT` states, where its combinatorial DP beats search.
+   Past its exact search's reach it returns its best plan found with a
+   proven lower bound (``optimal`` false, ``gap`` measured against it).
 2. ``keys`` (:mod:`~ltlreact.planner.methods.keys`): any formula, on robots
    whose stays are free and whose moves cost one ``mu_i``: the exact
    key-cell abstraction with time-abstracted holds (MT*'s phi2); used when
@@ -153,16 +155,19 @@ def _as_fast(p: Plan, tried: list[str], t0: float) -> Plan:
 
 def solve_formula(robots: Sequence[RobotTS], formula: str, *,
                   objective: Objective = DEFAULT_OBJECTIVE,
-                  cache: PlannerCache | None = None) -> Plan:
+                  cache: PlannerCache | None = None, deadline: float | None = None) -> Plan:
     """Return the ``gf-cover`` plan of ``formula`` without translating it.
 
-    ``robots`` are those with a proposition of ``formula``. Raise
-    :class:`~ltlreact.errors.NotApplicable` when ``gf-cover`` does not apply
-    (then translate and call :func:`solve`) and
+    ``robots`` are those with a proposition of ``formula``. Past the exact
+    search's reach (its size, or ``deadline``, a ``time.monotonic()``
+    value) the plan is gf-cover's best found with a proven lower bound
+    (``optimal`` false, ``gap`` against the bound), still without a
+    translation. Raise :class:`~ltlreact.errors.NotApplicable` when
+    ``gf-cover`` does not apply (then translate and call :func:`solve`) and
     :class:`~ltlreact.errors.NoPlan` when a conjunct cannot be served.
     """
     cache = PlannerCache() if cache is None else cache
-    problem = Problem(tuple(robots), formula, None, objective, DEFAULT_LIMITS, cache)
+    problem = Problem(tuple(robots), formula, None, objective, DEFAULT_LIMITS, cache, deadline)
     if objective.kind != "suffix-then-prefix":
         raise NotApplicable("gf-cover minimises the paper's objective only")
     gf = _BY_NAME["gf-cover"]
