@@ -1,4 +1,6 @@
-"""Shared test configuration: Hypothesis profiles, and a private translation cache.
+"""The whole suite's configuration (tests/, the doctests of ltlreact/, monitors/ and docs/):
+Hypothesis profiles, and a private translation cache. It sits at the root so that
+``pytest ltlreact/...`` alone gets them too.
 
 ``dev`` (the default) keeps property tests quick and random; ``ci`` runs more
 examples and is chosen with ``HYPOTHESIS_PROFILE=ci``. Under CI (the ``CI``
