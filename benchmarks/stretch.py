@@ -24,6 +24,7 @@ or ``ltlreact bench stretch --out DIR``.
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import sys
 import tempfile
 import time
@@ -129,9 +130,11 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
     cfg = LoopConfig(policy=p["policy"], seed=seed, steps=p["steps"], engine="fast",
                      limits=limits, workers=WORKERS, random_rate=RATE,
                      max_steps=max(p["steps"], p.get("max_steps", MAX_STEPS)))
+    load_before = os.getloadavg()
     t0 = time.perf_counter()
     res = simulate(spec, "random", cfg)
     wall = time.perf_counter() - t0
+    load_after = os.getloadavg()
     made = [x for x in res.planning if x.get("outcome") not in ("idle",)]
     planned = [x for x in made if x.get("outcome") == "planned"]
     timed = [x for x in made if not x.get("cached")]
@@ -159,6 +162,9 @@ def run_case(case: Case, ctx: Context) -> dict[str, Any]:
         "initial_s_max": max((float(x.get("planning_s", 0.0)) for x in timed
                               if id(x) in firsts), default=None),
         "wall_s": round(wall, 6),
+        # the machine is shared: the 1/5/15-minute load averages around the run
+        "load_average": {"before": [round(x, 2) for x in load_before],
+                         "after": [round(x, 2) for x in load_after]},
         "kernel_load_s": round(kernel_load, 6), "plan_times_s": [round(t, 6) for t in times],
         "replan_times_s": [round(t, 6) for t in replans],
         "slowest": sorted(({"step": x["step"], "group": x["group"],
@@ -198,8 +204,10 @@ def summarize(records: list[dict[str, Any]], quick: bool) -> dict[str, Any]:
                         "max_s": max(secs) if secs else None,
                         "seconds": [x["seconds"] for x in rs]}
             gaps = [x["max_relative_gap"] for x in runs if x["max_relative_gap"] is not None]
+            loads = [v for x in runs for v in (x.get("load_average") or {}).get("after", [])[:1]]
             rows.append({
                 "row": r.name, "policy": pol, "runs": len(runs),
+                "load_1min_max": max(loads) if loads else None,
                 "plans": sum(x["plans"] for x in runs),
                 "plans_failed": sum(x["plans_failed"] for x in runs),
                 "plans_optimal": sum(x["plans_optimal"] for x in runs),
