@@ -154,3 +154,56 @@ def test_interpreted_and_compiled_kernels_plan_the_same(monkeypatch: pytest.Monk
 def test_kernels_of_an_unknown_method_are_refused() -> None:
     with pytest.raises(ValueError, match="no compiled kernels"):
         methods.kernels("product")
+
+
+# --- keys: small instances search in plain Python, with the compiled search's lasso --------
+
+_KEYS_PROBE = """
+import json, sys
+import ltlreact.planner.methods.keys as keys
+{setup}
+from ltlreact.planner import plan
+from ltlreact.ts import RobotTS
+moves = {{(x, y): [((x + dx, y + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                   if 0 <= x + dx < 9 and 0 <= y + dy < 9] for x in range(9) for y in range(9)}}
+r1 = RobotTS.build("r1", moves, start=(0, 0), stay_cost=0,
+                   labels={{(8, 8): {{"g", "g1"}}, (0, 8): {{"u1"}}}})
+r2 = RobotTS.build("r2", moves, start=(8, 0), stay_cost=0,
+                   labels={{(8, 8): {{"g", "g2"}}, (4, 0): {{"u2"}}}})
+f = "GF g & G(g1 -> X(!g1 U u1)) & G(g2 -> X(!g2 U u2)) & G(g -> (g1 & g2))"
+p = plan([r1, r2], f)
+print(json.dumps({{"method": p.stats["method"], "cost": [p.cost_prefix, p.cost_suffix],
+                  "lasso": repr((p.prefix, p.suffix)), "optimal": p.optimal,
+                  "numba": "numba" in sys.modules}}))
+"""
+
+
+def _keys_plan(setup: str) -> dict[str, object]:
+    out = subprocess.run([sys.executable, "-c", _KEYS_PROBE.format(setup=setup)],
+                         capture_output=True, text=True, timeout=300, check=False)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_a_small_keys_plan_loads_no_numba_and_matches_the_compiled_search() -> None:
+    small = _keys_plan("pass")
+    compiled = _keys_plan("keys.REFERENCE_MAX = -1")
+    assert small["method"] == compiled["method"] == "keys"
+    assert small["numba"] is False and compiled["numba"] is True
+    assert small["cost"] == compiled["cost"] and small["lasso"] == compiled["lasso"]
+    assert small["optimal"] == compiled["optimal"]
+
+
+def test_keys_uses_the_compiled_search_past_its_bound_or_once_loaded(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from ltlreact.planner.methods import keys
+    from ltlreact.ts import RobotTS
+    moves = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 40] for x in range(40)}
+    labels = {(x, 0): {"a"} for x in range(0, 40, 2)}
+    r = RobotTS.build("r", moves, start=(1, 0), stay_cost=0, labels=labels)
+    monkeypatch.delitem(sys.modules, "ltlreact.planner.methods.keys._kernels", raising=False)
+    assert keys.use_compiled([r], {"a"}, 4) is False          # 21 x 4 = 84 pairs
+    assert keys.use_compiled([r, r, r], {"a"}, 4) is True      # 21^3 x 4
+    assert keys.use_compiled([r], {"b"}, 4) is False           # no key cell but the start
+    monkeypatch.setitem(sys.modules, "ltlreact.planner.methods.keys._kernels", sys)
+    assert keys.use_compiled([r], {"a"}, 4) is True

@@ -42,8 +42,11 @@ in Python), :mod:`.reference` (the plain-Python search),
 over flat tables: the same graph, in the same node order, and the same
 cycle; tests/test_fast_keys_compiled.py checks that the lassos are
 identical), :mod:`.solver` (:func:`solve_keys`: search and realisation).
-The first call in a process loads the compiled kernels from numba's cache
-(about 0.3 s). What does not depend on the start cells is kept in the
+A process that has not loaded the compiled kernels runs the plain-Python
+search on small instances (:data:`REFERENCE_MAX`: key-cell combinations times
+automaton states), which returns the same lasso (tests/test_fast_keys_compiled.py)
+without importing numba; larger ones load the compiled kernels from numba's
+cache (0.5-1 s once per process). What does not depend on the start cells is kept in the
 caller's :class:`~ltlreact.planner.cache.PlannerCache` for later calls: the
 robots' key searches and reach sets (per move structure and key cells) and
 the hold-plan tables (with the automata choice). An edge on which a robot
@@ -58,7 +61,9 @@ and the product method's :class:`~ltlreact.planner.methods.product.Product`.
 from __future__ import annotations
 
 import math
+import sys
 import time
+from collections.abc import Sequence
 
 from ltlreact.errors import NoPlan
 from ltlreact.planner.methods import Problem, lasso_costs, paths_plan
@@ -66,9 +71,17 @@ from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
 from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.model import Plan
 from ltlreact.planner.rounds import choose_automata, primitive_period
+from ltlreact.ts import RobotTS
 
 #: Test switch (mutation tests): cut the suffix walk ``C^k`` to its primitive root ``C``.
 REDUCE_ROUNDS = True
+#: Up to this many (key-cell combination, automaton state) pairs, a process without
+#: the compiled kernels loaded searches in plain Python. Measured (load 3.6-4.6):
+#: MT*'s phi2 with 2 robots (49 x 4 = 196) takes 0.02-0.08 s interpreted against
+#: 0.7 s to import numba and load the kernels; with 3 robots (343 x 8 = 2,744)
+#: 0.5-0.7 s interpreted against 0.1 s compiled plus that load, so about even.
+REFERENCE_MAX = 1_000
+_KERNELS = "ltlreact.planner.methods.keys._kernels"
 
 __all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]
 
@@ -101,7 +114,9 @@ class KeysMethod:
                 sol = solve_keys(problem.robots, aut, max_states=problem.limits.max_states,
                                  deadline=problem.deadline,
                                  prefix_independent=choice.prefix_independent,
-                                 cache=problem.cache, tables=choice.tables)
+                                 cache=problem.cache, tables=choice.tables,
+                                 compiled=use_compiled(problem.robots, aut.aps,
+                                                       aut.num_states))
             except NoPlan:
                 continue
             pre_c, suf_c = lasso_costs(problem.robots, sol.prefix, sol.suffix)
@@ -123,6 +138,24 @@ class KeysMethod:
                           stats=stats, t0=t0, suffix_lower_bound=lower,
                           unproven_note="suffix cost proven optimal; the prefix is the best "
                                         "entry found, proven lower bound 0")
+
+
+def use_compiled(robots: Sequence[RobotTS], aps: frozenset[str] | set[str],
+                 num_states: int) -> bool:
+    """Return whether to run the compiled search (see :data:`REFERENCE_MAX`).
+
+    Always once the compiled kernels are loaded in this process; otherwise
+    when the robots' key-cell combinations (labelled cells meeting ``aps``,
+    plus the start) times ``num_states`` exceed :data:`REFERENCE_MAX`.
+    """
+    if _KERNELS in sys.modules:
+        return True
+    size = max(1, num_states)
+    for r in robots:
+        size *= 1 + sum(1 for lab in r.labels.values() if lab & aps)
+        if size > REFERENCE_MAX:
+            return True
+    return False
 
 
 #: The method object the portfolio uses.
