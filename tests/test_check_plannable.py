@@ -243,9 +243,14 @@ def test_scalability_rows_have_every_activation_set_plannable(path: str) -> None
 
 
 def test_the_regression_event_files_run_against_a_valid_spec() -> None:
-    spec = load_spec(REPO / "examples/surveillance/spec.yaml")
-    for events in sorted((REPO / "examples/regressions").glob("*.yaml")):
-        load_event_file(events, spec)
+    """Every regression's event file loads against the spec its Replay line names."""
+    import re
+    files = sorted((REPO / "examples/regressions").glob("*.yaml"))
+    assert len(files) >= 10
+    for events in files:
+        m = re.search(r"^# Replay: ltlreact simulate (\S+\.yaml)", events.read_text(), re.M)
+        assert m is not None, f"{events.name} has no '# Replay: ltlreact simulate SPEC' line"
+        load_event_file(events, load_spec(REPO / m.group(1)))
 
 
 # ------------------------------------------------------- brute force: the planner's own NoPlan
