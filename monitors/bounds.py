@@ -13,7 +13,11 @@ Each verdict route works within a time bound and a size bound:
   values (subformulas times positions of the lasso unrolled by one lap);
   a Spot worker's address space is limited to ``worker_memory_mb``, so an
   automaton that grows past it ends the route (Spot's ``std::bad_alloc``)
-  instead of the machine's memory.
+  instead of the machine's memory;
+- **loop**: on a product or parts lasso each query is decided on its own
+  lasso, whose loop is the lcm of its components' periods; ``max_loop``
+  bounds it (positions). Past it a parts lasso's query is inconclusive, with
+  the reason; a product lasso's is refused (an error).
 
 A route that hits a bound stops and says so (:class:`RouteStatus`,
 ``status = "not finished"``, with the bound and the reason); the verdicts it
@@ -39,6 +43,7 @@ from typing import Any
 from monitors.errors import MonitorError
 
 __all__ = ["DEFAULT_TIMEOUT_S", "MAX_PRODUCT_STATES", "MAX_OWN_CELLS", "WORKER_MEMORY_MB",
+           "MAX_LOOP",
            "VERDICT_ROUTES",
            "Bounds", "RouteStatus", "NotFinished"]
 
@@ -48,6 +53,8 @@ DEFAULT_TIMEOUT_S = 30.0
 MAX_PRODUCT_STATES = 10**7
 #: The own route's size bound: subformulas times unrolled positions of one lasso.
 MAX_OWN_CELLS = 2 * 10**8
+#: The longest loop of one query's own lasso on a product or parts lasso (positions).
+MAX_LOOP = 10**6
 #: The address space of a Spot worker (MiB).
 WORKER_MEMORY_MB = 4096
 #: The routes that give lasso verdicts.
@@ -75,6 +82,7 @@ class Bounds:
     max_product_states: int = MAX_PRODUCT_STATES
     max_own_cells: int = MAX_OWN_CELLS
     worker_memory_mb: int = WORKER_MEMORY_MB
+    max_loop: int = MAX_LOOP
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.timeout_s) - set(VERDICT_ROUTES))
@@ -87,7 +95,7 @@ class Bounds:
                                       and s > 0):
                 raise MonitorError(f"the time bound of route {r} must be a positive number "
                                    f"of seconds, got {s!r}")
-        for name in ("max_product_states", "max_own_cells", "worker_memory_mb"):
+        for name in ("max_product_states", "max_own_cells", "worker_memory_mb", "max_loop"):
             v = getattr(self, name)
             if type(v) is not int or v < 1:
                 raise MonitorError(f"{name} must be an integer >= 1, got {v!r}")

@@ -38,6 +38,16 @@ conjunction of the queries. A query whose ``L_q`` exceeds
 :data:`MAX_QUERY_LOOP` is refused with a :class:`~monitors.errors.MonitorError`
 (exit 2).
 
+On a parts lasso (``Trace.parts``, a ``lasso-parts`` record: part ``p``'s
+robots, sensors and locations repeat with period ``Q_p`` from its own loop
+start ``j_p``) each query is decided the same way, on the lasso of its
+components (:func:`monitors.labels.word_shape`): prefix ``0 .. K_q - 1``,
+``K_q`` the largest ``j_p`` of the parts it reads, and a loop of the lcm of
+their ``Q_p``; a query of one part is decided on that part's own lasso, one
+that reads two parts on their product. A query whose loop would exceed
+:attr:`monitors.bounds.Bounds.max_loop` (or :data:`MAX_QUERY_LOOP`) is
+``inconclusive``, with the reason in its explanation and in the warnings.
+
 The response time of an activation (``psi_i`` true at ``t``, false at ``t-1``
 or ``t = 0``) is the least ``j - t``, ``j >= t``, with ``phi_i W !psi_i``
 holding at ``j``; on a finite trace it uses the finite-trace semantics of
@@ -55,7 +65,7 @@ import statistics
 import threading
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -66,13 +76,20 @@ from numpy.typing import NDArray
 from monitors import finite, spot_route
 from monitors.bounds import VERDICT_ROUTES, Bounds, RouteStatus
 from monitors.errors import MalformedTrace, MonitorError, RouteDisagreement
-from monitors.labels import atom_robots, label_word, product_word
+from monitors.labels import (
+    atom_components,
+    atom_robots,
+    label_word,
+    product_word,
+    robot_prop,
+    word_shape,
+)
 from monitors.lasso import Word, evaluate, next_true
 from monitors.ltl import Formula, to_spot
 from monitors.routes import Job, run_finite, run_own, run_spot
-from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety
+from monitors.safety import ENVIRONMENT_KINDS, Violation, check_safety, unchecked
 from monitors.spec import Query, Spec, load_spec
-from monitors.trace import Trace, read_trace
+from monitors.trace import Part, Trace, read_trace
 
 __all__ = ["ROUTES", "MAX_QUERY_LOOP", "QueryResult", "Report", "check", "check_files",
            "explain", "query_robots", "query_loop_length"]
@@ -123,7 +140,8 @@ class Report:
     breaks of the environment's own assumption (kinds ``environment`` and
     ``location``, :data:`monitors.safety.ENVIRONMENT_KINDS`), which are not
     robot faults. ``explanation`` says why Phi is violated on a finite trace.
-    ``periods`` is the robots' periods of a product lasso (None otherwise).
+    ``periods`` is the robots' periods of a product lasso (None otherwise),
+    ``parts`` the parts of a parts lasso (None otherwise).
     ``route_status`` says what each verdict route did (finished, or not
     finished within its bound and why, with its time); ``verdict_from``
     which routes gave the verdict: ``both``, ``spot`` or ``own`` (every
@@ -144,12 +162,15 @@ class Report:
     periods: Mapping[str, int] | None = None
     route_status: Mapping[str, RouteStatus] = field(default_factory=dict)
     verdict_from: str | None = None
+    parts: tuple[Part, ...] | None = None
 
     @property
     def lasso_kind(self) -> str | None:
-        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        """Return ``"joint"``, ``"product"``, ``"parts"``, or None for a finite trace."""
         if self.loop_start is None:
             return None
+        if self.parts is not None:
+            return "parts"
         return "joint" if self.periods is None else "product"
 
     @property
@@ -171,6 +192,9 @@ class Report:
                 "steps": self.steps, "loop_start": self.loop_start,
                 "lasso_kind": self.lasso_kind,
                 "periods": dict(self.periods) if self.periods is not None else None,
+                "parts": None if self.parts is None else [
+                    {"robots": list(p.robots), "sensors": list(p.sensors),
+                     "loop_start": p.loop_start, "period": p.period} for p in self.parts],
                 "routes": list(self.routes), "verdict_from": self.verdict_from,
                 "route_status": {r: st.as_dict() for r, st in self.route_status.items()},
                 "explanation": self.explanation,
@@ -232,6 +256,9 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
     if lasso:
         results, phi_verdict, status, verdict_from = _lasso_results(spec, trace, routes,
                                                                     bounds, method)
+        for r in results:
+            if r.verdict == "inconclusive" and r.explanation is not None:
+                warnings = warnings + (f"query {r.name} not decided: {r.explanation}",)
         for st in status.values():
             if st.status == "not finished":
                 warnings = warnings + (f"the {st.route} route did not finish: {st.reason}",)
@@ -271,12 +298,13 @@ def check(spec: Spec, trace: Trace, *, route: str = "both",
                                        missing if name == "spot" and missing else
                                        f"not asked for (--route {route})")
     findings = check_safety(spec, trace)
+    warnings = warnings + tuple(unchecked(spec, trace))
     return Report(trace=trace.path, spec=spec.path, steps=trace.n, loop_start=trace.loop_start,
                   verdict=phi_verdict, routes=routes, queries=tuple(results),
                   safety=tuple(v for v in findings if v.kind not in ENVIRONMENT_KINDS),
                   warnings=warnings,
                   environment=tuple(v for v in findings if v.kind in ENVIRONMENT_KINDS),
-                  explanation=why, periods=trace.periods,
+                  explanation=why, periods=trace.periods, parts=trace.parts,
                   route_status=MappingProxyType({r: status[r] for r in VERDICT_ROUTES}),
                   verdict_from=verdict_from)
 
@@ -301,8 +329,9 @@ def _lasso_results(spec: Spec, trace: Trace, routes: tuple[str, ...], bounds: Bo
     routes, which must agree with the conjunction of the query verdicts); on
     a product lasso it is the conjunction of the queries, each on its own lasso.
     """
-    if trace.periods is not None:
-        groups = _product_groups(spec, trace)
+    refused: dict[str, str] = {}
+    if trace.periods is not None or trace.parts is not None:
+        groups, refused = _cycle_groups(spec, trace, bounds)
         joint = False
     else:
         where = f"trace {trace.path}, {trace.n} steps, loop from step {trace.loop_start}"
@@ -352,6 +381,12 @@ def _lasso_results(spec: Spec, trace: Trace, routes: tuple[str, ...], bounds: Bo
             out[q.name] = _query_result(q, verdict, g.word, values, trace, pos=g.pos,
                                         periods_shown=g.shown,
                                         verdict_from=None if got is None else got[1])
+    if refused:
+        recorded = _recorded_word(spec, trace)
+        for q in spec.queries:
+            if q.name in refused:
+                res = _query_result(q, "inconclusive", recorded, None, trace)
+                out[q.name] = replace(res, explanation=refused[q.name], loop_length=None)
     results = [out[q.name] for q in spec.queries]
     verdicts = [r.verdict for r in results]
     conj = "violated" if "violated" in verdicts else \
@@ -389,38 +424,92 @@ def query_loop_length(periods: Mapping[str, int], robots: frozenset[str]) -> int
     return math.lcm(1, *(periods[r] for r in robots))
 
 
-def _product_groups(spec: Spec, trace: Trace) -> list[_Group]:
-    """Return the lasso groups of a product-lasso trace: each query on its own lasso."""
-    assert trace.periods is not None and trace.loop_start is not None
-    periods, k = trace.periods, trace.loop_start
-    robots_of = {q.name: query_robots(spec, q.formula) for q in spec.queries}
-    lengths = {q.name: query_loop_length(periods, robots_of[q.name]) for q in spec.queries}
+def _recorded_word(spec: Spec, trace: Trace) -> Word:
+    """Return the atoms' values on the recorded steps, as a finite word."""
+    values: dict[str, NDArray[np.bool_]] = {}
+    for i, s in enumerate(trace.sensors):
+        values[s] = np.ascontiguousarray(trace.sensor_values[:, i])
+    for name, p in spec.propositions.items():
+        acc = np.zeros(trace.n, dtype=np.bool_)
+        for r in sorted(p.robots):
+            acc |= robot_prop(spec, trace, name, r)
+        values[name] = acc
+    return Word(trace.n, None, values)
+
+
+def _parts_read(trace: Trace, comps: frozenset[tuple[str, str]]) -> list[int]:
+    """Return the indices of the parts of a parts lasso whose components are in ``comps``."""
+    assert trace.parts is not None
+    return [i for i, p in enumerate(trace.parts)
+            if any((("robot", r) in comps) for r in p.robots)
+            or any((("sensor", s) in comps) for s in p.sensors)]
+
+
+def _cycle_groups(spec: Spec, trace: Trace, bounds: Bounds
+                  ) -> tuple[list[_Group], dict[str, str]]:
+    """Return the lasso groups of a product or parts lasso, and the queries refused.
+
+    Each query is decided on the lasso of its own components
+    (:func:`~monitors.labels.word_shape`); queries with the same components
+    share one word. On a parts lasso a query whose loop exceeds the bound is
+    refused (name -> reason: it is inconclusive); on a product lasso it is an
+    error.
+    """
+    assert trace.loop_start is not None
+    limit = min(MAX_QUERY_LOOP, bounds.max_loop)
+    comps = {q.name: atom_components(spec, q.formula.atoms()) for q in spec.queries}
+    shapes = {q.name: word_shape(spec, trace, q.formula.atoms()) for q in spec.queries}
+    refused: dict[str, str] = {}
     for q in spec.queries:
-        if lengths[q.name] > MAX_QUERY_LOOP:
-            shown = ", ".join(f"{r} {periods[r]}" for r in sorted(robots_of[q.name]))
+        length = shapes[q.name][1]
+        if length <= limit:
+            continue
+        if trace.parts is None:
+            assert trace.periods is not None
+            rs = sorted(query_robots(spec, q.formula))
+            shown = ", ".join(f"{r} {trace.periods[r]}" for r in rs)
             raise MonitorError(
                 f"{trace.path}: query {q.name}'s word on the product lasso repeats only every "
-                f"{lengths[q.name]:,} steps (the lcm of the periods of its robots: {shown}), "
-                f"more than the monitor's bound of {MAX_QUERY_LOOP:,} positions",
+                f"{length:,} steps (the lcm of the periods of its robots: {shown}), "
+                f"more than the monitor's bound of {limit:,} positions",
                 hint="the monitor decides each query on a lasso with that loop; check a "
                      "trace with shorter cycles, or a finite trace")
+        idx = _parts_read(trace, comps[q.name])
+        shown = ", ".join(f"parts[{i}] {trace.parts[i].period}" for i in idx)
+        refused[q.name] = (
+            f"the query reads {len(idx)} parts whose loops repeat together only every "
+            f"{length:,} steps (the lcm of their periods: {shown}), more than the monitor's "
+            f"bound of {limit:,} positions (max_loop)")
     columns: dict[tuple[str, str], NDArray[np.bool_]] = {}
-    by_robots: dict[frozenset[str], list[Query]] = {}
+    by_comps: dict[frozenset[tuple[str, str]], list[Query]] = {}
     for q in spec.queries:
-        by_robots.setdefault(robots_of[q.name], []).append(q)
+        if q.name not in refused:
+            by_comps.setdefault(comps[q.name], []).append(q)
     groups = []
-    for rs, queries in by_robots.items():
-        length = lengths[queries[0].name]
+    for cs, queries in by_comps.items():
+        k, length = shapes[queries[0].name]
         atoms = set().union(*(q.formula.atoms() for q in queries))
-        word = product_word(spec, trace, atoms, length, columns)
-        shown = ", ".join(f"{r} {periods[r]}" for r in sorted(rs)) or "none"
-        where = (f"trace {trace.path}, {trace.n} steps, a product lasso from step {k}; the "
-                 f"query's own lasso: loop of {length} steps, steps {k}..{k + length - 1} "
-                 f"(periods of its robots: {shown})")
+        word = product_word(spec, trace, atoms, length, columns, prefix=k)
+        if trace.parts is None:
+            assert trace.periods is not None
+            rs = sorted(r for kind, r in cs if kind == "robot")
+            periods = ", ".join(f"{r} {trace.periods[r]}" for r in rs) or "none"
+            where = (f"trace {trace.path}, {trace.n} steps, a product lasso from step {k}; "
+                     f"the query's own lasso: loop of {length} steps, steps "
+                     f"{k}..{k + length - 1} (periods of its robots: {periods})")
+            shown = f"a product lasso: its robots' cycles, periods {periods}"
+        else:
+            idx = _parts_read(trace, cs)
+            periods = ", ".join(f"parts[{i}] from step {trace.parts[i].loop_start} every "
+                                f"{trace.parts[i].period}" for i in idx) or "none"
+            where = (f"trace {trace.path}, {trace.n} steps, a parts lasso; the query's own "
+                     f"lasso: loop of {length} steps, steps {k}..{k + length - 1} (its "
+                     f"parts: {periods})")
+            shown = f"a parts lasso: its parts' loops, {periods}"
         pos = np.arange(trace.n, dtype=np.int64)
         pos[k:] = k + (pos[k:] - k) % length
         groups.append(_Group(word, tuple(queries), where, pos, shown))
-    return groups
+    return groups, refused
 
 
 def _query_result(q: Query, verdict: str, word: Word,
@@ -472,14 +561,21 @@ def _query_result(q: Query, verdict: str, word: Word,
     env: tuple[Mapping[str, bool], ...] = ()
     if verdict == "violated" and word.loop_start is not None:
         k = word.loop_start
-        sensor_rows = np.unique(trace.sensor_values[k:], axis=0)
-        env = tuple({s: bool(v) for s, v in zip(trace.sensors, row, strict=True)}
-                    for row in sensor_rows)
+        if trace.parts is None:
+            sensor_rows = np.unique(trace.sensor_values[k:], axis=0)
+            env = tuple({s: bool(v) for s, v in zip(trace.sensors, row, strict=True)}
+                        for row in sensor_rows)
+        else:  # the sensors the query reads, over its own lasso's loop
+            names = [s for s in trace.sensors if s in word.values]
+            if names:
+                rows = np.unique(np.stack([word.values[s][k:] for s in names], axis=1), axis=0)
+                env = tuple({s: bool(v) for s, v in zip(names, row, strict=True)}
+                            for row in rows)
         phi_vals = values[q.phi]
         bad = int(np.nonzero(~phi_vals[k:])[0][0]) + k
         own = "" if periods_shown is None else (
-            f" of the query's own lasso (a product lasso: its robots' cycles, periods "
-            f"{periods_shown}, repeat together every {word.n - k} steps)")
+            f" of the query's own lasso ({periods_shown}, repeat together every "
+            f"{word.n - k} steps)")
         explanation = (f"{q.psi} holds at every step of the loop{own} (steps "
                        f"{k}..{word.n - 1}), but {q.phi} fails at step {bad}: "
                        f"{explain(q.phi, bad, word, values)}")

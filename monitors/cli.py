@@ -62,6 +62,10 @@ def render(report: Report) -> str:
     lines = []
     if report.loop_start is None:
         where = "finite, no lasso"
+    elif report.parts is not None:
+        qs = [p.period for p in report.parts]
+        where = (f"parts lasso: {len(report.parts)} parts, each repeating its own loop of "
+                 f"{min(qs)}-{max(qs)} steps, all from step {report.loop_start}")
     elif report.periods is None:
         where = f"lasso: loop from step {report.loop_start}"
     else:

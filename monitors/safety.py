@@ -18,6 +18,19 @@ ones; it recurs every ``lcm`` steps); the recorded steps before ``k`` are
 checked as on any trace. The environment model needs nothing more: on the
 loop the sensors and locations are constant, so no sensor returns there.
 
+On a parts lasso (``Trace.parts``: part ``p``'s robots, sensors and
+locations repeat with period ``Q_p`` from its own ``j_p``) the same holds
+per robot and per pair: each robot's motion on the recorded steps and on
+the wrap of its part's loop; two robots ``r, s`` (of one part or of two) on
+the recorded steps before ``K = max(j_r, j_s)`` and from ``K`` on on their
+cycles by the Chinese remainder theorem (:func:`cycle_conflicts`), so
+collisions between robots of different parts are looked for over the whole
+infinite word. The environment model of a sensor is checked on the lasso of
+the sensor and the robots of its response (prefix ``K``, loop the lcm ``L``
+of their periods, unrolled by one lap as on a joint lasso); when ``L`` is
+over :data:`~monitors.labels.MAX_LOOP` the sensor is checked on the recorded
+steps only, and :func:`unchecked` says so.
+
 - motion: every robot starts at its spec start, occupies a free cell of the
   workspace at every step, and moves by one allowed action (stay, or a move of
   its neighbourhood / a graph edge);
@@ -42,13 +55,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from monitors.labels import robot_prop
+from monitors.labels import MAX_LOOP, cycle_steps, robot_prop, robot_prop_at
 from monitors.lasso import next_true
 from monitors.spec import Cell, Spec
 from monitors.trace import Trace
 
 __all__ = ["Violation", "check_safety", "check_motion", "check_collisions",
-           "check_environment", "cycle_conflicts", "crt_step", "ENVIRONMENT_KINDS",
+           "check_environment", "cycle_conflicts", "crt_step", "unchecked", "ENVIRONMENT_KINDS",
            "ROBOT_KINDS"]
 
 #: Kinds of the robots' faults: :attr:`monitors.check.Report.safety`, exit code 1.
@@ -84,10 +97,22 @@ def _transitions(trace: Trace) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """
     src = np.arange(trace.n - 1, dtype=np.int64)
     dst = src + 1
-    if trace.loop_start is not None and trace.periods is None:
+    if trace.lasso_kind == "joint" and trace.loop_start is not None:
         src = np.append(src, trace.n - 1)
         dst = np.append(dst, trace.loop_start)
     return src, dst
+
+
+def _cycles(trace: Trace) -> bool:
+    """Return whether the trace is a product or a parts lasso (each robot on its own cycle)."""
+    return trace.loop_start is not None and (trace.periods is not None
+                                             or trace.parts is not None)
+
+
+def _robot_cycle(trace: Trace, r: str) -> tuple[int, int]:
+    cyc = trace.cycle(robot=r)
+    assert cyc is not None
+    return cyc
 
 
 def _show(cell: Cell) -> str:
@@ -106,12 +131,13 @@ def check_motion(spec: Spec, trace: Trace) -> list[Violation]:
     for j, r in enumerate(trace.robots):
         src, dst = _transitions(trace)
         dst_cell = dst  # the recorded step holding the cell of step ``dst``
-        if trace.periods is not None and trace.loop_start is not None:
-            wrap = trace.loop_start + trace.periods[r]
-            if wrap >= trace.n:  # not recorded: step ``wrap`` is step ``k`` again
+        if _cycles(trace):
+            start, period = _robot_cycle(trace, r)
+            wrap = start + period
+            if wrap >= trace.n:  # not recorded: step ``wrap`` is step ``start`` again
                 src = np.append(src, wrap - 1)
                 dst = np.append(dst, wrap)
-                dst_cell = np.append(dst_cell, trace.loop_start)
+                dst_cell = np.append(dst_cell, start)
         robot = spec.robots[r]
         col = trace.robot_cells[:, j]
         c0 = trace.cells[int(col[0])]
@@ -150,18 +176,20 @@ def check_collisions(spec: Spec, trace: Trace) -> list[Violation]:
 
     On a product lasso: the recorded steps before ``loop_start`` and the
     transitions from them as on any trace, then the robots' cycles from
-    ``loop_start`` on (:func:`cycle_conflicts`).
+    ``loop_start`` on (:func:`cycle_conflicts`); on a parts lasso the same
+    per pair from the later of the two robots' loop starts.
     """
     out: list[Violation] = []
-    src, dst = _transitions(trace)
+    all_src, all_dst = _transitions(trace)
     rc = trace.robot_cells
-    vertex = trace.n  # the steps whose vertex collisions are read off the recorded cells
-    if trace.periods is not None and trace.loop_start is not None:
-        vertex = trace.loop_start
-        src, dst = src[:vertex], dst[:vertex]
     for (i, r1), (j, r2) in itertools.combinations(enumerate(trace.robots), 2):
         if spec.robots[r1].layer != spec.robots[r2].layer:
             continue
+        vertex = trace.n  # the steps whose vertex collisions are read off the recorded cells
+        src, dst = all_src, all_dst
+        if _cycles(trace):
+            vertex = max(_robot_cycle(trace, r1)[0], _robot_cycle(trace, r2)[0])
+            src, dst = src[:vertex], dst[:vertex]
         for t in np.nonzero(rc[:vertex, i] == rc[:vertex, j])[0].tolist():
             out.append(Violation("collision", t, f"{r1} and {r2} are both on "
                                  f"{_show(trace.cells[int(rc[t, i])])}", (r1, r2)))
@@ -172,8 +200,8 @@ def check_collisions(spec: Spec, trace: Trace) -> list[Violation]:
             out.append(Violation(
                 "swap", d, f"{r1} and {r2} swap {_show(trace.cells[int(rc[s, i])])} <-> "
                 f"{_show(trace.cells[int(rc[s, j])])} between steps {s} and {d}", (r1, r2)))
-        if trace.periods is not None:
-            out += _cycle_collisions(trace, r1, r2)
+        if _cycles(trace):
+            out += _cycle_collisions(trace, r1, r2, vertex)
     out.sort(key=lambda v: v.step)
     return out
 
@@ -235,13 +263,18 @@ def cycle_conflicts(c1: Sequence[object], c2: Sequence[object]
                 yield "swap", x
 
 
-def _cycle_collisions(trace: Trace, r1: str, r2: str) -> list[Violation]:
-    """Return the collisions and swaps of ``r1`` and ``r2`` on their cycles of a product lasso."""
-    assert trace.periods is not None and trace.loop_start is not None
-    k = trace.loop_start
-    p, q = trace.periods[r1], trace.periods[r2]
-    c1 = trace.robot_cells[k:k + p, trace.robots.index(r1)].tolist()
-    c2 = trace.robot_cells[k:k + q, trace.robots.index(r2)].tolist()
+def _cycle_collisions(trace: Trace, r1: str, r2: str, k: int) -> list[Violation]:
+    """Return the collisions and swaps of ``r1`` and ``r2`` on their cycles from step ``k``.
+
+    ``k`` is at least both robots' loop starts (a product lasso: its
+    ``loop_start``), so from ``k`` on robot ``r`` repeats the ``P_r`` cells of
+    the infinite word's steps ``k .. k + P_r - 1``.
+    """
+    (j1, p), (j2, q) = _robot_cycle(trace, r1), _robot_cycle(trace, r2)
+    c1 = trace.robot_cells[cycle_steps(j1, p, np.arange(k, k + p, dtype=np.int64)),
+                           trace.robots.index(r1)].tolist()
+    c2 = trace.robot_cells[cycle_steps(j2, q, np.arange(k, k + q, dtype=np.int64)),
+                           trace.robots.index(r2)].tolist()
     period = math.lcm(p, q)
     found: dict[str, list[int]] = {"collision": [], "swap": []}
     for kind, x in cycle_conflicts(c1, c2):
@@ -274,7 +307,7 @@ def _unroll(trace: Trace, arr: NDArray[np.generic]) -> NDArray[np.generic]:
     ``loop_start`` on, so its closing transition changes nothing (and the
     robots' columns are not periodic with ``n - loop_start``).
     """
-    if trace.loop_start is None or trace.periods is not None:
+    if trace.lasso_kind != "joint":
         return arr
     return np.concatenate((arr, arr[trace.loop_start:]))
 
@@ -301,15 +334,15 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
         if bool(raw[0]) != init:
             add(Violation("environment", 0, f"sensor {s} starts {str(bool(raw[0])).lower()}, "
                           f"but the spec's initial value is {str(init).lower()}", sensor=s))
-        vals = _unroll(trace, raw)
+        view = _EnvView(spec, trace, s)
+        vals = view.sensor(raw)
         m = len(vals)
         off = vals != rule.normal
         windows = []
         for st in rule.response:
-            ok = np.zeros(trace.n, dtype=np.bool_)
+            ok = np.zeros(m, dtype=np.bool_)
             for r in st.robots:
-                ok |= robot_prop(spec, trace, st.prop, r)
-            ok = np.asarray(_unroll(trace, ok), dtype=np.bool_)
+                ok |= view.prop(st.prop, r)
             csum = np.concatenate(([0], np.cumsum(ok, dtype=np.int64)))
             win = np.zeros(m, dtype=np.bool_)
             if st.stay <= m:
@@ -333,16 +366,16 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
                 pos = w + st.stay
             if not done and missing is not None:
                 add(Violation(
-                    "environment", _step(trace, ret),
+                    "environment", view.step(ret),
                     f"sensor {s} returns to {str(rule.normal).lower()} at step "
-                    f"{_step(trace, ret)}, but its response was not completed since it "
-                    f"changed at step {_step(trace, a)}: missing {missing.prop} (stay "
+                    f"{view.step(ret)}, but its response was not completed since it "
+                    f"changed at step {view.step(a)}: missing {missing.prop} (stay "
                     f"{missing.stay}) by {', '.join(sorted(missing.robots))}", sensor=s))
         if rule.moves is not None or rule.entries is not None:
             li = trace.located.index(s) if s in trace.located else None
             if li is None:
                 continue
-            loc = _unroll(trace, trace.locations[:, li])
+            loc = view.sensor(trace.locations[:, li])
             for p in (np.nonzero(loc[1:] != loc[:-1])[0] + 1).tolist():
                 a_id, b_id = int(loc[p - 1]), int(loc[p])
                 if a_id == b_id or b_id < 0:
@@ -350,17 +383,103 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
                 target = trace.cells[b_id]
                 if a_id < 0:
                     if rule.entries is not None and target not in rule.entries:
-                        add(Violation("location", _step(trace, p), f"sensor {s} appears at "
+                        add(Violation("location", view.step(p), f"sensor {s} appears at "
                                       f"{_show(target)}, which is not an entry", sensor=s))
                     continue
                 if rule.moves is not None:
                     here = trace.cells[a_id]
                     if target not in _reach(spec, here, rule.moves):
-                        add(Violation("location", _step(trace, p), f"location of {s} jumps "
+                        add(Violation("location", view.step(p), f"location of {s} jumps "
                                       f"{_show(here)} -> {_show(target)}, farther than moves "
                                       f"{rule.moves}", sensor=s))
     out.sort(key=lambda v: v.step)
     return out
+
+
+def _env_components(spec: Spec, s: str) -> set[tuple[str, str]]:
+    """Return what the environment model of sensor ``s`` reads: it, its response's robots."""
+    comps = {("sensor", s)}
+    rule = spec.environment.get(s)
+    for st in rule.response if rule is not None else ():
+        comps.update(("robot", r) for r in st.robots)
+        near = spec.propositions[st.prop].near_sensor if st.prop in spec.propositions else None
+        if near is not None:
+            comps.add(("sensor", near))
+    return comps
+
+
+def _env_shape(spec: Spec, trace: Trace, s: str) -> tuple[int, int]:
+    """Return ``(K, L)`` of the lasso the environment model of ``s`` is read on (parts)."""
+    cycles = [trace.cycle(robot=n) if k == "robot" else trace.cycle(sensor=n)
+              for k, n in _env_components(spec, s)]
+    return (max(c[0] for c in cycles if c is not None),
+            math.lcm(1, *(c[1] for c in cycles if c is not None)))
+
+
+def unchecked(spec: Spec, trace: Trace) -> list[str]:
+    """Return what the safety monitors checked on the recorded steps only, and why.
+
+    On a parts lasso: the environment model of a sensor whose lasso (with its
+    response's robots) would have a loop over :data:`~monitors.labels.MAX_LOOP`.
+    """
+    if trace.parts is None or trace.loop_start is None:
+        return []
+    out = []
+    for s in spec.environment:
+        k, length = _env_shape(spec, trace, s)
+        if length > MAX_LOOP:
+            out.append(f"the environment model of sensor {s} was checked on the recorded "
+                       f"steps only: with its response's robots it repeats every {length:,} "
+                       f"steps, more than {MAX_LOOP:,}")
+    return out
+
+
+class _EnvView:
+    """The infinite word's values of one sensor and its response, as checked by the model.
+
+    A joint lasso: the recorded steps unrolled by one lap; a finite or a
+    product lasso: the recorded steps (on a product lasso the sensors are
+    constant on the loop); a parts lasso: the lasso of the sensor and its
+    response's robots (prefix ``K``, loop ``L``) unrolled by one lap, or the
+    recorded steps when ``L`` is over :data:`~monitors.labels.MAX_LOOP`.
+    """
+
+    def __init__(self, spec: Spec, trace: Trace, s: str) -> None:
+        self.spec, self.trace, self.s = spec, trace, s
+        self.positions: NDArray[np.int64] | None = None
+        if trace.parts is not None and trace.loop_start is not None:
+            k, length = _env_shape(spec, trace, s)
+            if length <= MAX_LOOP:
+                self.k, self.length = k, length
+                self.positions = np.arange(k + 2 * length, dtype=np.int64)
+
+    def _at(self, robot: str | None = None, sensor: str | None = None) -> NDArray[np.int64]:
+        assert self.positions is not None
+        cyc = self.trace.cycle(robot=robot, sensor=sensor)
+        assert cyc is not None
+        return cycle_steps(cyc[0], cyc[1], self.positions)
+
+    def sensor(self, col: NDArray[np.generic]) -> NDArray[np.generic]:
+        """Return a column of the sensor (its value or its location) on the checked word."""
+        if self.positions is None:
+            return _unroll(self.trace, col)
+        return col[self._at(sensor=self.s)]
+
+    def prop(self, prop: str, robot: str) -> NDArray[np.bool_]:
+        """Return whether ``robot`` makes ``prop`` true at each position of the checked word."""
+        if self.positions is None:
+            return np.asarray(_unroll(self.trace, robot_prop(self.spec, self.trace, prop,
+                                                             robot)), dtype=np.bool_)
+        p = self.spec.propositions[prop]
+        rsteps = self._at(robot=robot)
+        lsteps = rsteps if p.near_sensor is None else self._at(sensor=p.near_sensor)
+        return robot_prop_at(self.spec, self.trace, prop, robot, rsteps, lsteps)
+
+    def step(self, pos: int) -> int:
+        """Return the step of the infinite word to report for position ``pos``."""
+        if self.positions is None:
+            return _step(self.trace, pos)
+        return pos if pos < self.k + self.length else pos - self.length
 
 
 def _reach(spec: Spec, cell: Cell, moves: int | str) -> frozenset[Cell]:

@@ -5,7 +5,10 @@ optional last line declares the lasso: a joint lasso (``lasso``: steps
 ``loop_start .. n-1`` repeat) or a product lasso (``lasso-product``: from
 ``loop_start`` on the sensors and locations stay those of ``loop_start`` and
 each robot ``r`` repeats its own cycle of ``periods[r]`` steps; see
-:attr:`Trace.periods` and :meth:`Trace.source_step`). Every defect raises
+:attr:`Trace.periods` and :meth:`Trace.source_step`), or the lassos of
+independent parts (``lasso-parts``: from its ``loop_start`` ``j_p`` on, part
+``p``'s robots, sensors and locations repeat with its ``period`` ``Q_p``; see
+:attr:`Trace.parts` and :meth:`Trace.cycle`). Every defect raises
 :class:`~monitors.errors.MalformedTrace` naming the line at fault. Cells are
 interned: ``robot_cells[t, r]`` and ``locations[t, s]`` are indices into
 ``cells`` (``-1`` for a null location). A robot outside the workspace or on an
@@ -29,7 +32,7 @@ from numpy.typing import NDArray
 from monitors.errors import MalformedTrace
 from monitors.spec import Cell, Spec
 
-__all__ = ["Trace", "read_trace", "parse_trace", "json_record", "FORMAT", "VERSION",
+__all__ = ["Trace", "Part", "read_trace", "parse_trace", "json_record", "FORMAT", "VERSION",
            "RESERVED_KEYS", "LASSO_TYPES", "MAX_DEPTH"]
 
 FORMAT = "ltlreact-trace"
@@ -42,9 +45,27 @@ RESERVED_KEYS = {
     "step": ("type", "t", "sensors", "locations", "robots"),
     "lasso": ("type", "loop_start"),
     "lasso-product": ("type", "loop_start", "periods"),
+    "lasso-parts": ("type", "parts"),
 }
+#: The keys of one part of a ``lasso-parts`` record (others, e.g. ``groups``, are ignored).
+PART_KEYS = ("robots", "sensors", "loop_start", "period")
 #: The record types that close a trace (the last line only).
-LASSO_TYPES = ("lasso", "lasso-product")
+LASSO_TYPES = ("lasso", "lasso-product", "lasso-parts")
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of a ``lasso-parts`` record: its robots and sensors repeat on their own.
+
+    At every step ``t >= loop_start`` of the infinite word the part's robots'
+    cells and its sensors' values and locations are those of the recorded
+    step ``loop_start + (t - loop_start) mod period``.
+    """
+
+    robots: tuple[str, ...]
+    sensors: tuple[str, ...]
+    loop_start: int
+    period: int
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +80,10 @@ class Trace:
     ``r`` is at its recorded cell of step
     ``loop_start + (t - loop_start) mod periods[r]`` (validated when read:
     the recorded steps agree with it, and ``n - loop_start >= max(periods)``).
+    With ``parts`` (from a ``lasso-parts`` record) every robot and sensor
+    belongs to one :class:`Part` and repeats on that part's loop
+    (:meth:`cycle`); ``loop_start`` is then the largest part's loop start,
+    from which the whole word is periodic (with the lcm of the periods).
     """
 
     path: str
@@ -73,31 +98,53 @@ class Trace:
     locations: NDArray[np.int32] = field(repr=False)  # (n, len(located)), -1 = null
     cells: tuple[Cell, ...] = field(repr=False)
     periods: Mapping[str, int] | None = None  # a product lasso: robot -> period
+    parts: tuple[Part, ...] | None = None  # a parts lasso: each part's own loop
 
     @property
     def lasso_kind(self) -> str | None:
-        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        """Return ``"joint"``, ``"product"``, ``"parts"``, or None for a finite trace."""
         if self.loop_start is None:
             return None
+        if self.parts is not None:
+            return "parts"
         return "joint" if self.periods is None else "product"
 
-    def source_step(self, t: int, robot: str | None = None) -> int:
+    def cycle(self, robot: str | None = None, sensor: str | None = None
+              ) -> tuple[int, int] | None:
+        """Return ``(start, period)``: from ``start`` on the value repeats every ``period``.
+
+        Of ``robot``'s cell, or of ``sensor``'s value and location (both None:
+        every sensor, which needs a joint or a product lasso). None on a
+        finite trace. Joint lasso: ``(loop_start, n - loop_start)`` for all;
+        product lasso: ``(loop_start, periods[robot])``, ``(loop_start, 1)``
+        for the sensors; parts lasso: the loop of the component's part.
+        """
+        k = self.loop_start
+        if k is None:
+            return None
+        if self.parts is not None:
+            for p in self.parts:
+                if robot in p.robots or (robot is None and sensor in p.sensors):
+                    return p.loop_start, p.period
+            raise KeyError(f"{robot or sensor!r} belongs to no part of the trace")
+        if self.periods is None:
+            return k, self.n - k
+        return (k, 1) if robot is None else (k, self.periods[robot])
+
+    def source_step(self, t: int, robot: str | None = None, sensor: str | None = None) -> int:
         """Return the recorded step whose value the infinite word has at step ``t``.
 
         ``robot`` None: the sensors and locations (on a product lasso they
-        are those of ``loop_start`` from there on); else that robot's cell.
-        A finite trace has only its recorded steps.
+        are those of ``loop_start`` from there on; on a parts lasso name the
+        ``sensor``); else that robot's cell. A finite trace has only its
+        recorded steps.
         """
-        k = self.loop_start
-        if t < 0 or (k is None and t >= self.n):
+        if t < 0 or (self.loop_start is None and t >= self.n):
             raise IndexError(f"step {t} is not a step of the trace")
-        if k is None or t < k:
+        cyc = self.cycle(robot, sensor)
+        if cyc is None or t < cyc[0]:
             return t
-        if self.periods is None:
-            return k + (t - k) % (self.n - k)
-        if robot is None:
-            return k
-        return k + (t - k) % self.periods[robot]
+        return cyc[0] + (t - cyc[0]) % cyc[1]
 
     def line_of_step(self, t: int) -> int:
         """Return the line of the trace file holding step ``t``."""
@@ -151,7 +198,7 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
                              hint="a trace starts with a header record")
     src = _Lines(lines, path)
     header, robots, sensors = _header(src, spec)
-    body, loop_start, periods = _lasso(src, robots)
+    body, loop_start, periods, parts = _lasso(src, robots, sensors)
     if not body:
         raise src.fail(len(lines) + 1, "the trace has no step record",
                        hint="write at least one step after the header")
@@ -161,11 +208,15 @@ def parse_trace(lines: Sequence[str], spec: Spec, path: str = "<trace>") -> Trac
     if periods is not None and loop_start is not None:
         _check_product(loop_start, periods, robots, steps.values, steps.locs, steps.rcells,
                        steps.cells, src.fail)
+    if parts is not None:
+        _check_parts(parts, robots, sensors, steps, src.fail)
+        loop_start = max(p.loop_start for p in parts)
     return Trace(path=path, header=header, robots=robots, sensors=sensors,
                  located=steps.located, n=len(body), loop_start=loop_start,
                  sensor_values=steps.values, robot_cells=steps.rcells, locations=steps.locs,
                  cells=tuple(steps.cells),
-                 periods=MappingProxyType(periods) if periods is not None else None)
+                 periods=MappingProxyType(periods) if periods is not None else None,
+                 parts=parts)
 
 
 class _Lines:
@@ -205,19 +256,24 @@ def _header(src: _Lines, spec: Spec) -> tuple[dict[str, Any], tuple[str, ...], t
     return header, robots, sensors
 
 
-def _lasso(src: _Lines, robots: tuple[str, ...]
-           ) -> tuple[list[str], int | None, dict[str, int] | None]:
-    """Return the step lines, the loop start and the product periods of the last record."""
+def _lasso(src: _Lines, robots: tuple[str, ...], sensors: tuple[str, ...]
+           ) -> tuple[list[str], int | None, dict[str, int] | None, tuple[Part, ...] | None]:
+    """Return the step lines, the loop start, the product periods and the parts (last line)."""
     lines, fail = src.lines, src.fail
     body = lines[1:]
     if not body:
-        return body, None, None
+        return body, None, None, None
     last = src.record(len(lines) - 1)
     if last.get("type") not in LASSO_TYPES:
-        return body, None, None
+        return body, None, None, None
     body = body[:-1]
-    loop_start = last.get("loop_start")
     n_steps = len(body)
+    if last["type"] == "lasso-parts":
+        if n_steps == 0:
+            raise fail(len(lines), "a lasso-parts record needs steps before it")
+        parts = _parts(last.get("parts"), robots, sensors, n_steps, len(lines), fail)
+        return body, max(p.loop_start for p in parts), None, parts
+    loop_start = last.get("loop_start")
     if not _is_int(loop_start):
         raise fail(len(lines), f"loop_start must be an integer, got {loop_start!r}")
     if not 0 <= loop_start < max(n_steps, 1) or n_steps == 0:
@@ -225,7 +281,7 @@ def _lasso(src: _Lines, robots: tuple[str, ...]
                                f"has steps 0..{n_steps - 1}",
                    hint="the loop starts at an existing step")
     if last["type"] != "lasso-product":
-        return body, loop_start, None
+        return body, loop_start, None, None
     periods = _periods(last.get("periods"), robots, len(lines), fail)
     need = max(periods.values(), default=1)
     if n_steps - loop_start < need:
@@ -237,7 +293,7 @@ def _lasso(src: _Lines, robots: tuple[str, ...]
                                f"{n_steps - 1})",
                    hint="record every robot's whole cycle once: at least "
                         "loop_start + max(periods) steps")
-    return body, loop_start, periods
+    return body, loop_start, periods, None
 
 
 class _Steps:
@@ -421,6 +477,93 @@ def _periods(raw: Any, robots: tuple[str, ...], line: int, fail: Any) -> dict[st
                              f"{json.dumps(p)}")
         out[r] = p
     return out
+
+
+def _parts(raw: Any, robots: tuple[str, ...], sensors: tuple[str, ...], n_steps: int,
+           line: int, fail: Any) -> tuple[Part, ...]:
+    """Return the ``parts`` of a ``lasso-parts`` record, checked against the header.
+
+    Every robot and every sensor of the header belongs to exactly one part;
+    each part's ``loop_start`` ``j`` and ``period`` ``Q`` are JSON integers
+    with ``0 <= j``, ``Q >= 1`` and ``j + Q <= n`` (its loop is recorded once).
+    """
+    example = '[{"robots": ["r1"], "sensors": ["b"], "loop_start": 3, "period": 4}, ...]'
+    if not isinstance(raw, list) or not raw:
+        raise fail(line, f"parts must be a non-empty list of parts, got "
+                         f"{'no parts' if raw is None else json.dumps(raw)[:80]}",
+                   hint=f'e.g. "parts": {example}')
+    out: list[Part] = []
+    owner: dict[tuple[str, str], int] = {}
+    for i, part in enumerate(raw):
+        what = f"parts[{i}]"
+        if not isinstance(part, dict):
+            raise fail(line, f"{what} must be an object with keys {', '.join(PART_KEYS)}, got "
+                             f"{json.dumps(part)[:80]}")
+        missing = [k for k in PART_KEYS if k not in part]
+        if missing:
+            raise fail(line, f"{what}: missing {', '.join(missing)}",
+                       hint=f"a part is an object like {example[1:-6]}")
+        names: dict[str, tuple[str, ...]] = {}
+        for key, known in (("robots", robots), ("sensors", sensors)):
+            got = part[key]
+            if not isinstance(got, list) or not all(isinstance(x, str) for x in got):
+                raise fail(line, f"{what}: {key} must be a list of names, got "
+                                 f"{json.dumps(got)[:80]}")
+            unknown = sorted(set(got) - set(known))
+            if unknown:
+                raise fail(line, f"{what}: unknown {key[:-1]} {', '.join(map(_esc, unknown))} "
+                                 f"(the header has {', '.join(known) or 'none'})")
+            for x in got:
+                j = owner.setdefault((key, x), i)
+                if j != i or got.count(x) > 1:
+                    raise fail(line, f"{what}: {key[:-1]} {x} is already in parts[{j}] (the "
+                                     "parts overlap)",
+                               hint="every robot and sensor belongs to exactly one part")
+            names[key] = tuple(got)
+        j, q = part["loop_start"], part["period"]
+        if not _is_int(j) or j < 0:
+            raise fail(line, f"{what}: loop_start must be an integer >= 0, got {json.dumps(j)}")
+        if not _is_int(q) or q < 1:
+            raise fail(line, f"{what}: period must be an integer >= 1, got {json.dumps(q)}")
+        if j + q > n_steps:
+            raise fail(line, f"{what}: its loop (steps {j}..{j + q - 1}, loop_start {j}, period "
+                             f"{q}) runs past the trace's end (steps 0..{n_steps - 1})",
+                       hint="record every part's loop once: at least loop_start + period "
+                            "steps")
+        out.append(Part(names["robots"], names["sensors"], j, q))
+    for key, known in (("robots", robots), ("sensors", sensors)):
+        alone = [x for x in known if (key, x) not in owner]
+        if alone:
+            raise fail(line, f"parts: {key[:-1]} {', '.join(alone)} in no part",
+                       hint="every robot and sensor of the header belongs to one part")
+    return tuple(out)
+
+
+def _esc(name: str) -> str:
+    return json.dumps(name)[1:-1]
+
+
+def _check_parts(parts: tuple[Part, ...], robots: tuple[str, ...], sensors: tuple[str, ...],
+                 steps: _Steps, fail: Any) -> None:
+    """Check that each part's recorded steps from ``loop_start + period`` on repeat its loop."""
+    for i, p in enumerate(parts):
+        j, q = p.loop_start, p.period
+        cols: list[tuple[str, str, NDArray[Any]]] = [
+            ("robot", r, steps.rcells[:, robots.index(r)]) for r in p.robots]
+        cols += [("sensor", s, steps.values[:, sensors.index(s)]) for s in p.sensors]
+        cols += [("location of", s, steps.locs[:, steps.located.index(s)])
+                 for s in p.sensors if s in steps.located]
+        for what, name, col in cols:
+            tail = col[j:]
+            if q >= len(tail):
+                continue
+            bad = np.nonzero(tail[q:] != tail[:-q])[0]
+            if len(bad):
+                t = j + q + int(bad[0])
+                raise fail(t + 2, f"step {t}: the {what} {name} differs from step {t - q}, "
+                                  f"but parts[{i}] repeats every {q} steps from step {j}",
+                           hint=f"the part's robots, sensors and locations from step {j} on "
+                                f"must repeat every {q} steps")
 
 
 def _check_product(k: int, periods: Mapping[str, int], robots: tuple[str, ...],

@@ -24,6 +24,7 @@ import math
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from monitors.errors import MonitorError
 from monitors.spec import Cell, Spec
@@ -42,11 +43,14 @@ def trace_lines(spec: Spec, sensors: Sequence[Mapping[str, bool]],
                 locations: Sequence[Mapping[str, Cell | None]],
                 robots: Sequence[Mapping[str, Cell]], loop_start: int | None, *,
                 spec_path: str | None = None,
-                periods: Mapping[str, int] | None = None) -> list[str]:
+                periods: Mapping[str, int] | None = None,
+                parts: Sequence[Mapping[str, Any]] | None = None) -> list[str]:
     """Return the lines of the trace with the given per-step values.
 
     ``loop_start`` closes the trace with a joint lasso, or, with ``periods``
-    (robot -> period), with a product lasso (docs/trace-format.md).
+    (robot -> period), with a product lasso (docs/trace-format.md); ``parts``
+    (each with ``robots``, ``sensors``, ``loop_start`` and ``period``; no
+    ``loop_start`` argument) with a parts lasso.
 
     >>> spec = Spec.from_text('''
     ... workspace: {grid: {size: [3, 1]}}
@@ -71,7 +75,13 @@ def trace_lines(spec: Spec, sensors: Sequence[Mapping[str, bool]],
             "type": "step", "t": t, "sensors": {s: bool(sv[s]) for s in spec.sensors},
             "locations": {s: cell_json(lv.get(s)) for s in located},
             "robots": {r: cell_json(rv[r]) for r in spec.robots}}))
-    if loop_start is not None and periods is not None:
+    if parts is not None:
+        if loop_start is not None or periods is not None:
+            raise MonitorError("parts take neither a loop_start nor periods")
+        out.append(json.dumps({"type": "lasso-parts", "parts": [
+            {"robots": list(p["robots"]), "sensors": list(p["sensors"]),
+             "loop_start": p["loop_start"], "period": p["period"]} for p in parts]}))
+    elif loop_start is not None and periods is not None:
         out.append(json.dumps({"type": "lasso-product", "loop_start": loop_start,
                                "periods": {r: periods[r] for r in spec.robots}}))
     elif loop_start is not None:

@@ -31,6 +31,7 @@ from ltlreact.cli.simulate_cmd import (
     failed_plans,
     failure_lines,
     load_inputs,
+    parts_line,
     simulate_args,
 )
 from ltlreact.errors import InternalError, LtlreactError
@@ -121,7 +122,8 @@ def stage_simulate(job: Job) -> None:
     job.result = simulate_args(job.args, spec, events, rate)
     job.result.write(job.out)
     s = job.result.summary()
-    end = ("finite (no repetition)" if not s["lasso"] else
+    end = (parts_line(s) if s.get("lasso_kind") == "parts" else
+           "finite (no repetition)" if not s["lasso"] else
            f"lasso from step {s['loop_start']}" if s.get("lasso_kind") != "product" else
            f"product lasso from step {s['loop_start']}: robot cycles of "
            f"{min(s['lasso_periods'].values())}-{max(s['lasso_periods'].values())} steps")

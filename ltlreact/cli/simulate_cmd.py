@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +27,7 @@ from ltlreact.errors import LtlreactError
 from ltlreact.manager import POLICIES
 
 __all__ = ["HELP", "add_arguments", "run", "add_loop_arguments", "load_inputs", "simulate_args",
-           "progress_line", "failed_plans", "failure_lines"]
+           "progress_line", "failed_plans", "failure_lines", "parts_line"]
 
 HELP = "simulate the closed loop (manager, dispatcher, robots, sensors) and write a trace"
 
@@ -142,6 +143,15 @@ def failure_lines(result: Any, shown: int = 5) -> list[str]:
     return lines
 
 
+def parts_line(s: Mapping[str, Any]) -> str:
+    """Return how a run closed on its parts' lassos ended, from its summary."""
+    parts = s.get("lasso_parts") or []
+    periods = [int(p["period"]) for p in parts]
+    return (f"closed on {len(parts)} parts' lassos from step {s.get('parts_start')} "
+            f"(periods {min(periods)}-{max(periods)} steps; trace record lasso-parts)"
+            if periods else f"closed on its parts' lassos from step {s.get('parts_start')}")
+
+
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the run directory; return 1 when a plan failed, else 0."""
     from ltlreact.fileio import check_output_dir
@@ -152,18 +162,20 @@ def run(args: argparse.Namespace) -> int:
     out = result.write(args.out)
     s = result.summary()
     failed = bool(s["plans_failed"] or s.get("dispatcher_faults"))
-    code = 1 if failed else (0 if s["lasso"] else 3)
+    closed = s["lasso"] or s.get("lasso_kind") == "parts"
+    code = 1 if failed else (0 if closed else 3)
     if args.json:
         print(json.dumps({**s, "out": str(out), "failed_plans": failed_plans(result),
                           "exit_code": code}, indent=2, default=list))
         return code
     end = (f"lasso from step {s['loop_start']}" if s["lasso"]
+           else parts_line(s) if s.get("lasso_kind") == "parts"
            else "no repetition within the horizon (finite trace)")
     print(f"{s['steps']} steps ({end}), {s['plans']} plans ({s['plans_failed']} failed), "
           f"policy {s['policy']}")
     for line in failure_lines(result):
         print(line)
-    if not s["lasso"] and not failed:
+    if not closed and not failed:
         need = s.get("horizon_needed")
         print("  finite trace: " + (f"the plans repeat together only after about {need} "
                                     "steps: raise --max-steps" if need else

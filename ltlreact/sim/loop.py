@@ -106,13 +106,23 @@ class RunResult:
     periods: dict[str, int] | None = None
 
     def trace_lines(self) -> list[dict[str, Any]]:
-        """Return the trace records: header, steps, and the lasso record if any."""
+        """Return the trace records: header, steps, and the lasso record if any.
+
+        A run closed on its parts (:attr:`closed_on_parts`) ends with a
+        ``lasso-parts`` record: each part's robots, sensors and own lasso.
+        """
         out = [self.header, *self.trace]
         if self.loop_start is not None and self.periods is not None:
             out.append({"type": "lasso-product", "loop_start": self.loop_start,
                         "periods": dict(self.periods)})
         elif self.loop_start is not None:
             out.append({"type": "lasso", "loop_start": self.loop_start})
+        elif self.closed_on_parts:
+            # each part's own lasso (docs/trace-format.md, "Parts lasso"): the run's word
+            out.append({"type": "lasso-parts", "parts": [
+                {"robots": list(p["robots"]), "sensors": list(p["sensors"]),
+                 "loop_start": int(p["loop_start"]), "period": int(p["period"]),
+                 "groups": list(p["groups"])} for p in self.extra["lasso_parts"]]})
         return out
 
     @property
