@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 from hypothesis import given
@@ -184,3 +185,8 @@ def test_judging_per_part_gives_the_joint_lassos_verdicts() -> None:
         assert parts.trace == joint.trace[:len(parts.trace)]
         a, b = judge(mspec, joint), judge(mspec, parts)
         assert a.verdict == b.verdict == "satisfied" and a.queries == b.queries
+        # the trace file itself now carries the parts' lassos: the monitor reads the same
+        lines = [json.dumps(r, default=list) for r in parts.trace_lines()]
+        report = monitors.check(mspec, monitors.parse_trace(lines, mspec))
+        assert report.lasso_kind == "parts" and report.exit_code == 0
+        assert {q.name: q.verdict for q in report.queries} == b.queries
