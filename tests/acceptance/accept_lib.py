@@ -182,6 +182,12 @@ CASES: tuple[Case, ...] = (
     Case("regression-ws20-wait-stale-follow", SCALABILITY / "ws20_4+1.yaml",
          REGRESSIONS / "ws20_4+1-wait-periodic-stale-follow.yaml",
          outcome={"wait": 1, "preempt": 0}, check_plan=False, formats=ONE_FORMAT),
+    # the fourth round's ws40_8+2 counterexample (examples/regressions/README.md): under
+    # preempt patrol1 starves (a joint lasso); under wait the run closes on its parts'
+    # lassos (lasso-parts) and the monitor decides it satisfied (once inconclusive, exit 3)
+    Case("regression-ws40-preempt-starvation", SCALABILITY / "ws40_8+2.yaml",
+         REGRESSIONS / "ws40_8+2-preempt-periodic-starvation.yaml",
+         outcome={"wait": 0, "preempt": 1}, check_plan=False, formats=ONE_FORMAT),
     # examples/scalability/*.yaml: the Table III rows, no event file (no sensor changes)
     Case("ws20_4+1", SCALABILITY / "ws20_4+1.yaml", formats=ONE_FORMAT),
     Case("ws20_8+2", SCALABILITY / "ws20_8+2.yaml", formats=ONE_FORMAT),
