@@ -63,3 +63,38 @@ def test_run_rejects_a_bad_route_timeout_before_simulating(tmp_path, capsys) -> 
     err = capsys.readouterr().err
     assert "--route-timeout soon" in err and "hint:" in err
     assert not (out / "trace.jsonl").exists()
+
+
+def _ws20_periodic(tmp_path: Path) -> Path:
+    """Write the periodic ws20_4+1 schedule of tests/test_settle.py, which closes on 5 parts."""
+    import yaml
+    from test_settle import WS20_PERIODIC
+
+    start, period = WS20_PERIODIC["repeat"]
+    path = tmp_path / "events.yaml"
+    path.write_text(yaml.safe_dump({"events": WS20_PERIODIC["events"],
+                                    "repeat": {"start": start, "period": period}}))
+    return path
+
+
+def test_run_and_simulate_say_the_run_closed_on_its_parts(tmp_path, capsys) -> None:
+    """A run closed on its parts' lassos: ``run`` says so and the monitor decides it from the
+    trace's lasso-parts record (exit 0, not 3); ``simulate`` says so and exits 0."""
+    spec = ROOT / "examples" / "scalability" / "ws20_4+1.yaml"
+    events = _ws20_periodic(tmp_path)
+    out = tmp_path / "r"
+    code = main(["run", str(spec), "--events", str(events), "--steps", "500", "--workers", "0",
+                 "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "closed on 5 parts' lassos from step" in text and "finite" not in text
+    assert "Phi SATISFIED" in text
+    monitor = json.loads((out / "monitor.json").read_text())
+    assert monitor["lasso_kind"] == "parts" and len(monitor["parts"]) == 5
+    last = json.loads((out / "trace.jsonl").read_text().splitlines()[-1])
+    assert last["type"] == "lasso-parts"
+    sim = tmp_path / "s"
+    assert main(["simulate", str(spec), "--events", str(events), "--steps", "500",
+                 "--workers", "0", "--out", str(sim)]) == 0
+    text = capsys.readouterr().out
+    assert "closed on 5 parts' lassos" in text and "finite trace" not in text
