@@ -24,6 +24,9 @@ translating the formula:
   trivial one (``sum of mu`` per step with paid stays: every cycle has a
   step; 0 with free stays).
 
+The search stops at a local optimum or at the deadline, whichever comes
+first, so on a slow or loaded machine a cut search may return a worse plan
+(with a larger, still honest gap); the bound does not depend on the time.
 The plan carries ``optimal=False`` (the prefix is only the best found) and
 ``gap = suffix cost - bound`` (:func:`~ltlreact.planner.methods.paths_plan`),
 ``0`` when the bound is met. Tests: tests/test_planner_gap.py checks
