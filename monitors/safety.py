@@ -366,10 +366,10 @@ def check_environment(spec: Spec, trace: Trace) -> list[Violation]:
                 pos = w + st.stay
             if not done and missing is not None:
                 add(Violation(
-                    "environment", view.step(ret),
+                    "environment", view.step(ret, a),
                     f"sensor {s} returns to {str(rule.normal).lower()} at step "
-                    f"{view.step(ret)}, but its response was not completed since it "
-                    f"changed at step {view.step(a)}: missing {missing.prop} (stay "
+                    f"{view.step(ret, a)}, but its response was not completed since it "
+                    f"changed at step {view.step(a, a)}: missing {missing.prop} (stay "
                     f"{missing.stay}) by {', '.join(sorted(missing.robots))}", sensor=s))
         if rule.moves is not None or rule.entries is not None:
             li = trace.located.index(s) if s in trace.located else None
@@ -475,11 +475,19 @@ class _EnvView:
         lsteps = rsteps if p.near_sensor is None else self._at(sensor=p.near_sensor)
         return robot_prop_at(self.spec, self.trace, prop, robot, rsteps, lsteps)
 
-    def step(self, pos: int) -> int:
-        """Return the step of the infinite word to report for position ``pos``."""
+    def step(self, pos: int, since: int | None = None) -> int:
+        """Return the step of the infinite word to report for position ``pos``.
+
+        A joint lasso: the recorded step (past ``n`` the loop's again). A parts
+        lasso: ``pos`` itself (possibly past the recorded steps), or one loop
+        earlier when the finding, from position ``since`` (default ``pos``; the
+        step before it is read too), lies wholly in the second lap, where it
+        repeats the first.
+        """
         if self.positions is None:
             return _step(self.trace, pos)
-        return pos if pos < self.k + self.length else pos - self.length
+        anchor = pos if since is None else since
+        return pos - self.length if anchor - self.length > self.k else pos
 
 
 def _reach(spec: Spec, cell: Cell, moves: int | str) -> frozenset[Cell]:

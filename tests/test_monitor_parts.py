@@ -97,7 +97,7 @@ def parts_words(draw: st.DrawFn) -> Parts:
 
 def _normalised(v: Violation, word: Parts) -> tuple[object, ...]:
     """Return a finding with its step taken modulo the loop of its robots (from their start)."""
-    cycles = [word.of[r] for r in v.robots]
+    cycles = [word.of[r] for r in v.robots] + ([word.of[v.sensor]] if v.sensor else [])
     k = max((j for j, _ in cycles), default=0)
     period = math.lcm(1, *(q for _, q in cycles))
     step = v.step if v.step < k else k + (v.step - k) % period
@@ -181,6 +181,31 @@ def test_collisions_between_parts_are_found_past_the_recorded_steps() -> None:
     assert ("collision", 5, ("r1", "r2")) in found and short.exit_code == 1
     assert {_normalised(v, word) for v in short.safety} == \
         {_normalised(v, word) for v in joint.safety}
+
+
+@pytest.mark.parametrize(("cycle", "breaks"), [
+    ([(0, 0), (1, 0), (0, 0), (1, 0)], True),   # r1 never on p: s1 returns unanswered
+    ([(0, 0), (1, 0), (2, 0), (1, 0)], False),  # r1 on p while s1 is off
+])
+def test_the_environment_model_is_checked_on_the_sensor_parts_loop(cycle: list[Cell],
+                                                                   breaks: bool) -> None:
+    """s1 goes off at phase 2 of its part's loop (from step 1, period 4) and back at the
+    loop's wrap, step 5, past the 5 recorded steps, forever: it may return to normal only
+    after a response of r1 (its part), found on the parts lasso as on the joint one."""
+    spec = Spec.from_text(TWO_PARTS + "environment: {s1: {normal: true, response: "
+                                      "[{prop: p, robots: [r1]}]}}\n", "env.yaml")
+    word = Parts([(("r1", "r3"), ("s1",), 1, 4), (("r2",), ("s2",), 0, 3)], {
+        "r1": ([(0, 0)], cycle), "r3": ([(0, 0)], [(0, 0)] * 4),
+        "s1": ([True], [True, True, False, False]),
+        "r2": ([], [(2, 1)] * 3), "s2": ([], [True] * 3)})
+    assert word.shortest() == 5
+    short = check(spec, parse_trace(word.parts_trace(spec, 5), spec))
+    joint = check(spec, parse_trace(word.joint(spec), spec))
+    found = [(v.kind, v.step, v.sensor) for v in short.environment]
+    assert found == ([("environment", 5, "s1")] if breaks else [])
+    assert {_normalised(v, word) for v in short.environment} == \
+        {_normalised(v, word) for v in joint.environment}
+    assert not short.safety and short.exit_code == joint.exit_code
 
 
 # ------------------------------------------------------------------------- malformed records
