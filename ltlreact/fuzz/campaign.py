@@ -124,11 +124,11 @@ def worker_seed(seed: int, worker: int, run: int = 1) -> int:
 def judge(mspec: Any, result: Any) -> Judgement:
     """Judge a :class:`~ltlreact.sim.RunResult` with the independent monitor (both routes).
 
-    A run closed on its parts' own lassos (``result.closed_on_parts``) is judged part by
-    part (:func:`_judge_parts`).
+    The monitor reads the run's trace lines as ``ltlreact monitor`` reads the file: a
+    joint or product lasso, or, for a run closed on its parts' own lassos, the
+    ``lasso-parts`` record, on which it decides each query on its part's lasso and
+    checks collisions across parts over the infinite word (docs/monitor.md).
     """
-    if getattr(result, "closed_on_parts", False):
-        return _judge_parts(mspec, result)
     import monitors
     lines = [json.dumps(r, default=list) for r in result.trace_lines()]
     trace = monitors.parse_trace(lines, mspec, path="<fuzz trace>")
@@ -150,68 +150,6 @@ def judge(mspec: Any, result: Any) -> Judgement:
     failures += [f"inadmissible schedule (strategy bug) at step {e['step']}: {e['why']}"
                  for e in result.events if e.get("type") == "assumption-broken"]
     return Judgement(report.verdict, tuple(failures), queries, trace.n, trace.loop_start)
-
-
-def _judge_parts(mspec: Any, result: Any) -> Judgement:
-    """Judge a run closed on its parts' lassos: each part's queries on its own lasso.
-
-    A query reads the sensors and the robots of its group's part only, so its verdict on
-    the part's lasso (:meth:`~ltlreact.sim.RunResult.part_traces`) is its verdict on the
-    run's infinite word (docs/theory.md, "Part lassos"); Phi, their conjunction, is
-    violated iff one of them is. Safety: each part's lasso is checked for the faults of
-    its own robots and sensors (its loop is theirs forever); faults between robots of
-    two parts are looked for on the recorded steps, all of them transitions of the run
-    (on the loops the simulator ruled them out before closing: no shared cell, no swap
-    at phases that occur at one step).
-    """
-    import monitors
-    from monitors.safety import check_safety
-
-    problem = result.problem
-    group_queries = {g.name: {q.name for q in g.queries} for g in problem.groups}
-    queries: dict[str, str] = {}
-    failures: list[str] = []
-    robot_findings: list[Any] = []
-    env_findings: list[Any] = []
-    steps = loop = 0
-    for part, recs in result.part_traces():
-        lines = [json.dumps(r, default=list) for r in recs]
-        trace = monitors.parse_trace(lines, mspec, path="<fuzz part trace>")
-        try:
-            report = monitors.check(mspec, trace, route="both")
-        except monitors.RouteDisagreement as exc:
-            return Judgement("disagreement", (f"route disagreement: {exc}",), steps=trace.n,
-                             loop_start=trace.loop_start)
-        mine = set().union(*(group_queries.get(g, set()) for g in part["groups"]))
-        robots, sensors = set(part["robots"]), set(part["sensors"])
-        for q in report.queries:
-            if q.name in mine:
-                queries[q.name] = q.verdict
-                if q.verdict == "violated":
-                    failures.append(f"{q.name} violated: {q.explanation or q.formula}")
-        robot_findings += [v for v in report.safety if v.robots and set(v.robots) <= robots]
-        env_findings += [v for v in report.environment if v.sensor in sensors]
-        steps, loop = max(steps, trace.n), max(loop, int(part["loop_start"]))
-    recorded = monitors.parse_trace([json.dumps(r, default=list) for r in
-                                     [result.header, *result.trace]], mspec,
-                                    path="<fuzz trace>")
-    for v in check_safety(mspec, recorded):
-        cross = len(v.robots) > 1 and not any(set(v.robots) <= set(p["robots"])
-                                              for p in result.extra["lasso_parts"])
-        if cross and v.kind not in ENVIRONMENT_KINDS:
-            robot_findings.append(v)
-    missing = [q.name for q in mspec.queries if q.name not in queries]
-    if missing:
-        failures.append(f"queries {missing} belong to no part (a bug of the decomposition)")
-    verdicts = set(queries.values())
-    verdict = "violated" if "violated" in verdicts else (
-        "satisfied" if verdicts == {"satisfied"} and not missing else "inconclusive")
-    failures += [f"safety ({v.kind}) at step {v.step}: {v.message}" for v in robot_findings]
-    failures += [f"inadmissible schedule (strategy bug) at step {v.step}: {v.message}"
-                 for v in env_findings]
-    failures += [f"inadmissible schedule (strategy bug) at step {e['step']}: {e['why']}"
-                 for e in result.events if e.get("type") == "assumption-broken"]
-    return Judgement(verdict, tuple(failures), queries, steps, loop)
 
 
 @dataclass
