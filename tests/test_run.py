@@ -93,6 +93,9 @@ def test_run_and_simulate_say_the_run_closed_on_its_parts(tmp_path, capsys) -> N
     assert monitor["lasso_kind"] == "parts" and len(monitor["parts"]) == 5
     last = json.loads((out / "trace.jsonl").read_text().splitlines()[-1])
     assert last["type"] == "lasso-parts"
+    report = (out / "report" / "report.md").read_text()
+    assert "closed on 5 parts' own lassos" in report and "finite (no repetition" not in report
+    assert "Parts of " in report     # the table of each part's robots, loop start and period
     sim = tmp_path / "s"
     assert main(["simulate", str(spec), "--events", str(events), "--steps", "500",
                  "--workers", "0", "--out", str(sim)]) == 0

@@ -102,6 +102,8 @@ class RunData:
     ``warnings`` says so in words. ``loop_start`` and ``periods`` come from the
     trace's last record: a joint lasso (``lasso``, ``periods`` None) or a
     product lasso (``lasso-product``: robot -> period, docs/trace-format.md).
+    ``parts``: a run closed on its parts' own lassos (``lasso-parts``: each part's
+    robots, sensors, ``loop_start`` and ``period``; ``loop_start`` is then None).
     """
 
     path: Path
@@ -117,10 +119,13 @@ class RunData:
     spec_mismatch: bool = False
     warnings: tuple[str, ...] = ()
     periods: Mapping[str, int] | None = None
+    parts: tuple[Mapping[str, Any], ...] | None = None
 
     @property
     def lasso_kind(self) -> str | None:
-        """Return ``"joint"``, ``"product"``, or None for a finite trace."""
+        """Return ``"joint"``, ``"product"``, ``"parts"``, or None for a finite trace."""
+        if self.parts is not None:
+            return "parts"
         if self.loop_start is None:
             return None
         return "joint" if self.periods is None else "product"
@@ -133,7 +138,15 @@ class RunData:
         'a product lasso from step 3'
         >>> run.lasso_text().split("(")[1].split(")")[0]
         'periods a 2, b 3; together every 6 steps'
+        >>> parts = ({"robots": ["a"], "loop_start": 4, "period": 2},
+        ...          {"robots": ["b", "c"], "loop_start": 7, "period": 5})
+        >>> RunData(Path("r"), {}, {}, (), None, (), (), parts=parts).lasso_text()
+        "closed on 2 parts' own lassos (a from step 4, period 2; b, c from step 7, period 5)"
         """
+        if self.parts is not None:
+            shown = "; ".join(f"{', '.join(p['robots'])} from step {p['loop_start']}, "
+                              f"period {p['period']}" for p in self.parts)
+            return f"closed on {len(self.parts)} parts' own lassos ({shown})"
         if self.loop_start is None:
             return "finite (no repetition within the horizon)"
         if self.periods is None:
@@ -336,7 +349,7 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
                                     "`ltlreact simulate --out DIR`")
     summary = read_json(d / "summary.json")
     trace = read_jsonl(d / "trace.jsonl")
-    steps, loop_start, periods = _read_trace(d / "trace.jsonl", trace)
+    steps, loop_start, periods, parts = _read_trace(d / "trace.jsonl", trace)
     monitor = read_json(d / "monitor.json") if (d / "monitor.json").is_file() else None
     planning = read_jsonl(d / "planning.jsonl")
     events = read_jsonl(d / "events.jsonl")
@@ -362,6 +375,7 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
                                                           monitor)))
     return RunData(path=d, summary=_freeze(summary), header=_freeze(trace[0]), steps=steps,
                    loop_start=loop_start, periods=_freeze(periods) if periods is not None else None,
+                   parts=_freeze(parts) if parts is not None else None,
                    planning=planning, events=events,
                    monitor=_freeze(monitor) if monitor is not None else None,
                    spec_path=spec_path, spec=spec_obj, spec_mismatch=mismatch,
@@ -369,7 +383,8 @@ def load_run(directory: str | Path, *, spec: str | Path | None = None,
 
 
 def _read_trace(path: Path, trace: tuple[dict[str, Any], ...]
-                ) -> tuple[tuple[dict[str, Any], ...], int | None, dict[str, int] | None]:
+                ) -> tuple[tuple[dict[str, Any], ...], int | None, dict[str, int] | None,
+                           list[dict[str, Any]] | None]:
     """Return the steps, loop start and product periods of a trace; raise where it is bad."""
     if not trace or trace[0].get("type") != "header":
         raise ReportInputError("the first record is not a header",
@@ -394,7 +409,22 @@ def _read_trace(path: Path, trace: tuple[dict[str, Any], ...]
                                    location=Location(str(path), len(trace), 1),
                                    hint="docs/trace-format.md describes the record")
         periods = {str(r): int(p) for r, p in raw.items()}
-    return steps, loop_start, periods
+    parts = None
+    last = trace[-1] if trace else {}
+    if last.get("type") == "lasso-parts":
+        raw_parts = last.get("parts")
+        if not isinstance(raw_parts, list) or not raw_parts or not all(
+                isinstance(p, dict) and isinstance(p.get("robots"), list)
+                and type(p.get("loop_start")) is int and p["loop_start"] >= 0
+                and type(p.get("period")) is int and p["period"] >= 1 for p in raw_parts):
+            raise ReportInputError("the lasso-parts record's parts are not a list of "
+                                   "{robots, sensors, loop_start >= 0, period >= 1}",
+                                   location=Location(str(path), len(trace), 1),
+                                   hint="docs/trace-format.md describes the record")
+        parts = [{"robots": [str(r) for r in p["robots"]],
+                  "sensors": [str(x) for x in p.get("sensors") or []],
+                  "loop_start": p["loop_start"], "period": p["period"]} for p in raw_parts]
+    return steps, loop_start, periods, parts
 
 
 def _changed_spec(d: Path, spec_path: Path, spec_obj: Any, summary: Mapping[str, Any],

@@ -207,7 +207,8 @@ class _Builder:
             rows.append((label, str(run.summary.get("spec")),
                          str(mon.get("verdict", "unknown")).upper(),
                          f"{ok} of {len(qs)} satisfied", str(len(run.steps)),
-                         "-" if run.loop_start is None else str(run.loop_start)
+                         f"{len(run.parts)} parts" if run.parts is not None
+                         else "-" if run.loop_start is None else str(run.loop_start)
                          + (" (product)" if run.periods is not None else ""),
                          "ok" if not mon.get("safety") else f"{len(mon['safety'])} finding(s)"))
         self.table(("run", "spec", "Phi (monitor)", "queries", "steps", "loop from",
@@ -262,6 +263,16 @@ class _Builder:
                    [(g.name, ", ".join(g.queries), ", ".join(g.robots)) for g in groups],
                    f"Groups of {label} (the paper's creategroup, numbered in the order "
                    "`ltlreact check` lists them)")
+        if run.parts is not None:
+            self.table(("part", "robots", "sensors", "loop from step", "period"),
+                       [(str(k + 1), ", ".join(p["robots"]), ", ".join(p["sensors"]) or "-",
+                         str(p["loop_start"]), str(p["period"]))
+                        for k, p in enumerate(run.parts)],
+                       f"Parts of {label}: the run closed on its parts' own lassos (each "
+                       "part's robots and sensors repeat their own loop; the monitor "
+                       "decides each query on its part's lasso, docs/theory.md, \"Part "
+                       "lassos\")")
+            return
         if run.periods is None:
             return
         periods = run.periods
@@ -398,7 +409,8 @@ class _Builder:
             self.warn(label, run)
             self.p(f"Counterexample {esc.markdown_code(cex)}: {len(run.steps)} steps"
                    + (f", {'product ' if run.periods is not None else ''}lasso from step "
-                      f"{run.loop_start}" if run.loop_start is not None else "") + ".")
+                      f"{run.loop_start}" if run.loop_start is not None else "")
+                   + (f", {run.lasso_text()}" if run.parts is not None else "") + ".")
             monitor = met.monitor_result(run, self.route)
             bad = [f"{k} {v.get('verdict')}" for k, v in monitor.get("queries", {}).items()
                    if v.get("verdict") != "satisfied"]
