@@ -117,8 +117,8 @@ def test_bounded_plan_is_honest(seed: int, kind: str, part: str,
     robots, conj = _usable(seed, kind)
     if part == "half":  # a strict sub-problem: a weaker bound, still a bound
         size = max(1, len(conj) // 2)
-        monkeypatch.setattr(bounded, "BOUND_CONJUNCTS", {"one": size, "paid": size,
-                                                         "free": size})
+        for name in ("BOUND_CONJUNCTS", "BOUND_GROW"):
+            monkeypatch.setattr(bounded, name, {"one": size, "paid": size, "free": size})
     p = _forced(robots, conj, monkeypatch)
     assert p.stats.get("gf_route") == "bounded"
     assert validate(p, robots, _formula(conj)).ok

@@ -20,9 +20,11 @@ translating the formula:
   lower bound on the least suffix cost for all the conjuncts. ``Q`` is
   chosen small enough for the exact search (spread out: each next conjunct
   the farthest from those chosen) and solved exactly; its proven optimal
-  suffix cost is the bound. When even that is out of reach the bound is the
-  trivial one (``sum of mu`` per step with paid stays: every cycle has a
-  step; 0 with free stays).
+  suffix cost is the bound. While the first half of the time budget lasts,
+  larger spread subsets are solved too and the largest bound is kept.
+  When even the smallest is out of reach the bound is the trivial one
+  (``sum of mu`` per step with paid stays: every cycle has a step; 0 with
+  free stays).
 
 The search stops at a local optimum or at the deadline, whichever comes
 first, so on a slow or loaded machine a cut search may return a worse plan
@@ -49,12 +51,14 @@ from ltlreact.planner.methods.gf_cover.solver import GFSolution, assemble, solve
 from ltlreact.planner.methods.gf_cover.tours import enter
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["BoundedSolution", "solve_bounded", "lower_bound", "BOUND_CONJUNCTS",
+__all__ = ["BoundedSolution", "solve_bounded", "lower_bound", "BOUND_CONJUNCTS", "BOUND_GROW",
            "SEARCH_BUDGET_S"]
 
 #: Largest subset of the conjuncts solved exactly for the lower bound, by case.
 BOUND_CONJUNCTS = {"one": 14, "paid": 14, "free": 8}
-#: Time for the local search when the planner gives no deadline (seconds).
+#: ... and the largest one tried while the first half of the time budget lasts.
+BOUND_GROW = {"one": 18, "paid": 18, "free": 10}
+#: Time for the bound and the local search when the planner gives no deadline (seconds).
 SEARCH_BUDGET_S = 1.0
 
 
@@ -212,18 +216,22 @@ def _spread(rbs: Sequence[GfRobot], k: int, size: int) -> list[int]:
 
 
 def lower_bound(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]], cache: PlannerCache,
-                rbs: Sequence[GfRobot], paid: bool
+                rbs: Sequence[GfRobot], paid: bool, grow_until: float | None = None
                 ) -> tuple[float, tuple[int, ...], GFSolution | None]:
     """Return a proven lower bound on the least suffix cost, the conjuncts it solved, their plan.
 
     The exact optimum of a spread subset ``Q`` (see the module docstring),
     shrunk while the exact search is out of reach; the trivial bound (and
-    no plan) when no subset is in reach.
+    no plan) when no subset is in reach. Until ``grow_until``
+    (``time.monotonic()``), larger spread subsets (two more conjuncts each,
+    up to :data:`BOUND_GROW`) are solved too, their exact search stopped at
+    that time, and the largest bound is kept (each is a proven bound).
     """
     k = len(conj)
     case = "one" if len(robots) == 1 else ("paid" if paid else "free")
     size = min(k, BOUND_CONJUNCTS[case])
     trivial = float(sum(int(rb.mu) for rb in rbs)) if paid else 0.0
+    best: tuple[float, tuple[int, ...], GFSolution | None] = (trivial, (), None)
     while size >= 1:
         Q = tuple(_spread(rbs, k, size))
         try:
@@ -232,8 +240,21 @@ def lower_bound(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]], cache
             size -= 2
             continue
         _, cost_suf = lasso_costs(robots, sol.prefix, sol.suffix)
-        return max(trivial, float(cost_suf)), Q, sol
-    return trivial, (), None
+        best = (max(trivial, float(cost_suf)), Q, sol)
+        break
+    size = len(best[1]) + 2
+    while (grow_until is not None and best[1] and size <= min(k, BOUND_GROW[case])
+           and time.monotonic() < grow_until):
+        Q = tuple(_spread(rbs, k, size))
+        try:
+            sol = solve_gf(robots, [conj[j] for j in Q], cache, deadline=grow_until)
+        except NotApplicable:
+            break
+        _, cost_suf = lasso_costs(robots, sol.prefix, sol.suffix)
+        if float(cost_suf) > best[0]:
+            best = (float(cost_suf), Q, sol)
+        size += 2
+    return best
 
 
 def _seed(rb: GfRobot, cycle: Sequence[Node]) -> list[int]:
@@ -277,7 +298,8 @@ def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
     paid = paid and not zero
     start = time.monotonic()
     end = start + SEARCH_BUDGET_S if deadline is None else deadline
-    bound, Q, sub = lower_bound(robots, conj, cache, rbs, paid)
+    bound, Q, sub = lower_bound(robots, conj, cache, rbs, paid,
+                                grow_until=start + (end - start) / 2)
     searches = []
     if sub is not None:
         seeded = _Search(rbs, k, paid)
