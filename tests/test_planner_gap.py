@@ -269,3 +269,31 @@ def test_a_passed_deadline_gives_the_bounded_plan() -> None:
     assert "deadline" in str(p.stats["gf_exact_out_of_reach"])
     assert float(p.stats["suffix_lower_bound"]) <= p.cost_suffix
     assert _serves_every_conjunct(p, robots, 10)
+
+
+def test_plan_gives_its_deadline_to_the_formula_route(monkeypatch) -> None:
+    """``plan`` passes ``limits.time_limit_s`` (from its start) to gf-cover's text route, so
+    the exact cover search stops at the planner's limit and returns its bounded plan."""
+    import time
+
+    from ltlreact.planner import fast, plan
+    from ltlreact.planner.model import Limits
+    from ltlreact.ts import RobotTS
+
+    seen: list[float | None] = []
+    real = fast.solve_formula
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs.get("deadline"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(fast, "solve_formula", spy)
+    line = {(x, 0): [((x + d, 0), 1) for d in (-1, 1) if 0 <= x + d < 4] for x in range(4)}
+    r = RobotTS.build("r1", line, start=(0, 0), stay_cost=0,
+                      labels={(1, 0): {"a"}, (3, 0): {"b"}})
+    t0 = time.monotonic()
+    p = plan([r], "FG(F a & F b)", limits=Limits(time_limit_s=7.0))
+    assert p.cost_suffix == 4 and seen and seen[0] is not None
+    assert t0 + 6.5 < seen[0] <= time.monotonic() + 7.0
+    plan([r], "FG(F a & F b)", limits=Limits(time_limit_s=None))
+    assert seen[-1] is None

@@ -119,13 +119,13 @@ def plan(robots: Sequence[RobotTS], formula: str, *, engine: str = "fast",
                             hint="pass Objective(...) and Limits(...)")
     solve = _engine(engine)
     cache = PlannerCache() if cache is None else cache
+    deadline = None if limits.time_limit_s is None else t0 + limits.time_limit_s
     if engine == "fast":  # gf-cover needs no automaton (FG(F u1 & .. & F u16) has 2^16 edges)
-        got_text = _fast_without_automaton(group, formula, objective, cache, t0)
+        got_text = _fast_without_automaton(group, formula, objective, cache, t0, deadline)
         if got_text is not None:
             return got_text
     buchi = cache.translate(formula, timeout=limits.translate_timeout_s)
     t_translate = time.monotonic() - t0
-    deadline = None if limits.time_limit_s is None else t0 + limits.time_limit_s
     needed = needed_robots(group, buchi.aps)
     if not needed:  # nothing to move: the exact engine settles the empty product at once
         solve, engine = _engine("exact"), "exact"
@@ -167,15 +167,21 @@ def _gf_feasible(group: Sequence[RobotTS], gf: tuple[frozenset[str], ...]) -> bo
 
 
 def _fast_without_automaton(group: tuple[RobotTS, ...], formula: str, objective: Objective,
-                            cache: PlannerCache, t0: float) -> Plan | None:
-    """Return the fast engine's plan from the formula text alone, or None to translate."""
+                            cache: PlannerCache, t0: float,
+                            deadline: float | None) -> Plan | None:
+    """Return the fast engine's plan from the formula text alone, or None to translate.
+
+    ``deadline`` is the planner's (``limits.time_limit_s`` from ``t0``): gf-cover's
+    exact search stops there and returns its bounded plan.
+    """
     from ltlreact.planner import fast
 
     needed = needed_robots(group, cache.atoms(formula))
     if not needed:
         return None
     try:
-        got = fast.solve_formula(needed, formula, objective=objective, cache=cache)
+        got = fast.solve_formula(needed, formula, objective=objective, cache=cache,
+                                 deadline=deadline)
     except NotApplicable:
         return None
     except NoPlan as exc:

@@ -275,7 +275,7 @@ def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
     The search starts twice: from nothing, and from the exact plan of the
     bound's sub-problem (its key visits, the other conjuncts inserted);
     the better result is kept. ``deadline`` (``time.monotonic()``) ends the
-    local search (default: a budget of :data:`SEARCH_BUDGET_S`). Raise
+    local search if it comes before the budget of :data:`SEARCH_BUDGET_S`. Raise
     :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served and
     :class:`~ltlreact.errors.NotApplicable` when a precondition fails.
     """
@@ -297,7 +297,10 @@ def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
                           "their cells are reachable")
     paid = paid and not zero
     start = time.monotonic()
-    end = start + SEARCH_BUDGET_S if deadline is None else deadline
+    # the planner's deadline is a hard limit (60 s by default), the search budget a soft
+    # one: a re-plan must not spend the whole planner limit on improving a bounded plan
+    end = start + SEARCH_BUDGET_S if deadline is None else min(deadline,
+                                                                start + SEARCH_BUDGET_S)
     bound, Q, sub = lower_bound(robots, conj, cache, rbs, paid,
                                 grow_until=start + (end - start) / 2)
     searches = []
