@@ -180,3 +180,17 @@ def test_stretch_replan_distribution(tmp_path: Path) -> None:
     res = build_report([tmp_path / "stretch.json"], tmp_path / "out", formats=("md", "png"))
     assert (tmp_path / "out" / "figures" / "bench-stretch-replan.png").is_file()
     assert "stretch-closed-loop" not in res.data.get("figures", {})
+
+
+def test_the_committed_stretch_results_give_their_replan_times() -> None:
+    """The stretch benchmark's own layout (``replan_times_s`` per case), not only table3's."""
+    (stretch,) = load_bench(RESULTS / "stretch.json")
+    times = bf.replan_times(stretch)
+    raw = json.loads((RESULTS / "stretch.json").read_text())
+    want: dict[str, int] = {}
+    for c in raw["cases"]:
+        want[c["result"]["row"]] = want.get(c["result"]["row"], 0) + sum(
+            1 for v in c["result"]["replan_times_s"] if v > 0)
+    assert set(times) == {"ws60_16+6", "ws80_24+8"}
+    assert {k: len(v) for k, v in times.items()} == want
+    assert bf.replan_figure(stretch) is not None

@@ -314,7 +314,8 @@ def replan_times(b: BenchData) -> dict[str, list[float]]:
     """Return per row the planning times of the plans that answered events (re-plans).
 
     Read from ``cases[].result.responses[].groups[].planning_s`` (the
-    table3 layout, which the stretch benchmark shares).
+    table3 layout) or ``cases[].result.replan_times_s`` (the stretch
+    benchmark's: every re-plan's time, initial plans apart).
     """
     out: dict[str, list[float]] = {}
     for c in b.raw.get("cases") or ():
@@ -322,6 +323,11 @@ def replan_times(b: BenchData) -> dict[str, list[float]]:
         if not isinstance(res, Mapping):
             continue
         row = str(res.get("row") or pick(c, "params", "row"))
+        direct = res.get("replan_times_s")
+        if isinstance(direct, (list, tuple)):
+            vals = [number(v) for v in direct]
+            out.setdefault(row, []).extend(v for v in vals if v is not None and v > 0)
+            continue
         for resp in res.get("responses") or ():
             groups = resp.get("groups") or ()
             vals = [number(g.get("planning_s")) for g in groups] if groups else \
