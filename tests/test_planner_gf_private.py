@@ -54,6 +54,11 @@ def _instance(seed: int, paid: bool) -> tuple[list[RobotTS], list[frozenset[str]
     return robots, [frozenset({p}) for p in shared + own]
 
 
+#: The brute force's work, about (joint states)^2 x 2^conjuncts x robots: seed 116
+#: (729 joint states, 6 conjuncts: 1.0e8) ran past 15 minutes; 85 (5.1e7) finishes.
+BRUTE_FORCE_MAX = 60_000_000
+
+
 @pytest.mark.parametrize("paid", [True, False], ids=["paid", "free"])
 @pytest.mark.parametrize("seed", [*range(20), *(pytest.param(s, marks=pytest.mark.slow)
                                                for s in range(20, 120))])
@@ -73,6 +78,8 @@ def test_reduced_split_is_the_lasso_optimum(seed: int, paid: bool,
     assert (p.cost_suffix, p.cost_prefix) == (plain.cost_suffix, plain.cost_prefix)
     assert p.optimal == plain.optimal
     d0 = _d0(robots)
+    if len(d0) ** 2 * 2 ** len(conj) * len(robots) > BRUTE_FORCE_MAX:
+        pytest.skip("equal to the unsplit plan; too large for the brute force")
     for v in d0:
         assert _cycle(robots, v, conj, p.cost_suffix - 1) >= p.cost_suffix
     if p.optimal:
