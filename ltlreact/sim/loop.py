@@ -130,24 +130,6 @@ class RunResult:
         """Return whether the run closed on its parts' own lassos (no joint trace written)."""
         return self.loop_start is None and "parts_start" in self.extra
 
-    def part_traces(self) -> list[tuple[dict[str, Any], list[dict[str, Any]]]]:
-        """Return, per part of a run closed on its parts, the part and its lasso trace.
-
-        Part ``p`` with lasso ``(j, Q)`` (``loop_start``, ``period``): the recorded
-        steps ``0 .. j+Q-1`` looping at ``j``. Its groups' queries, its robots and its
-        sensors have on this lasso the word they have on the run (docs/theory.md, "Part
-        lassos"); the other parts' do not (they jump at the wrap), so only the part's
-        own queries, robots and sensors may be read from it.
-        """
-        if not self.closed_on_parts:
-            return []
-        out = []
-        for part in self.extra["lasso_parts"]:
-            j, q = int(part["loop_start"]), int(part["period"])
-            out.append((part, [self.header, *self.trace[:j + q],
-                               {"type": "lasso", "loop_start": j}]))
-        return out
-
     def response_times(self) -> dict[str, list[int]]:
         """Return, per sensor, the steps from each change to its response's completion."""
         out: dict[str, list[int]] = {}
@@ -399,7 +381,8 @@ class _Loop:
         :data:`COMPOSE_STEPS`), a product lasso when the sensors are constant; otherwise
         the run stops with its recorded (finite) trace and ``extra["lasso_parts"]``: each
         part's word is that of the lasso ``trace[:loop_start + period]`` looping at its
-        ``loop_start`` (:meth:`RunResult.part_traces`), which the monitor judges per part.
+        ``loop_start``, written as the trace's ``lasso-parts`` record
+        (:meth:`RunResult.trace_lines`), from which the monitor judges each part.
         """
         comp = self.comp
         assert comp is not None
