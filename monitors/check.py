@@ -81,7 +81,7 @@ from monitors.labels import (
     atom_robots,
     label_word,
     product_word,
-    robot_prop,
+    recorded_word,
     word_shape,
 )
 from monitors.lasso import Word, evaluate, next_true
@@ -382,7 +382,7 @@ def _lasso_results(spec: Spec, trace: Trace, routes: tuple[str, ...], bounds: Bo
                                         periods_shown=g.shown,
                                         verdict_from=None if got is None else got[1])
     if refused:
-        recorded = _recorded_word(spec, trace)
+        recorded = recorded_word(spec, trace, None)
         for q in spec.queries:
             if q.name in refused:
                 res = _query_result(q, "inconclusive", recorded, None, trace)
@@ -422,19 +422,6 @@ def query_loop_length(periods: Mapping[str, int], robots: frozenset[str]) -> int
     1
     """
     return math.lcm(1, *(periods[r] for r in robots))
-
-
-def _recorded_word(spec: Spec, trace: Trace) -> Word:
-    """Return the atoms' values on the recorded steps, as a finite word."""
-    values: dict[str, NDArray[np.bool_]] = {}
-    for i, s in enumerate(trace.sensors):
-        values[s] = np.ascontiguousarray(trace.sensor_values[:, i])
-    for name, p in spec.propositions.items():
-        acc = np.zeros(trace.n, dtype=np.bool_)
-        for r in sorted(p.robots):
-            acc |= robot_prop(spec, trace, name, r)
-        values[name] = acc
-    return Word(trace.n, None, values)
 
 
 def _parts_read(trace: Trace, comps: frozenset[tuple[str, str]]) -> list[int]:

@@ -31,8 +31,8 @@ from monitors.lasso import Word
 from monitors.spec import Spec
 from monitors.trace import Trace
 
-__all__ = ["robot_prop", "label_word", "product_word", "atom_robots", "atom_components",
-           "word_shape", "cycle_steps", "robot_prop_at", "MAX_LOOP"]
+__all__ = ["robot_prop", "label_word", "recorded_word", "product_word", "atom_robots",
+           "atom_components", "word_shape", "cycle_steps", "robot_prop_at", "MAX_LOOP"]
 
 #: :func:`label_word`'s longest loop on a product lasso (positions).
 MAX_LOOP = 10**6
@@ -197,6 +197,12 @@ def label_word(spec: Spec, trace: Trace, *, max_loop: int = MAX_LOOP) -> Word:
                 hint="decide each query on its own lasso (monitors.check does), or pass a "
                      "larger max_loop")
         return product_word(spec, trace, atoms, length, prefix=start)
+    return recorded_word(spec, trace, trace.loop_start)
+
+
+def recorded_word(spec: Spec, trace: Trace, loop_start: int | None) -> Word:
+    """Return every sensor's and proposition's values on the recorded steps, as a word
+    looping at ``loop_start`` (None: the finite word of the recorded steps)."""
     values: dict[str, NDArray[np.bool_]] = {}
     for i, s in enumerate(trace.sensors):
         values[s] = np.ascontiguousarray(trace.sensor_values[:, i])
@@ -205,4 +211,4 @@ def label_word(spec: Spec, trace: Trace, *, max_loop: int = MAX_LOOP) -> Word:
         for r in sorted(p.robots):
             acc |= robot_prop(spec, trace, name, r)
         values[name] = acc
-    return Word(trace.n, trace.loop_start, values)
+    return Word(trace.n, loop_start, values)
