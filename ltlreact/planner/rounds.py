@@ -42,7 +42,7 @@ may be:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -332,12 +332,11 @@ def automata_for(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *
     return Automata((buchi,), False, round_bound(buchi, letters), "buchi-rounds", pi)
 
 
-def _split_top(text: str, sep: str) -> list[str]:
-    """Return ``text`` split at ``sep`` outside parentheses and quoted names."""
-    parts: list[str] = []
+def _unquoted(text: str) -> Iterator[tuple[int, int]]:
+    """Yield ``(i, depth)`` for each character outside quoted names, ``depth`` the
+    parenthesis depth after it (quoted names may hold parentheses and escaped quotes)."""
     depth = 0
     quoted = False
-    start = 0
     i = 0
     while i < len(text):
         ch = text[i]
@@ -348,16 +347,20 @@ def _split_top(text: str, sep: str) -> list[str]:
                 quoted = False
         elif ch == '"':
             quoted = True
-        elif ch == "(":
-            depth += 1
-        elif ch == ")":
-            depth -= 1
-        elif depth == 0 and text.startswith(sep, i):
-            parts.append(text[start:i])
-            i += len(sep)
-            start = i
-            continue
+        else:
+            depth += (ch == "(") - (ch == ")")
+            yield i, depth
         i += 1
+
+
+def _split_top(text: str, sep: str) -> list[str]:
+    """Return ``text`` split at ``sep`` outside parentheses and quoted names."""
+    parts: list[str] = []
+    start = 0
+    for i, depth in _unquoted(text):
+        if i >= start and depth == 0 and text[i] not in "()" and text.startswith(sep, i):
+            parts.append(text[start:i])
+            start = i + len(sep)
     parts.append(text[start:])
     return parts
 
@@ -365,24 +368,9 @@ def _split_top(text: str, sep: str) -> list[str]:
 def _closes_at_end(text: str) -> bool:
     """Return whether ``text`` is ``( .. )`` with the first parenthesis closing last."""
     depth = 0
-    quoted = False
-    i = 0
-    while i < len(text):
-        ch = text[i]
-        if quoted:
-            if ch == "\\":
-                i += 1
-            elif ch == '"':
-                quoted = False
-        elif ch == '"':
-            quoted = True
-        elif ch == "(":
-            depth += 1
-        elif ch == ")":
-            depth -= 1
-            if depth == 0 and i != len(text) - 1:
-                return False
-        i += 1
+    for i, depth in _unquoted(text):
+        if depth == 0 and text[i] == ")" and i != len(text) - 1:
+            return False
     return depth == 0 and text.startswith("(")
 
 
