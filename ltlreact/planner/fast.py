@@ -37,6 +37,7 @@ preconditions make it exact, reported as ``Plan.stats["method"]``:
 
 from __future__ import annotations
 
+import importlib
 import time
 from collections.abc import Sequence
 
@@ -45,9 +46,6 @@ from ltlreact.logic.buchi import Buchi
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.graphs import reachable_nodes
 from ltlreact.planner.methods import Method, Problem
-from ltlreact.planner.methods import gf_cover as gf_cover_method
-from ltlreact.planner.methods import keys as keys_method
-from ltlreact.planner.methods import product as product_method
 from ltlreact.planner.model import DEFAULT_LIMITS, DEFAULT_OBJECTIVE, Limits, Objective, Plan
 from ltlreact.ts import RobotTS
 
@@ -57,8 +55,17 @@ __all__ = ["solve", "solve_formula", "NotApplicable", "METHODS", "SMALL_PRODUCT"
 ENGINE = "fast"
 #: The methods of the portfolio, in the order they are tried.
 METHODS = ("gf-cover", "keys", "product")
-_BY_NAME: dict[str, Method] = {m.name: m for m in (
-    gf_cover_method.METHOD, keys_method.METHOD, product_method.METHOD)}
+#: The package of each method, imported when the portfolio first asks it (a plan that
+#: never reaches a method does not pay for its imports: gf-cover's numpy, keys' tables).
+_PACKAGES = {"gf-cover": "ltlreact.planner.methods.gf_cover",
+             "keys": "ltlreact.planner.methods.keys",
+             "product": "ltlreact.planner.methods.product"}
+
+
+def _method(name: str) -> Method:
+    """Return the method object of ``name``, importing its package on first use."""
+    got: Method = importlib.import_module(_PACKAGES[name]).METHOD
+    return got
 #: Products up to this many (joint state, Büchi state) pairs skip gf-cover (0: never skip).
 SMALL_PRODUCT = 0
 #: ``keys`` is tried only when the robots have more joint states than this (below,
@@ -103,7 +110,7 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
         if got is not None:
             return got
     if "keys" in methods and (force or _joint_size(problem.robots) > KEYS_MIN_PRODUCT):
-        keys = _BY_NAME["keys"]
+        keys = _method("keys")
         if keys.applies(problem):
             try:
                 return keys.solve(problem)
@@ -112,7 +119,7 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
     if "product" not in methods:
         raise NotApplicable("; ".join(tried) or "no method applies")
     try:
-        got = _BY_NAME["product"].solve(problem)
+        got = _method("product").solve(problem)
     except PlannerLimit as exc:
         if isinstance(exc.best, Plan):
             raise PlannerLimit(exc.message, best=_as_fast(exc.best, tried, t0),
@@ -123,7 +130,7 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
 
 def _try_gf_cover(problem: Problem, tried: list[str], force: bool) -> Plan | None:
     """Return the gf-cover plan, or None (noting why in ``tried``) to go on."""
-    gf = _BY_NAME["gf-cover"]
+    gf = _method("gf-cover")
     if problem.objective.kind != "suffix-then-prefix":
         return None
     if not gf.applies(problem):
@@ -170,7 +177,7 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
     problem = Problem(tuple(robots), formula, None, objective, DEFAULT_LIMITS, cache, deadline)
     if objective.kind != "suffix-then-prefix":
         raise NotApplicable("gf-cover minimises the paper's objective only")
-    gf = _BY_NAME["gf-cover"]
+    gf = _method("gf-cover")
     if not gf.applies(problem):
         raise NotApplicable("not a conjunction of GF")
     if not cache.gf_conjuncts(formula):

@@ -54,22 +54,49 @@ planner's ``model``, ``cache``, ``graphs`` and :mod:`ltlreact.planner.methods`.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import time
+from typing import TYPE_CHECKING, Any
 
 from ltlreact.errors import NotApplicable
 from ltlreact.planner.methods import Problem, paths_plan
-from ltlreact.planner.methods.gf_cover.bounded import BoundedSolution, solve_bounded
-from ltlreact.planner.methods.gf_cover.graph import (
-    MAX_CONJUNCTS,
-    MAX_KEY_NODES,
-    MAX_PATH_TABLE,
-    OutOfReach,
-)
-from ltlreact.planner.methods.gf_cover.solver import GFSolution, solve_gf
 from ltlreact.planner.model import Plan
+
+if TYPE_CHECKING:
+    from ltlreact.planner.methods.gf_cover.bounded import BoundedSolution, solve_bounded
+    from ltlreact.planner.methods.gf_cover.graph import (
+        MAX_CONJUNCTS,
+        MAX_KEY_NODES,
+        MAX_PATH_TABLE,
+        OutOfReach,
+    )
+    from ltlreact.planner.methods.gf_cover.solver import GFSolution, solve_gf
 
 __all__ = ["GFSolution", "solve_gf", "BoundedSolution", "solve_bounded", "OutOfReach",
            "GfCoverMethod", "METHOD", "MAX_CONJUNCTS", "MAX_KEY_NODES", "MAX_PATH_TABLE"]
+
+#: Where each re-exported name lives. The submodules import numpy, so they are imported
+#: when a name is first read (PEP 562) or the method first solves, not with the package:
+#: the portfolio asks every formula whether it is a conjunction of GF, and that answer
+#: (:meth:`GfCoverMethod.applies`) needs none of them.
+_LAZY = {"GFSolution": "solver", "solve_gf": "solver", "BoundedSolution": "bounded",
+         "solve_bounded": "bounded", "OutOfReach": "graph", "MAX_CONJUNCTS": "graph",
+         "MAX_KEY_NODES": "graph", "MAX_PATH_TABLE": "graph"}
+
+
+def __getattr__(name: str) -> Any:
+    """Return a re-exported name of a submodule, importing that submodule (PEP 562)."""
+    where = _LAZY.get(name)
+    if where is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{where}"), name)
+    globals()[name] = value   # read once; a test may then replace it (monkeypatch)
+    return value
+
+
+def _get(name: str) -> Any:
+    """Return the package's ``name`` as it is now (a replaced one included)."""
+    return globals()[name] if name in globals() else __getattr__(name)
 
 
 class GfCoverMethod:
@@ -89,13 +116,14 @@ class GfCoverMethod:
         found with a proven lower bound (:mod:`.bounded`): ``optimal`` false,
         ``gap`` the suffix cost minus that bound.
         """
+        out_of_reach, solve_gf = _get("OutOfReach"), _get("solve_gf")
         t0 = time.monotonic()
         conj = problem.cache.gf_conjuncts(problem.formula)
         if conj is None:
             raise NotApplicable("not a conjunction of GF")
         try:
             sol = solve_gf(problem.robots, conj, problem.cache, deadline=problem.deadline)
-        except OutOfReach as exc:
+        except out_of_reach as exc:
             return self._bounded(problem, conj, t0, exc.message)
         stats = {"method": self.name, "gf_case": sol.case, "conjuncts": len(conj)}
         return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
@@ -107,7 +135,7 @@ class GfCoverMethod:
     def _bounded(self, problem: Problem, conj: tuple[frozenset[str], ...], t0: float,
                  why: str) -> Plan:
         """Return the best plan found past the exact search, with its proven bound."""
-        b = solve_bounded(problem.robots, conj, problem.cache, deadline=problem.deadline)
+        b = _get("solve_bounded")(problem.robots, conj, problem.cache, deadline=problem.deadline)
         stats = {"method": self.name, "gf_case": b.case, "conjuncts": len(conj),
                  "gf_route": "bounded", "gf_bound_conjuncts": len(b.bound_conjuncts),
                  "gf_exact_out_of_reach": why}

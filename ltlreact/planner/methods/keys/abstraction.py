@@ -13,10 +13,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any, Union
 
 from ltlreact.errors import NotApplicable
 from ltlreact.logic.buchi import Buchi, guard_holds
@@ -24,8 +21,22 @@ from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.graphs import MapMemo, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
 __all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "Succ", "KeyRobot", "Holds", "Expander",
-           "AbstractGraph", "StateLimit", "ViaMemo", "Stepper", "advance", "pending_moves"]
+           "AbstractGraph", "Column", "StateLimit", "ViaMemo", "Stepper", "advance",
+           "pending_moves", "as_list"]
+
+#: A column of the abstract graph: a list (the plain-Python search, which never imports
+#: numpy) or an int64 array (the compiled search).
+Column = Union[list[int], "npt.NDArray[np.int64]"]
+
+
+def as_list(col: Column) -> list[int]:
+    """Return ``col`` as a list of Python ints (an array's ``tolist()``, a list itself)."""
+    return col if isinstance(col, list) else col.tolist()
 
 
 class Stepper:
@@ -401,14 +412,14 @@ class AbstractGraph:
     d0: list[int]
     par0: list[int]
     init_hold: dict[int, int]
-    ptr: npt.NDArray[np.int64]
-    dst: npt.NDArray[np.int64]
-    cost: npt.NDArray[np.int64]
-    acc: npt.NDArray[np.int64]
+    ptr: Column
+    dst: Column
+    cost: Column
+    acc: Column
     #: node -> moves already paid for but still ahead of the travellers
-    pending: npt.NDArray[np.int64]
-    #: node -> robot -> its key, or the key it travels to
-    tgts: npt.NDArray[np.int64]
+    pending: Column
+    #: node -> robot -> its key, or the key it travels to (rows: lists, or a 2-D array)
+    tgts: Any
 
 
 

@@ -46,9 +46,12 @@ def best_cycle_compiled(graph: AbstractGraph, rbs: Sequence[KeyRobot],
     for i, rb in enumerate(rbs):
         k = len(rb.cells)
         fars[i, :k, :k] = np.array(rb.far, np.float64).reshape(k, k)
+    def col(x: Any) -> npt.NDArray[np.int64]:   # the plain search's lists, or arrays as they are
+        return np.asarray(x, np.int64)
+
     found, v, to_a, from_b = kernels("keys").cycle_kernel(
-        graph.ptr, graph.dst, graph.cost, graph.acc, np.array(graph.d0, np.int64),
-        graph.pending, graph.tgts, fars)
+        col(graph.ptr), col(graph.dst), col(graph.cost), col(graph.acc), col(graph.d0),
+        col(graph.pending), col(graph.tgts).reshape(len(graph.d0), n), fars)
     if not found:
         return None
     # walk v -> .. -> a -> b -> .. -> v

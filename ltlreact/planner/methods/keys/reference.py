@@ -15,16 +15,15 @@ import math
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-import numpy.typing as npt
-
 from ltlreact.planner.graphs import SearchTimeout, chain, components, dijkstra
 from ltlreact.planner.methods.keys.abstraction import (
     AbstractGraph,
+    Column,
     Expander,
     Key,
     KeyRobot,
     StateLimit,
+    as_list,
     pending_moves,
 )
 
@@ -85,19 +84,23 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
                 heapq.heappush(heap, (nd, v))
             if all(key[0][i] == 0 for i in at0):
                 es.append((v, c, a))
-    ptr = np.zeros(len(nodes) + 1, np.int64)
-    ptr[1:] = np.cumsum([len(es) for es in out])
-    flat = np.array([e for es in out for e in es], np.int64).reshape(-1, 3)
-    pending = np.array([pending_moves(ex.rbs, pos) for pos, _ in nodes], np.int64)
-    tgts = np.array([[p if isinstance(p, int) else p[0] for p in pos] for pos, _ in nodes],
-                    np.int64).reshape(len(nodes), n)
-    return AbstractGraph(nodes.__getitem__, d0, par0, init_hold, ptr, flat[:, 0].copy(),
-                  flat[:, 1].copy(), flat[:, 2].copy(), pending, tgts)
+    ptr = [0]
+    dst: list[int] = []
+    cost: list[int] = []
+    acc: list[int] = []
+    for es in out:
+        for v, c, a in es:
+            dst.append(v)
+            cost.append(c)
+            acc.append(int(a))
+        ptr.append(len(dst))
+    pending = [pending_moves(ex.rbs, pos) for pos, _ in nodes]
+    tgts = [tuple(p if isinstance(p, int) else p[0] for p in pos) for pos, _ in nodes]
+    return AbstractGraph(nodes.__getitem__, d0, par0, init_hold, ptr, dst, cost, acc, pending,
+                         tgts)
 
 
-
-def best_cycle(ptr: npt.NDArray[np.int64], dst: npt.NDArray[np.int64],
-                costs: npt.NDArray[np.int64], accs: npt.NDArray[np.int64], d0: list[int],
+def best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[int],
                 pending: list[int], tgts: list[tuple[int, ...]], rbs: Sequence[KeyRobot],
                 ) -> tuple[int, list[tuple[int, bool]]] | None:
     """Return ``v`` and the cycle's nodes after it (ending at v, the accepting edge marked).
@@ -108,9 +111,9 @@ def best_cycle(ptr: npt.NDArray[np.int64], dst: npt.NDArray[np.int64],
     consistent) up to the incumbent, then Dijkstra backwards from the ``a``
     over the nodes reached.
     """
-    ds, cs, acs = dst.tolist(), costs.tolist(), accs.tolist()
+    ds, cs, acs = as_list(dst), as_list(costs), as_list(accs)
     plain = [[(ds[j], cs[j], bool(acs[j])) for j in range(lo, hi)]
-             for lo, hi in itertools.pairwise(ptr.tolist())]
+             for lo, hi in itertools.pairwise(as_list(ptr))]
     comp = components(plain)
     pred: list[list[tuple[int, int]]] = [[] for _ in plain]
     acc_in: dict[int, list[tuple[int, int]]] = {}

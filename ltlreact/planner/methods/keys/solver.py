@@ -27,11 +27,7 @@ from ltlreact.planner.methods.keys.abstraction import (
     Stepper,
     ViaMemo,
     advance,
-)
-from ltlreact.planner.methods.keys.compiled import (
-    best_cycle_compiled,
-    explore_compiled,
-    kernel_tables,
+    as_list,
 )
 from ltlreact.planner.methods.keys.reference import best_cycle, explore
 from ltlreact.planner.methods.product.product import explain_no_plan
@@ -75,7 +71,11 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     nq = buchi.num_states
     letter0 = frozenset().union(*(rb.lab[0] for rb in rbs))
     starts = [(q2, t) for q2, (_, t) in holds.long(buchi.init, letter0, 1).items()]
-    tb = kernel_tables(ex, sorted(buchi.aps), nq, tables) if compiled else None
+    tb = None
+    if compiled:   # numpy and the kernels only here: the plain-Python search needs neither
+        from ltlreact.planner.methods.keys.compiled import explore_compiled, kernel_tables
+
+        tb = kernel_tables(ex, sorted(buchi.aps), nq, tables)
     try:
         graph = (explore_compiled(tb, starts, nq, max_states, deadline) if tb is not None
                  else explore(ex, starts, n, max_states, deadline))
@@ -88,9 +88,14 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     if deadline is not None and time.monotonic() > deadline:
         raise PlannerLimit("the key abstraction ran past the time limit",
                            hint="raise --time-limit")
-    best = (best_cycle_compiled(graph, rbs) if compiled else
-            best_cycle(graph.ptr, graph.dst, graph.cost, graph.acc, graph.d0,
-                        graph.pending.tolist(), [tuple(t) for t in graph.tgts.tolist()], rbs))
+    if compiled:
+        from ltlreact.planner.methods.keys.compiled import best_cycle_compiled
+
+        best = best_cycle_compiled(graph, rbs)
+    else:
+        tgts = graph.tgts if isinstance(graph.tgts, list) else graph.tgts.tolist()
+        best = best_cycle(graph.ptr, graph.dst, graph.cost, graph.acc, graph.d0,
+                          as_list(graph.pending), [tuple(t) for t in tgts], rbs)
     if best is None:
         raise NoPlan("no accepting lasso exists: " + explain_no_plan(robots, buchi))
     v, cycle = best
@@ -106,7 +111,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     pre_cost = sum(_path_cost(rb, list(p) + [s[0]]) for rb, p, s in zip(rbs, pre, suf,
                                                                         strict=True))
     return KeySolution(prefix=tuple(tuple(p) for p in pre), suffix=tuple(tuple(s) for s in suf),
-                       abstract_states=len(graph.d0), abstract_edges=int(graph.dst.shape[0]),
+                       abstract_states=len(graph.d0), abstract_edges=len(graph.dst),
                        prefix_optimal=pre_cost == 0 and n > 0)
 
 
