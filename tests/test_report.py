@@ -493,8 +493,8 @@ def test_the_runs_own_spec_agrees_with_its_records(runs: dict[str, Path], run: s
     assert not rd.spec_mismatch and rd.warnings == ()
     assert spec_differences(rd.spec, rd.header, rd.steps, rd.planning, rd.events) == []
     # a visited cell that became an obstacle is a difference
-    blocked = rd.spec.model_copy(update={"workspace": rd.spec.workspace.model_copy(
-        update={"grid": rd.spec.workspace.grid.model_copy(
-            update={"obstacles": (tuple(rd.steps[0]["robots"][rd.robots[0]]),)})})})
+    from dataclasses import replace
+    blocked = replace(rd.spec, workspace=replace(rd.spec.workspace, grid=replace(
+        rd.spec.workspace.grid, obstacles=(tuple(rd.steps[0]["robots"][rd.robots[0]]),))))
     found = spec_differences(blocked, rd.header, rd.steps, rd.planning, rd.events)
     assert any("not a free cell" in d for d in found), found

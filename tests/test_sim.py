@@ -265,8 +265,8 @@ def test_robots_sharing_a_start_cell_are_a_logged_fault_not_a_hang(
     p = tmp_path / "spec.yaml"
     p.write_text(SHARED_START, encoding="utf-8")
     good = load_spec(p)
-    spec = good.model_copy(update={"robots": {
-        "r1": good.robots["r1"], "r2": good.robots["r2"].model_copy(update={"start": (0, 0)})}})
+    spec = dataclasses.replace(good, robots={
+        "r1": good.robots["r1"], "r2": dataclasses.replace(good.robots["r2"], start=(0, 0))})
     conflict = Dispatcher._conflict
     calls = [0]
 

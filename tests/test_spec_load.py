@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from pathlib import Path
 
-import pydantic
 import pytest
 from spec_helpers import BASE
 
@@ -25,7 +25,7 @@ def test_load_surveillance() -> None:
     assert spec.sha256 == hashlib.sha256(p.read_bytes()).hexdigest()
     assert spec.query("phi3").psi == "intrusion & (b1 | b2)"
     assert set(spec.environment) == {"b1", "b2", "b3", "intrusion"}
-    with pytest.raises(pydantic.ValidationError):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         spec.name = "other"  # type: ignore[misc]
     with pytest.raises(KeyError):
         spec.query("nope")

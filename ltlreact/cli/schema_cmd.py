@@ -1,7 +1,9 @@
 """``ltlreact schema``: print the JSON Schema of the spec file format.
 
-The schema is generated from the pydantic models of :mod:`ltlreact.spec`,
-so it cannot drift from what ``ltlreact check`` accepts structurally.
+The schema is generated from the declared fields of the models of
+:mod:`ltlreact.spec` (:mod:`ltlreact.spec.fields`), the same declarations that
+check a file's structure, so it cannot drift from what ``ltlreact check``
+accepts structurally.
 """
 
 from __future__ import annotations

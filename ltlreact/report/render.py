@@ -58,7 +58,7 @@ __all__ = ["DEFAULT_FORMATS", "FORMATS", "ReportResult", "build_report", "versio
 FORMATS = ("md", "html", "tex", "pdf", "png", "svg")
 #: What ``ltlreact report`` writes without ``--formats``.
 DEFAULT_FORMATS = ("md", "html", "tex", "pdf", "png", "svg")
-_PACKAGES = ("ltlreact", "matplotlib", "numpy", "networkx", "pydantic", "PyYAML", "hypothesis")
+_PACKAGES = ("ltlreact", "matplotlib", "numpy", "networkx", "PyYAML", "hypothesis")
 
 
 @dataclass(frozen=True)

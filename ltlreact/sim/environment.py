@@ -73,7 +73,8 @@ def as_timed_events(events: Any) -> tuple[TimedEvent, ...]:
         if isinstance(ev, TimedEvent):
             out.append(ev)
             continue
-        data = ev if isinstance(ev, Mapping) else ev.model_dump()
+        data = ev if isinstance(ev, Mapping) else dict(
+            step=ev.step, set=ev.set, location=ev.location)
         loc = {s: (tuple(v) if isinstance(v, list) else v)
                for s, v in (data.get("location") or {}).items()}
         out.append(TimedEvent(step=int(data["step"]), set=tuple(sorted((data.get("set") or {})

@@ -1,11 +1,13 @@
 """Spec files: models, located loading and every check that needs no planner (docs/spec-format.md).
 
 This package is the bottom layer: it imports only :mod:`ltlreact.errors`,
-:mod:`ltlreact.logic` (the Spot adapter), the standard library, pydantic and
+:mod:`ltlreact.logic` (the Spot adapter), the standard library and
 PyYAML. The checks that need the planner, and ``check_file`` with the groups
 that ``ltlreact check`` prints, are in :mod:`ltlreact.checking`.
 
-Modules: :mod:`~ltlreact.spec.model` (the pydantic models),
+Modules: :mod:`~ltlreact.spec.model` (the models, frozen dataclasses checked when
+built), :mod:`~ltlreact.spec.fields` (the declared fields that check data and
+give the JSON Schema),
 :mod:`~ltlreact.spec.yamlloc` (located YAML), :mod:`~ltlreact.spec.geometry`
 (cells, obstacles, reachability), :mod:`~ltlreact.spec.limits`,
 :mod:`~ltlreact.spec.reading` (files within the size bound),

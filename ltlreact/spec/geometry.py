@@ -6,7 +6,8 @@ share these definitions. Motion ``4``/``8`` moves in the plane of the cell
 ignore ``z``), ``6``/``26`` moves in 3-D; diagonal moves are allowed next to
 obstacles. A text ``map``'s first line is the top row ``y = Y-1``.
 
->>> ws = Workspace.model_validate({"grid": {"size": [3, 2], "map": "..#\\n..."}})
+>>> from ltlreact.spec.model import from_data
+>>> ws = from_data(Workspace, {"grid": {"size": [3, 2], "map": "..#\\n..."}})
 >>> sorted(obstacles(ws))
 [(2, 1)]
 >>> sorted(neighbours(ws, (0, 0), 4))

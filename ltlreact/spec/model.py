@@ -1,16 +1,27 @@
-"""The pydantic v2 models of a spec file (docs/spec-format.md).
+"""The models of a spec file (docs/spec-format.md): frozen dataclasses, checked when built.
 
 Two layers: :class:`SpecFile` is the file format exactly as written (the JSON
 Schema of ``ltlreact schema`` is generated from it), and :class:`Spec` is the
 checked, normalised specification that the rest of ltlreact reads (robot
 starts resolved to cells, motions defaulted, sensors in long form, every
-query as ``psi``/``phi`` in Spot's syntax). Every model is frozen and refuses
-unknown keys.
+query as ``psi``/``phi`` in Spot's syntax).
 
->>> Sensor.model_validate({"initial": True}).location is None
+Every field declares its kind (:mod:`ltlreact.spec.fields`); that one
+declaration checks plain YAML data (:func:`from_data`, and the located
+errors of :mod:`ltlreact.spec.structure`), checks and normalises the
+arguments of each constructor (cells become int tuples, ``s: true`` a
+:class:`Sensor`), and gives :func:`json_schema`. Models are frozen (change
+one with :func:`dataclasses.replace`, which checks again) and compare and
+hash by value.
+
+>>> from_data(Sensor, {"initial": True}).location is None
 True
->>> Robot.model_validate({"start": [1, 2], "motion": 8}).start
+>>> from_data(Robot, {"start": [1, 2], "motion": 8}).start
 (1, 2)
+>>> Robot(start=[1, 2], motion=5)
+Traceback (most recent call last):
+...
+ltlreact.spec.fields.ModelError: Robot: motion takes one of 4, 8, 6, 26 or 'graph' (got 5)
 """
 
 from __future__ import annotations
@@ -18,20 +29,30 @@ from __future__ import annotations
 import difflib
 import json
 import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    PlainValidator,
-    StrictBool,
-    StrictInt,
-    StrictStr,
-    WithJsonSchema,
-    field_validator,
-    model_validator,
+from ltlreact.spec.fields import (
+    Bool,
+    CellKind,
+    Choice,
+    Int,
+    Map,
+    ModelError,
+    ModelKind,
+    Opt,
+    PathKind,
+    Row,
+    Seq,
+    ShortForm,
+    Str,
+    check_instance,
+    exactly_one,
+    from_data,
+    json_schema_of,
+    spec,
 )
 
 __all__ = [
@@ -52,219 +73,193 @@ __all__ = [
     "Spec",
     "Event",
     "EventFile",
+    "ModelError",
     "Repeat",
+    "from_data",
     "json_schema",
 ]
 
 #: Names of robots, propositions, sensors and queries.
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
-_FROZEN = ConfigDict(frozen=True, extra="forbid")
-
-
-def _cell(value: Any) -> tuple[int, ...] | str:
-    if isinstance(value, str):
-        return value
-    if isinstance(value, (list, tuple)) and len(value) in (2, 3) and all(
-            isinstance(v, int) and not isinstance(v, bool) for v in value):
-        return tuple(value)
-    raise ValueError("a cell is [x, y] or [x, y, z] (integers), or a name")
-
-
 #: A grid cell ``(x, y)`` / ``(x, y, z)``, or a roadmap node name (or, for a
 #: robot's ``start``, a proposition name).
-Cell = Annotated[
-    tuple[int, ...] | str,
-    PlainValidator(_cell),
-    WithJsonSchema({"anyOf": [
-        {"type": "array", "items": {"type": "integer"}, "minItems": 2, "maxItems": 3},
-        {"type": "string"}]}),
-]
+Cell = tuple[int, ...] | str
 
-Name = Annotated[StrictStr, Field(description="a name matching [A-Za-z_][A-Za-z0-9_]*")]
+_CELL = CellKind()
+_CELLS = Seq(_CELL, desc="a list of cells ([x, y], [x, y, z] or names)")
+_NAMES = Seq(Str(), desc="a list of names")
+_MOTION = Choice(4, 8, 6, 26, "graph")
 
 
-class Grid(BaseModel):
+class _Checked:
+    """Check and normalise the declared fields when an instance is built."""
+
+    __slots__ = ()
+
+    def __post_init__(self) -> None:
+        check_instance(self)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Grid(_Checked):
     """A grid workspace: its size and its obstacles (cell list and/or text map)."""
 
-    model_config = _FROZEN
-
-    size: tuple[StrictInt, ...] = Field(min_length=2, max_length=3)
-    obstacles: tuple[Cell, ...] = ()
-    map: StrictStr | None = None
-
-    @field_validator("size")
-    @classmethod
-    def _positive(cls, v: tuple[int, ...]) -> tuple[int, ...]:
-        if any(n < 1 for n in v):
-            raise ValueError("every dimension of size must be at least 1")
-        return v
+    size: tuple[int, ...] = field(metadata=spec(
+        Seq(Int(ge=1), 2, 3, desc="a list of 2 or 3 integers >= 1"), "[X, Y] or [X, Y, Z]"))
+    obstacles: tuple[Cell, ...] = field(default=(), metadata=spec(_CELLS))
+    map: str | None = field(default=None, metadata=spec(
+        Opt(Str()), "one line per row, top row first: '#' obstacle, '.' free"))
 
 
-class Graph(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Graph(_Checked):
     """A roadmap workspace: nodes and weighted edges ``[u, v, cost]``."""
 
-    model_config = _FROZEN
+    nodes: tuple[str, ...] = field(metadata=spec(_NAMES))
+    edges: tuple[tuple[str, str, int], ...] = field(default=(), metadata=spec(Seq(
+        Row(Str(), Str(), Int(), desc="an edge [u, v, cost] (two node names, an integer)"),
+        desc="a list of edges [u, v, cost]")))
+    directed: bool = field(default=False, metadata=spec(Bool()))
 
-    nodes: tuple[StrictStr, ...]
-    edges: tuple[tuple[StrictStr, StrictStr, StrictInt], ...] = ()
-    directed: StrictBool = False
 
-
-class Workspace(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Workspace(_Checked):
     """Exactly one of ``grid`` and ``graph``."""
 
-    model_config = _FROZEN
+    grid: Grid | None = field(default=None, metadata=spec(Opt(ModelKind(Grid))))
+    graph: Graph | None = field(default=None, metadata=spec(Opt(ModelKind(Graph))))
 
-    grid: Grid | None = None
-    graph: Graph | None = None
-
-    @model_validator(mode="after")
-    def _one(self) -> Workspace:
-        if (self.grid is None) == (self.graph is None):
-            raise ValueError("give exactly one of grid and graph")
-        return self
+    _rule = staticmethod(exactly_one("grid", "graph"))
 
 
-class Robot(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Robot(_Checked):
     """One robot: start, motion model, costs and collision layer.
 
     In a loaded :class:`Spec`, ``start`` is always a cell (or graph node) and
     ``motion`` is never None.
     """
 
-    model_config = _FROZEN
+    start: Cell = field(metadata=spec(_CELL, "a cell, a graph node or a one-cell proposition"))
+    motion: Literal[4, 8, 6, 26, "graph"] | None = field(default=None, metadata=spec(
+        Opt(_MOTION), "neighbourhood: 4 or 8 (2-D), 6 or 26 (3-D), graph"))
+    move_cost: int = field(default=1, metadata=spec(Int(ge=1)))
+    stay_cost: int = field(default=0, metadata=spec(Int(ge=0)))
+    layer: str = field(default="ground", metadata=spec(Str()))
 
-    start: Cell
-    motion: Literal[4, 8, 6, 26, "graph"] | None = None
-    move_cost: StrictInt = Field(default=1, ge=1)
-    stay_cost: StrictInt = Field(default=0, ge=0)
-    layer: StrictStr = "ground"
 
-
-class Proposition(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Proposition(_Checked):
     """Where a proposition holds (``cells`` or ``near_sensor``) and who makes it true."""
 
-    model_config = _FROZEN
+    cells: tuple[Cell, ...] | None = field(default=None, metadata=spec(Opt(_CELLS)))
+    near_sensor: str | None = field(default=None, metadata=spec(Opt(Str())))
+    robots: tuple[str, ...] = field(metadata=spec(
+        Seq(Str(), 1, desc="a list of at least one robot name")))
 
-    cells: tuple[Cell, ...] | None = None
-    near_sensor: StrictStr | None = None
-    robots: tuple[StrictStr, ...] = Field(min_length=1)
-
-    @model_validator(mode="after")
-    def _one(self) -> Proposition:
-        if (self.cells is None) == (self.near_sensor is None):
-            raise ValueError("give exactly one of cells and near_sensor")
-        return self
+    _rule = staticmethod(exactly_one("cells", "near_sensor"))
 
 
-class Sensor(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Sensor(_Checked):
     """A Boolean sensor variable with its initial value and optional location."""
 
-    model_config = _FROZEN
-
-    initial: StrictBool
-    location: Cell | None = None
+    initial: bool = field(metadata=spec(Bool()))
+    location: Cell | None = field(default=None, metadata=spec(Opt(_CELL)))
 
 
-class QueryEntry(BaseModel):
+def _query_form(v: Mapping[str, Any]) -> str | None:
+    parts = (v["when"] is not None, v["then"] is not None)
+    if v["formula"] is not None and any(parts):
+        return "give either when + then, or formula, not both"
+    if v["formula"] is None and not all(parts):
+        return "give both when and then (or a whole formula)"
+    return None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class QueryEntry(_Checked):
     """A query as written: ``when`` + ``then``, or a whole ``formula``."""
 
-    model_config = _FROZEN
+    name: str = field(metadata=spec(Str()))
+    when: str | None = field(default=None, metadata=spec(Opt(Str())))
+    then: str | None = field(default=None, metadata=spec(Opt(Str())))
+    formula: str | None = field(default=None, metadata=spec(Opt(Str())))
 
-    name: StrictStr
-    when: StrictStr | None = None
-    then: StrictStr | None = None
-    formula: StrictStr | None = None
-
-    @model_validator(mode="after")
-    def _form(self) -> QueryEntry:
-        parts = (self.when is not None, self.then is not None)
-        if self.formula is not None and any(parts):
-            raise ValueError("give either when + then, or formula, not both")
-        if self.formula is None and not all(parts):
-            raise ValueError("give both when and then (or a whole formula)")
-        return self
+    _rule = staticmethod(_query_form)
 
 
-class ResponseStep(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ResponseStep(_Checked):
     """Some robot of ``robots`` makes ``prop`` true for ``stay`` consecutive steps."""
 
-    model_config = _FROZEN
-
-    prop: StrictStr
-    robots: tuple[StrictStr, ...] | None = None
-    stay: StrictInt = Field(default=1, ge=1)
+    prop: str = field(metadata=spec(Str()))
+    robots: tuple[str, ...] | None = field(default=None, metadata=spec(Opt(_NAMES)))
+    stay: int = field(default=1, metadata=spec(Int(ge=1)))
 
 
-class SensorLocationModel(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SensorLocationModel(_Checked):
     """How a located sensor's location may appear and move."""
 
-    model_config = _FROZEN
+    entries: tuple[Cell, ...] = field(metadata=spec(
+        Seq(_CELL, 1, desc="a list of at least one cell")))
+    moves: Literal[0, 4, 8, 6, 26] = field(default=4, metadata=spec(Choice(0, 4, 8, 6, 26)))
 
-    entries: tuple[Cell, ...] = Field(min_length=1)
-    moves: Literal[0, 4, 8, 6, 26] = 4
 
-
-class EnvironmentSensor(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class EnvironmentSensor(_Checked):
     """How a sensor may change (away from ``normal``) and the response that restores it."""
 
-    model_config = _FROZEN
-
-    normal: StrictBool
-    response: tuple[ResponseStep, ...] = ()
-    location: SensorLocationModel | None = None
-
-
-def _sensor_short(value: Any) -> Any:
-    return {"initial": value} if isinstance(value, bool) else value
+    normal: bool = field(metadata=spec(Bool()))
+    response: tuple[ResponseStep, ...] = field(default=(), metadata=spec(
+        Seq(ModelKind(ResponseStep), desc="a list of response steps {prop, robots, stay}")))
+    location: SensorLocationModel | None = field(default=None, metadata=spec(
+        Opt(ModelKind(SensorLocationModel))))
 
 
-SensorEntry = Annotated[
-    Sensor,
-    Field(json_schema_extra={"description": "true/false, or {initial, location}"}),
-]
+def _queries_or_phi(v: Mapping[str, Any]) -> str | None:
+    return exactly_one("queries", "phi")(v)
 
 
-class SpecFile(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SpecFile(_Checked):
     """A spec file as written (docs/spec-format.md)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid",
-                              json_schema_extra={"title": "ltlreact spec file"})
+    version: Literal[1] = field(default=1, metadata=spec(Choice(1)))
+    name: str | None = field(default=None, metadata=spec(Opt(Str())))
+    workspace: Workspace = field(metadata=spec(ModelKind(
+        Workspace, desc="a mapping with grid or graph")))
+    robots: dict[str, Robot] = field(metadata=spec(Map(
+        ModelKind(Robot), 1, desc="a mapping of robot names to robots, with at least one",
+        entry="robot")))
+    propositions: dict[str, Proposition] = field(metadata=spec(Map(
+        ModelKind(Proposition), desc="a mapping of proposition names to propositions",
+        entry="proposition")))
+    sensors: dict[str, Sensor] = field(metadata=spec(Map(ShortForm(
+        Sensor, "initial", Bool(), desc="true/false, or {initial, location}"),
+        desc="a mapping of sensor names to true/false or {initial, location}", entry="sensor"),
+        "true/false, or {initial, location}"))
+    queries: tuple[QueryEntry, ...] | None = field(default=None, metadata=spec(Opt(Seq(
+        ModelKind(QueryEntry), desc="a list of queries {name, when, then} or {name, formula}"))))
+    phi: str | None = field(default=None, metadata=spec(Opt(Str())))
+    environment: dict[str, EnvironmentSensor] = field(default_factory=dict, metadata=spec(Map(
+        ModelKind(EnvironmentSensor), desc="a mapping of sensor names to {normal, response, "
+        "location}", entry="sensor")))
+    events: str | None = field(default=None, metadata=spec(Opt(Str())))
 
-    version: Literal[1] = 1
-    name: StrictStr | None = None
-    workspace: Workspace
-    robots: dict[StrictStr, Robot] = Field(min_length=1)
-    propositions: dict[StrictStr, Proposition]
-    sensors: dict[StrictStr, SensorEntry]
-    queries: tuple[QueryEntry, ...] | None = None
-    phi: StrictStr | None = None
-    environment: dict[StrictStr, EnvironmentSensor] = Field(default_factory=dict)
-    events: StrictStr | None = None
-
-    @field_validator("sensors", mode="before")
-    @classmethod
-    def _short_sensors(cls, v: Any) -> Any:
-        if isinstance(v, dict):
-            return {k: _sensor_short(x) for k, x in v.items()}
-        return v
-
-    @model_validator(mode="after")
-    def _queries_or_phi(self) -> SpecFile:
-        if (self.queries is None) == (self.phi is None):
-            raise ValueError("give exactly one of queries and phi")
-        return self
+    _rule = staticmethod(_queries_or_phi)
+    _title = "ltlreact spec file"
 
 
-class Query(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Query(_Checked):
     """One checked query ``G(psi -> F(phi W !psi))``; formulas in Spot's syntax."""
 
-    model_config = _FROZEN
-
-    name: str
-    psi: str
-    phi: str
+    name: str = field(metadata=spec(Str()))
+    psi: str = field(metadata=spec(Str()))
+    phi: str = field(metadata=spec(Str()))
 
     @property
     def formula(self) -> str:
@@ -272,21 +267,21 @@ class Query(BaseModel):
         return f"G(({self.psi}) -> F(({self.phi}) W !({self.psi})))"
 
 
-class Spec(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Spec(_Checked):
     """A checked specification (what :func:`ltlreact.spec.load_spec` returns)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid", arbitrary_types_allowed=True)
-
-    name: str | None
-    workspace: Workspace
-    robots: dict[str, Robot]
-    propositions: dict[str, Proposition]
-    sensors: dict[str, Sensor]
-    queries: tuple[Query, ...]
-    environment: dict[str, EnvironmentSensor]
-    events_path: Path | None
-    source: Path | None
-    sha256: str
+    name: str | None = field(metadata=spec(Opt(Str())))
+    workspace: Workspace = field(metadata=spec(ModelKind(Workspace)))
+    robots: dict[str, Robot] = field(metadata=spec(Map(ModelKind(Robot))))
+    propositions: dict[str, Proposition] = field(metadata=spec(Map(ModelKind(Proposition))))
+    sensors: dict[str, Sensor] = field(metadata=spec(Map(ModelKind(Sensor))))
+    queries: tuple[Query, ...] = field(metadata=spec(Seq(ModelKind(Query))))
+    environment: dict[str, EnvironmentSensor] = field(metadata=spec(
+        Map(ModelKind(EnvironmentSensor))))
+    events_path: Path | None = field(metadata=spec(Opt(PathKind())))
+    source: Path | None = field(metadata=spec(Opt(PathKind())))
+    sha256: str = field(metadata=spec(Str()))
 
     @property
     def obstacles(self) -> frozenset[tuple[int, ...]]:
@@ -306,50 +301,48 @@ class Spec(BaseModel):
         raise KeyError(f"unknown query {name!r}; {lead}queries are: {', '.join(known)}")
 
 
-class Event(BaseModel):
+def _event_nonempty(v: Mapping[str, Any]) -> str | None:
+    if not v["set"] and not v["location"]:
+        return "an event sets at least one sensor or location"
+    return None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Event(_Checked):
     """One timed environment change: sensor values set, and sensor locations."""
 
-    model_config = _FROZEN
+    step: int = field(metadata=spec(Int(ge=0)))
+    set: dict[str, bool] = field(default_factory=dict, metadata=spec(Map(
+        Bool(), desc="a mapping of sensor names to true/false")))
+    location: dict[str, Cell | None] = field(default_factory=dict, metadata=spec(Map(
+        Opt(_CELL), desc="a mapping of sensor names to cells (or null: gone)")))
 
-    step: StrictInt = Field(ge=0)
-    set: dict[StrictStr, StrictBool] = Field(default_factory=dict)
-    location: dict[StrictStr, Cell | None] = Field(default_factory=dict)
-
-    @model_validator(mode="after")
-    def _nonempty(self) -> Event:
-        if not self.set and not self.location:
-            raise ValueError("an event sets at least one sensor or location")
-        return self
+    _rule = staticmethod(_event_nonempty)
 
 
-class Repeat(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Repeat(_Checked):
     """A periodic event file: the events of ``[start, start + period)`` repeat forever."""
 
-    model_config = _FROZEN
-
-    start: StrictInt = Field(ge=0)
-    period: StrictInt = Field(ge=1)
+    start: int = field(metadata=spec(Int(ge=0)))
+    period: int = field(metadata=spec(Int(ge=1)))
 
 
-class EventFile(BaseModel):
+@dataclass(frozen=True, slots=True, kw_only=True)
+class EventFile(_Checked):
     """An event file: a list of timed sensor changes (optionally repeated forever)."""
 
-    model_config = _FROZEN
-
-    events: tuple[Event, ...]
-    repeat: Repeat | None = None
+    events: tuple[Event, ...] = field(metadata=spec(Seq(
+        ModelKind(Event), desc="a list of events {step, set, location}")))
+    repeat: Repeat | None = field(default=None, metadata=spec(Opt(ModelKind(Repeat))))
 
 
 def json_schema() -> dict[str, Any]:
-    """Return the JSON Schema of the spec file format.
+    """Return the JSON Schema (draft 2020-12) of the spec file format.
 
     >>> sorted(json_schema()["required"])
     ['propositions', 'robots', 'sensors', 'workspace']
     """
-    schema = SpecFile.model_json_schema()
-    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    # a sensor may be written as its initial value alone
-    schema["properties"]["sensors"]["additionalProperties"] = {
-        "anyOf": [{"type": "boolean"}, {"$ref": "#/$defs/Sensor"}]}
+    schema = json_schema_of(SpecFile)
     json.dumps(schema)  # always serialisable
     return schema

@@ -12,6 +12,7 @@ of :class:`~ltlreact.spec.limits.Limits`.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 from ltlreact.logic import spot_adapter as sa
@@ -229,7 +230,7 @@ def check_robots(ctx: Collector, f: SpecFile, lim: Limits) -> dict[str, Robot]:
                     "share a cell (robots of different layers, e.g. ground and air, may)")
             continue
         starts[(r.layer, start)] = name
-        out[name] = r.model_copy(update={"start": start, "motion": motion})
+        out[name] = replace(r, start=start, motion=motion)
     return out
 
 
