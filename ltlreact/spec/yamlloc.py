@@ -1,7 +1,8 @@
 """Safe YAML loading that remembers where every key and value was written.
 
 PyYAML's safe parser produces the event stream (no tags beyond YAML's core
-schema, no Python objects); :func:`load_located` composes it into nodes and
+schema, no Python objects; libyaml's C parser when PyYAML has it, about 4x
+faster to start than the pure-Python one, which is the fallback); :func:`load_located` composes it into nodes and
 turns them into plain data and a :class:`Locations` table mapping each key
 path to the 1-based line and column of its key and of its value. Both steps
 are loops over an explicit stack, never recursion, and both are bounded
@@ -60,6 +61,9 @@ __all__ = ["KeyPath", "Locations", "MAX_DEPTH", "MAX_INT_CHARS", "load_located",
            "line_column"]
 
 KeyPath = tuple[str | int, ...]
+
+#: The event parser: libyaml's (``CSafeLoader``) when PyYAML was built with it.
+_PARSER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 #: How deep collections may nest in a YAML file (docs/spec-format.md, "Limits").
 MAX_DEPTH = 200
@@ -157,7 +161,7 @@ def _too_deep(file: str | None, at: Node | yaml.Event, path: KeyPath, max_depth:
 class _Composer:
     """Compose PyYAML's event stream into nodes with an explicit stack (no recursion)."""
 
-    def __init__(self, loader: yaml.SafeLoader, file: str | None, max_depth: int) -> None:
+    def __init__(self, loader: Any, file: str | None, max_depth: int) -> None:
         self.loader = loader
         self.file = file
         self.max_depth = max_depth
@@ -342,11 +346,16 @@ def _short(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _yaml_error(exc: yaml.YAMLError, text: str, file: str | None) -> SpecError:
+def _yaml_error(exc: yaml.YAMLError, text: str, file: str | None,
+                max_depth: int = MAX_DEPTH) -> SpecError:
     """Return PyYAML's error ``exc`` as a located :class:`SpecError`."""
     if isinstance(exc, yaml.MarkedYAMLError):
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+        if exc.problem == "exceeded maximum nesting depth":  # libyaml's own bound, ahead
+            return SpecError(f"the document nests collections more than {max_depth} deep",
+                             hint="no spec needs that: flatten the lists and mappings here",
+                             location=Location(file=file, line=line, column=col))
         problem = exc.problem or exc.context or "malformed YAML"
         return SpecError(f"malformed YAML: {problem}",
                          hint="check indentation, colons and brackets near this place",
@@ -373,12 +382,20 @@ def load_located(text: str, *, file: str | None = None, max_nodes: int = 200_000
     nodes once aliases are expanded.
     """
     locs = Locations(file=file)
-    loader: yaml.SafeLoader | None = None
+    loader: Any = None
+    parser = _PARSER
     try:
-        loader = yaml.SafeLoader(text)  # its reader refuses control characters at once
+        encoded: bytes | None = text.encode("utf-8")
+    except UnicodeEncodeError:  # a lone surrogate: the pure-Python reader names it
+        parser, encoded = yaml.SafeLoader, None
+    try:
+        loader = parser(text)  # its reader refuses control characters at once
         node = _Composer(loader, file, max_depth).compose()
     except yaml.YAMLError as exc:
-        raise _yaml_error(exc, text, file) from None
+        if isinstance(exc, yaml.reader.ReaderError) and parser is not yaml.SafeLoader \
+                and encoded is not None:  # libyaml counts bytes, not characters
+            exc.position = len(encoded[:exc.position].decode("utf-8", "ignore"))
+        raise _yaml_error(exc, text, file, max_depth) from None
     finally:
         if loader is not None:
             loader.dispose()
