@@ -76,11 +76,13 @@ from ltlreact.ts import RobotTS
 #: Test switch (mutation tests): cut the suffix walk ``C^k`` to its primitive root ``C``.
 REDUCE_ROUNDS = True
 #: Up to this many (key-cell combination, automaton state) pairs, a process without
-#: the compiled kernels loaded searches in plain Python. Measured (load 3.6-4.6):
-#: MT*'s phi2 with 2 robots (49 x 4 = 196) takes 0.02-0.08 s interpreted against
-#: 0.7 s to import numba and load the kernels; with 3 robots (343 x 8 = 2,744)
-#: 0.5-0.7 s interpreted against 0.1 s compiled plus that load, so about even.
-REFERENCE_MAX = 1_000
+#: the compiled kernels loaded searches in plain Python. Measured in process (load
+#: 2.0, spot imported, the translation cached): MT*'s phi2 with 2 robots
+#: (49 x 4 = 196) plans in 28-58 ms plain; with 3 robots (343 x 8 = 2,744, 3,025
+#: abstract states on each of the five maps) in 0.24-0.28 s plain, against
+#: 0.53-1.16 s on the compiled route (importing numba and loading the kernels'
+#: machine code dominate).
+REFERENCE_MAX = 4_000
 _KERNELS = "ltlreact.planner.methods.keys._kernels"
 
 __all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]

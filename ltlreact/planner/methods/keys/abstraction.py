@@ -25,9 +25,9 @@ if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
 
-__all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "Succ", "KeyRobot", "Holds", "Expander",
-           "AbstractGraph", "Column", "StateLimit", "ViaMemo", "Stepper", "advance",
-           "pending_moves", "as_list"]
+__all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds", "Expander",
+           "AbstractGraph", "Column", "Move", "StateLimit", "ViaMemo", "Stepper", "advance",
+           "pending_moves", "as_list", "kept"]
 
 #: A column of the abstract graph: a list (the plain-Python search, which never imports
 #: numpy) or an int64 array (the compiled search).
@@ -289,6 +289,18 @@ class Holds:
         return out
 
 
+def kept(merged: Mapping[tuple[Key, bool], int], node: Key, accepting: bool, cost: int) -> bool:
+    """Return whether an edge of :meth:`Expander.edges` is kept (not dominated).
+
+    Accepting edges are; a plain one is unless an accepting edge to the same
+    node costs no more.
+    """
+    if accepting:
+        return True
+    dom = merged.get((node, True))
+    return dom is None or dom > cost
+
+
 def _can_end(o: Opt, want: Pos) -> bool:
     """Return whether option ``o`` can end its hold at ``want`` (long or short)."""
     x, _, _, ready = o
@@ -308,7 +320,8 @@ def advance(p: Pos, t: int) -> Pos:
 Opt = tuple[Pos, int, int, Pos]  # position, cost, hops left (0: at a key), when ready
 Key = tuple[tuple[Pos, ...], int]   # abstract node: positions, Büchi state
 Pay = tuple[tuple[Pos, ...], int]   # positions right after the step, hold length
-Succ = list[tuple[Key, int, bool, Pay]]
+#: one joint step: positions right after it, its cost, the hold bound, positions once ready
+Move = tuple[tuple[Pos, ...], int, int, tuple[Pos, ...]]
 
 
 class Expander:
@@ -320,6 +333,8 @@ class Expander:
         self.holds = holds
         self._opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [
             {} for _ in rbs]
+        self._steps: dict[tuple[Pos, ...], list[list[Any]]] = {}
+        self._early: dict[tuple[tuple[Pos, ...], int], tuple[Pos, ...]] = {}
 
     def options(self, i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]:
         """Return robot ``i``'s next-step options from ``p``, grouped by label."""
@@ -333,39 +348,76 @@ class Expander:
             got = self._opts[i][p] = tuple((lab, tuple(os)) for lab, os in groups.items())
         return got
 
-    def succ(self, pos: tuple[Pos, ...], q: int) -> tuple[Succ, list[Key]]:
-        """Return the kept macro edges ``(node, cost, accepting, pay)`` out of ``(pos, q)``.
+    def steps(self, pos: tuple[Pos, ...]) -> list[list[Any]]:
+        """Return the joint letters out of ``pos`` (memoised per ``pos``), in product order.
 
-        Per target and acceptance the cheapest (first on ties); a plain edge is
-        dropped where an accepting one to the same node costs no more. Also
-        return every target in order of first appearance (the discovery order).
+        One row per choice of a label group for each robot, in
+        :func:`itertools.product` order: ``[letter, the groups' options,
+        None]``; :meth:`moves` fills the last slot when the letter is first
+        enabled. None of it depends on the automaton state, and a position
+        tuple recurs with several states.
         """
-        product, holds = self.product, self.holds
-        per = [self.options(i, p) for i, p in enumerate(pos)]
-        merged: dict[tuple[Key, bool], tuple[int, Pay]] = {}
-        for labs in itertools.product(*per):
-            letter = frozenset().union(*(g[0] for g in labs))
-            if not product.step(q, letter):
+        got = self._steps.get(pos)
+        if got is None:
+            per = [self.options(i, p) for i, p in enumerate(pos)]
+            got = [[frozenset().union(*(g[0] for g in labs)), tuple(g[1] for g in labs), None]
+                   for labs in itertools.product(*per)]
+            self._steps[pos] = got
+        return got
+
+    @staticmethod
+    def moves(row: list[Any]) -> list[Move]:
+        """Return the combined options of a :meth:`steps` row (made once), in product order.
+
+        Each ``(positions right after the step, cost, longest hops left (at
+        least 1), positions once ready)``.
+        """
+        got: list[Move] | None = row[2]
+        if got is None:
+            # the product of the groups, one robot at a time (the first robot outermost)
+            part: list[Move] = [((), 0, 0, ())]
+            for opts in row[1]:
+                part = [(new + (x,), cost + c, r if r >= rx else rx, ready + (y,))
+                        for new, cost, r, ready in part for x, c, rx, y in opts]
+            got = row[2] = [(new, cost, r or 1, ready) for new, cost, r, ready in part]
+        return got
+
+    def edges(self, pos: tuple[Pos, ...], q: int) -> dict[tuple[Key, bool], int]:
+        """Return the macro edges out of ``(pos, q)``: ``(node, accepting) -> least cost``.
+
+        The first of least cost per target and acceptance; the keys in order of
+        first appearance (a node's first appearance is its discovery order).
+        A plain edge is *kept* only where no accepting edge to the same node
+        costs no more (:func:`kept`). :meth:`pay` finds an edge's step and hold
+        again for the few edges of the lasso.
+        """
+        step, plan, early = self.product.step, self.holds.plan, self._early
+        merged: dict[tuple[Key, bool], int] = {}
+        get = merged.get
+        for row in self.steps(pos):
+            letter = row[0]
+            if not step(q, letter):
                 continue
-            for combo in itertools.product(*(g[1] for g in labs)):
-                new, costs, rs, ready = zip(*combo, strict=True)
-                cost = sum(costs)
-                rmax = max(rs) or 1
-                for q2, acc, t, is_long in holds.plan(q, letter, rmax):
-                    cfg = ready if is_long else tuple(advance(x, t - 1) for x in new)
-                    old = merged.get(((cfg, q2), acc))
-                    if old is None or cost < old[0]:
-                        merged[((cfg, q2), acc)] = (cost, (new, t))
-        kept = [(v, c, a, pay) for (v, a), (c, pay) in merged.items()
-                if a or (v, True) not in merged or merged[(v, True)][0] > c]
-        return kept, list(dict.fromkeys(v for v, _ in merged))
+            for new, cost, rmax, ready in (row[2] or self.moves(row)):
+                for q2, acc, t, is_long in plan(q, letter, rmax):
+                    if is_long:
+                        cfg = ready
+                    else:   # a shorter hold: where the travellers are after t steps
+                        cfg = early.get((new, t))
+                        if cfg is None:
+                            cfg = early[(new, t)] = tuple(advance(x, t - 1) for x in new)
+                    key = ((cfg, q2), acc)
+                    old = get(key)
+                    if old is None or cost < old:
+                        merged[key] = cost
+        return merged
 
     def pay(self, pos: tuple[Pos, ...], q: int, target: Key, accepting: bool) -> Pay:
         """Return the pay of the cheapest kept edge ``(pos, q) -> target`` (accepting if asked).
 
-        The same edge as the first of least cost among :meth:`succ`'s to
+        The same edge as the first of least cost among :meth:`edges`' to
         ``target``, found over the options that can end at ``target``'s
-        positions only (in :meth:`succ`'s order, which filtering keeps).
+        positions only (in :meth:`edges`' order, which filtering keeps).
         """
         product, holds = self.product, self.holds
         tpos, tq = target
@@ -420,6 +472,9 @@ class AbstractGraph:
     pending: Column
     #: node -> robot -> its key, or the key it travels to (rows: lists, or a 2-D array)
     tgts: Any
+    #: the plain search's adjacency lists ``(target, cost, accepting)`` (the CSR columns
+    #: above, by source), which its cycle search reads; None from the compiled search
+    adj: list[list[tuple[int, int, bool]]] | None = None
 
 
 

@@ -68,21 +68,25 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         if deadline is not None and pops & 255 == 0 and time.monotonic() > deadline:
             raise SearchTimeout
         es = out[u]
+        pos = nodes[u][0]
         # an edge on which a robot leaves a start it never re-enters lies on no cycle
-        at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, nodes[u][0], strict=True))
+        at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, pos, strict=True))
                if rb.leaves_start and p == 0]
-        kept, seen = ex.succ(*nodes[u])
-        for key in seen:
-            if key not in index:
-                add(key, -1, -1)
-        for key, c, a, _ in kept:
+        merged = ex.edges(pos, nodes[u][1])
+        for (key, a), c in merged.items():   # first appearance: the discovery order
+            v = index.get(key)
+            if v is None:
+                v = add(key, -1, -1)
+            if not a:   # kept(merged, key, a, c), inlined: the loop runs per edge
+                dom = merged.get((key, True))
+                if dom is not None and dom <= c:
+                    continue
             nd = d + c
-            v = index[key]
             if d0[v] == -1 or nd < d0[v]:
                 d0[v] = nd
                 par0[v] = u
                 heapq.heappush(heap, (nd, v))
-            if all(key[0][i] == 0 for i in at0):
+            if not at0 or all(key[0][i] == 0 for i in at0):
                 es.append((v, c, a))
     ptr = [0]
     dst: list[int] = []
@@ -97,11 +101,12 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
     pending = [pending_moves(ex.rbs, pos) for pos, _ in nodes]
     tgts = [tuple(p if isinstance(p, int) else p[0] for p in pos) for pos, _ in nodes]
     return AbstractGraph(nodes.__getitem__, d0, par0, init_hold, ptr, dst, cost, acc, pending,
-                         tgts)
+                         tgts, out)
 
 
 def best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[int],
                 pending: list[int], tgts: list[tuple[int, ...]], rbs: Sequence[KeyRobot],
+                adj: Sequence[Sequence[tuple[int, int, bool]]] | None = None,
                 ) -> tuple[int, list[tuple[int, bool]]] | None:
     """Return ``v`` and the cycle's nodes after it (ending at v, the accepting edge marked).
 
@@ -109,11 +114,16 @@ def best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[i
     cycle through an accepting edge ``a -> b``: for every ``b``, A* from ``b``
     (the bound: the robots' key-graph distances back to their place in ``b``,
     consistent) up to the incumbent, then Dijkstra backwards from the ``a``
-    over the nodes reached.
+    over the nodes reached. ``adj``: the same edges as adjacency lists
+    (:attr:`AbstractGraph.adj`), read instead of the CSR columns when given.
     """
-    ds, cs, acs = as_list(dst), as_list(costs), as_list(accs)
-    plain = [[(ds[j], cs[j], bool(acs[j])) for j in range(lo, hi)]
-             for lo, hi in itertools.pairwise(as_list(ptr))]
+    if adj is None:
+        ds, cs, acs = as_list(dst), as_list(costs), as_list(accs)
+        plain: Sequence[Sequence[tuple[int, int, bool]]] = [
+            [(ds[j], cs[j], bool(acs[j])) for j in range(lo, hi)]
+            for lo, hi in itertools.pairwise(as_list(ptr))]
+    else:
+        plain = adj
     comp = components(plain)
     pred: list[list[tuple[int, int]]] = [[] for _ in plain]
     acc_in: dict[int, list[tuple[int, int]]] = {}

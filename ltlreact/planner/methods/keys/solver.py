@@ -95,7 +95,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     else:
         tgts = graph.tgts if isinstance(graph.tgts, list) else graph.tgts.tolist()
         best = best_cycle(graph.ptr, graph.dst, graph.cost, graph.acc, graph.d0,
-                          as_list(graph.pending), [tuple(t) for t in tgts], rbs)
+                          as_list(graph.pending), [tuple(t) for t in tgts], rbs, graph.adj)
     if best is None:
         raise NoPlan("no accepting lasso exists: " + explain_no_plan(robots, buchi))
     v, cycle = best
