@@ -2,9 +2,10 @@
 
 PyYAML's safe parser produces the event stream (no tags beyond YAML's core
 schema, no Python objects; libyaml's C parser when PyYAML has it, about 4x
-faster to start than the pure-Python one, which is the fallback); :func:`load_located` composes it into nodes and
-turns them into plain data and a :class:`Locations` table mapping each key
-path to the 1-based line and column of its key and of its value. Both steps
+faster than the pure-Python one, which is the fallback); :func:`load_located`
+composes it into nodes and turns them into plain data and a :class:`Locations`
+table mapping each key path to the 1-based line and column of its key and of
+its value. Both steps
 are loops over an explicit stack, never recursion, and both are bounded
 before they do work that grows faster than the text:
 
