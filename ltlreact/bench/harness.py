@@ -45,6 +45,7 @@ from pathlib import Path
 from types import MappingProxyType, ModuleType
 from typing import Any
 
+from ltlreact.cluster import connect
 from ltlreact.errors import LtlreactError
 from ltlreact.fileio import check_output_dir, write_atomic
 
@@ -283,36 +284,12 @@ def _remote_case(path: str, case: tuple[str, dict[str, Any], int | None], ctx: C
     return rec
 
 
-def _connect(address: str, jobs: int) -> tuple[Any, Any]:
-    """Return ``(client, cluster)``: a LocalCluster of ``jobs`` workers for ``local``."""
-    import logging
-
-    from distributed import Client, LocalCluster
-
-    for name in ("distributed", "distributed.nanny", "distributed.worker",
-                 "distributed.scheduler", "distributed.core"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    if address == "local":
-        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-            raise LtlreactError(f"jobs={jobs!r} is invalid",
-                                hint="pass the LocalCluster's worker count, an integer >= 1")
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        return Client(cluster), cluster
-    try:
-        return Client(address, timeout="10s"), None
-    except (OSError, TimeoutError) as exc:
-        raise LtlreactError(f"cannot reach the Dask scheduler at {address}: {exc}",
-                            hint="start one with `dask scheduler` and workers with `dask "
-                                 "worker ADDRESS`, or pass --cluster local") from None
-
-
 def _on_cluster(bench: Benchmark, cases: Sequence[Case], ctx: Context, address: str,
                 jobs: int, done: Callable[[dict[str, Any]], None]) -> list[str]:
     """Run ``cases`` as Dask tasks; hand each finished record to ``done``; return workers."""
     from distributed import as_completed
 
-    client, cluster = _connect(address, jobs)
+    client, cluster = connect(address, jobs)
     futures: list[Any] = []
     try:
         path = str(bench.path.resolve())

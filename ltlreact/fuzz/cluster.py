@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import logging
 import os
 import tempfile
 import time
@@ -35,7 +34,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ltlreact.errors import LtlreactError
+from ltlreact.cluster import connect
 
 __all__ = ["Bundle", "ClusterRun", "bundle", "chunks", "connect", "run_chunk", "CHUNK"]
 
@@ -132,26 +131,6 @@ def run_chunk(config: Any, spec: Bundle, chunk: int, budget: int, run: int,
                  if not rel.startswith("hypothesis/")}
     return {"chunk": chunk, "records": records, "outcome": outcome, "files": files,
             "database": db, "pid": os.getpid()}
-
-
-def connect(address: str, jobs: int) -> tuple[Any, Any]:
-    """Return ``(client, cluster)``: a LocalCluster of ``jobs`` workers for ``local``."""
-    from distributed import Client, LocalCluster
-
-    for name in ("distributed", "distributed.nanny", "distributed.worker",
-                 "distributed.scheduler", "distributed.core"):
-        logging.getLogger(name).setLevel(logging.ERROR)
-    if address == "local":
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-        return Client(cluster), cluster
-    try:
-        return Client(address, timeout="10s"), None
-    except (OSError, TimeoutError) as exc:
-        raise LtlreactError(f"cannot reach the Dask scheduler at {address}: {exc}",
-                            hint="start one with `dask scheduler` and workers with `dask "
-                                 "worker ADDRESS` (docs/fuzzing.md, \"On a cluster\"), or "
-                                 "pass --cluster local") from None
 
 
 @dataclass
