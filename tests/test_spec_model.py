@@ -374,6 +374,12 @@ def test_random_valid_data_validates_and_round_trips(data: dict[str, Any]) -> No
     assert _accepts(SCHEMA, json.loads(json.dumps(plain)), SCHEMA)
 
 
+def _at(data: Any, path: tuple[Any, ...]) -> Any:
+    for k in path:
+        data = data[k]
+    return data
+
+
 def _mutate(data: dict[str, Any], choice: int, kind: int) -> tuple[dict[str, Any], Any] | None:
     """Return ``(mutated data, expectation)`` or None if ``kind`` does not apply here."""
     spots = [(p, v) for p, v in _walk(data)]
@@ -384,6 +390,9 @@ def _mutate(data: dict[str, Any], choice: int, kind: int) -> tuple[dict[str, Any
         for k in p[:-1]:
             parent = parent[k]
         parent[p[-1]] = 2.5
+        if p[:-1] != ("workspace", "grid", "size") and isinstance(parent, list) and \
+                len(parent) in (2, 3) and all(isinstance(x, int) for x in _at(data, p[:-1])):
+            return mut, ("value", p[:-1])  # a coordinate: the cell as a whole is refused
         return mut, ("value", p)
     models = [(p, v) for p, v in spots if isinstance(v, dict) and _pattern(p) is not None]
     p, v = models[choice % len(models)]
@@ -422,7 +431,7 @@ def test_a_random_mutation_is_exactly_one_located_error(data: dict[str, Any], ch
     _, locs = load_located(text, file="s.yaml")
     if what == "value":
         where, shown = locs.value(path), path
-        assert "takes" in v.errors[0].message and "(got 2.5)" in v.errors[0].message
+        assert "takes" in v.errors[0].message and "2.5" in v.errors[0].message
     else:
         shown = path if what == "unknown" else path[:-1]
         where = locs.key(shown) if shown else (1, 1)
