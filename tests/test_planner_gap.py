@@ -42,8 +42,9 @@ def _out_of_reach(*_: object, **__: object) -> None:
 
 def _forced(robots: list[RobotTS], conj: list[frozenset[str]],
             monkeypatch: pytest.MonkeyPatch) -> Plan:
-    """Plan through the method with the exact search forced out of reach."""
+    """Plan through the method with the exact search forced out of reach (both routes)."""
     monkeypatch.setattr(gfc, "solve_gf", _out_of_reach)
+    monkeypatch.setattr(gfc, "USE_PLAIN", False)
     p = fast.solve(robots, CACHE.translate(_formula(conj)), methods=("gf-cover",),
                    cache=PlannerCache())
     monkeypatch.undo()

@@ -15,6 +15,7 @@ import random
 import pytest
 from test_planner_gf_prefix import _connected, _cycle, _d0, _grid
 
+import ltlreact.planner.methods.gf_cover as gfc
 from ltlreact.planner import fast
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.methods.gf_cover import solver
@@ -73,6 +74,7 @@ def test_reduced_split_is_the_lasso_optimum(seed: int, paid: bool,
     plain = fast.solve(robots, buchi, methods=("gf-cover",), cache=PlannerCache())
     monkeypatch.setattr(solver, "REDUCE_PAID_FROM", 1)
     monkeypatch.setattr(solver, "REDUCE_FREE_FROM", 1)
+    monkeypatch.setattr(gfc, "USE_PLAIN", False)   # the plain route never splits
     p = fast.solve(robots, buchi, methods=("gf-cover",), cache=PlannerCache())
     assert validate(p, robots, formula).ok
     assert (p.cost_suffix, p.cost_prefix) == (plain.cost_suffix, plain.cost_prefix)

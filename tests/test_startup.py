@@ -13,6 +13,7 @@ import pytest
 from ltlreact.cli.main import COMMANDS, _parser
 from ltlreact.errors import NoPlan
 from ltlreact.planner import PlannerCache, methods, plan
+from ltlreact.planner.methods import gf_cover
 from ltlreact.ts import RobotTS
 
 _PROBE = ("import sys; from ltlreact.cli.main import _parser; _parser(['plan', 'spec.yaml']); "
@@ -75,8 +76,12 @@ def test_a_small_plan_loads_neither_numba_nor_the_compiled_kernels(tmp_path: Pat
     assert groups[0]["cost"] == {"prefix": 5, "suffix": 8}   # the exact engine's optimum
 
 
-@pytest.mark.parametrize("setup", ["m.INTERPRET_MAX_WORK['gf_cover'] = -1",
-                                   "m.INTERPRET_BUDGET['gf_cover'] = 1000"])
+# (the numpy route: gf-cover's plain-Python route would plan this small instance itself)
+_NUMPY_ROUTE = "import ltlreact.planner.methods.gf_cover as g; g.USE_PLAIN = False; "
+
+
+@pytest.mark.parametrize("setup", [_NUMPY_ROUTE + "m.INTERPRET_MAX_WORK['gf_cover'] = -1",
+                                   _NUMPY_ROUTE + "m.INTERPRET_BUDGET['gf_cover'] = 1000"])
 def test_past_the_threshold_the_compiled_kernels_are_loaded(tmp_path: Path, setup: str) -> None:
     small, _ = _plan_process(tmp_path)
     groups, loaded = _plan_process(tmp_path, setup)
@@ -127,6 +132,7 @@ def _grid_robots(seed: int, n: int, stay: int) -> list[RobotTS]:
 def _plans(monkeypatch: pytest.MonkeyPatch, limit: int, cases: list[tuple[int, int, int]],
            formula: str) -> list[tuple[object, ...]]:
     monkeypatch.setattr(methods, "USE_LOADED", False)
+    monkeypatch.setattr(gf_cover, "USE_PLAIN", False)   # the kernels' routes, both with numpy
     monkeypatch.setitem(methods.INTERPRET_MAX_WORK, "gf_cover", limit)
     out: list[tuple[object, ...]] = []
     for seed, n, stay in cases:

@@ -39,9 +39,14 @@ the robot's start, where the prefix joins it.
 
 Modules: :mod:`.graph` (move graphs, key cells), :mod:`.tours` (Held-Karp
 tables), :mod:`.cover` (splitting the conjuncts among robots),
-:mod:`.solver` (:func:`solve_gf`), :mod:`._kernels` (the compiled loops).
-There is no plain-Python reference of the kernels: every loop runs
-compiled (tests/test_planner_gf_prefix.py checks the plans against a
+:mod:`.solver` (:func:`solve_gf`), :mod:`._kernels` (the compiled loops),
+all over numpy arrays; :mod:`.plain` (:func:`~.plain.solve_small`): the
+stay-free case of several robots over lists, the same loops in the same
+order, which the method runs first on small instances so that a small plan
+never imports numpy (tests/test_planner_gf_plain.py checks both routes give
+the same plans).
+Beyond :mod:`.plain`'s case there is no plain-Python reference of the
+kernels (tests/test_planner_gf_prefix.py checks the plans against a
 brute-force enumeration instead). Costs are recomputed from the returned
 paths. References: M. Held and R. M. Karp, "A
 dynamic programming approach to sequencing problems", 1962; A. Björklund et
@@ -60,6 +65,7 @@ from typing import TYPE_CHECKING, Any
 
 from ltlreact.errors import NotApplicable
 from ltlreact.planner.methods import Problem, paths_plan
+from ltlreact.planner.methods.gf_cover.plain import solve_small
 from ltlreact.planner.model import Plan
 
 if TYPE_CHECKING:
@@ -82,6 +88,10 @@ __all__ = ["GFSolution", "solve_gf", "BoundedSolution", "solve_bounded", "OutOfR
 _LAZY = {"GFSolution": "solver", "solve_gf": "solver", "BoundedSolution": "bounded",
          "solve_bounded": "bounded", "OutOfReach": "graph", "MAX_CONJUNCTS": "graph",
          "MAX_KEY_NODES": "graph", "MAX_PATH_TABLE": "graph"}
+
+
+#: Test switch: when False, every instance plans on the numpy route (:func:`solve_gf`).
+USE_PLAIN = True
 
 
 def __getattr__(name: str) -> Any:
@@ -116,15 +126,19 @@ class GfCoverMethod:
         found with a proven lower bound (:mod:`.bounded`): ``optimal`` false,
         ``gap`` the suffix cost minus that bound.
         """
-        out_of_reach, solve_gf = _get("OutOfReach"), _get("solve_gf")
         t0 = time.monotonic()
         conj = problem.cache.gf_conjuncts(problem.formula)
         if conj is None:
             raise NotApplicable("not a conjunction of GF")
-        try:
-            sol = solve_gf(problem.robots, conj, problem.cache, deadline=problem.deadline)
-        except out_of_reach as exc:
-            return self._bounded(problem, conj, t0, exc.message)
+        # small stay-free instances in plain Python (no numpy), the others with numpy
+        sol = solve_small(problem.robots, conj, problem.cache) if USE_PLAIN else None
+        if sol is None:
+            out_of_reach = _get("OutOfReach")
+            try:
+                sol = _get("solve_gf")(problem.robots, conj, problem.cache,
+                                       deadline=problem.deadline)
+            except out_of_reach as exc:
+                return self._bounded(problem, conj, t0, exc.message)
         stats = {"method": self.name, "gf_case": sol.case, "conjuncts": len(conj)}
         return paths_plan(problem, sol.prefix, sol.suffix, proven_prefix=sol.prefix_optimal,
                           stats=stats, t0=t0,

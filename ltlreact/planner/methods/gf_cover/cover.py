@@ -13,10 +13,10 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ltlreact.errors import NoPlan, NotApplicable
+from ltlreact.errors import NotApplicable
 from ltlreact.planner.methods import kernels
-from ltlreact.planner.methods.gf_cover.graph import INF, OutOfReach
-from ltlreact.planner.methods.gf_cover.tours import Lex
+from ltlreact.planner.methods.gf_cover.graph import OutOfReach
+from ltlreact.planner.methods.gf_cover.plain import combine_sum
 
 __all__ = ["covers", "recover", "combine_sum", "least", "min_max_pair"]
 
@@ -115,48 +115,6 @@ def recover(fams: Sequence[np.ndarray], universe: int, k: int) -> list[int]:
         raise NotApplicable("internal: recovery failed")
     out.append(rest)
     return out
-
-
-def combine_sum(tabs: Sequence[Lex], full: int, k: int) -> list[int]:
-    """Return the per-robot masks minimising (sum mu t, sum mu d) lexicographically."""
-    if len(tabs) == 1:  # one robot serves everything: no convolution
-        if tabs[0].T[full] >= INF:
-            raise NoPlan("the robots cannot jointly serve every conjunct")
-        return [full]
-    big2 = sum(int(t.rb.mu) * len(t.rb.nodes) for t in tabs) + 1
-    size = 1 << k
-    inf = 1 << 62
-    G = [0 if m == 0 else inf for m in range(size)]
-    choice: list[list[int]] = []
-    for tb in tabs:
-        mu = int(tb.rb.mu)
-        val = [inf if tb.T[s] >= INF else mu * int(tb.t[s]) * big2 + mu * int(tb.d[s])
-               for s in range(size)]
-        NG = [inf] * size
-        ch = [0] * size
-        for m in range(size):
-            s = m
-            best, arg = inf, 0
-            while True:
-                a = G[m & ~s]
-                b = val[s]
-                if a < inf and b < inf and a + b < best:
-                    best, arg = a + b, s
-                if s == 0:
-                    break
-                s = (s - 1) & m
-            NG[m] = best
-            ch[m] = arg
-        G = NG
-        choice.append(ch)
-    if G[full] >= inf:
-        raise NoPlan("the robots cannot jointly serve every conjunct")
-    sets: list[int] = []
-    m = full
-    for ch in reversed(choice):
-        sets.append(ch[m])
-        m &= ~ch[m]
-    return sets[::-1]
 
 
 def least(n: int, fams_at: Callable[[int], list[np.ndarray]], full: int, k: int,

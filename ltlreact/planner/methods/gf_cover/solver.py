@@ -36,20 +36,11 @@ from ltlreact.planner.methods.gf_cover.graph import (
     MoveGraph,
     OutOfReach,
 )
+from ltlreact.planner.methods.gf_cover.plain import REDUCE_FREE_FROM, GFSolution, assemble
 from ltlreact.planner.methods.gf_cover.tours import Lex, Tour, key_path, tour_lengths
-from ltlreact.ts import Node, RobotTS
+from ltlreact.ts import RobotTS
 
 __all__ = ["GFSolution", "solve_gf", "assemble"]
-
-
-@dataclass(frozen=True)
-class GFSolution:
-    """Per-robot paths of an optimal lasso, and what is proven about it."""
-
-    prefix: tuple[tuple[Node, ...], ...]
-    suffix: tuple[tuple[Node, ...], ...]
-    prefix_optimal: bool
-    case: str
 
 
 def solve_gf(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
@@ -110,34 +101,6 @@ def _check_deadline(deadline: float | None) -> None:
         raise OutOfReach("the planner's deadline passed during the exact search")
 
 
-def assemble(rbs: Sequence[GfRobot], walks: Sequence[list[int]], entries: Sequence[int],
-              zero: bool, case: str, L: int, *, proven: bool) -> GFSolution:
-    """Return the lasso: each robot walks to its entry, waits, then repeats its walk.
-
-    Walks shorter than the joint cycle are padded with stays at the entry;
-    with paid stays the cycle has ``L`` steps.
-    """
-    Lj = max([1] + [len(w) for w in walks if len(w) > 1])
-    if not zero:
-        if Lj > L:
-            raise NotApplicable("internal: a walk is longer than the cycle")
-        Lj = L
-    K = max(entries)
-    prefix: list[tuple[Node, ...]] = []
-    suffix: list[tuple[Node, ...]] = []
-    for rb, walk, e in zip(rbs, walks, entries, strict=True):
-        c = walk[0]
-        to = rb.path_from_start(c)
-        if len(to) - 1 != e:
-            raise NotApplicable("internal: entry distance mismatch")
-        pos = to + [c] * (K + 1 - len(to))
-        prefix.append(tuple(rb.nodes[i] for i in pos[:K]))
-        cyc = walk + [c] * (Lj - len(walk)) if len(walk) > 1 else [c] * Lj
-        suffix.append(tuple(rb.nodes[i] for i in cyc))
-    return GFSolution(prefix=tuple(prefix), suffix=tuple(suffix), prefix_optimal=proven,
-                      case=case)
-
-
 def _solve_tour(rb: GfRobot, k: int, zero: bool, tour: Tour) -> GFSolution:
     """Plan one robot of the plain-TSP case from its start with its (kept) tour tables."""
     if tour.L >= INF:
@@ -168,8 +131,8 @@ def _solve_tour(rb: GfRobot, k: int, zero: bool, tour: Tour) -> GFSolution:
 
 #: Reduce by private conjuncts past this many conjuncts (paid stays, several robots) ...
 REDUCE_PAID_FROM = 17
-#: ... and past this many with free stays (the min-sum convolution is 3^k).
-REDUCE_FREE_FROM = 9
+#: ... and past :data:`REDUCE_FREE_FROM` with free stays (the min-sum convolution is 3^k;
+#: defined in :mod:`.plain`, whose plain-Python route stops below it).
 
 
 @dataclass(frozen=True)
