@@ -1,4 +1,4 @@
-"""Start-up: ``ltlreact VERB`` imports that verb's module only; small plans load no numba."""
+"""Start-up: ``ltlreact VERB`` imports its module only; small plans load no numba or numpy."""
 
 from __future__ import annotations
 
@@ -213,3 +213,80 @@ def test_keys_uses_the_compiled_search_past_its_bound_or_once_loaded(
     assert keys.use_compiled([r], {"b"}, 4) is False           # no key cell but the start
     monkeypatch.setitem(sys.modules, "ltlreact.planner.methods.keys._kernels", sys)
     assert keys.use_compiled([r], {"a"}, 4) is True
+
+
+# --- MT*-like instances: `ltlreact plan` imports neither numpy nor numba --------------------
+
+_GATHER = [[2, 4], [4, 2], [4, 6], [6, 4]]
+_UPLOAD = [[0, 0], [8, 8]]
+
+
+def _mtstar_like(robots: int, query: str) -> str:
+    """Return a spec shaped like benchmarks/plan_cli.py's (a 9x9 map of our own, not MT*'s)."""
+    starts = ([0, 1], [8, 7], [8, 1])[:robots]
+    names = [f"r{i + 1}" for i in range(robots)]
+    everyone = ", ".join(names)
+    props = {"p1": (_UPLOAD, everyone), "p2": (_GATHER, everyone)}
+    for j, cell in enumerate(_GATHER):
+        props[f"p{3 + j}"] = ([cell], everyone)
+    for i, name in enumerate(names):   # each robot's own gather and upload propositions
+        props[f"p{9 + 8 * i}"] = (_GATHER, name)
+        props[f"p{10 + 8 * i}"] = (_UPLOAD, name)
+    gather = [f"p{9 + 8 * i}" for i in range(robots)]
+    upload = [f"p{10 + 8 * i}" for i in range(robots)]
+    formula = {"phi2": " & ".join(["G F p2", *(f"G({g} -> X(!{g} U {u}))"
+                                               for g, u in zip(gather, upload, strict=True)),
+                                   f"G(p2 -> ({' & '.join(gather)}))"]),
+               "phi5": "G(F p3 & F p4 & F p5 & F p6)", "Q0": "G F p1 & G F p2"}[query]
+    lines = ["version: 1", "workspace:", "  grid:", "    size: [9, 9]",
+             "    obstacles: [[3, 3], [5, 5], [6, 6], [1, 7], [7, 1], [2, 2]]",
+             "robots:"]
+    lines += [f"  {n}: {{start: {s}, motion: 4, move_cost: 1, stay_cost: 0}}"
+              for n, s in zip(names, starts, strict=True)]
+    lines.append("propositions:")
+    lines += [f"  {p}: {{cells: {cells}, robots: [{who}]}}" for p, (cells, who) in props.items()]
+    lines += ["sensors: {}", "queries:", f'  - {{name: {query}, when: "true", then: "{formula}"}}']
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("robots", [2, 3])
+@pytest.mark.parametrize("query", ["phi2", "phi5", "Q0"])
+def test_mtstar_like_plans_import_neither_numpy_nor_numba(tmp_path: Path, robots: int,
+                                                          query: str) -> None:
+    spec = tmp_path / f"r{robots}-{query}.yaml"
+    spec.write_text(_mtstar_like(robots, query), encoding="utf-8")
+    ltlreact = Path(sys.executable).parent / "ltlreact"   # the installed command, as it runs
+    out = subprocess.run([sys.executable, "-c", _RUN_AND_LIST, str(ltlreact), "plan", str(spec),
+                          "--json"], capture_output=True, text=True, timeout=300, check=False)
+    assert out.returncode == 0, out.stderr[-3000:]
+    loaded = json.loads(out.stderr.strip().splitlines()[-1])
+    assert "ltlreact.planner.fast" in loaded["planner"]   # the probe saw the planner run
+    assert loaded["heavy"] == []
+    (group,) = json.loads(out.stdout)
+    # the same plan as the numpy and numba routes (gf-cover on numpy, the compiled keys search)
+    forced = subprocess.run([sys.executable, "-c", _FORCED, str(spec)], capture_output=True,
+                            text=True, timeout=300, check=False)
+    assert forced.returncode == 0, forced.stderr[-3000:]
+    (other,) = json.loads(forced.stdout)
+    assert group["engine"] == other["engine"] == "fast"
+    assert [group[k] for k in _SAME] == [other[k] for k in _SAME]
+
+
+#: runs the script argv[1] with the remaining arguments, then lists what it imported
+_RUN_AND_LIST = (
+    "import json, runpy, sys\n"
+    "script = sys.argv[1]; sys.argv = sys.argv[1:]\n"
+    "try:\n"
+    "    runpy.run_path(script, run_name='__main__')\n"
+    "except SystemExit as exc:\n"
+    "    code = exc.code\n"
+    "else:\n"
+    "    code = 0\n"
+    "print(json.dumps({'heavy': sorted(m for m in sys.modules if m.split('.')[0] in "
+    "('numpy', 'numba')), 'planner': sorted(m for m in sys.modules "
+    "if m.startswith('ltlreact.planner'))}), file=sys.stderr)\n"
+    "sys.exit(code)\n")
+_SAME = ("cost", "prefix", "suffix", "optimal", "gap", "lower_bound")
+_FORCED = ("import sys; import ltlreact.planner.methods.gf_cover as g; "
+           "import ltlreact.planner.methods.keys as k; g.USE_PLAIN = False; k.REFERENCE_MAX = -1; "
+           "from ltlreact.cli.main import main; sys.exit(main(['plan', sys.argv[1], '--json']))")
