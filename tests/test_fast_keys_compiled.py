@@ -12,6 +12,7 @@ propositions, so that travellers, timed holds and many-letter products occur.
 
 from __future__ import annotations
 
+import sys
 import time
 
 import pytest
@@ -106,3 +107,42 @@ def test_compiled_search_reports_no_plan() -> None:
     r = RobotTS.build("r", _line(3), start=0, stay_cost=0, labels={2: {"a"}})
     with pytest.raises(NoPlan):
         solve_keys([r], CACHE.translate("G F a & G !a"))
+
+
+def _mtstar_like_phi2(robots: int) -> tuple[list[RobotTS], str]:
+    """Return MT*-shaped phi2 robots on a 9x9 map of our own (4 gather, 2 upload cells)."""
+    blocked = frozenset({(3, 3), (5, 5), (6, 6), (1, 7), (7, 1), (2, 2)})
+    moves = _moves(9, 9, blocked, 1)
+    gather, upload = ((2, 4), (4, 2), (4, 6), (6, 4)), ((0, 0), (8, 8))
+    out = []
+    for i, start in enumerate(((0, 1), (8, 7), (8, 1))[:robots]):
+        labels: dict[tuple[int, int], set[str]] = {}
+        for c in gather:
+            labels.setdefault(c, set()).update({"p2", f"g{i}"})
+        for c in upload:
+            labels.setdefault(c, set()).add(f"u{i}")
+        out.append(RobotTS.build(f"r{i + 1}", moves, start=start, stay_cost=0, labels=labels))
+    parts = ["G F p2", *(f"G(g{i} -> X(!g{i} U u{i}))" for i in range(robots)),
+             f"G(p2 -> ({' & '.join(f'g{i}' for i in range(robots))}))"]
+    return out, "FG(" + " & ".join(parts) + ")"
+
+
+@pytest.mark.parametrize("robots", [2, 3])
+def test_plain_search_serves_mtstar_sizes_with_the_compiled_lasso(
+        robots: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """MT*'s phi2 sizes (7 key cells a robot, 8 automaton states) take the plain search now."""
+    from ltlreact.planner import plan
+    from ltlreact.planner.methods import keys
+
+    rs, formula = _mtstar_like_phi2(robots)
+    monkeypatch.delitem(sys.modules, "ltlreact.planner.methods.keys._kernels", raising=False)
+    aps = frozenset().union(*(r.propositions for r in rs))
+    assert not keys.use_compiled(rs, aps, 8)   # 7^3 x 8 = 2,744 pairs at most
+    plain = plan(rs, formula, cache=PlannerCache())
+    monkeypatch.setattr(keys, "REFERENCE_MAX", -1)
+    compiled = plan(rs, formula, cache=PlannerCache())
+    assert plain.stats["method"] == compiled.stats["method"] == "keys"
+    assert plain.stats["abstract_states"] == compiled.stats["abstract_states"]
+    assert (plain.prefix, plain.suffix, plain.cost_prefix, plain.cost_suffix, plain.optimal) == (
+        compiled.prefix, compiled.suffix, compiled.cost_prefix, compiled.cost_suffix,
+        compiled.optimal)
