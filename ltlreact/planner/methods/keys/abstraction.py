@@ -289,16 +289,16 @@ class Holds:
         return out
 
 
-def kept(merged: Mapping[tuple[Key, bool], int], node: Key, accepting: bool, cost: int) -> bool:
-    """Return whether an edge of :meth:`Expander.edges` is kept (not dominated).
+def kept(merged: Mapping[int, int], edge: int) -> bool:
+    """Return whether edge ``edge`` of :meth:`Expander.edges` is kept (not dominated).
 
-    Accepting edges are; a plain one is unless an accepting edge to the same
-    node costs no more.
+    Accepting edges (odd) are; a plain one is unless an accepting edge to the
+    same node costs no more.
     """
-    if accepting:
+    if edge & 1:
         return True
-    dom = merged.get((node, True))
-    return dom is None or dom > cost
+    dom = merged.get(edge | 1)
+    return dom is None or dom > merged[edge]
 
 
 def _can_end(o: Opt, want: Pos) -> bool:
@@ -320,8 +320,9 @@ def advance(p: Pos, t: int) -> Pos:
 Opt = tuple[Pos, int, int, Pos]  # position, cost, hops left (0: at a key), when ready
 Key = tuple[tuple[Pos, ...], int]   # abstract node: positions, Büchi state
 Pay = tuple[tuple[Pos, ...], int]   # positions right after the step, hold length
-#: one joint step: positions right after it, its cost, the hold bound, positions once ready
-Move = tuple[tuple[Pos, ...], int, int, tuple[Pos, ...]]
+#: one joint step: positions right after it, its cost, the hold bound, and the number
+#: (:meth:`Expander.cfg_id`) of the positions once ready
+Move = tuple[tuple[Pos, ...], int, int, int]
 
 
 class Expander:
@@ -334,7 +335,29 @@ class Expander:
         self._opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [
             {} for _ in rbs]
         self._steps: dict[tuple[Pos, ...], list[list[Any]]] = {}
-        self._early: dict[tuple[tuple[Pos, ...], int], tuple[Pos, ...]] = {}
+        self._early: dict[tuple[tuple[Pos, ...], int], int] = {}
+        #: position tuples met so far, numbered: :meth:`edges` names a node by the int
+        #: ``cfg * nq + q`` (:meth:`code`), which hashes faster than ``(positions, q)``
+        self.cfgs: list[tuple[Pos, ...]] = []
+        self._cfg_id: dict[tuple[Pos, ...], int] = {}
+        self.nq = max(1, product.buchi.num_states)
+
+    def cfg_id(self, cfg: tuple[Pos, ...]) -> int:
+        """Return the number of position tuple ``cfg`` (numbered when first met)."""
+        got = self._cfg_id.get(cfg)
+        if got is None:
+            got = self._cfg_id[cfg] = len(self.cfgs)
+            self.cfgs.append(cfg)
+        return got
+
+    def code(self, key: Key) -> int:
+        """Return the int naming node ``key`` in :meth:`edges`' answers."""
+        return self.cfg_id(key[0]) * self.nq + key[1]
+
+    def key(self, code: int) -> Key:
+        """Return the node named ``code`` (the inverse of :meth:`code`)."""
+        c, q = divmod(code, self.nq)
+        return self.cfgs[c], q
 
     def options(self, i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]:
         """Return robot ``i``'s next-step options from ``p``, grouped by label."""
@@ -365,34 +388,35 @@ class Expander:
             self._steps[pos] = got
         return got
 
-    @staticmethod
-    def moves(row: list[Any]) -> list[Move]:
+    def moves(self, row: list[Any]) -> list[Move]:
         """Return the combined options of a :meth:`steps` row (made once), in product order.
 
         Each ``(positions right after the step, cost, longest hops left (at
-        least 1), positions once ready)``.
+        least 1), the number (:meth:`cfg_id`) of the positions once ready)``.
         """
         got: list[Move] | None = row[2]
         if got is None:
             # the product of the groups, one robot at a time (the first robot outermost)
-            part: list[Move] = [((), 0, 0, ())]
+            part: list[tuple[tuple[Pos, ...], int, int, tuple[Pos, ...]]] = [((), 0, 0, ())]
             for opts in row[1]:
                 part = [(new + (x,), cost + c, r if r >= rx else rx, ready + (y,))
                         for new, cost, r, ready in part for x, c, rx, y in opts]
-            got = row[2] = [(new, cost, r or 1, ready) for new, cost, r, ready in part]
+            got = row[2] = [(new, cost, r or 1, self.cfg_id(ready))
+                            for new, cost, r, ready in part]
         return got
 
-    def edges(self, pos: tuple[Pos, ...], q: int) -> dict[tuple[Key, bool], int]:
-        """Return the macro edges out of ``(pos, q)``: ``(node, accepting) -> least cost``.
+    def edges(self, pos: tuple[Pos, ...], q: int) -> dict[int, int]:
+        """Return the macro edges out of ``(pos, q)``: ``2 * node + accepting -> least cost``.
 
-        The first of least cost per target and acceptance; the keys in order of
-        first appearance (a node's first appearance is its discovery order).
-        A plain edge is *kept* only where no accepting edge to the same node
-        costs no more (:func:`kept`). :meth:`pay` finds an edge's step and hold
-        again for the few edges of the lasso.
+        ``node`` is the target's :meth:`code`. The first of least cost per
+        target and acceptance; the keys in order of first appearance (a node's
+        first appearance is its discovery order). A plain edge is *kept* only
+        where no accepting edge to the same node costs no more (:func:`kept`).
+        :meth:`pay` finds an edge's step and hold again for the few edges of
+        the lasso.
         """
-        step, plan, early = self.product.step, self.holds.plan, self._early
-        merged: dict[tuple[Key, bool], int] = {}
+        step, plan, early, nq = self.product.step, self.holds.plan, self._early, self.nq
+        merged: dict[int, int] = {}
         get = merged.get
         for row in self.steps(pos):
             letter = row[0]
@@ -403,10 +427,11 @@ class Expander:
                     if is_long:
                         cfg = ready
                     else:   # a shorter hold: where the travellers are after t steps
-                        cfg = early.get((new, t))
-                        if cfg is None:
-                            cfg = early[(new, t)] = tuple(advance(x, t - 1) for x in new)
-                    key = ((cfg, q2), acc)
+                        cfg = early.get((new, t), -1)
+                        if cfg < 0:
+                            cfg = early[(new, t)] = self.cfg_id(
+                                tuple(advance(x, t - 1) for x in new))
+                    key = ((cfg * nq + q2) << 1) | acc
                     old = get(key)
                     if old is None or cost < old:
                         merged[key] = cost

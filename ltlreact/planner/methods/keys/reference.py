@@ -34,19 +34,19 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
                 deadline: float | None) -> AbstractGraph:
     """Return the abstract product by Dijkstra from the start (the plain-Python reference)."""
     nodes: list[Key] = []
-    index: dict[Key, int] = {}
+    index: dict[int, int] = {}   # Expander.code(node) -> node id
     out: list[list[tuple[int, int, bool]]] = []
     d0: list[int] = []
     par0: list[int] = []
     heap: list[tuple[int, int]] = []
     init_hold: dict[int, int] = {}
 
-    def add(key: Key, d: int, parent: int) -> int:
+    def add(code: int, d: int, parent: int) -> int:
         if len(nodes) >= max_states:
             raise StateLimit
         i = len(nodes)
-        nodes.append(key)
-        index[key] = i
+        nodes.append(ex.key(code))
+        index[code] = i
         out.append([])
         d0.append(d)
         par0.append(parent)
@@ -54,7 +54,7 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
 
     start = tuple(0 for _ in range(n))
     for q2, t in starts:
-        i = add((start, q2), 0, -1)
+        i = add(ex.code((start, q2)), 0, -1)
         init_hold[i] = t
         heap.append((0, i))
     done: set[int] = set()
@@ -73,12 +73,14 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, pos, strict=True))
                if rb.leaves_start and p == 0]
         merged = ex.edges(pos, nodes[u][1])
-        for (key, a), c in merged.items():   # first appearance: the discovery order
-            v = index.get(key)
+        for e, c in merged.items():   # first appearance: the discovery order
+            code = e >> 1
+            v = index.get(code)
             if v is None:
-                v = add(key, -1, -1)
-            if not a:   # kept(merged, key, a, c), inlined: the loop runs per edge
-                dom = merged.get((key, True))
+                v = add(code, -1, -1)
+            a = bool(e & 1)
+            if not a:   # kept(merged, e), inlined: the loop runs per edge
+                dom = merged.get(e | 1)
                 if dom is not None and dom <= c:
                     continue
             nd = d + c
@@ -86,7 +88,7 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
                 d0[v] = nd
                 par0[v] = u
                 heapq.heappush(heap, (nd, v))
-            if not at0 or all(key[0][i] == 0 for i in at0):
+            if not at0 or all(nodes[v][0][i] == 0 for i in at0):
                 es.append((v, c, a))
     ptr = [0]
     dst: list[int] = []
