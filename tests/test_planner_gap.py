@@ -232,7 +232,7 @@ def test_out_of_reach_plans_from_the_text(n: int, k: int, paid: bool, keys_per: 
     assert time.monotonic() - t0 < 20.0
     assert p.stats["method"] == "gf-cover" and p.stats["gf_route"] == "bounded"
     assert p.stats["translate_s"] == 0.0  # never translated
-    assert not p.optimal and p.gap >= 0
+    assert p.gap >= 0 and p.optimal == (p.gap == 0 and p.cost_prefix == 0)  # CP-SAT may prove it
     lb = float(p.stats["suffix_lower_bound"])
     assert 0 < lb <= p.cost_suffix and p.gap == p.cost_suffix - lb
     assert _serves_every_conjunct(p, robots, k)

@@ -25,6 +25,15 @@ translating the formula:
   When even the smallest is out of reach the bound is the trivial one
   (``sum of mu`` per step with paid stays: every cycle has a step; 0 with
   free stays).
+* **Solver.** When the plan does not meet the bound and at least
+  :data:`CPSAT_MIN_S` of the budget is left, CP-SAT (:mod:`.cpsat`, OR-Tools,
+  imported only here) solves the same covering/routing problem (per-robot
+  circuits over the key cells, a clause per conjunct, the same costs) in
+  the time left, hinted with the local search's plan and given the bound
+  as a constraint. Its plan replaces the local search's only if it is
+  cheaper (then 2-opt polishes each walk), and the bound is the larger of
+  the two (each is proven). A lone robot's tour is usually proven optimal
+  there (22 points: gap 1 -> 0).
 
 The search stops at a local optimum or at the deadline, whichever comes
 first, so on a slow or loaded machine a cut search may return a worse plan
@@ -37,6 +46,7 @@ The plan carries ``optimal=False`` (the prefix is only the best found) and
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -52,7 +62,7 @@ from ltlreact.planner.methods.gf_cover.tours import enter
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["BoundedSolution", "solve_bounded", "lower_bound", "BOUND_CONJUNCTS", "BOUND_GROW",
-           "SEARCH_BUDGET_S"]
+           "SEARCH_BUDGET_S", "CPSAT_MIN_S", "CPSAT_IMPORT_S", "CPSAT_MARGIN_S"]
 
 #: Largest subset of the conjuncts solved exactly for the lower bound, by case.
 BOUND_CONJUNCTS = {"one": 14, "paid": 14, "free": 8}
@@ -60,17 +70,30 @@ BOUND_CONJUNCTS = {"one": 14, "paid": 14, "free": 8}
 BOUND_GROW = {"one": 18, "paid": 18, "free": 10}
 #: Time for the bound and the local search when the planner gives no deadline (seconds).
 SEARCH_BUDGET_S = 1.0
+#: CP-SAT runs only if at least this much of the budget is left after the local search, ...
+CPSAT_MIN_S = 0.3
+#: ... plus this much more while OR-Tools is not imported yet (0.2-0.4 s measured) ...
+CPSAT_IMPORT_S = 0.3
+#: ... and stops this long before the budget ends (walks, entries and the plan to build).
+CPSAT_MARGIN_S = 0.1
 
 
 @dataclass(frozen=True)
 class BoundedSolution:
-    """Per-robot paths of the best lasso found, its proven suffix lower bound and ``Q``."""
+    """Per-robot paths of the best lasso found, its proven suffix lower bound and ``Q``.
+
+    ``solver`` is CP-SAT's status (``OPTIMAL``, ``FEASIBLE``, ``UNKNOWN``) or
+    ``skipped``; ``bound_by`` says which bound is the larger: ``subset``
+    (the exact optimum of the conjuncts ``Q``) or ``cp-sat``.
+    """
 
     prefix: tuple[tuple[Node, ...], ...]
     suffix: tuple[tuple[Node, ...], ...]
     suffix_lower_bound: float
     bound_conjuncts: tuple[int, ...]
     case: str
+    solver: str = "skipped"
+    bound_by: str = "subset"
 
 
 def _walk_len(D: np.ndarray, w: Sequence[int]) -> int:
@@ -268,14 +291,46 @@ def _seed(rb: GfRobot, cycle: Sequence[Node]) -> list[int]:
     return out
 
 
+def _with_cpsat(rbs: Sequence[GfRobot], k: int, paid: bool, search: _Search, bound: float,
+                end: float, seed: int) -> tuple[_Search, float, str, bool]:
+    """Give CP-SAT what is left until ``end``; return the cheaper plan, the larger bound.
+
+    Also CP-SAT's status (``skipped`` when it did not run) and whether its
+    bound is the larger.
+    """
+    cost = (sum(search.mu) * max(1, max(search.lens, default=0)) if paid
+            else search.score(search.lens)[0])
+    need = CPSAT_MIN_S + (0.0 if "ortools.sat.python.cp_model" in sys.modules
+                          else CPSAT_IMPORT_S)
+    if bound >= cost or end - time.monotonic() < need:
+        return search, bound, "skipped", False
+    from ltlreact.planner.methods.gf_cover import cpsat  # OR-Tools: a few hundred ms at first
+
+    left = end - CPSAT_MARGIN_S - time.monotonic()
+    if left < 0.05:
+        return search, bound, "skipped", False
+    got = cpsat.solve_cover(rbs, k, paid, time_limit_s=left, seed=seed, hint=search.walks,
+                            known_bound=bound)
+    if got.cost is not None and got.cost < cost:
+        found = _Search(rbs, k, paid)
+        found.walks = [list(w) for w in got.walks]
+        found.lens = list(got.lens)
+        for i in range(len(rbs)):
+            found.two_opt(i)
+        search = found
+    return search, max(bound, got.suffix_lower_bound), got.status, got.suffix_lower_bound > bound
+
+
 def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
-                  cache: PlannerCache, *, deadline: float | None = None) -> BoundedSolution:
+                  cache: PlannerCache, *, deadline: float | None = None,
+                  seed: int = 0) -> BoundedSolution:
     """Return the best lasso found for ``GF(|D_1) & ..`` and a proven suffix lower bound.
 
     The search starts twice: from nothing, and from the exact plan of the
     bound's sub-problem (its key visits, the other conjuncts inserted);
     the better result is kept. ``deadline`` (``time.monotonic()``) ends the
-    local search if it comes before the budget of :data:`SEARCH_BUDGET_S`. Raise
+    local search and CP-SAT if it comes before the budget of
+    :data:`SEARCH_BUDGET_S`; ``seed`` is CP-SAT's random seed. Raise
     :class:`~ltlreact.errors.NoPlan` when some conjunct cannot be served and
     :class:`~ltlreact.errors.NotApplicable` when a precondition fails.
     """
@@ -318,6 +373,7 @@ def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
         search.improve(time.monotonic() + left / len(searches) if n + 1 < len(searches)
                        else end)
     search = min(searches, key=lambda x: x.score(x.lens))
+    search, bound, status, by_solver = _with_cpsat(rbs, k, paid, search, bound, end, seed)
     walks: list[list[int]] = []
     entries: list[int] = []
     for rb, w in zip(rbs, search.walks, strict=True):
@@ -328,4 +384,5 @@ def solve_bounded(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
     sol = assemble(rbs, walks, entries, zero, "stay-free" if zero else "stay-paid", L,
                    proven=False)
     return BoundedSolution(prefix=sol.prefix, suffix=sol.suffix, suffix_lower_bound=bound,
-                           bound_conjuncts=Q, case=sol.case)
+                           bound_conjuncts=Q, case=sol.case, solver=status,
+                           bound_by="cp-sat" if by_solver else "subset")
