@@ -29,7 +29,7 @@ from test_planner_gf_prefix import _connected, _grid
 from ltlreact.errors import NoPlan
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.methods import lasso_costs
-from ltlreact.planner.methods.gf_cover import cpsat
+from ltlreact.planner.methods.gf_cover import bounded, cpsat
 from ltlreact.planner.methods.gf_cover.graph import GfRobot
 from ltlreact.planner.methods.gf_cover.solver import assemble, solve_gf
 from ltlreact.planner.methods.gf_cover.tours import enter
@@ -279,3 +279,44 @@ def test_a_small_plan_does_not_import_ortools() -> None:
     out = subprocess.run([sys.executable, "-c", _NO_ORTOOLS], capture_output=True, text=True,
                          check=True, timeout=300)
     assert out.stdout.split() == ["6", "False"], out.stdout + out.stderr
+
+
+# --- the bounded route with the solver (methods/gf_cover/bounded.py) --------------------------
+
+
+def _exact_suffix(robots: list[RobotTS], conj: list[frozenset[str]]) -> int:
+    sol = solve_gf(robots, conj, PlannerCache())
+    return lasso_costs(robots, sol.prefix, sol.suffix)[1]
+
+
+@pytest.mark.parametrize("paid", [False, True])
+def test_the_solver_repairs_a_poor_search_and_a_weak_bound(paid: bool,
+                                                           monkeypatch: pytest.MonkeyPatch
+                                                           ) -> None:
+    """No local search and a 2-conjunct bound: the solver's plan and bound take over."""
+    robots, formula = _patrol(3, 9, 5, paid=paid)
+    cache = PlannerCache()
+    conj = list(cache.gf_conjuncts(formula) or ())
+    opt = _exact_suffix(robots, conj)
+    monkeypatch.setattr(bounded._Search, "improve", lambda self, deadline: None)
+    for name in ("BOUND_CONJUNCTS", "BOUND_GROW"):
+        monkeypatch.setattr(bounded, name, {"one": 2, "paid": 2, "free": 2})
+    monkeypatch.setattr(bounded, "SEARCH_BUDGET_S", 10.0)  # time enough on a loaded machine
+    got = bounded.solve_bounded(robots, conj, cache, seed=3)
+    _, cost = lasso_costs(robots, got.prefix, got.suffix)
+    assert got.solver == "OPTIMAL" and got.bound_by == "cp-sat"
+    assert got.suffix_lower_bound == opt == cost
+
+
+def test_the_solver_is_skipped_without_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Under :data:`bounded.CPSAT_MIN_S` of budget left, the local search's plan stands."""
+    robots, formula = _patrol(3, 9, 5, paid=True)
+    cache = PlannerCache()
+    conj = list(cache.gf_conjuncts(formula) or ())
+    for name in ("BOUND_CONJUNCTS", "BOUND_GROW"):
+        monkeypatch.setattr(bounded, name, {"one": 2, "paid": 2, "free": 2})
+    monkeypatch.setattr(bounded, "SEARCH_BUDGET_S", bounded.CPSAT_MIN_S / 2)
+    got = bounded.solve_bounded(robots, conj, cache)
+    assert got.solver == "skipped" and got.bound_by == "subset"
+    _, cost = lasso_costs(robots, got.prefix, got.suffix)
+    assert got.suffix_lower_bound <= _exact_suffix(robots, conj) <= cost
