@@ -422,8 +422,12 @@ class Expander:
             letter = row[0]
             if not step(q, letter):
                 continue
+            plans: dict[int, list[tuple[int, bool, int, bool]]] = {}   # by hold bound
             for new, cost, rmax, ready in (row[2] or self.moves(row)):
-                for q2, acc, t, is_long in plan(q, letter, rmax):
+                entries = plans.get(rmax)
+                if entries is None:
+                    entries = plans[rmax] = plan(q, letter, rmax)
+                for q2, acc, t, is_long in entries:
                     if is_long:
                         cfg = ready
                     else:   # a shorter hold: where the travellers are after t steps

@@ -59,6 +59,7 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         heap.append((0, i))
     done: set[int] = set()
     pops = 0
+    find, push = index.get, heapq.heappush
     while heap:
         d, u = heapq.heappop(heap)
         if u in done or d > d0[u]:
@@ -73,21 +74,25 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
         at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, pos, strict=True))
                if rb.leaves_start and p == 0]
         merged = ex.edges(pos, nodes[u][1])
+        dominated = merged.get
         for e, c in merged.items():   # first appearance: the discovery order
             code = e >> 1
-            v = index.get(code)
+            v = find(code)
             if v is None:
                 v = add(code, -1, -1)
-            a = bool(e & 1)
-            if not a:   # kept(merged, e), inlined: the loop runs per edge
-                dom = merged.get(e | 1)
+            if e & 1:
+                a = True
+            else:   # kept(merged, e), inlined: the loop runs per edge
+                dom = dominated(e | 1)
                 if dom is not None and dom <= c:
                     continue
+                a = False
             nd = d + c
-            if d0[v] == -1 or nd < d0[v]:
+            dv = d0[v]
+            if dv == -1 or nd < dv:
                 d0[v] = nd
                 par0[v] = u
-                heapq.heappush(heap, (nd, v))
+                push(heap, (nd, v))
             if not at0 or all(nodes[v][0][i] == 0 for i in at0):
                 es.append((v, c, a))
     ptr = [0]
