@@ -76,13 +76,15 @@ from ltlreact.ts import RobotTS
 #: Test switch (mutation tests): cut the suffix walk ``C^k`` to its primitive root ``C``.
 REDUCE_ROUNDS = True
 #: Up to this many (key-cell combination, automaton state) pairs, a process without
-#: the compiled kernels loaded searches in plain Python. Measured in process (load
-#: 2.0, spot imported, the translation cached): MT*'s phi2 with 2 robots
-#: (49 x 4 = 196) plans in 28-58 ms plain; with 3 robots (343 x 8 = 2,744, 3,025
-#: abstract states on each of the five maps) in 0.24-0.28 s plain, against
-#: 0.53-1.16 s on the compiled route (importing numba and loading the kernels'
-#: machine code dominate).
-REFERENCE_MAX = 4_000
+#: the compiled kernels loaded searches in plain Python (:mod:`.reference`). Measured
+#: in process (spot imported, the translation cached, load 1.4-4): MT*'s phi2 with 2
+#: robots (7^2 x 4 = 196) plans in about 13 ms of CPU plain; with 3 robots
+#: (7^3 x 8 = 2,744; 3,025 abstract states on each of the five maps) in 0.19-0.21 s
+#: of CPU plain, against 0.53-1.16 s wall on the compiled route (importing numba and
+#: loading the kernels' machine code dominate). Set just above the largest size
+#: measured: the abstract graph grows faster than this count (the same maps with an
+#: automaton of 27 states, 9,261 pairs, took 14 s plain against 2 s compiled).
+REFERENCE_MAX = 3_000
 _KERNELS = "ltlreact.planner.methods.keys._kernels"
 
 __all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]
