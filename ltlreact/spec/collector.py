@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ltlreact.errors import SpecError
+from ltlreact.spec.fields import short
 from ltlreact.spec.yamlloc import KeyPath, Locations
 
 __all__ = ["Collector", "cell_text", "did_you_mean", "error_json", "short"]
@@ -52,12 +53,6 @@ def did_you_mean(name: str, known: Iterable[str], hint: str = "") -> str:
         return hint
     lead = "did you mean " + " or ".join(repr(c) for c in close) + "?"
     return f"{lead} {hint}" if hint else lead
-
-
-def short(value: Any) -> str:
-    """Return ``repr(value)`` cut to 60 characters."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def cell_text(c: Any) -> str:

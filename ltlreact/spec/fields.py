@@ -38,6 +38,7 @@ ltlreact.spec.fields.ModelError: Pair: a takes an integer >= 1 (got True)
 from __future__ import annotations
 
 import dataclasses
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,6 +66,8 @@ __all__ = [
     "from_data",
     "issues_of",
     "json_schema_of",
+    "model_schema",
+    "short",
     "spec",
 ]
 
@@ -99,7 +102,12 @@ class ModelError(ValueError):
 _BAD: Any = object()
 
 
-def _short(value: Any) -> str:
+def short(value: Any) -> str:
+    """Return ``repr(value)`` cut to 60 characters.
+
+    >>> short("x" * 100)[-5:], short(7)
+    ('xx...', '7')
+    """
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -115,23 +123,23 @@ def _label(path: KeyPath) -> str:
     return "the document" if not tail else f"item{tail}"
 
 
-class Kind:
+class Kind(ABC):
     """What one field (or item) takes: checks a value, describes it, gives its schema."""
 
     #: a short text: what a value of this kind is ("an integer >= 1")
     desc = "a value"
 
+    @abstractmethod
     def conform(self, value: Any, path: KeyPath, out: list[Issue]) -> Any:
         """Return ``value`` normalised, or ``_BAD`` after recording its issues in ``out``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def schema(self, defs: dict[str, Any]) -> dict[str, Any]:
         """Return the JSON Schema of this kind (model definitions go into ``defs``)."""
-        raise NotImplementedError
 
     def bad(self, value: Any, path: KeyPath, out: list[Issue]) -> Any:
         """Record that ``value`` at ``path`` is not of this kind; return ``_BAD``."""
-        out.append(Issue(path, "value", f"{_label(path)} takes {self.desc} (got {_short(value)})",
+        out.append(Issue(path, "value", f"{_label(path)} takes {self.desc} (got {short(value)})",
                          value))
         return _BAD
 
@@ -448,7 +456,7 @@ def _conform_model(model: type, data: Mapping[str, Any], path: KeyPath,
     if rule is not None:
         why = rule(values)
         if why is not None:
-            out.append(Issue(path, "value", f"{why} (got {_short(dict(data))})", dict(data)))
+            out.append(Issue(path, "value", f"{why} (got {short(dict(data))})", dict(data)))
             return _BAD
     return _build(model, values)
 

@@ -219,10 +219,6 @@ class EnvironmentSensor(_Checked):
         Opt(ModelKind(SensorLocationModel))))
 
 
-def _queries_or_phi(v: Mapping[str, Any]) -> str | None:
-    return exactly_one("queries", "phi")(v)
-
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class SpecFile(_Checked):
     """A spec file as written (docs/spec-format.md)."""
@@ -249,7 +245,7 @@ class SpecFile(_Checked):
         "location}", entry="sensor")))
     events: str | None = field(default=None, metadata=spec(Opt(Str())))
 
-    _rule = staticmethod(_queries_or_phi)
+    _rule = staticmethod(exactly_one("queries", "phi"))
     _title = "ltlreact spec file"
 
 
