@@ -62,7 +62,8 @@ def _errors(text: str) -> list[tuple[int | None, int | None, str | None, str, st
     ("robots: [r2]}", "robots: []}", "[]}", "propositions.h.robots",
      "robots takes a list of at least one robot name (got [])"),
     # a string where a list goes, a number where a string goes
-    ("robots: [r2]}", "robots: r2}", "r2}", "propositions.h.robots", "got 'r2'"),
+    ("robots: [r2]}", "robots: r2}", "r2}", "propositions.h.robots",
+     "robots takes a list of at least one robot name (got 'r2')"),
     ("name: q2", "name: 2", "2, when", "queries[1].name", "name takes a string (got 2)"),
     # a sensor is true/false or a mapping (the short form), a Boolean only for initial
     ("  s: true", "  s: 1", "1\n", "sensors.s",
@@ -95,7 +96,7 @@ def test_each_kind_of_bad_value_is_one_located_error(
         assert (line, col) == (2, 3)
     else:
         assert (line, col) == pos(text, needle)
-    assert words in message and "(got " in message
+    assert message.startswith(words) and "(got " in message
     assert "docs/spec-format.md" in hint
 
 

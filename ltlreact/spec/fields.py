@@ -319,7 +319,8 @@ class Map(Kind):
         for k, v in value.items():
             m = len(out)
             got[k] = self.value.conform(v, path + (k,), out)
-            if self.entry and len(out) == m + 1 and out[m].path == path + (k,):
+            if self.entry and len(out) == m + 1 and out[m].path == path + (k,) and \
+                    out[m].message.startswith(f"{k} takes "):
                 # name the entry by what it is: "robot r1 takes a mapping ..."
                 out[m] = dataclasses.replace(out[m], message=f"{self.entry} {out[m].message}")
         if len(out) > n:
