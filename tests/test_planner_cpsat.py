@@ -320,3 +320,15 @@ def test_the_solver_is_skipped_without_time(monkeypatch: pytest.MonkeyPatch) -> 
     assert got.solver == "skipped" and got.bound_by == "subset"
     _, cost = lasso_costs(robots, got.prefix, got.suffix)
     assert got.suffix_lower_bound <= _exact_suffix(robots, conj) <= cost
+
+
+def test_a_model_too_large_for_the_time_is_not_built() -> None:
+    """Eight robots with 90 key cells each (65,000 arcs) in 0.3 s: no model, the caller's bound."""
+    robots, formula = _patrol(8, 30, 1, paid=True, side=30, keys_per=3)
+    cache = PlannerCache()
+    conj = list(cache.gf_conjuncts(formula) or ())
+    rbs, _, paid = _setup(robots, conj, cache)
+    t0 = time.monotonic()
+    sol = cpsat.solve_cover(rbs, len(conj), paid, time_limit_s=0.3, known_bound=17.0)
+    assert time.monotonic() - t0 < 0.3
+    assert sol.status == "TOO_LARGE" and sol.cost is None and sol.suffix_lower_bound == 17.0

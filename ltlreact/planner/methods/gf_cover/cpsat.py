@@ -49,7 +49,11 @@ from ortools.sat.python import cp_model
 from ltlreact.errors import NoPlan, NotApplicable
 from ltlreact.planner.methods.gf_cover.graph import GfRobot
 
-__all__ = ["CoverSolution", "solve_cover", "suffix_cost"]
+__all__ = ["CoverSolution", "solve_cover", "suffix_cost", "BUILD_S_PER_ARC"]
+
+#: Time to state one arc of the model in Python, generously (7-9 us measured at load 1.5-2.5):
+#: a model that would take more than half the time limit to build is not built.
+BUILD_S_PER_ARC = 2e-5
 
 
 @dataclass(frozen=True)
@@ -60,7 +64,9 @@ class CoverSolution:
     robot stays at its start); ``lens[i]`` its moves. ``suffix_lower_bound``
     is a proven lower bound on every lasso's suffix cost; ``status`` is
     CP-SAT's (``OPTIMAL``: the bound equals ``cost``; ``FEASIBLE``; or
-    ``UNKNOWN``: no walks found in time, ``walks`` empty and ``cost`` None).
+    ``UNKNOWN``: no walks found in time, ``walks`` empty and ``cost`` None)
+    or ``TOO_LARGE`` (the model would not be built in half the time limit:
+    no walks either, the caller's bound).
     """
 
     walks: tuple[tuple[int, ...], ...]
@@ -71,9 +77,9 @@ class CoverSolution:
     wall_s: float
 
     def __post_init__(self) -> None:
-        if self.status not in ("OPTIMAL", "FEASIBLE", "UNKNOWN"):
+        if self.status not in ("OPTIMAL", "FEASIBLE", "UNKNOWN", "TOO_LARGE"):
             raise ValueError(f"unknown status {self.status!r}")
-        if (self.cost is None) != (self.status == "UNKNOWN"):
+        if (self.cost is None) != (self.status in ("UNKNOWN", "TOO_LARGE")):
             raise ValueError("a cost exactly when walks were found")
         if self.cost is not None and self.suffix_lower_bound > self.cost:
             raise ValueError(f"bound {self.suffix_lower_bound} above the cost {self.cost}")
@@ -248,6 +254,10 @@ def solve_cover(rbs: Sequence[GfRobot], k: int, paid: bool, *, time_limit_s: flo
     if not time_limit_s > 0:
         raise ValueError(f"time_limit_s must be positive, not {time_limit_s!r}")
     t0 = time.monotonic()
+    arcs = sum(len(rb.keys) ** 2 for rb in rbs)
+    if arcs * BUILD_S_PER_ARC > time_limit_s / 2:
+        return CoverSolution(walks=(), lens=(), cost=None, suffix_lower_bound=float(known_bound),
+                             status="TOO_LARGE", wall_s=time.monotonic() - t0)
     model = _Model(rbs, k, paid)
     model.at_least(known_bound)
     if hint is not None:
