@@ -82,7 +82,6 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     ws = spec.workspace
     cells = proposition_cells(spec, locations)
     free = geo.free_cells(ws)
-    blocked = geo.obstacles(ws)
     adj = geo.edges_of(ws) if ws.graph is not None else None
     out: dict[str, RobotTS] = {}
     # robots of this call with equal moves share one (immutable) mapping; a planner cache
@@ -95,8 +94,10 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
             for n in free:
                 moves[n] = [(v, c * r.move_cost) for v, c in adj[str(n)]]
         else:
+            table = geo.grid_moves(ws, motion)
+            cost = r.move_cost
             for n in free:
-                moves[n] = [(v, r.move_cost) for v in geo.neighbours(ws, n, motion, blocked)]
+                moves[n] = [(v, cost) for v in table[n]]
         pis = [p for p, prop in spec.propositions.items() if name in prop.robots]
         labels: dict[Node, set[str]] = {}
         for p in pis:

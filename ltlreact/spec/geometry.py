@@ -18,9 +18,11 @@ obstacles. A text ``map``'s first line is the top row ``y = Y-1``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from types import MappingProxyType
 from typing import Literal
 
 from ltlreact.spec.model import Workspace
@@ -33,6 +35,7 @@ __all__ = [
     "is_cell",
     "free_cells",
     "neighbours",
+    "grid_moves",
     "edges_of",
     "adjacent",
     "reachable",
@@ -77,8 +80,13 @@ def map_obstacles(text: str, size: tuple[int, ...]) -> frozenset[tuple[int, int]
     return frozenset(out)
 
 
+@functools.lru_cache(maxsize=16)
 def obstacles(ws: Workspace) -> frozenset[tuple[int, ...]]:
-    """Return the blocked cells of a grid workspace (empty for a graph)."""
+    """Return the blocked cells of a grid workspace (empty for a graph).
+
+    Kept for the last few workspaces (they are frozen): the checker, the
+    transition systems and the planner's callers all ask for them.
+    """
     if ws.grid is None:
         return frozenset()
     blocked: set[tuple[int, ...]] = {c for c in ws.grid.obstacles if isinstance(c, tuple)}
@@ -152,6 +160,27 @@ def neighbours(ws: Workspace, cell: Node, motion: Motion,
     return out
 
 
+@functools.lru_cache(maxsize=16)
+def grid_moves(ws: Workspace, motion: Motion) -> Mapping[Node, tuple[Node, ...]]:
+    """Return ``{cell: neighbours(ws, cell, motion)}`` for every free cell of a grid.
+
+    Computed once per workspace and motion, and kept (read-only) for the
+    last few: the checker's reachability and every
+    robot's transition system with that motion read the same table. Empty
+    for a roadmap (use :func:`edges_of`).
+
+    >>> from ltlreact.spec.model import from_data
+    >>> ws = from_data(Workspace, {"grid": {"size": [2, 2], "obstacles": [[1, 1]]}})
+    >>> grid_moves(ws, 4)[(0, 0)]
+    ((0, 1), (1, 0))
+    """
+    if ws.grid is None:
+        return {}
+    blocked = obstacles(ws)
+    return MappingProxyType({c: tuple(neighbours(ws, c, motion, blocked))
+                             for c in free_cells(ws)})
+
+
 def adjacent(ws: Workspace, cell: Node) -> list[Node]:
     """Return the free cells next to ``cell`` (4-neighbourhood in 2-D, 6 in 3-D, graph neighbours).
 
@@ -171,8 +200,8 @@ def adjacent(ws: Workspace, cell: Node) -> list[Node]:
 
 def reachable(ws: Workspace, start: Node, motion: Motion) -> frozenset[Node]:
     """Return the cells a robot with ``motion`` can reach from ``start`` (breadth-first)."""
-    blocked = obstacles(ws)
     adj = edges_of(ws) if ws.graph is not None else None
+    moves = grid_moves(ws, motion) if adj is None and motion != "graph" else {}
     seen = {start}
     todo = deque([start])
     while todo:
@@ -181,7 +210,7 @@ def reachable(ws: Workspace, start: Node, motion: Motion) -> frozenset[Node]:
         if adj is not None:
             nxt = (v for v, _ in adj.get(str(c), []))
         else:
-            nxt = neighbours(ws, c, motion, blocked)
+            nxt = moves[c] if c in moves else neighbours(ws, c, motion, obstacles(ws))
         for n in nxt:
             if n not in seen:
                 seen.add(n)
