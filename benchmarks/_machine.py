@@ -35,7 +35,7 @@ def _version(pkg: str) -> str | None:
         return None
 
 
-def machine_info(packages: tuple[str, ...] = ("numpy", "networkx", "pydantic")) -> dict[str, Any]:
+def machine_info(packages: tuple[str, ...] = ("numpy", "networkx", "PyYAML")) -> dict[str, Any]:
     """Return CPU model, core count, Python, Spot, ltlreact and package versions, and the date."""
     from ltlreact.logic.spot_adapter import spot_version as _spot_version
 

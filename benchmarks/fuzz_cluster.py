@@ -156,7 +156,7 @@ def main() -> int:
            "same_examples_in_every_run": same,
            "target": "at least 100 examples per minute on 2 cores", "runs": runs,
            "summary": _summary(runs, modes),
-           "machine": machine_info(("numpy", "networkx", "pydantic", "hypothesis", "dask",
+           "machine": machine_info(("numpy", "networkx", "PyYAML", "hypothesis", "dask",
                                     "distributed"))}
     write_atomic(args.out, json.dumps(out, indent=2) + "\n")
     print(json.dumps(out["summary"], indent=2))
