@@ -38,7 +38,7 @@ from typing import Any, TypeVar
 
 from ltlreact.logic import spot_adapter
 from ltlreact.logic.buchi import Buchi
-from ltlreact.planner.graphs import dijkstra_table
+from ltlreact.planner.graphs import MapMemo, dijkstra_table, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["PlannerCache", "MovesKey"]
@@ -146,7 +146,7 @@ class PlannerCache:
         """
         from ltlreact.planner import rounds
 
-        letters = rounds.joint_letters(rounds.robot_letters(robots, buchi.aps))
+        letters = rounds.joint_letters(rounds.robot_letters(robots, buchi.aps, self))
         chosen = rounds.ROUTES if routes is None else tuple(routes)
         if rounds.ASSUME_ONE_ROUND:
             return rounds.automata_for(robots, buchi, self, timeout=timeout, routes=chosen)
@@ -194,6 +194,16 @@ class PlannerCache:
             (self.moves_key(ts), source, reverse),
             lambda: MappingProxyType(dijkstra_table(ts, source, reverse=reverse)))
 
+    def reachable(self, ts: RobotTS) -> frozenset[Node]:
+        """Return the nodes ``ts`` reaches from its start (:func:`~.graphs.reachable_nodes`), kept.
+
+        Kept per move structure and start: the portfolio, the automaton choice
+        and the methods all ask it of the same robots (a 50x50 map: 2 ms each).
+        """
+        got: frozenset[Node] = self.graph(ts, _reach_memo).get(
+            ts.start, lambda: reachable_nodes(ts))
+        return got
+
     def graph(self, ts: RobotTS, make: Callable[[RobotTS], T]) -> T:
         """Return a method's start-independent form of ``ts``'s moves (``make(ts)``), cached.
 
@@ -207,3 +217,7 @@ class PlannerCache:
             lru.data.clear()
         self._keys.clear()
         self._interned.clear()
+
+
+def _reach_memo(_: RobotTS) -> MapMemo:
+    return MapMemo()

@@ -44,7 +44,6 @@ from collections.abc import Sequence
 from ltlreact.errors import NotApplicable, PlannerLimit
 from ltlreact.logic.buchi import Buchi
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.graphs import reachable_nodes
 from ltlreact.planner.methods import Method, Problem
 from ltlreact.planner.model import DEFAULT_LIMITS, DEFAULT_OBJECTIVE, Limits, Objective, Plan
 from ltlreact.ts import RobotTS
@@ -80,15 +79,15 @@ PROVE_PREFIX_PRODUCT = 10_000
 CHEAP_TRANSLATION_CONJUNCTS = 6
 
 
-def _joint_size(robots: Sequence[RobotTS]) -> float:
+def _joint_size(robots: Sequence[RobotTS], cache: PlannerCache) -> float:
     size = 1.0
     for r in robots:
-        size *= len(reachable_nodes(r))
+        size *= len(cache.reachable(r))
     return size
 
 
-def _product_size(robots: Sequence[RobotTS], buchi: Buchi) -> float:
-    return float(max(1, buchi.num_states)) * _joint_size(robots)
+def _product_size(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache) -> float:
+    return float(max(1, buchi.num_states)) * _joint_size(robots, cache)
 
 
 def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEFAULT_OBJECTIVE,
@@ -104,12 +103,14 @@ def solve(robots: Sequence[RobotTS], buchi: Buchi, *, objective: Objective = DEF
                       PlannerCache() if cache is None else cache, deadline)
     tried: list[str] = []
     force = "product" not in methods
-    if "gf-cover" in methods and (force or SMALL_PRODUCT == 0
-                                  or _product_size(problem.robots, buchi) > SMALL_PRODUCT):
+    if "gf-cover" in methods and (
+            force or SMALL_PRODUCT == 0
+            or _product_size(problem.robots, buchi, problem.cache) > SMALL_PRODUCT):
         got = _try_gf_cover(problem, tried, force)
         if got is not None:
             return got
-    if "keys" in methods and (force or _joint_size(problem.robots) > KEYS_MIN_PRODUCT):
+    if "keys" in methods and (
+            force or _joint_size(problem.robots, problem.cache) > KEYS_MIN_PRODUCT):
         keys = _method("keys")
         if keys.applies(problem):
             try:
@@ -142,7 +143,7 @@ def _try_gf_cover(problem: Problem, tried: list[str], force: bool) -> Plan | Non
         tried.append(f"gf-cover: {exc}")
         return None
     if problem.buchi is None or got.optimal or force \
-            or _product_size(problem.robots, problem.buchi) > PROVE_PREFIX_PRODUCT:
+            or _product_size(problem.robots, problem.buchi, problem.cache) > PROVE_PREFIX_PRODUCT:
         return got
     tried.append("gf-cover: prefix not proven on a small product")
     return None
@@ -186,6 +187,6 @@ def solve_formula(robots: Sequence[RobotTS], formula: str, *,
     got = gf.solve(problem)
     conj = cache.gf_conjuncts(formula) or ()
     if not got.optimal and len(conj) <= CHEAP_TRANSLATION_CONJUNCTS \
-            and _joint_size(robots) * 2 ** len(conj) <= PROVE_PREFIX_PRODUCT:
+            and _joint_size(robots, cache) * 2 ** len(conj) <= PROVE_PREFIX_PRODUCT:
         raise NotApplicable("prefix not proven; the product is small enough to search")
     return got

@@ -278,12 +278,15 @@ ROUTES = ("buchi", FG_ENTRY, "gf-skip", "parity", "buchi-rounds")
 SKIP_ENTRY_CHECK = False
 
 
-def robot_letters(robots: Sequence[RobotTS],
-                  aps: frozenset[str]) -> list[frozenset[frozenset[str]]]:
-    """Return, per robot, the labels (restricted to ``aps``) of its reachable cells."""
+def robot_letters(robots: Sequence[RobotTS], aps: frozenset[str],
+                  cache: PlannerCache | None = None) -> list[frozenset[frozenset[str]]]:
+    """Return, per robot, the labels (restricted to ``aps``) of its reachable cells.
+
+    ``cache`` keeps the reachable cells (:meth:`PlannerCache.reachable`).
+    """
     out = []
     for r in robots:
-        reach = reachable_nodes(r)
+        reach = reachable_nodes(r) if cache is None else cache.reachable(r)
         labelled = [lab & aps for n, lab in r.labels.items() if n in reach]
         got = {lab for lab in labelled if lab}
         if len(labelled) < len(reach) or any(not lab for lab in labelled):
@@ -302,7 +305,7 @@ def automata_for(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *
     when :func:`one_round` proves it; else ``buchi`` with
     :func:`round_bound`. ``routes`` restricts the choice (for tests).
     """
-    letters = joint_letters(robot_letters(robots, buchi.aps))
+    letters = joint_letters(robot_letters(robots, buchi.aps, cache))
     try:
         pi = cache.prefix_independent(buchi.formula)
     except LtlreactError:   # a hand-made automaton whose "formula" is no formula
@@ -420,7 +423,7 @@ def _fg_entry(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache,
     empty: frozenset[str] = frozenset()
     if all(d != theta.init for d, _ in theta.step(theta.init, empty)):
         return None   # the empty letter must keep the automaton at its initial state
-    if not one_round(theta, joint_letters(robot_letters(robots, theta.aps))):
+    if not one_round(theta, joint_letters(robot_letters(robots, theta.aps, cache))):
         return None
     return Automata((theta,), True, 1, FG_ENTRY, pi, needs_unlabelled_entry=True)
 
@@ -441,7 +444,7 @@ def unlabelled_entry(robots: Sequence[RobotTS], aps: frozenset[str],
         else:
             labelled = frozenset(n for n, lab in r.labels.items() if lab & aps)
             ok = bool(cache.graph(r, _entry_memo).get((r.start, labelled),
-                                                      partial(_entry_open, r, aps)))
+                                                      partial(_entry_open, r, aps, cache)))
         if not ok:
             return False
     return True
@@ -451,7 +454,7 @@ def _entry_memo(_: RobotTS) -> MapMemo:
     return MapMemo()
 
 
-def _entry_open(r: RobotTS, aps: frozenset[str]) -> bool:
+def _entry_open(r: RobotTS, aps: frozenset[str], cache: PlannerCache | None = None) -> bool:
     """Return whether every cell ``r`` reaches is reached over unlabelled cells."""
     seen = {r.start}
     stack = [r.start]
@@ -462,7 +465,7 @@ def _entry_open(r: RobotTS, aps: frozenset[str]) -> bool:
                 seen.add(v)
                 if not r.label(v) & aps:
                     stack.append(v)
-    return len(seen) == len(reachable_nodes(r))
+    return len(seen) == len(reachable_nodes(r) if cache is None else cache.reachable(r))
 
 
 def choose_automata(robots: Sequence[RobotTS], buchi: Buchi, cache: PlannerCache, *,

@@ -65,10 +65,6 @@ class Stepper:
         return got
 
 
-def _reach_memo(_: RobotTS) -> MapMemo:
-    return MapMemo()
-
-
 def _search_memo(_: RobotTS) -> MapMemo:
     return MapMemo()
 
@@ -93,8 +89,7 @@ class KeyRobot:
             raise NotApplicable(f"robot {ts.name} has non-uniform or zero move costs")
         self.mu = next(iter(costs)) if costs else 1
         self.ts = ts
-        reach = (cache.graph(ts, _reach_memo).get(ts.start, lambda: reachable_nodes(ts))
-                 if cache is not None else reachable_nodes(ts))
+        reach = cache.reachable(ts) if cache is not None else reachable_nodes(ts)
         cells = [ts.start] + sorted((n for n in reach if n != ts.start and ts.label(n) & aps),
                                     key=repr)
         self.cells: list[Node] = cells
