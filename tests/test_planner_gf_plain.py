@@ -10,6 +10,7 @@ it does not cover, so the numpy route plans them and raises its errors.
 from __future__ import annotations
 
 import random
+import sys
 
 import pytest
 
@@ -101,4 +102,15 @@ def test_plain_route_declines_what_it_does_not_cover(case: str,
         conj = [frozenset({"a"})]
     else:
         monkeypatch.setattr(plain, "PLAIN_MAX_WORK", 10)
+        monkeypatch.setattr(plain, "PLAIN_MAX_WORK_LOADED", 10)
+    assert plain.solve_small(robots, conj, PlannerCache()) is None
+
+
+def test_plain_route_takes_less_once_the_compiled_kernels_are_loaded(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    robots, conj = _robots(3, 2)
+    monkeypatch.setattr(plain, "PLAIN_MAX_WORK_LOADED", 10)
+    monkeypatch.delitem(sys.modules, plain._KERNELS, raising=False)
+    assert plain.solve_small(robots, conj, PlannerCache()) is not None
+    monkeypatch.setitem(sys.modules, plain._KERNELS, sys)
     assert plain.solve_small(robots, conj, PlannerCache()) is None

@@ -21,6 +21,7 @@ May import what :mod:`ltlreact.planner.methods.gf_cover` may, but not numpy.
 
 from __future__ import annotations
 
+import sys
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,12 +32,20 @@ from ltlreact.planner.cache import PlannerCache
 from ltlreact.ts import Node, RobotTS
 
 __all__ = ["GFSolution", "assemble", "combine_sum", "solve_small", "PLAIN_MAX_WORK",
-           "REDUCE_FREE_FROM"]
+           "PLAIN_MAX_WORK_LOADED", "REDUCE_FREE_FROM"]
 
 #: Largest estimated work (BFS cell visits plus Held-Karp inner steps, summed over the
-#: robots) planned here; one unit costs well under a microsecond interpreted. MT*'s
-#: phi5 and Q0 on its 50x50 maps take at most a few tens of thousands.
-PLAIN_MAX_WORK = 400_000
+#: robots, :func:`_work`) planned here while the compiled kernels are not loaded. The
+#: estimate is loose: measured (load 2), 116,652 units took 19-39 ms, 1.4 M 29 ms and
+#: 6.4 M 123 ms plain, against 0.35 s and more for a fresh process's numpy import
+#: and kernel load (the same instances took 3-15 ms once those are loaded).
+#: MT*'s phi5 and Q0 on its 50x50 maps take at most about 120,000.
+PLAIN_MAX_WORK = 2_000_000
+#: ... and once the compiled kernels are loaded in the process (a long-running
+#: manager re-planning): only small instances, where the numpy route's overhead
+#: dominates.
+PLAIN_MAX_WORK_LOADED = 400_000
+_KERNELS = "ltlreact.planner.methods.gf_cover._kernels"
 #: With this many conjuncts or more, :func:`~.solver.solve_gf` splits off each robot's
 #: private conjuncts first (``solver.REDUCE_FREE_FROM`` is this value).
 REDUCE_FREE_FROM = 9
@@ -459,14 +468,16 @@ def solve_small(robots: Sequence[RobotTS], conj: Sequence[frozenset[str]],
     stay is free, there are two robots or more, fewer than
     :data:`REDUCE_FREE_FROM` conjuncts, the moves are undirected with one
     cost, at most 40 key cells per robot, every conjunct is served, and the
-    estimated work is at most :data:`PLAIN_MAX_WORK`.
+    estimated work is at most :data:`PLAIN_MAX_WORK` (:data:`PLAIN_MAX_WORK_LOADED`
+    once the compiled kernels are loaded in this process).
     """
     k = len(conj)
     if len(robots) < 2 or k >= REDUCE_FREE_FROM or any(r.stay_cost != 0 for r in robots):
         return None
     graphs = [cache.graph(r, PlainGraph) for r in robots]
+    limit = PLAIN_MAX_WORK_LOADED if _KERNELS in sys.modules else PLAIN_MAX_WORK
     if not all(g.ok for g in graphs) or sum(
-            _work(g, r, conj) for g, r in zip(graphs, robots, strict=True)) > PLAIN_MAX_WORK:
+            _work(g, r, conj) for g, r in zip(graphs, robots, strict=True)) > limit:
         return None
     rbs = [PlainRobot(r, conj, g) for r, g in zip(robots, graphs, strict=True)]
     served = 0
