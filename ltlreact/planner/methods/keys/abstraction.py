@@ -315,9 +315,11 @@ def advance(p: Pos, t: int) -> Pos:
 Opt = tuple[Pos, int, int, Pos]  # position, cost, hops left (0: at a key), when ready
 Key = tuple[tuple[Pos, ...], int]   # abstract node: positions, Büchi state
 Pay = tuple[tuple[Pos, ...], int]   # positions right after the step, hold length
-#: one joint step: positions right after it, its cost, the hold bound, and the number
-#: (:meth:`Expander.cfg_id`) of the positions once ready
-Move = tuple[tuple[Pos, ...], int, int, int]
+#: one joint step: positions right after it, its cost, the hold bound, positions once
+#: ready (both position tuples packed, :meth:`Expander.encode`)
+Move = tuple[int, int, int, int]
+#: one robot's option with its positions as its bits of :meth:`Expander.encode`
+Coded = tuple[int, int, int, int]
 
 
 class Expander:
@@ -330,29 +332,63 @@ class Expander:
         self._opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [
             {} for _ in rbs]
         self._steps: dict[tuple[Pos, ...], list[list[Any]]] = {}
-        self._early: dict[tuple[tuple[Pos, ...], int], int] = {}
-        #: position tuples met so far, numbered: :meth:`edges` names a node by the int
-        #: ``cfg * nq + q`` (:meth:`code`), which hashes faster than ``(positions, q)``
-        self.cfgs: list[tuple[Pos, ...]] = []
-        self._cfg_id: dict[tuple[Pos, ...], int] = {}
+        self._early: dict[tuple[int, int], int] = {}
+        self._coded: list[dict[Pos, tuple[tuple[Coded, ...], ...]]] = [{} for _ in rbs]
+        # a position tuple is one int: robot i's position number in bits off[i] .. (the
+        # positions of a robot: its keys, then (k2, r) for every hop count of a stretch)
+        self._plist: list[list[Pos]] = []
+        self._pid: list[dict[Pos, int]] = []
+        self._off: list[int] = []
+        self._mask: list[int] = []
+        off = 0
+        for rb in rbs:
+            top: dict[int, int] = {}
+            for vs in rb.via:
+                for k2, h in vs:
+                    top[k2] = max(top.get(k2, 0), h - 1)
+            ps: list[Pos] = list(range(len(rb.cells)))
+            ps += [(k2, r) for k2 in sorted(top) for r in range(1, top[k2] + 1)]
+            self._plist.append(ps)
+            self._pid.append({p: j for j, p in enumerate(ps)})
+            self._off.append(off)
+            self._mask.append((1 << max(1, len(ps).bit_length())) - 1)
+            off += max(1, len(ps).bit_length())
+        #: :meth:`edges` names a node by the int ``cfg * nq + q`` (:meth:`code`), ``cfg``
+        #: its positions packed (:meth:`encode`): ints hash and add faster than tuples
         self.nq = max(1, product.buchi.num_states)
 
-    def cfg_id(self, cfg: tuple[Pos, ...]) -> int:
-        """Return the number of position tuple ``cfg`` (numbered when first met)."""
-        got = self._cfg_id.get(cfg)
-        if got is None:
-            got = self._cfg_id[cfg] = len(self.cfgs)
-            self.cfgs.append(cfg)
-        return got
+    def encode(self, cfg: tuple[Pos, ...]) -> int:
+        """Return the position tuple ``cfg`` packed into one int (:meth:`decode` inverts it)."""
+        return sum(pid[p] << o for pid, p, o in zip(self._pid, cfg, self._off, strict=True))
+
+    def decode(self, c: int) -> tuple[Pos, ...]:
+        """Return the position tuple packed in ``c``."""
+        return tuple(ps[(c >> o) & m] for ps, o, m in zip(self._plist, self._off, self._mask,
+                                                           strict=True))
 
     def code(self, key: Key) -> int:
         """Return the int naming node ``key`` in :meth:`edges`' answers."""
-        return self.cfg_id(key[0]) * self.nq + key[1]
+        return self.encode(key[0]) * self.nq + key[1]
 
     def key(self, code: int) -> Key:
         """Return the node named ``code`` (the inverse of :meth:`code`)."""
         c, q = divmod(code, self.nq)
-        return self.cfgs[c], q
+        return self.decode(c), q
+
+    def coded(self, i: int, p: Pos) -> tuple[tuple[Coded, ...], ...]:
+        """Return :meth:`options` of robot ``i`` at ``p`` with positions packed for robot ``i``.
+
+        Per label group, in order: its options ``(position after the step,
+        cost, hops left, position once ready)`` with both positions as robot
+        ``i``'s bits of :meth:`encode` (so a joint position is a sum).
+        """
+        got = self._coded[i].get(p)
+        if got is None:
+            pid, o = self._pid[i], self._off[i]
+            got = self._coded[i][p] = tuple(
+                tuple((pid[x] << o, c, r, pid[y] << o) for x, c, r, y in opts)
+                for _, opts in self.options(i, p))
+        return got
 
     def options(self, i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]:
         """Return robot ``i``'s next-step options from ``p``, grouped by label."""
@@ -378,8 +414,12 @@ class Expander:
         got = self._steps.get(pos)
         if got is None:
             per = [self.options(i, p) for i, p in enumerate(pos)]
-            got = [[frozenset().union(*(g[0] for g in labs)), tuple(g[1] for g in labs), None]
-                   for labs in itertools.product(*per)]
+            coded = [self.coded(i, p) for i, p in enumerate(pos)]
+            got = [[frozenset().union(*(g[0] for g in labs)),
+                    tuple(c[j] for c, j in zip(coded, idx, strict=True)), None]
+                   for labs, idx in zip(itertools.product(*per),
+                                        itertools.product(*(range(len(g)) for g in per)),
+                                        strict=True)]
             self._steps[pos] = got
         return got
 
@@ -387,17 +427,16 @@ class Expander:
         """Return the combined options of a :meth:`steps` row (made once), in product order.
 
         Each ``(positions right after the step, cost, longest hops left (at
-        least 1), the number (:meth:`cfg_id`) of the positions once ready)``.
+        least 1), positions once ready)``, the positions packed (:meth:`encode`).
         """
         got: list[Move] | None = row[2]
         if got is None:
             # the product of the groups, one robot at a time (the first robot outermost)
-            part: list[tuple[tuple[Pos, ...], int, int, tuple[Pos, ...]]] = [((), 0, 0, ())]
+            part: list[Move] = [(0, 0, 0, 0)]
             for opts in row[1]:
-                part = [(new + (x,), cost + c, r if r >= rx else rx, ready + (y,))
+                part = [(new + x, cost + c, r if r >= rx else rx, ready + y)
                         for new, cost, r, ready in part for x, c, rx, y in opts]
-            got = row[2] = [(new, cost, r or 1, self.cfg_id(ready))
-                            for new, cost, r, ready in part]
+            got = row[2] = [(new, cost, r or 1, ready) for new, cost, r, ready in part]
         return got
 
     def edges(self, pos: tuple[Pos, ...], q: int) -> dict[int, int]:
@@ -428,8 +467,8 @@ class Expander:
                     else:   # a shorter hold: where the travellers are after t steps
                         cfg = early.get((new, t), -1)
                         if cfg < 0:
-                            cfg = early[(new, t)] = self.cfg_id(
-                                tuple(advance(x, t - 1) for x in new))
+                            cfg = early[(new, t)] = self.encode(
+                                tuple(advance(x, t - 1) for x in self.decode(new)))
                     key = ((cfg * nq + q2) << 1) | acc
                     old = get(key)
                     if old is None or cost < old:
