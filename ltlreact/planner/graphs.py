@@ -194,36 +194,37 @@ def components(succ: Sequence[Sequence[Sequence[Any]]]) -> list[int]:
     for root in range(n):
         if index[root] != -1:
             continue
-        work = [(root, 0)]
         index[root] = low[root] = counter
         counter += 1
         stack.append(root)
         on[root] = 1
+        # depth-first, each node with an iterator over its edges (where it resumes)
+        work: list[tuple[int, Any]] = [(root, iter(succ[root]))]
         while work:
-            u, i = work[-1]
-            es = succ[u]
-            if i < len(es):
-                work[-1] = (u, i + 1)
-                v = es[i][0]
+            u, edges = work[-1]
+            for e in edges:
+                v = e[0]
                 if index[v] == -1:
                     index[v] = low[v] = counter
                     counter += 1
                     stack.append(v)
                     on[v] = 1
-                    work.append((v, 0))
-                elif on[v]:
-                    low[u] = min(low[u], index[v])
-                continue
-            work.pop()
-            if work:
-                p = work[-1][0]
-                low[p] = min(low[p], low[u])
-            if low[u] == index[u]:
-                while True:
-                    w = stack.pop()
-                    on[w] = 0
-                    comp[w] = ncomp
-                    if w == u:
-                        break
-                ncomp += 1
+                    work.append((v, iter(succ[v])))
+                    break
+                if on[v] and index[v] < low[u]:
+                    low[u] = index[v]
+            else:
+                work.pop()
+                if work:
+                    p = work[-1][0]
+                    if low[u] < low[p]:
+                        low[p] = low[u]
+                if low[u] == index[u]:
+                    while True:
+                        w = stack.pop()
+                        on[w] = 0
+                        comp[w] = ncomp
+                        if w == u:
+                            break
+                    ncomp += 1
     return comp
