@@ -152,17 +152,19 @@ class GfCoverMethod:
         b = _get("solve_bounded")(problem.robots, conj, problem.cache, deadline=problem.deadline)
         stats = {"method": self.name, "gf_case": b.case, "conjuncts": len(conj),
                  "gf_route": "bounded", "gf_bound_conjuncts": len(b.bound_conjuncts),
-                 "gf_exact_out_of_reach": why}
+                 "gf_exact_out_of_reach": why, "gf_solver": b.solver,
+                 "gf_bound_by": b.bound_by}
+        by = ("CP-SAT's proven bound on the covering/routing model" if b.bound_by == "cp-sat"
+              else f"the exact optimum of {len(b.bound_conjuncts)} of the {len(conj)} "
+                   "conjuncts")
         got = paths_plan(problem, b.prefix, b.suffix, proven_prefix=False, stats=stats, t0=t0,
                          suffix_lower_bound=b.suffix_lower_bound,
-                         unproven_note="suffix cost proven optimal (it meets the bound of "
-                                       "a sub-problem solved exactly); the prefix is the "
-                                       "best found, proven lower bound 0")
+                         unproven_note=f"suffix cost proven optimal (it meets {by}); the "
+                                       "prefix is the best found, proven lower bound 0")
         if got.gap > 0:
             note = (f"exact search out of reach ({why}): the best plan found; suffix cost "
                     f"{got.cost_suffix} against a proven lower bound of "
-                    f"{b.suffix_lower_bound:g} (the exact optimum of {len(b.bound_conjuncts)} "
-                    f"of the {len(conj)} conjuncts); prefix lower bound 0")
+                    f"{b.suffix_lower_bound:g} ({by}); prefix lower bound 0")
             got = dataclasses.replace(got, stats={**got.stats, "note": note})
         return got
 

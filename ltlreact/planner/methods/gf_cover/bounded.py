@@ -82,7 +82,7 @@ CPSAT_MARGIN_S = 0.1
 class BoundedSolution:
     """Per-robot paths of the best lasso found, its proven suffix lower bound and ``Q``.
 
-    ``solver`` is CP-SAT's status (``OPTIMAL``, ``FEASIBLE``, ``UNKNOWN``) or
+    ``solver`` is CP-SAT's status (``OPTIMAL``, ``FEASIBLE``, ``UNKNOWN``, ``TOO_LARGE``) or
     ``skipped``; ``bound_by`` says which bound is the larger: ``subset``
     (the exact optimum of the conjuncts ``Q``) or ``cp-sat``.
     """
