@@ -413,13 +413,11 @@ class Expander:
         """
         got = self._steps.get(pos)
         if got is None:
-            per = [self.options(i, p) for i, p in enumerate(pos)]
-            coded = [self.coded(i, p) for i, p in enumerate(pos)]
-            got = [[frozenset().union(*(g[0] for g in labs)),
-                    tuple(c[j] for c, j in zip(coded, idx, strict=True)), None]
-                   for labs, idx in zip(itertools.product(*per),
-                                        itertools.product(*(range(len(g)) for g in per)),
-                                        strict=True)]
+            # per robot: (label, its options packed) for each of its label groups
+            per = [tuple(zip((g[0] for g in self.options(i, p)), self.coded(i, p),
+                             strict=True)) for i, p in enumerate(pos)]
+            got = [[frozenset().union(*(g[0] for g in labs)), tuple(g[1] for g in labs), None]
+                   for labs in itertools.product(*per)]
             self._steps[pos] = got
         return got
 
