@@ -192,3 +192,31 @@ def test_concurrent_processes_share_the_folder(tmp_path: Path) -> None:
     for t in FORMULAS:
         assert where.load_buchi(sa.spot_version() or "", sa.TRANSLATE_OPTIONS, t) is not None
     assert not list((tmp_path / "translations").glob(".*.tmp"))   # no temporary left over
+
+
+def test_equivalence_answers_are_kept_and_damage_is_a_miss(
+        cache_dir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    pairs = [("FG(a & GF b)", "X(FG(a & GF b))", True), ("a U b", "X(a U b)", False)]
+    asked: list[tuple[str, str]] = []
+    real = sa.spot.are_equivalent
+
+    def counting(x, y):  # type: ignore[no-untyped-def]
+        asked.append((str(x), str(y)))
+        return real(x, y)
+
+    monkeypatch.setattr(sa.spot, "are_equivalent", counting)
+    for a, b, want in pairs:
+        assert sa.are_equivalent(a, b) is want
+    assert len(asked) == 2 and len(_entries(cache_dir)) == 2
+    for a, b, want in pairs:                     # hits: Spot is not asked again
+        assert sa.are_equivalent(a, b) is want
+    assert len(asked) == 2
+    for path in _entries(cache_dir):             # a stored answer that is not a bool
+        entry = json.loads(path.read_text(encoding="utf-8"))
+        entry["value"] = "yes"
+        path.write_text(json.dumps(entry), encoding="utf-8")
+    for a, b, want in pairs:
+        assert sa.are_equivalent(a, b) is want
+    assert len(asked) == 4                       # misses, asked and rewritten
+    monkeypatch.setattr(sa, "spot_version", lambda: "0.0-other")
+    assert sa.are_equivalent(*pairs[0][:2]) is True and len(asked) == 5

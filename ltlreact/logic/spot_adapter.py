@@ -244,10 +244,23 @@ def is_satisfiable(text: str) -> bool:
 def are_equivalent(a: str, b: str) -> bool:
     """Return whether formulas ``a`` and ``b`` are equivalent.
 
+    The answer is kept on disk beside the translations (per Spot version and
+    the two texts; :mod:`ltlreact.logic.translation_cache`), since Spot
+    translates both formulas to decide it.
+
     >>> are_equivalent("G(a -> F(b W !a))", "FG a -> FG b")
     True
     """
-    return bool(spot.are_equivalent(_parse(a), _parse(b)))
+    disk = translation_cache.default_cache()
+    version = spot_version() or ""
+    if disk is not None:
+        hit = disk.load_answer(version, "equivalent", [a, b])
+        if hit is not None:
+            return hit
+    got = bool(spot.are_equivalent(_parse(a), _parse(b)))
+    if disk is not None:
+        disk.store_answer(version, "equivalent", [a, b], got)
+    return got
 
 
 def match_fragment(text: str) -> tuple[str, str] | None:

@@ -1,5 +1,9 @@
 """An on-disk cache of Spot's translations, per formula text, options and Spot version.
 
+It also keeps Spot's yes/no answers that the planner asks in every process
+(``are_equivalent(f, X f)``: is the formula prefix-independent?), keyed the
+same way by the question, Spot's version and the formulas' texts.
+
 A process that plans one spec (``ltlreact plan`` called from a script) would
 otherwise pay Spot's translation of the same formulas on every call. The
 Spot adapter (:mod:`ltlreact.logic.spot_adapter`) asks this module before it
@@ -140,6 +144,12 @@ def buchi_from_json(data: dict[str, Any]) -> Buchi:
                  degeneralization=data["degeneralization"])
 
 
+def _boolean(x: Any) -> bool:
+    if not isinstance(x, bool):
+        raise ValueError(f"{x!r} is not a yes/no answer")
+    return x
+
+
 @dataclass(frozen=True)
 class TranslationCache:
     """The translation entries under ``root / "translations"``, bounded by ``max_bytes``."""
@@ -215,6 +225,24 @@ class TranslationCache:
             except OSError:
                 pass
             total -= size
+
+    def load_answer(self, spot_version: str, question: str, texts: list[str]) -> bool | None:
+        """Return the cached yes/no answer of Spot to ``question`` on ``texts``, or None.
+
+        >>> import tempfile
+        >>> where = TranslationCache(Path(tempfile.mkdtemp()))
+        >>> where.store_answer("2.13", "equivalent", ["a", "!!a"], True)
+        >>> where.load_answer("2.13", "equivalent", ["a", "!!a"])
+        True
+        >>> where.load_answer("2.13", "equivalent", ["!!a", "a"]) is None
+        True
+        """
+        return self.load(["answer", question, spot_version, *texts], _boolean)
+
+    def store_answer(self, spot_version: str, question: str, texts: list[str],
+                     answer: bool) -> None:
+        """Store Spot's yes/no ``answer`` to ``question`` on ``texts``."""
+        self.store(["answer", question, spot_version, *texts], bool(answer))
 
     def load_buchi(self, spot_version: str, options: str, text: str) -> Buchi | None:
         """Return the cached Büchi automaton of ``text``, or None."""
