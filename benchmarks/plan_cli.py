@@ -25,9 +25,11 @@ the on-disk translation cache and numba's cache, as any second call from a
 script would find them; ``--cold`` instead gives each timed run an empty
 translation cache of its own.
 
-Then one gf-cover instance (ws9_r2 Q0) and one keys instance (ws9_r2 phi2)
-run once more under ``python -X importtime``: the import time by package
-goes to ``import_breakdown``, to show what dominates.
+Then one gf-cover instance (ws9_r2 Q0) and two keys instances (ws9_r2 and
+ws9_r3 phi2) run once more under ``python -X importtime``: the import time
+by package goes to ``import_breakdown``, to show what dominates, with the
+packages found in ``sys.modules`` after the plan (``loaded``: importtime
+does not see modules loaded through ``importlib.import_module``).
 
 Run: ``nice -n 10 .venv/bin/python benchmarks/plan_cli.py [--quick] [--data DIR]``.
 Writes benchmarks/results/plan_cli.json (machine, versions, load average,
@@ -156,10 +158,35 @@ def import_breakdown(spec: Path, env: dict[str, str]) -> dict[str, Any]:
         top = ".".join(parts[:2]) if parts[0] == "ltlreact" else parts[0]
         per[top] = per.get(top, 0.0) + int(m.group(1)) / 1000
     top12 = dict(sorted(per.items(), key=lambda kv: -kv[1])[:12])
+    loaded = _loaded(spec, env)
     return {"spec": spec.name, "wall_s": wall, "exit": proc.returncode,
             "total_ms": round(sum(per.values()), 1),
             "top_ms": {k: round(v, 1) for k, v in top12.items()},
-            "numba_loaded": "numba" in per}
+            "loaded": {p: p in loaded for p in _WATCHED}}
+
+
+#: Packages whose presence after a plan is recorded (``loaded`` in ``import_breakdown``).
+_WATCHED = ("numpy", "numba", "networkx", "matplotlib", "pydantic", "ortools", "spot", "yaml")
+
+_PROBE = """import contextlib, io, sys
+from ltlreact.cli.main import main
+with contextlib.redirect_stdout(io.StringIO()):
+    main(["plan", sys.argv[1]])
+print(" ".join(sorted({m.split(".")[0] for m in sys.modules})))
+"""
+
+
+def _loaded(spec: Path, env: dict[str, str]) -> set[str]:
+    """Return the top-level packages in ``sys.modules`` after one ``plan`` of ``spec``.
+
+    ``-X importtime`` times only the ``import`` statement's path, not
+    ``importlib.import_module`` (how the portfolio loads its method
+    packages), so what was loaded is read from ``sys.modules`` instead.
+    """
+    proc = subprocess.run([sys.executable, "-c", _PROBE, str(spec)], capture_output=True,
+                          env=env, check=False, timeout=600)
+    lines = proc.stdout.decode(errors="replace").strip().splitlines()
+    return set(lines[-1].split()) if lines else set()
 
 
 def run(maps: tuple[str, ...], runs: int, cold: bool, tmp: Path) -> dict[str, Any]:
@@ -202,7 +229,8 @@ def run(maps: tuple[str, ...], runs: int, cold: bool, tmp: Path) -> dict[str, An
                   f"load {os.getloadavg()[0]:.2f}", flush=True)
     floor_after = _floor(env, 5)
     imports = [import_breakdown(tmp / f"{name}-{query}.yaml", env)
-               for name, query in (("ws9_r2", "Q0"), ("ws9_r2", "phi2"))]
+               for name, query in (("ws9_r2", "Q0"), ("ws9_r2", "phi2"), ("ws9_r3", "phi2"))
+               if (tmp / f"{name}-{query}.yaml").is_file()]
     return {"floor_before_s": floor_before, "floor_after_s": floor_after, "rows": rows,
             "import_breakdown": imports}
 
