@@ -88,6 +88,33 @@ class RobotTS:
         return RobotTS(name=self.name, start=start, moves=self.moves, stay_cost=self.stay_cost,
                        labels=self.labels, layer=self.layer, propositions=self.propositions)
 
+    def for_robot(self, name: str, *, start: Node, stay_cost: int,
+                  labels: Mapping[Node, Iterable[str]], layer: str = "ground",
+                  propositions: Iterable[str] | None = None) -> RobotTS:
+        """Return another robot's system with the same moves (shared, not copied).
+
+        Checked as :meth:`build` checks, except the moves, which this system's
+        construction checked already.
+
+        >>> line = RobotTS.build("r1", {0: [(1, 1)], 1: [(0, 1)]}, start=0, stay_cost=0,
+        ...                      labels={})
+        >>> r2 = line.for_robot("r2", start=1, stay_cost=1, labels={0: {"a"}})
+        >>> r2.moves is line.moves, r2.label(0), r2.propositions
+        (True, frozenset({'a'}), frozenset({'a'}))
+        """
+        if start not in self.moves:
+            raise ValueError(f"robot {name}: start {start!r} is not a node of its system")
+        if stay_cost < 0:
+            raise ValueError(f"robot {name}: negative stay cost {stay_cost}")
+        frozen_labels = {n: frozenset(ps) for n, ps in labels.items() if ps}
+        for n in frozen_labels:
+            if n not in self.moves:
+                raise ValueError(f"robot {name}: label on {n!r}, which is not a node")
+        props = frozenset(propositions) if propositions is not None else frozenset(
+            p for ps in frozen_labels.values() for p in ps)
+        return RobotTS(name=name, start=start, moves=self.moves, stay_cost=int(stay_cost),
+                       labels=MappingProxyType(frozen_labels), layer=layer, propositions=props)
+
     def with_labels(self, labels: Mapping[Node, Iterable[str]]) -> RobotTS:
         """Return the same system with other labels (e.g. a moved ``follow`` area).
 

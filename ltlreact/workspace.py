@@ -29,7 +29,6 @@ Public API:
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -86,9 +85,19 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
     out: dict[str, RobotTS] = {}
     # robots of this call with equal moves share one (immutable) mapping; a planner cache
     # keys its tables by the moves' content, so equal maps built by other calls share them
-    shared: dict[tuple[Any, int], Mapping[Node, tuple[tuple[Node, int], ...]]] = {}
+    shared: dict[tuple[Any, int], RobotTS] = {}
     for name, r in spec.robots.items():
         motion = r.motion or 4
+        pis = [p for p, prop in spec.propositions.items() if name in prop.robots]
+        labels: dict[Node, set[str]] = {}
+        for p in pis:
+            for c in cells[p]:
+                labels.setdefault(c, set()).add(p)
+        same = shared.get((motion, r.move_cost))
+        if same is not None:   # the moves of an earlier robot: checked once, shared
+            out[name] = same.for_robot(name, start=r.start, stay_cost=r.stay_cost,
+                                       labels=labels, layer=r.layer, propositions=pis)
+            continue
         moves: dict[Node, list[tuple[Node, int]]] = {}
         if adj is not None:
             for n in free:
@@ -98,16 +107,9 @@ def transition_systems(spec: Spec, locations: Locations | None = None) -> dict[s
             cost = r.move_cost
             for n in free:
                 moves[n] = [(v, cost) for v in table[n]]
-        pis = [p for p, prop in spec.propositions.items() if name in prop.robots]
-        labels: dict[Node, set[str]] = {}
-        for p in pis:
-            for c in cells[p]:
-                labels.setdefault(c, set()).add(p)
         ts = RobotTS.build(name, moves, start=r.start, stay_cost=r.stay_cost,
                            labels=labels, layer=r.layer, propositions=pis)
-        kept = shared.setdefault((motion, r.move_cost), ts.moves)
-        if kept is not ts.moves:
-            ts = dataclasses.replace(ts, moves=kept)
+        shared[(motion, r.move_cost)] = ts
         out[name] = ts
     return out
 

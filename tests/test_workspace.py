@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from spec_helpers import BASE, check_text_file
 
 from ltlreact.spec import Spec, load_spec
@@ -102,3 +105,54 @@ def test_3d_grid_motions(tmp_path: Path) -> None:
     # motion 4 in 3-D stays in its z plane; 26 moves in 3-D
     assert {n for n, _ in ts["r1"].successors((0, 0, 0))} == {(0, 0, 0), (1, 0, 0), (0, 1, 0)}
     assert len(ts["r2"].successors((1, 1, 1))) == 26  # 27 - the obstacle (2, 2, 0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 6), st.integers(1, 6), st.sets(st.tuples(st.integers(0, 5),
+                                                              st.integers(0, 5)), max_size=14),
+       st.sampled_from([4, 8]))
+def test_grid_reachability_and_shared_moves_match_a_plain_search(
+        w: int, h: int, blocked: set[tuple[int, int]], motion: int) -> None:
+    from collections import deque
+
+    from ltlreact.spec.geometry import neighbours, reachable
+    from ltlreact.spec.model import Workspace, from_data
+
+    inside = sorted(c for c in blocked if c[0] < w and c[1] < h)
+    ws = from_data(Workspace, {"grid": {"size": [w, h], "obstacles": [list(c) for c in inside]}})
+    for start in free_cells(ws):
+        seen, todo = {start}, deque([start])
+        while todo:
+            for n in neighbours(ws, todo.popleft(), motion):
+                if n not in seen:
+                    seen.add(n)
+                    todo.append(n)
+        assert reachable(ws, start, motion) == seen   # the component, found once per motion
+    free = free_cells(ws)
+    if len(free) < 2:
+        return
+    spec = load_spec_text(ws, free, motion)
+    ts = transition_systems(spec)
+    assert ts["a"].moves is ts["b"].moves             # equal moves are shared ...
+    for r in ("a", "b"):                               # ... and are each robot's own moves
+        for c in free:
+            assert {n for n, _ in ts[r].moves[c]} == set(neighbours(ws, c, motion))
+    assert (ts["a"].start, ts["b"].start) == (free[0], free[-1])
+    assert ts["b"].label(free[-1]) == {"p"} and ts["a"].label(free[-1]) == frozenset()
+
+
+def load_spec_text(ws: Any, free: tuple[Any, ...], motion: int) -> Spec:
+    """Return a two-robot spec on ``ws`` whose robots share motion and costs."""
+    from ltlreact.spec.load import validate_text
+
+    size = list(ws.grid.size)
+    obst = [list(c) for c in sorted(obstacles(ws))]
+    a, b = list(free[0]), list(free[-1])
+    text = (f"workspace: {{grid: {{size: {size}, obstacles: {obst}}}}}\n"
+            f"robots: {{a: {{start: {a}, motion: {motion}}}, "
+            f"b: {{start: {b}, motion: {motion}}}}}\n"
+            f"propositions: {{p: {{cells: [{b}], robots: [b]}}}}\n"
+            "sensors: {s: true}\nqueries: [{name: q, when: s, then: F p}]\n")
+    got = validate_text(text, file="generated.yaml")
+    assert got.spec is not None, [str(e) for e in got.errors]
+    return got.spec

@@ -198,8 +198,37 @@ def adjacent(ws: Workspace, cell: Node) -> list[Node]:
     return neighbours(ws, cell, 4 if len(ws.grid.size) == 2 else 6)
 
 
+@functools.lru_cache(maxsize=16)
+def _grid_components(ws: Workspace, motion: Motion) -> Mapping[Node, frozenset[Node]]:
+    """Return each free cell's connected component under ``motion`` (grid moves are symmetric)."""
+    moves = grid_moves(ws, motion)
+    comp: dict[Node, frozenset[Node]] = {}
+    for cell in moves:
+        if cell in comp:
+            continue
+        seen = {cell}
+        todo = deque([cell])
+        while todo:
+            for n in moves[todo.popleft()]:
+                if n not in seen:
+                    seen.add(n)
+                    todo.append(n)
+        part = frozenset(seen)
+        for c in part:
+            comp[c] = part
+    return MappingProxyType(comp)
+
+
 def reachable(ws: Workspace, start: Node, motion: Motion) -> frozenset[Node]:
-    """Return the cells a robot with ``motion`` can reach from ``start`` (breadth-first)."""
+    """Return the cells a robot with ``motion`` can reach from ``start`` (breadth-first).
+
+    On a grid, a free start's answer is its connected component, found once
+    per workspace and motion for every robot (a grid move can be undone).
+    """
+    if ws.grid is not None and motion != "graph":
+        part = _grid_components(ws, motion).get(start)
+        if part is not None:
+            return part
     adj = edges_of(ws) if ws.graph is not None else None
     moves = grid_moves(ws, motion) if adj is None and motion != "graph" else {}
     seen = {start}
