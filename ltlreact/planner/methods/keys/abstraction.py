@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -26,8 +27,8 @@ if TYPE_CHECKING:
     import numpy.typing as npt
 
 __all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds", "Expander",
-           "AbstractGraph", "Column", "Move", "StateLimit", "ViaMemo", "Stepper", "advance",
-           "pending_moves", "as_list", "kept"]
+           "AbstractGraph", "Column", "Move", "Moves", "Group", "StateLimit", "ViaMemo", "Stepper",
+           "advance", "pending_moves", "as_list", "kept"]
 
 #: A column of the abstract graph: a list (the plain-Python search, which never imports
 #: numpy) or an int64 array (the compiled search).
@@ -318,6 +319,10 @@ Pay = tuple[tuple[Pos, ...], int]   # positions right after the step, hold lengt
 #: one joint step: positions right after it, its cost, the hold bound, positions once
 #: ready (both position tuples packed, :meth:`Expander.encode`)
 Move = tuple[int, int, int, int]
+#: a :meth:`Expander.steps` row's moves with their columns (:meth:`Expander.moves`)
+Moves = tuple[list[int], list[int], list[int], frozenset[int]]
+#: one label group's options as columns (:meth:`Expander.columns`)
+Group = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
 #: one robot's option with its positions as its bits of :meth:`Expander.encode`
 Coded = tuple[int, int, int, int]
 
@@ -333,7 +338,10 @@ class Expander:
             {} for _ in rbs]
         self._steps: dict[tuple[Pos, ...], list[list[Any]]] = {}
         self._early: dict[tuple[int, int], int] = {}
+        self._enabled: dict[tuple[int, frozenset[str]], bool] = {}
+        self._kinds: dict[tuple[int, frozenset[str], frozenset[int]], tuple[int, Any]] = {}
         self._coded: list[dict[Pos, tuple[tuple[Coded, ...], ...]]] = [{} for _ in rbs]
+        self._cols: list[dict[Pos, tuple[Group, ...]]] = [{} for _ in rbs]
         # a position tuple is one int: robot i's position number in bits off[i] .. (the
         # positions of a robot: its keys, then (k2, r) for every hop count of a stretch)
         self._plist: list[list[Pos]] = []
@@ -406,36 +414,100 @@ class Expander:
         """Return the joint letters out of ``pos`` (memoised per ``pos``), in product order.
 
         One row per choice of a label group for each robot, in
-        :func:`itertools.product` order: ``[letter, the groups' options,
-        None]``; :meth:`moves` fills the last slot when the letter is first
-        enabled. None of it depends on the automaton state, and a position
-        tuple recurs with several states.
+        :func:`itertools.product` order (the first robot outermost):
+        ``[letter, the groups' options, None, the groups' columns]``
+        (:meth:`columns`); :meth:`moves` fills the third slot when the letter
+        is first enabled. None of it depends on the automaton state, and a
+        position tuple recurs with several states.
         """
         got = self._steps.get(pos)
         if got is None:
-            # per robot: (label, its options packed) for each of its label groups
-            per = [tuple(zip((g[0] for g in self.options(i, p)), self.coded(i, p),
-                             strict=True)) for i, p in enumerate(pos)]
-            got = [[frozenset().union(*(g[0] for g in labs)), tuple(g[1] for g in labs), None]
-                   for labs in itertools.product(*per)]
+            # the product one robot at a time, each letter the union of the prefix's and
+            # this robot's label (what frozenset().union(*labels) gives, one union a row)
+            part: list[tuple[frozenset[str], tuple[Any, ...], tuple[Any, ...]]] = [
+                (frozenset(), (), ())]
+            for i, p in enumerate(pos):
+                groups = tuple(zip((g[0] for g in self.options(i, p)), self.coded(i, p),
+                                   self.columns(i, p), strict=True))
+                part = [(letter | lab, opts + (os,), cols + (cl,)) for letter, opts, cols in part
+                        for lab, os, cl in groups]
+            got = [[letter, opts, None, cols] for letter, opts, cols in part]
             self._steps[pos] = got
         return got
 
-    def moves(self, row: list[Any]) -> list[Move]:
-        """Return the combined options of a :meth:`steps` row (made once), in product order.
+    def columns(self, i: int, p: Pos) -> tuple[Group, ...]:
+        """Return :meth:`coded`'s groups of robot ``i`` at ``p`` as columns.
 
-        Each ``(positions right after the step, cost, longest hops left (at
-        least 1), positions once ready)``, the positions packed (:meth:`encode`).
+        Per group: the options' ``2 * nq * (position once ready)`` (robot
+        ``i``'s bits), costs and hops left, each a tuple in the group's order.
         """
-        got: list[Move] | None = row[2]
+        got = self._cols[i].get(p)
         if got is None:
-            # the product of the groups, one robot at a time (the first robot outermost)
-            part: list[Move] = [(0, 0, 0, 0)]
-            for opts in row[1]:
-                part = [(new + x, cost + c, r if r >= rx else rx, ready + y)
-                        for new, cost, r, ready in part for x, c, rx, y in opts]
-            got = row[2] = [(new, cost, r or 1, ready) for new, cost, r, ready in part]
+            nq2 = 2 * self.nq
+            got = self._cols[i][p] = tuple(
+                (tuple(y * nq2 for _, _, _, y in os), tuple(c for _, c, _, _ in os),
+                 tuple(r for _, _, r, _ in os)) for os in self.coded(i, p))
         return got
+
+    def moves(self, row: list[Any]) -> Moves:
+        """Return the combined options of a :meth:`steps` row as columns (made once).
+
+        ``(keys, costs, bounds, distinct bounds)`` over the row's joint moves
+        in product order (the first robot outermost): ``keys[j]`` is
+        ``2 * nq * (positions once ready)`` of move ``j`` (packed,
+        :meth:`encode`: its long holds' edge keys less ``2 * q' + accepting``),
+        ``costs[j]`` its cost, ``bounds[j]`` its hold bound (the longest hops
+        left, at least 1). :meth:`joint` lists the same moves as tuples.
+        """
+        got: Moves | None = row[2]
+        if got is None:
+            ks, cs, rs = [0], [0], [1]
+            for gk, gc, gr in row[3]:
+                if len(gk) == 1:
+                    k, c, r = gk[0], gc[0], gr[0]
+                    ks = [a + k for a in ks]
+                    cs = [a + c for a in cs]
+                    if r > 1:
+                        rs = [a if a >= r else r for a in rs]
+                else:
+                    ks = [a + k for a in ks for k in gk]
+                    cs = [a + c for a in cs for c in gc]
+                    rs = [a if a >= r else r for a in rs for r in gr]
+            got = row[2] = (ks, cs, rs, frozenset(rs))
+        return got
+
+    def joint(self, row: list[Any]) -> list[Move]:
+        """Return the moves of a :meth:`steps` row, each ``(positions right after the step,
+        cost, longest hops left (at least 1), positions once ready)``, in product order.
+        """
+        part: list[Move] = [(0, 0, 0, 0)]
+        for opts in row[1]:
+            part = [(new + x, cost + c, r if r >= rx else rx, ready + y)
+                    for new, cost, r, ready in part for x, c, rx, y in opts]
+        return [(new, cost, r or 1, ready) for new, cost, r, ready in part]
+
+    def _hold_kind(self, q: int, letter: frozenset[str], bounds: frozenset[int],
+                   ) -> tuple[int, Any]:
+        """Return how :meth:`edges` makes the keys of a row whose moves have ``bounds``.
+
+        Every hold ``plan(q, letter, r)`` of each bound ``r`` long: ``(1, b)``
+        when one bound and one hold (``b``: ``2 * q' + accepting``), ``(2,
+        list)`` when one hold per bound (the list indexed by the bound),
+        ``(3, list)`` otherwise (each bound's ``b`` in order); ``(0, None)``
+        when a shorter hold is among them (its target depends on the step's
+        positions, not only on where the robots are once ready).
+        """
+        out: list[tuple[int, ...]] = [()] * (max(bounds) + 1)
+        for rmax in bounds:
+            entries = self.holds.plan(q, letter, rmax)
+            if not all(e[3] for e in entries):
+                return (0, None)
+            out[rmax] = tuple(2 * q2 + int(acc) for q2, acc, _, _ in entries)
+        if all(len(out[r]) == 1 for r in bounds):
+            if len(bounds) == 1:
+                return (1, out[next(iter(bounds))][0])
+            return (2, [bs[0] if bs else 0 for bs in out])
+        return (3, out)
 
     def edges(self, pos: tuple[Pos, ...], q: int) -> dict[int, int]:
         """Return the macro edges out of ``(pos, q)``: ``2 * node + accepting -> least cost``.
@@ -446,31 +518,64 @@ class Expander:
         where no accepting edge to the same node costs no more (:func:`kept`).
         :meth:`pay` finds an edge's step and hold again for the few edges of
         the lasso.
+
+        The keys are listed in the order of the loop over rows, their moves,
+        and each move's holds (with repeats), then made a dict: its keys keep
+        their first place, and where a key repeats its least cost is set
+        again. Where a row's holds are all long, a hold's key is the move's
+        ``keys[j]`` (:meth:`moves`) plus ``2 * q' + accepting``
+        (:meth:`_hold_kind`), listed by C-level ``map``/``extend``.
         """
-        step, plan, early, nq = self.product.step, self.holds.plan, self._early, self.nq
-        merged: dict[int, int] = {}
-        get = merged.get
+        plan, early, nq = self.holds.plan, self._early, self.nq
+        enabled, kinds = self._enabled, self._kinds
+        step = self.product.step
+        keys: list[int] = []
+        cs: list[int] = []
+        extend, cextend = keys.extend, cs.extend
         for row in self.steps(pos):
             letter = row[0]
-            if not step(q, letter):
+            ek = (q, letter)
+            en = enabled.get(ek)
+            if en is None:
+                en = enabled[ek] = bool(step(q, letter))
+            if not en:
                 continue
-            plans: dict[int, list[tuple[int, bool, int, bool]]] = {}   # by hold bound
-            for new, cost, rmax, ready in (row[2] or self.moves(row)):
-                entries = plans.get(rmax)
-                if entries is None:
-                    entries = plans[rmax] = plan(q, letter, rmax)
-                for q2, acc, t, is_long in entries:
-                    if is_long:
-                        cfg = ready
-                    else:   # a shorter hold: where the travellers are after t steps
-                        cfg = early.get((new, t), -1)
-                        if cfg < 0:
-                            cfg = early[(new, t)] = self.encode(
-                                tuple(advance(x, t - 1) for x in self.decode(new)))
-                    key = ((cfg * nq + q2) << 1) | acc
-                    old = get(key)
-                    if old is None or cost < old:
-                        merged[key] = cost
+            keys0, costs, bounds, distinct = row[2] or self.moves(row)
+            kk = (q, letter, distinct)
+            kind = kinds.get(kk)
+            if kind is None:
+                kind = kinds[kk] = self._hold_kind(q, letter, distinct)
+            how, data = kind
+            if how == 1:
+                extend(map(data.__add__, keys0))
+                cextend(costs)
+            elif how == 2:
+                extend(map(operator.add, keys0, map(data.__getitem__, bounds)))
+                cextend(costs)
+            elif how == 3:
+                extend([x + b for x, r in zip(keys0, bounds, strict=True) for b in data[r]])
+                cextend([c for c, r in zip(costs, bounds, strict=True) for _ in data[r]])
+            else:
+                plans: dict[int, list[tuple[int, bool, int, bool]]] = {}   # by hold bound
+                for new, cost, rmax, ready in self.joint(row):
+                    entries = plans.get(rmax)
+                    if entries is None:
+                        entries = plans[rmax] = plan(q, letter, rmax)
+                    for q2, acc, t, is_long in entries:
+                        if is_long:
+                            cfg = ready
+                        else:   # a shorter hold: where the travellers are after t steps
+                            cfg = early.get((new, t), -1)
+                            if cfg < 0:
+                                cfg = early[(new, t)] = self.encode(
+                                    tuple(advance(x, t - 1) for x in self.decode(new)))
+                        keys.append(((cfg * nq + q2) << 1) | acc)
+                        cs.append(cost)
+        merged = dict(zip(keys, cs, strict=True))
+        if len(merged) != len(keys):   # a key repeated: its least cost
+            for key, cost in zip(keys, cs, strict=True):
+                if cost < merged[key]:
+                    merged[key] = cost
         return merged
 
     def pay(self, pos: tuple[Pos, ...], q: int, target: Key, accepting: bool) -> Pay:

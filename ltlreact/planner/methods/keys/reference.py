@@ -9,11 +9,13 @@ graph, in the same node order, and the same cycle
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import heapq
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 from ltlreact.planner.graphs import SearchTimeout, chain, components, dijkstra
 from ltlreact.planner.methods.keys.abstraction import (
@@ -30,9 +32,34 @@ from ltlreact.planner.methods.keys.abstraction import (
 __all__ = ["explore", "best_cycle"]
 
 
+@contextlib.contextmanager
+def _no_cycle_collection() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector for the block (restored as it was).
+
+    Both searches allocate tens of thousands of small tuples and lists (the
+    graph they return) and free nothing cyclic; each allocation burst made
+    the collector walk the whole heap again, about a quarter of
+    :func:`explore`'s time on MT*'s 3-robot phi2. Reference counting still
+    frees everything acyclic; what is cyclic waits for the next collection.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int,
                 deadline: float | None) -> AbstractGraph:
     """Return the abstract product by Dijkstra from the start (the plain-Python reference)."""
+    with _no_cycle_collection():
+        return _explore(ex, starts, n, max_states, deadline)
+
+
+def _explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int,
+             deadline: float | None) -> AbstractGraph:
     nodes: list[Key] = []
     index: dict[int, int] = {}   # Expander.code(node) -> node id
     out: list[list[tuple[int, int, bool]]] = []
@@ -124,6 +151,14 @@ def best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[i
     over the nodes reached. ``adj``: the same edges as adjacency lists
     (:attr:`AbstractGraph.adj`), read instead of the CSR columns when given.
     """
+    with _no_cycle_collection():
+        return _best_cycle(ptr, dst, costs, accs, d0, pending, tgts, rbs, adj)
+
+
+def _best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[int],
+                pending: list[int], tgts: list[tuple[int, ...]], rbs: Sequence[KeyRobot],
+                adj: Sequence[Sequence[tuple[int, int, bool]]] | None,
+                ) -> tuple[int, list[tuple[int, bool]]] | None:
     if adj is None:
         ds, cs, acs = as_list(dst), as_list(costs), as_list(accs)
         plain: Sequence[Sequence[tuple[int, int, bool]]] = [
