@@ -61,18 +61,24 @@ def explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int
 def _explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: int,
              deadline: float | None) -> AbstractGraph:
     nodes: list[Key] = []
+    cfgs: list[int] = []   # node id -> its positions packed (Expander.encode)
     index: dict[int, int] = {}   # Expander.code(node) -> node id
     out: list[list[tuple[int, int, bool]]] = []
     d0: list[int] = []
     par0: list[int] = []
     heap: list[tuple[int, int]] = []
     init_hold: dict[int, int] = {}
+    nq, key = ex.nq, ex.key
+    # the bits of each robot that leaves an unlabelled start (position 0: its bits all 0)
+    fields = [m << o for rb, m, o in zip(ex.rbs, ex._mask, ex._off, strict=True)
+              if rb.leaves_start]
 
     def add(code: int, d: int, parent: int) -> int:
         if len(nodes) >= max_states:
             raise StateLimit
         i = len(nodes)
-        nodes.append(ex.key(code))
+        nodes.append(key(code))
+        cfgs.append(code // nq)
         index[code] = i
         out.append([])
         d0.append(d)
@@ -86,9 +92,10 @@ def _explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: in
         heap.append((0, i))
     done: set[int] = set()
     pops = 0
-    find, push = index.get, heapq.heappush
+    find, push, pop = index.get, heapq.heappush, heapq.heappop
+    edges = ex.edges
     while heap:
-        d, u = heapq.heappop(heap)
+        d, u = pop(heap)
         if u in done or d > d0[u]:
             continue
         done.add(u)
@@ -96,11 +103,16 @@ def _explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: in
         if deadline is not None and pops & 255 == 0 and time.monotonic() > deadline:
             raise SearchTimeout
         es = out[u]
-        pos = nodes[u][0]
-        # an edge on which a robot leaves a start it never re-enters lies on no cycle
-        at0 = [i for i, (rb, p) in enumerate(zip(ex.rbs, pos, strict=True))
-               if rb.leaves_start and p == 0]
-        merged = ex.edges(pos, nodes[u][1])
+        append = es.append
+        pos, q = nodes[u]
+        # an edge on which a robot leaves a start it never re-enters lies on no cycle: the
+        # bits of the robots that are at such a start in u must stay 0 in a kept edge's target
+        cfg = cfgs[u]
+        at0 = 0
+        for f in fields:
+            if not cfg & f:
+                at0 |= f
+        merged = edges(pos, q)
         dominated = merged.get
         for e, c in merged.items():   # first appearance: the discovery order
             code = e >> 1
@@ -120,18 +132,14 @@ def _explore(ex: Expander, starts: list[tuple[int, int]], n: int, max_states: in
                 d0[v] = nd
                 par0[v] = u
                 push(heap, (nd, v))
-            if not at0 or all(nodes[v][0][i] == 0 for i in at0):
-                es.append((v, c, a))
+            if not at0 or not cfgs[v] & at0:
+                append((v, c, a))
     ptr = [0]
-    dst: list[int] = []
-    cost: list[int] = []
-    acc: list[int] = []
     for es in out:
-        for v, c, a in es:
-            dst.append(v)
-            cost.append(c)
-            acc.append(int(a))
-        ptr.append(len(dst))
+        ptr.append(ptr[-1] + len(es))
+    dst = [v for es in out for v, _, _ in es]
+    cost = [c for es in out for _, c, _ in es]
+    acc = [int(a) for es in out for _, _, a in es]
     pending = [pending_moves(ex.rbs, pos) for pos, _ in nodes]
     tgts = [tuple(p if isinstance(p, int) else p[0] for p in pos) for pos, _ in nodes]
     return AbstractGraph(nodes.__getitem__, d0, par0, init_hold, ptr, dst, cost, acc, pending,
