@@ -40,7 +40,11 @@ def _no_cycle_collection() -> Iterator[None]:
     graph they return) and free nothing cyclic; each allocation burst made
     the collector walk the whole heap again, about a quarter of
     :func:`explore`'s time on MT*'s 3-robot phi2. Reference counting still
-    frees everything acyclic; what is cyclic waits for the next collection.
+    frees everything acyclic. At the end, the objects allocated meanwhile
+    join the oldest generation (``gc.freeze`` then ``gc.unfreeze``, two list
+    splices) rather than being walked by the young generation's first
+    collection; what is cyclic among them waits for the next full one. Not
+    done when the process keeps frozen objects of its own.
     """
     was = gc.isenabled()
     gc.disable()
@@ -48,6 +52,9 @@ def _no_cycle_collection() -> Iterator[None]:
         yield
     finally:
         if was:
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 
