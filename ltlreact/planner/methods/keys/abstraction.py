@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds", "Expander",
            "AbstractGraph", "Column", "Move", "Moves", "Group", "StateLimit", "ViaMemo", "Stepper",
-           "advance", "pending_moves", "as_list", "kept"]
+           "advance", "pending_moves", "as_list", "kept", "first_least"]
 
 #: A column of the abstract graph: a list (the plain-Python search, which never imports
 #: numpy) or an int64 array (the compiled search).
@@ -295,6 +295,20 @@ def kept(merged: Mapping[int, int], edge: int) -> bool:
         return True
     dom = merged.get(edge | 1)
     return dom is None or dom > merged[edge]
+
+
+def first_least(keys: list[int], costs: list[int]) -> dict[int, int]:
+    """Return ``key -> least cost`` over the pairs, the keys in order of first appearance.
+
+    One ``dict`` of the pairs (each key in its first place, with its last
+    cost), then, only where a key repeats, its least cost set again.
+    """
+    merged = dict(zip(keys, costs, strict=True))
+    if len(merged) != len(keys):
+        for key, cost in zip(keys, costs, strict=True):
+            if cost < merged[key]:
+                merged[key] = cost
+    return merged
 
 
 def _can_end(o: Opt, want: Pos) -> bool:
@@ -571,12 +585,7 @@ class Expander:
                                     tuple(advance(x, t - 1) for x in self.decode(new)))
                         keys.append(((cfg * nq + q2) << 1) | acc)
                         cs.append(cost)
-        merged = dict(zip(keys, cs, strict=True))
-        if len(merged) != len(keys):   # a key repeated: its least cost
-            for key, cost in zip(keys, cs, strict=True):
-                if cost < merged[key]:
-                    merged[key] = cost
-        return merged
+        return first_least(keys, cs)
 
     def pay(self, pos: tuple[Pos, ...], q: int, target: Key, accepting: bool) -> Pay:
         """Return the pay of the cheapest kept edge ``(pos, q) -> target`` (accepting if asked).
