@@ -453,14 +453,15 @@ class Expander:
         """Return :meth:`coded`'s groups of robot ``i`` at ``p`` as columns.
 
         Per group: the options' ``2 * nq * (position once ready)`` (robot
-        ``i``'s bits), costs and hops left, each a tuple in the group's order.
+        ``i``'s bits), costs and hops left (at least 1: the hold bound of a
+        move is the largest), each a tuple in the group's order.
         """
         got = self._cols[i].get(p)
         if got is None:
             nq2 = 2 * self.nq
             got = self._cols[i][p] = tuple(
                 (tuple(y * nq2 for _, _, _, y in os), tuple(c for _, c, _, _ in os),
-                 tuple(r for _, _, r, _ in os)) for os in self.coded(i, p))
+                 tuple(r if r > 1 else 1 for _, _, r, _ in os)) for os in self.coded(i, p))
         return got
 
     def moves(self, row: list[Any]) -> Moves:
@@ -475,12 +476,16 @@ class Expander:
         """
         got: Moves | None = row[2]
         if got is None:
-            ks, cs, rs = [0], [0], [1]
-            for gk, gc, gr in row[3]:
-                if len(gk) == 1:
+            groups = iter(row[3])
+            gk, gc, gr = next(groups, ((0,), (0,), (1,)))   # no robot: one empty move
+            ks, cs, rs = list(gk), list(gc), list(gr)
+            for gk, gc, gr in groups:
+                if len(gk) == 1:   # most groups: one option (adding 0 changes nothing)
                     k, c, r = gk[0], gc[0], gr[0]
-                    ks = [a + k for a in ks]
-                    cs = [a + c for a in cs]
+                    if k:
+                        ks = list(map(k.__add__, ks))
+                    if c:
+                        cs = list(map(c.__add__, cs))
                     if r > 1:
                         rs = [a if a >= r else r for a in rs]
                 else:
