@@ -14,6 +14,7 @@ import gc
 import heapq
 import itertools
 import math
+import operator
 import time
 from collections.abc import Callable, Iterator, Sequence
 
@@ -185,10 +186,16 @@ def _best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[
     pred: list[list[tuple[int, int]]] = [[] for _ in plain]
     acc_in: dict[int, list[tuple[int, int]]] = {}
     for a, es in enumerate(plain):
+        ca = comp[a]
         for b, c, acc in es:
-            pred[b].append((a, c))
-            if acc and comp[a] == comp[b]:
-                acc_in.setdefault(b, []).append((a, c))
+            ac = (a, c)
+            pred[b].append(ac)
+            if acc and comp[b] == ca:
+                got = acc_in.get(b)
+                if got is None:
+                    acc_in[b] = [ac]
+                else:
+                    got.append(ac)
     fars = [rb.far for rb in rbs]
     best: tuple[tuple[float, float], int, int, dict[int, int], dict[int, int]] | None = None
     for b in sorted(acc_in, key=lambda x: d0[x]):
@@ -226,13 +233,19 @@ def _best_cycle(ptr: Column, dst: Column, costs: Column, accs: Column, d0: list[
 
 def _heuristic(fars: Sequence[list[list[float]]], tgts: Sequence[tuple[int, ...]],
                tb: tuple[int, ...]) -> Callable[[int], float]:
-    """Return the consistent A* bound toward a node with targets ``tb``, memoised per node."""
-    hcache: dict[int, float] = {}
+    """Return the consistent A* bound toward a node with targets ``tb``.
+
+    Memoised per target tuple (nodes whose robots head for the same keys
+    share it): ``sum_i fars[i][tgts[x][i]][tb[i]]``, summed in robot order.
+    """
+    hcache: dict[tuple[int, ...], float] = {}
+    get = operator.getitem
 
     def h(x: int) -> float:
-        got = hcache.get(x)
+        tx = tgts[x]
+        got = hcache.get(tx)
         if got is None:
-            got = hcache[x] = sum(f[t][u] for f, t, u in zip(fars, tgts[x], tb, strict=True))
+            got = hcache[tx] = sum(map(get, map(get, fars, tx), tb))
         return got
 
     return h
@@ -247,8 +260,9 @@ def _astar(plain: Sequence[Sequence[tuple[int, int, bool]]], comp: Sequence[int]
     fpar: dict[int, int] = {b: -1}
     closed: set[int] = set()
     heap: list[tuple[float, int, int]] = [(0.0, 0, b)]
+    inf, known, push, pop = math.inf, dist.get, heapq.heappush, heapq.heappop
     while heap:
-        f, g, u = heapq.heappop(heap)
+        f, g, u = pop(heap)
         if f > bound:
             break
         if u in closed:
@@ -256,10 +270,10 @@ def _astar(plain: Sequence[Sequence[tuple[int, int, bool]]], comp: Sequence[int]
         closed.add(u)
         for v, c, _ in plain[u]:
             ng = g + c
-            if comp[v] == cb and ng < dist.get(v, math.inf):
+            if comp[v] == cb and ng < known(v, inf):
                 fv = ng + h(v)
                 if fv <= bound:
                     dist[v] = ng
                     fpar[v] = u
-                    heapq.heappush(heap, (fv, ng, v))
+                    push(heap, (fv, ng, v))
     return dist, fpar, closed
