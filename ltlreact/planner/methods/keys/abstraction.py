@@ -11,7 +11,6 @@ from __future__ import annotations
 import itertools
 import math
 import operator
-from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Union
@@ -135,28 +134,36 @@ class KeyRobot:
         return out
 
     def _search(self, c: Node) -> list[tuple[Node, int, list[Node]]]:
-        """Return ``(cell, hops, path)`` of the nearest targets via >= 1 non-target cell."""
+        """Return ``(cell, hops, path)`` of the nearest targets via >= 1 non-target cell.
+
+        Breadth-first, one level at a time (the order of a FIFO queue).
+        """
+        moves, targets = self.ts.moves, self.targets
         par: dict[Node, Node] = {}
-        q: deque[tuple[Node, int]] = deque()
-        for v, _ in self.ts.moves[c]:
-            if v not in self.targets and v not in par:
+        level: list[Node] = []
+        for v, _ in moves[c]:
+            if v not in targets and v not in par:
                 par[v] = c
-                q.append((v, 1))
+                level.append(v)
         out: list[tuple[Node, int, list[Node]]] = []
         found: set[Node] = set()
-        while q:
-            u, d = q.popleft()
-            for v, _ in self.ts.moves[u]:
-                if v in self.targets:
-                    if v not in found:
-                        found.add(v)
-                        path = [v, u]
-                        while path[-1] != c:
-                            path.append(par[path[-1]])
-                        out.append((v, d + 1, path[::-1]))
-                elif v not in par:
-                    par[v] = u
-                    q.append((v, d + 1))
+        d = 1
+        while level:
+            nxt: list[Node] = []
+            for u in level:
+                for v, _ in moves[u]:
+                    if v in targets:
+                        if v not in found:
+                            found.add(v)
+                            path = [v, u]
+                            while path[-1] != c:
+                                path.append(par[path[-1]])
+                            out.append((v, d + 1, path[::-1]))
+                    elif v not in par:
+                        par[v] = u
+                        nxt.append(v)
+            level = nxt
+            d += 1
         return out
 
     def cell(self, p: Pos, origin: int) -> Node:
@@ -264,8 +271,10 @@ class Holds:
         if got is None:
             lng = self.long(q, letter, rmax)
             got = [(q2, acc, t, True) for q2, (acc, t) in lng.items()]
-            for t in range(1, rmax):
-                for q2, acc in self.at(q, letter, t):
+            s, a = self.seq(q, letter)
+            n, per = len(s), len(s) - a
+            for t in range(1, rmax):   # at(q, letter, t), inlined
+                for q2, acc in (s[t - 1] if t <= n else s[a + (t - 1 - a) % per]):
                     dom = lng.get(q2)
                     if dom is None or (acc and not dom[0]):
                         got.append((q2, acc, t, False))
@@ -276,9 +285,10 @@ class Holds:
         """Return ``union_{t >= j} M_t`` from ``q`` with the least witness ``t``."""
         s, a = self.seq(q, letter)
         out: Rel = {}
-        last = max(j, len(s)) + (len(s) - a)
-        for t in range(j, last + 1):
-            for q2, acc in self.at(q, letter, t):
+        n, per = len(s), len(s) - a
+        last = max(j, n) + per
+        for t in range(j, last + 1):   # at(q, letter, t), inlined
+            for q2, acc in (s[t - 1] if t <= n else s[a + (t - 1 - a) % per]):
                 old = out.get(q2)
                 if old is None or (acc and not old[0]):
                     out[q2] = (acc, t)
