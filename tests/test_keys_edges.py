@@ -151,3 +151,41 @@ def test_first_least_is_the_first_of_least_cost_loop(pairs: list[tuple[int, int]
             want[key] = cost
     got = first_least([k for k, _ in pairs], [c for _, c in pairs])
     assert list(got.items()) == list(want.items())
+
+
+def _queue_search(rb: KeyRobot, c: Any) -> list[tuple[Any, int, list[Any]]]:
+    """Return the nearest targets of ``c`` via >= 1 non-target cell, by a FIFO queue."""
+    from collections import deque
+
+    par: dict[Any, Any] = {}
+    q: deque[tuple[Any, int]] = deque()
+    for v, _ in rb.ts.moves[c]:
+        if v not in rb.targets and v not in par:
+            par[v] = c
+            q.append((v, 1))
+    out: list[tuple[Any, int, list[Any]]] = []
+    found: set[Any] = set()
+    while q:
+        u, d = q.popleft()
+        for v, _ in rb.ts.moves[u]:
+            if v in rb.targets:
+                if v not in found:
+                    found.add(v)
+                    path = [v, u]
+                    while path[-1] != c:
+                        path.append(par[path[-1]])
+                    out.append((v, d + 1, path[::-1]))
+            elif v not in par:
+                par[v] = u
+                q.append((v, d + 1))
+    return out
+
+
+@settings(deadline=None, max_examples=150)
+@given(instances())
+def test_key_searches_equal_a_fifo_queue_search(inst: tuple[list[RobotTS], str]) -> None:
+    robots, _ = inst
+    for r in robots:
+        rb = KeyRobot(r, frozenset(PROPS))
+        for c in rb.cells:
+            assert rb._search(c) == _queue_search(rb, c)
