@@ -361,6 +361,8 @@ class Expander:
         self._opts: list[dict[Pos, tuple[tuple[frozenset[str], tuple[Opt, ...]], ...]]] = [
             {} for _ in rbs]
         self._steps: dict[tuple[Pos, ...], list[list[Any]]] = {}
+        self._prefix: dict[tuple[Pos, ...], list[tuple[frozenset[str], tuple[Any, ...],
+                                                        tuple[Any, ...]]]] = {}
         self._early: dict[tuple[int, int], int] = {}
         self._enabled: dict[tuple[int, frozenset[str]], bool] = {}
         self._kinds: dict[tuple[int, frozenset[str], frozenset[int]], tuple[int, Any]] = {}
@@ -447,16 +449,37 @@ class Expander:
         got = self._steps.get(pos)
         if got is None:
             # the product one robot at a time, each letter the union of the prefix's and
-            # this robot's label (what frozenset().union(*labels) gives, one union a row)
-            part: list[tuple[frozenset[str], tuple[Any, ...], tuple[Any, ...]]] = [
-                (frozenset(), (), ())]
-            for i, p in enumerate(pos):
-                groups = tuple(zip((g[0] for g in self.options(i, p)), self.coded(i, p),
-                                   self.columns(i, p), strict=True))
-                part = [(letter | lab, opts + (os,), cols + (cl,)) for letter, opts, cols in part
-                        for lab, os, cl in groups]
-            got = [[letter, opts, None, cols] for letter, opts, cols in part]
+            # this robot's label (what frozenset().union(*labels) gives, one union a row);
+            # the product of all robots but the last is shared by the positions it prefixes
+            if pos:
+                groups = self._groups(len(pos) - 1, pos[-1])
+                got = [[letter | lab, opts + (os,), None, cols + (cl,)]
+                       for letter, opts, cols in self._partial(pos[:-1])
+                       for lab, os, cl in groups]
+            else:
+                got = [[frozenset(), (), None, ()]]
             self._steps[pos] = got
+        return got
+
+    def _groups(self, i: int, p: Pos) -> tuple[tuple[frozenset[str], tuple[Coded, ...], Group],
+                                               ...]:
+        """Return robot ``i``'s label groups at ``p``: label, options packed, columns."""
+        return tuple(zip((g[0] for g in self.options(i, p)), self.coded(i, p),
+                         self.columns(i, p), strict=True))
+
+    def _partial(self, pre: tuple[Pos, ...],
+                 ) -> list[tuple[frozenset[str], tuple[Any, ...], tuple[Any, ...]]]:
+        """Return :meth:`steps`' product over the first ``len(pre)`` robots (memoised)."""
+        got = self._prefix.get(pre)
+        if got is None:
+            if pre:
+                groups = self._groups(len(pre) - 1, pre[-1])
+                got = [(letter | lab, opts + (os,), cols + (cl,))
+                       for letter, opts, cols in self._partial(pre[:-1])
+                       for lab, os, cl in groups]
+            else:
+                got = [(frozenset(), (), ())]
+            self._prefix[pre] = got
         return got
 
     def columns(self, i: int, p: Pos) -> tuple[Group, ...]:
