@@ -81,7 +81,9 @@ REDUCE_ROUNDS = True
 #: robots (7^2 x 4 = 196) plans in about 13 ms of CPU plain; with 3 robots
 #: (7^3 x 8 = 2,744; 3,025 abstract states on each of the five maps) in 0.19-0.21 s
 #: of CPU plain, against 0.53-1.16 s wall on the compiled route (importing numba and
-#: loading the kernels' machine code dominate). Set just above the largest size
+#: loading the kernels' machine code dominate); since the plain search's column-wise
+#: edges, solve_keys takes 94-119 ms of CPU there (in a ``ltlreact plan`` process, the
+#: fastest of 3 runs per map, load 0.8-0.9). Set just above the largest size
 #: measured: the abstract graph grows faster than this count (the same maps with an
 #: automaton of 27 states, 9,261 pairs, took 14 s plain against 2 s compiled).
 REFERENCE_MAX = 3_000
