@@ -23,9 +23,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ltlreact.checking import check_file
+from ltlreact.checking import ActivationLimits, check_file
 from ltlreact.errors import SpecError, SpecErrors
 from ltlreact.spec import load_spec
+from ltlreact.spec.limits import Limits
 from ltlreact.testing.mutations import call_bounded, spec_mutants, trace_mutants
 from monitors.errors import FormulaError, MalformedSpec, MalformedTrace, MonitorError
 from monitors.ltl import parse as monitor_parse
@@ -39,6 +40,11 @@ SURVEILLANCE = ROOT / "examples" / "surveillance" / "spec.yaml"
 WAREHOUSE = ROOT / "examples" / "warehouse" / "spec.yaml"
 BASE = SURVEILLANCE.read_text(encoding="utf-8")
 BOUND = 10.0  # seconds per input: a hang detector
+#: The check's own time budgets in these tests (the defaults, 6 s for the product check and
+#: 30 s for the activation sets, are past BOUND): a check that honours them ends well within
+#: BOUND, however hard the mutated formula, so only an unbounded step trips the detector.
+CHECK_LIMITS = Limits(product_check_s=2.0)
+ACTIVATION_LIMITS = ActivationLimits(budget_s=2.0)
 
 TINY = """workspace: {grid: {size: [3, 1]}}
 robots: {r1: {start: [0, 0]}}
@@ -65,7 +71,8 @@ def write_spec(tmp_path: Path, text: str | bytes, name: str = "spec.yaml",
 
 def checked(path: Path) -> list[SpecError]:
     """Return the errors ``check_file`` reports, asserting each is located."""
-    b = call_bounded(lambda: check_file(path), BOUND)
+    b = call_bounded(lambda: check_file(path, limits=CHECK_LIMITS,
+                                         activation=ACTIVATION_LIMITS), BOUND)
     assert not b.hung, f"check_file ran {b.seconds:.1f} s"
     assert b.error is None, f"check_file raised {b.error!r}"
     assert b.value is not None
