@@ -60,9 +60,18 @@ def cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]
             procs.append(_start([str(DASK), "worker", address, "--nthreads", "1",
                                  "--no-nanny", "--no-dashboard", "--name", f"w{i}",
                                  "--host", "127.0.0.1"], tmp_path / f"worker{i}.log"))
+        _wait_for_workers(address, 2)
         yield address, procs
     finally:
         _stop(procs)
+
+
+def _wait_for_workers(address: str, n: int, timeout: float = 60) -> None:
+    """Return once the scheduler knows ``n`` workers (a campaign then sees them all)."""
+    from distributed import Client
+
+    with Client(address, timeout="10s") as client:
+        client.wait_for_workers(n, timeout=timeout)
 
 
 def _busy_worker(address: str, timeout: float = 60) -> str:

@@ -182,6 +182,10 @@ def run_on_cluster(config: Any, address: str, run: int, database_dir: Path,
     tag = hashlib.sha256(f"{Path(config.out).resolve()}:{run}:{time.time()}".encode()
                          ).hexdigest()[:10]
     with _client(address, config.jobs) as client:
+        # the workers there before any chunk runs: one killed before the first poll of the
+        # loop below would otherwise never have been seen, so never reported as lost
+        _watch_workers(client, info)
+
         def submit(i: int, attempt: int = 0) -> Any:
             return client.submit(run_chunk, config, spec, i, budgets[i], run,
                                  database if i == 0 else {}, pure=False,
