@@ -220,3 +220,24 @@ def test_equivalence_answers_are_kept_and_damage_is_a_miss(
     assert len(asked) == 4                       # misses, asked and rewritten
     monkeypatch.setattr(sa, "spot_version", lambda: "0.0-other")
     assert sa.are_equivalent(*pairs[0][:2]) is True and len(asked) == 5
+
+
+def test_a_hard_equivalence_is_bounded_and_prefix_independence_then_false(
+        cache_dir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import time
+
+    from ltlreact.planner import cache as planner_cache
+
+    # Spot decides FG X^20 c against its X in minutes and GBs (an untrusted spec's mutant did
+    # that inside `ltlreact check`); the check runs in a child stopped at its bounds
+    hard = "FG(F a & F b) & FG" + "X" * 20 + "c"
+    t0 = time.monotonic()
+    with pytest.raises(TranslationLimit, match="equivalence check"):
+        sa.are_equivalent(hard, f"X({hard})", timeout=0.5)
+    assert time.monotonic() - t0 < 10
+    assert _entries(cache_dir) == []             # nothing is stored for an unfinished check
+    monkeypatch.setattr(planner_cache, "PREFIX_CHECK_TIMEOUT_S", 0.5)
+    t0 = time.monotonic()
+    assert PlannerCache().prefix_independent(hard) is False   # the always-sound answer
+    assert time.monotonic() - t0 < 10
+    assert PlannerCache().prefix_independent("FG(F a & F b)") is True

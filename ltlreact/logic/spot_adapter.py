@@ -15,6 +15,7 @@ CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -241,12 +242,17 @@ def is_satisfiable(text: str) -> bool:
     return not spot.translate(_parse(text), "low").is_empty()
 
 
-def are_equivalent(a: str, b: str) -> bool:
+def are_equivalent(a: str, b: str, *, timeout: float | None = 60.0,
+                   memory_mb: int = 4096) -> bool:
     """Return whether formulas ``a`` and ``b`` are equivalent.
 
-    The answer is kept on disk beside the translations (per Spot version and
-    the two texts; :mod:`ltlreact.logic.translation_cache`), since Spot
-    translates both formulas to decide it.
+    Spot translates both formulas to decide it, which a large formula can
+    make exponential: past :data:`SUBPROCESS_SIZE` syntax-tree nodes in all,
+    the check runs in a child process stopped after ``timeout`` seconds or
+    ``memory_mb`` MiB, raising :class:`TranslationLimit` (as
+    :func:`translate` does). The answer is kept on disk beside the
+    translations (per Spot version and the two texts;
+    :mod:`ltlreact.logic.translation_cache`).
 
     >>> are_equivalent("G(a -> F(b W !a))", "FG a -> FG b")
     True
@@ -257,10 +263,16 @@ def are_equivalent(a: str, b: str) -> bool:
         hit = disk.load_answer(version, "equivalent", [a, b])
         if hit is not None:
             return hit
-    got = bool(spot.are_equivalent(_parse(a), _parse(b)))
+    got = bool(_limited(_equivalent_now, json.dumps([a, b]), timeout, 0, memory_mb,
+                        size=formula_size(a) + formula_size(b), what="equivalence check"))
     if disk is not None:
         disk.store_answer(version, "equivalent", [a, b], got)
     return got
+
+
+def _equivalent_now(pair: str, _max_states: int) -> bool:
+    a, b = json.loads(pair)
+    return bool(spot.are_equivalent(_parse(a), _parse(b)))
 
 
 def match_fragment(text: str) -> tuple[str, str] | None:
@@ -455,9 +467,14 @@ def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_
 
 
 def _limited(make: Callable[[str, int], Any], norm: str, timeout: float | None,
-             max_states: int, memory_mb: int) -> Any:
-    """Return ``make(norm, max_states)``, in a child process stopped at the limits if large."""
-    if timeout is None or formula_size(norm) <= SUBPROCESS_SIZE:
+             max_states: int, memory_mb: int, *, size: int | None = None,
+             what: str = "translation") -> Any:
+    """Return ``make(norm, max_states)``, in a child process stopped at the limits if large.
+
+    ``size`` is the formula size that decides (default: ``norm``'s own);
+    ``what`` names the work in the messages of the limits.
+    """
+    if timeout is None or (formula_size(norm) if size is None else size) <= SUBPROCESS_SIZE:
         return make(norm, max_states)
     import multiprocessing as mp  # only here: a plan of small formulas never starts a child
 
@@ -472,7 +489,7 @@ def _limited(make: Callable[[str, int], Any], norm: str, timeout: float | None,
     try:
         if not parent.poll(timeout):
             raise TranslationLimit(
-                f"Spot's translation of {norm!r} did not finish within {timeout:g} s",
+                f"Spot's {what} of {norm!r} did not finish within {timeout:g} s",
                 hint="split the query into smaller ones, or raise --translate-timeout")
         try:
             status, payload = parent.recv()
@@ -486,10 +503,10 @@ def _limited(make: Callable[[str, int], Any], norm: str, timeout: float | None,
     if status == "ok":
         return payload
     if status == "memory":
-        raise TranslationLimit(f"Spot's translation of {norm!r} ran past {memory_mb} MiB")
+        raise TranslationLimit(f"Spot's {what} of {norm!r} ran past {memory_mb} MiB")
     if status == "limit":
         raise TranslationLimit(str(payload))
-    raise RuntimeError(f"Spot's translation of {norm!r} failed: {payload}")
+    raise RuntimeError(f"Spot's {what} of {norm!r} failed: {payload}")
 
 
 @dataclass(frozen=True)

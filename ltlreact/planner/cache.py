@@ -36,14 +36,20 @@ from collections.abc import Callable, Hashable, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, TypeVar
 
+from ltlreact.errors import TranslationLimit
 from ltlreact.logic import spot_adapter
 from ltlreact.logic.buchi import Buchi
 from ltlreact.planner.graphs import MapMemo, dijkstra_table, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
-__all__ = ["PlannerCache", "MovesKey"]
+__all__ = ["PlannerCache", "MovesKey", "PREFIX_CHECK_TIMEOUT_S", "PREFIX_CHECK_MEMORY_MB"]
 
 T = TypeVar("T")
+
+#: Bounds of Spot's prefix-independence check (:meth:`PlannerCache.prefix_independent`):
+#: an optimisation, so past them the answer is False rather than a hang or a failed plan.
+PREFIX_CHECK_TIMEOUT_S = 5.0
+PREFIX_CHECK_MEMORY_MB = 2048
 
 
 class MovesKey:
@@ -167,9 +173,21 @@ class PlannerCache:
         return self._formula("gf", formula, spot_adapter.gf_conjuncts)
 
     def prefix_independent(self, formula: str) -> bool:
-        """Return whether ``formula`` is equivalent to ``X formula`` (no finite prefix matters)."""
-        return self._formula("x", formula,
-                             lambda f: spot_adapter.are_equivalent(f, f"X({f})"))
+        """Return whether ``formula`` is equivalent to ``X formula`` (no finite prefix matters).
+
+        Only an optimisation rests on a True answer, so a check that Spot does
+        not finish within :data:`PREFIX_CHECK_TIMEOUT_S` (or
+        :data:`PREFIX_CHECK_MEMORY_MB`) answers False, the answer that is
+        always sound.
+        """
+        def decide(f: str) -> bool:
+            try:
+                return spot_adapter.are_equivalent(f, f"X({f})", timeout=PREFIX_CHECK_TIMEOUT_S,
+                                                   memory_mb=PREFIX_CHECK_MEMORY_MB)
+            except TranslationLimit:
+                return False
+
+        return self._formula("x", formula, decide)
 
     # -- move structures -----------------------------------------------------------------
     def moves_key(self, ts: RobotTS) -> MovesKey:
