@@ -17,6 +17,7 @@ import numpy as np
 from ltlreact.errors import NotApplicable
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.methods import kernels
+from ltlreact.planner.methods.gf_cover.plain import key_cells
 from ltlreact.ts import RobotTS
 
 __all__ = ["MAX_CONJUNCTS", "MAX_KEY_NODES", "MAX_PATH_TABLE", "INF", "INF32", "MoveGraph",
@@ -149,27 +150,9 @@ class GfRobot:
             raise NotApplicable("stay cost neither 0 nor the move cost")
         self.start = g.index[ts.start]
         (self.ds, self.ps), = g.trees([self.start])
-        keys: list[int] = []
-        masks: list[int] = []
-        for n, lab in ts.labels.items():
-            i = g.index[n]
-            if self.ds[i] < 0:
-                continue
-            m = 0
-            for j, d in enumerate(conj):
-                if lab & d:
-                    m |= 1 << j
-            if m:
-                keys.append(i)
-                masks.append(m)
-        if max_keys is not None and len(keys) > max_keys:
+        self.keys, self.masks, self.bits = key_cells(ts, conj, g.index, self.ds)
+        if max_keys is not None and len(self.keys) > max_keys:
             raise OutOfReach("too many key cells")
-        #: every key serves one conjunct, no two the same: Held-Karp runs as a plain TSP
-        self.bits = (all(m & (m - 1) == 0 for m in masks) and len(set(masks)) == len(masks))
-        order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if self.bits
-                       else keys[i])
-        self.keys = [keys[i] for i in order]
-        self.masks = [masks[i] for i in order]
         self.masks_a = np.asarray(self.masks, dtype=np.int64)
         trees = g.trees(self.keys)
         self.par = [p for _, p in trees]

@@ -140,6 +140,35 @@ class PlainGraph:
         return got
 
 
+def key_cells(ts: RobotTS, conj: Sequence[frozenset[str]], index: dict[Node, int],
+              ds: Any) -> tuple[list[int], list[int], bool]:
+    """Return a robot's key cells, their conjunct masks and whether they are one-hot.
+
+    A key cell is a labelled cell reachable from the start (``ds[i] >= 0``)
+    that meets some conjunct (``ds``: distances from the start by cell number, a
+    list or an array); its mask has bit ``j`` for conjunct ``j``.
+    ``bits``: every key serves one conjunct and no two the same (Held-Karp
+    then runs as a plain TSP); the keys are then ordered by mask, else by
+    index. Shared by :class:`PlainRobot` and the numpy ``GfRobot``.
+    """
+    keys: list[int] = []
+    masks: list[int] = []
+    for n, lab in ts.labels.items():
+        i = index[n]
+        if ds[i] < 0:
+            continue
+        m = 0
+        for j, d in enumerate(conj):
+            if lab & d:
+                m |= 1 << j
+        if m:
+            keys.append(i)
+            masks.append(m)
+    bits = all(m & (m - 1) == 0 for m in masks) and len(set(masks)) == len(masks)
+    order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if bits else keys[i])
+    return [keys[i] for i in order], [masks[i] for i in order], bits
+
+
 class PlainRobot:
     """One robot for one formula: key cells, masks, ``D``, ``E`` (``GfRobot`` without numpy)."""
 
@@ -150,24 +179,7 @@ class PlainRobot:
         self.mu = g.mu
         self.start = g.index[ts.start]
         self.ds, self.ps, _ = g.tree(self.start)
-        keys: list[int] = []
-        masks: list[int] = []
-        for n, lab in ts.labels.items():
-            i = g.index[n]
-            if self.ds[i] < 0:
-                continue
-            m = 0
-            for j, d in enumerate(conj):
-                if lab & d:
-                    m |= 1 << j
-            if m:
-                keys.append(i)
-                masks.append(m)
-        self.bits = (all(m & (m - 1) == 0 for m in masks) and len(set(masks)) == len(masks))
-        order = sorted(range(len(keys)), key=lambda i: (masks[i], keys[i]) if self.bits
-                       else keys[i])
-        self.keys = [keys[i] for i in order]
-        self.masks = [masks[i] for i in order]
+        self.keys, self.masks, self.bits = key_cells(ts, conj, g.index, self.ds)
         trees = [g.tree(k) for k in self.keys]
         self.rows = [t[0] for t in trees]
         self.par = [t[1] for t in trees]
