@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import errno as _errno
 import os
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -39,13 +38,32 @@ from pathlib import Path
 from ltlreact.errors import OutputError
 
 __all__ = ["write_atomic", "write_bytes_atomic", "check_output_dir", "check_output_file",
-           "output_errors", "output_error", "FIRST_FILES_BYTES"]
+           "output_errors", "output_error", "sha256_hex", "FIRST_FILES_BYTES"]
 
 #: Free space :func:`check_output_dir` asks for by default: room for the first files
 #: (a summary, the first records) of any verb.
 FIRST_FILES_BYTES = 1 << 20
 #: Bytes the writability probe writes (so a full disk fails the probe itself).
 _PROBE_BYTES = 4096
+
+
+def sha256_hex(data: bytes) -> str:
+    """Return the SHA-256 of ``data`` in hex (names of cache entries, digests of spec files).
+
+    CPython's built-in SHA-256 module, where there is one: :mod:`hashlib`
+    loads OpenSSL's libcrypto first, about 3 ms of every process's start.
+
+    >>> sha256_hex(b"abc")[:16]
+    'ba7816bf8f01cfea'
+    """
+    try:
+        from _sha256 import sha256  # type: ignore[import-not-found]  # CPython <= 3.11
+    except ImportError:
+        try:
+            from _sha2 import sha256  # type: ignore[import-not-found,no-redef]  # 3.12 on
+        except ImportError:
+            from hashlib import sha256  # type: ignore[assignment]
+    return str(sha256(data).hexdigest())
 
 
 def _umask() -> int:
@@ -117,6 +135,8 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
 
 
 def _write(p: Path, data: bytes) -> Path:
+    import tempfile  # only where a file is written (its import is 3 ms of every start)
+
     tmp: str | None = None
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
@@ -169,6 +189,8 @@ def check_output_dir(path: str | Path, *, need_bytes: int = FIRST_FILES_BYTES,
                           errno=_errno.ENOTDIR, filename=str(p))
     with output_errors(p, "creating the directory", flag):
         p.mkdir(parents=True, exist_ok=True)
+    import tempfile
+
     tmp: str | None = None
     try:
         fd, tmp = tempfile.mkstemp(prefix=".ltlreact-probe.", suffix=".tmp", dir=p)

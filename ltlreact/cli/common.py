@@ -1,13 +1,15 @@
-"""What the commands share: the bundled default spec and the one naming of groups."""
+"""What the commands share: the bundled default spec, the naming of groups, quiet imports."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+import gc
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from ltlreact.errors import LtlreactError
 
-__all__ = ["DEFAULT_SPEC", "default_spec", "group_name", "group_label"]
+__all__ = ["DEFAULT_SPEC", "default_spec", "group_name", "group_label", "imports_without_gc"]
 
 #: The spec that ``run`` and ``check`` use without an argument.
 DEFAULT_SPEC = "examples/surveillance/spec.yaml"
@@ -45,3 +47,23 @@ def group_label(index: int, queries: Sequence[str], robots: Sequence[str]) -> st
     'omega2 {phi2}  robots {r3}'
     """
     return f"{group_name(index)} {{{', '.join(queries)}}}  robots {{{', '.join(robots)}}}"
+
+
+@contextlib.contextmanager
+def imports_without_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a command imports its modules.
+
+    Importing ltlreact's modules allocates tens of thousands of objects that
+    live until the process ends (classes, functions, tables), and each burst
+    made the collector walk them again: 5-15 ms of a ``ltlreact plan``
+    process. Afterwards they join the permanent generation (``gc.freeze``),
+    which no later collection walks, and the collector runs as before.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.freeze()
+            gc.enable()

@@ -84,8 +84,11 @@ def _parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``ltlreact`` with ``argv`` and return its exit code."""
+    from ltlreact.cli.common import imports_without_gc
+
     try:
-        parser = _parser(argv)
+        with imports_without_gc():
+            parser = _parser(argv)
         args, extra = parser.parse_known_args(argv)
     except KeyboardInterrupt:
         print("ltlreact: interrupted", file=sys.stderr)

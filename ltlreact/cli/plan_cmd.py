@@ -216,15 +216,18 @@ def _text(g: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Plan every group; print text or JSON; return the exit code."""
-    from ltlreact.problem import (
-        active_names,
-        plan_group,
-        plan_request,
-        problem_from_spec,
-        query_status,
-        sensor_values,
-    )
-    from ltlreact.spec import load_spec
+    from ltlreact.cli.common import imports_without_gc
+
+    with imports_without_gc():
+        from ltlreact.problem import (
+            active_names,
+            plan_group,
+            plan_request,
+            problem_from_spec,
+            query_status,
+            sensor_values,
+        )
+        from ltlreact.spec import load_spec
 
     if not args.spec.is_file():
         print(f"ltlreact plan: no such file: {args.spec}", file=sys.stderr)

@@ -19,7 +19,7 @@ import json
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar, cast
 
 from ltlreact.errors import FormulaSyntaxError, SpotMissing, TranslationLimit
 from ltlreact.logic import translation_cache
@@ -49,15 +49,48 @@ __all__ = [
     "evaluate_boolean",
 ]
 
-try:  # pragma: no cover - exercised by the environment, not by a test
-    import spot  # isort: skip  (spot must come first: it sets up buddy)
-    import buddy  # isort: skip
 
-    _SPOT_ERROR: Exception | None = None
-except Exception as exc:  # noqa: BLE001 - any failure to import means "missing"
-    spot = None
-    buddy = None
-    _SPOT_ERROR = exc
+
+class _NotLoaded:
+    """Stands for ``spot`` or ``buddy`` until first used; then the module replaces it.
+
+    Importing Spot costs about 35 ms of every process. A process whose
+    questions are all answered from the on-disk cache (a spec planned
+    before) never loads it.
+    """
+
+    def __getattr__(self, name: str) -> Any:
+        _load_spot()
+        return getattr(globals()[self._name], name)
+
+    def __init__(self, name: str) -> None:
+        self._name = name
+
+
+spot: Any = _NotLoaded("spot")
+buddy: Any = _NotLoaded("buddy")
+_SPOT_ERROR: Exception | None = None
+#: Spot's version once known (from the cache or from Spot), for the life of the process.
+_VERSION: str | None = None
+
+
+def _load_spot() -> None:
+    """Import Spot and BuDDy into this module, or raise :class:`SpotMissing`."""
+    global spot, buddy, _SPOT_ERROR
+    if not isinstance(spot, _NotLoaded):
+        return
+    if _SPOT_ERROR is None:
+        try:  # pragma: no cover - exercised by the environment, not by a test
+            import spot as real_spot  # isort: skip  (spot must come first: it sets up buddy)
+            import buddy as real_buddy  # isort: skip
+        except Exception as exc:  # noqa: BLE001 - any failure to import means "missing"
+            _SPOT_ERROR = exc
+        else:
+            spot, buddy = real_spot, real_buddy
+            return
+    raise SpotMissing(f"Spot's Python bindings are not installed ({_SPOT_ERROR})")
+
+T = TypeVar("T")
 
 #: Paper / Unicode symbols accepted in formulas, mapped to Spot's syntax.
 _SYMBOLS = {
@@ -76,14 +109,151 @@ SUBPROCESS_SIZE = 20
 
 
 def spot_version() -> str | None:
-    """Return Spot's version string, or None when Spot is not installed."""
-    return spot.version() if spot is not None else None
+    """Return Spot's version string, or None when Spot is not installed.
+
+    Before Spot is loaded, the version is read from the on-disk cache, where
+    it is kept per fingerprint of the installed Spot files (their paths,
+    sizes and modification times: :func:`ltlreact.logic.translation_cache.
+    module_fingerprint`); an unknown fingerprint loads Spot to ask it.
+    """
+    global _VERSION
+    if _VERSION is not None:
+        return _VERSION
+    disk = translation_cache.default_cache("facts")
+    fp = translation_cache.module_fingerprint(("spot",)) if disk is not None else None
+    known = disk.load_spot_version(fp) if disk is not None and fp is not None else None
+    if known is not None and isinstance(spot, _NotLoaded):
+        _VERSION = known
+        return known
+    try:
+        _load_spot()
+    except SpotMissing:
+        return None
+    _VERSION = str(spot.version())
+    if disk is not None and fp is not None and known != _VERSION:
+        disk.store_spot_version(fp, _VERSION)
+    return _VERSION
 
 
 def require_spot() -> None:
-    """Raise :class:`SpotMissing` unless Spot's bindings import."""
-    if spot is None:
-        raise SpotMissing(f"Spot's Python bindings are not installed ({_SPOT_ERROR})")
+    """Raise :class:`SpotMissing` unless Spot's bindings import (loading them)."""
+    _load_spot()
+
+
+#: Answers of this process, by question and formula text (cleared past this many).
+_FACTS_MAX = 4096
+_facts: dict[tuple[str, str], Any] = {}
+
+
+def _fact(question: str, encode: Callable[[Any], Any], decode: Callable[[Any], Any],
+          ) -> Callable[[Callable[[str], T]], Callable[[str], T]]:
+    """Keep a function's answers on disk per Spot version and formula text.
+
+    The functions kept this way are pure functions of their text for a given
+    Spot version (:func:`parse`'s operand order aside, which is any order
+    Spot printed; nothing compares two of its answers), so an answer read
+    back is one Spot gave. A syntax error is never kept: it is raised by
+    Spot each time. With every answer cached, a process never loads Spot.
+    """
+
+    def wrap(fn: Callable[[str], T]) -> Callable[[str], T]:
+        def remembered(text: str) -> T:
+            key = (question, text)
+            if key in _facts:
+                return cast(T, _facts[key])
+            disk = translation_cache.default_cache("facts")
+            version = spot_version() if disk is not None else None
+            if disk is not None and version is not None:
+                hit = disk.load_fact(version, question, text, decode)
+                if hit is not None:
+                    got = cast(T, hit[0])
+                    _remember(key, got)
+                    return got
+            got = fn(text)
+            _remember(key, got)
+            if disk is not None and version is not None:
+                disk.store_fact(version, question, text, encode(got))
+            return got
+
+        remembered.__doc__ = fn.__doc__
+        remembered.__name__ = fn.__name__
+        remembered.__qualname__ = fn.__qualname__
+        remembered.__wrapped__ = fn  # type: ignore[attr-defined]
+        return remembered
+
+    return wrap
+
+
+def _remember(key: tuple[str, str], value: Any) -> None:
+    if len(_facts) >= _FACTS_MAX:
+        _facts.clear()
+    _facts[key] = value
+
+
+def _same(x: Any) -> Any:
+    return x
+
+
+def _text_of(x: Any) -> str:
+    if not isinstance(x, str):
+        raise ValueError(f"{x!r} is not a formula text")
+    return x
+
+
+def _yes_no(x: Any) -> bool:
+    if not isinstance(x, bool):
+        raise ValueError(f"{x!r} is not a yes/no answer")
+    return x
+
+
+def _names_out(names: frozenset[str]) -> list[str]:
+    return sorted(names)
+
+
+def _names_in(x: Any) -> frozenset[str]:
+    if not isinstance(x, list) or not all(isinstance(a, str) for a in x):
+        raise ValueError(f"{x!r} is not a list of names")
+    return frozenset(x)
+
+
+def _count(x: Any) -> int:
+    if not isinstance(x, int) or isinstance(x, bool) or x < 0:
+        raise ValueError(f"{x!r} is not a count")
+    return x
+
+
+def _next_out(x: tuple[bool, frozenset[str]]) -> list[Any]:
+    return [x[0], sorted(x[1])]
+
+
+def _next_in(x: Any) -> tuple[bool, frozenset[str]]:
+    if not isinstance(x, list) or len(x) != 2:
+        raise ValueError(f"{x!r} is not a pair")
+    return _yes_no(x[0]), _names_in(x[1])
+
+
+def _pair_out(x: tuple[str, str] | None) -> list[str] | None:
+    return None if x is None else [x[0], x[1]]
+
+
+def _pair_in(x: Any) -> tuple[str, str] | None:
+    if x is None:
+        return None
+    if not isinstance(x, list) or len(x) != 2:
+        raise ValueError(f"{x!r} is not a pair")
+    return _text_of(x[0]), _text_of(x[1])
+
+
+def _gf_out(x: tuple[frozenset[str], ...] | None) -> list[list[str]] | None:
+    return None if x is None else [sorted(d) for d in x]
+
+
+def _gf_in(x: Any) -> tuple[frozenset[str], ...] | None:
+    if x is None:
+        return None
+    if not isinstance(x, list):
+        raise ValueError(f"{x!r} is not a list of disjunctions")
+    return tuple(_names_in(d) for d in x)
 
 
 def normalize_symbols(text: str) -> str:
@@ -114,6 +284,7 @@ def _parse(text: str) -> Any:
     return pf.f
 
 
+@_fact("parse", _same, _text_of)
 def parse(text: str) -> str:
     """Return ``text`` parsed and printed in Spot's syntax.
 
@@ -154,6 +325,7 @@ def _canonical_text(g: Any) -> tuple[str, bool]:
     return f"({g.to_str()})", False  # PSL operators: Spot's own text
 
 
+@_fact("canonical", _same, _text_of)
 def canonical(text: str) -> str:
     """Return ``text`` in Spot's syntax with ``&``/``|`` operands sorted (Booleans first).
 
@@ -166,11 +338,13 @@ def canonical(text: str) -> str:
     return _canonical_text(_parse(text))[0]
 
 
+@_fact("size", _same, _count)
 def formula_size(text: str) -> int:
     """Return the number of nodes of the syntax tree of ``text``."""
     return int(spot.length(_parse(text)))
 
 
+@_fact("atoms", _names_out, _names_in)
 def atoms(text: str) -> frozenset[str]:
     """Return the atomic propositions of ``text``.
 
@@ -180,6 +354,7 @@ def atoms(text: str) -> frozenset[str]:
     return frozenset(str(ap.ap_name()) for ap in spot.atomic_prop_collect(_parse(text)))
 
 
+@_fact("next-and-negated", _next_out, _next_in)
 def next_and_negated(text: str) -> tuple[bool, frozenset[str]]:
     """Return whether ``text`` uses ``X``, and the atoms negated in its negation normal form.
 
@@ -205,6 +380,7 @@ def next_and_negated(text: str) -> tuple[bool, frozenset[str]]:
     return uses_next, frozenset(negated)
 
 
+@_fact("boolean", _same, _yes_no)
 def is_boolean(text: str) -> bool:
     """Return whether ``text`` has no temporal operator.
 
@@ -214,6 +390,7 @@ def is_boolean(text: str) -> bool:
     return bool(_parse(text).is_boolean())
 
 
+@_fact("misread-name", _same, _yes_no)
 def misread_name(name: str) -> bool:
     """Return whether Spot would not read ``name`` alone as that atomic proposition.
 
@@ -233,6 +410,7 @@ def quote(name: str) -> str:
     return f'"{name}"' if misread_name(name) else name
 
 
+@_fact("satisfiable", _same, _yes_no)
 def is_satisfiable(text: str) -> bool:
     """Return whether some infinite word satisfies ``text``.
 
@@ -259,7 +437,7 @@ def are_equivalent(a: str, b: str, *, timeout: float | None = 60.0,
     """
     disk = translation_cache.default_cache()
     version = spot_version() or ""
-    if disk is not None:
+    if disk is not None and version:
         hit = disk.load_answer(version, "equivalent", [a, b])
         if hit is not None:
             return hit
@@ -275,6 +453,7 @@ def _equivalent_now(pair: str, _max_states: int) -> bool:
     return bool(spot.are_equivalent(_parse(a), _parse(b)))
 
 
+@_fact("fragment", _pair_out, _pair_in)
 def match_fragment(text: str) -> tuple[str, str] | None:
     """Return ``(psi, phi)`` if ``text`` is ``G(psi -> F(phi W !psi))``, else None.
 
@@ -453,13 +632,13 @@ def translate(text: str, *, timeout: float | None = 60.0, max_states: int = 100_
     >>> b.num_states, sorted(b.aps)
     (1, ['a'])
     """
-    require_spot()
     disk = translation_cache.default_cache()
     version = spot_version() or ""
-    if disk is not None:
+    if disk is not None and version:
         hit = disk.load_buchi(version, TRANSLATE_OPTIONS, text)
         if hit is not None and hit.num_states <= max_states:
             return hit
+    require_spot()
     got: Buchi = _limited(_translate_now, parse(text), timeout, max_states, memory_mb)
     if disk is not None:
         disk.store_buchi(version, TRANSLATE_OPTIONS, text, got)
@@ -591,13 +770,14 @@ def translate_parity(text: str, *, timeout: float | None = 60.0, max_states: int
     >>> a.num_states, sorted({c for es in a.edges for _, _, c in es})
     (1, [0, 1])
     """
-    require_spot()
     disk = translation_cache.default_cache()
-    key = ["parity", PARITY_OPTIONS, spot_version() or "", text]
-    if disk is not None:
+    version = spot_version() or ""
+    key = ["parity", PARITY_OPTIONS, version, text]
+    if disk is not None and version:
         hit = disk.load(key, _parity_from_json)
         if hit is not None and hit.num_states <= max_states:
             return hit
+    require_spot()
     got: ParityAutomaton = _limited(_parity_now, parse(text), timeout, max_states, memory_mb)
     if disk is not None:
         disk.store(key, _parity_to_json(got))
@@ -675,6 +855,7 @@ def evaluate_boolean(text: str, true_atoms: Iterable[str]) -> bool:
     return ev(f)
 
 
+@_fact("gf-conjuncts", _gf_out, _gf_in)
 def gf_conjuncts(text: str) -> tuple[frozenset[str], ...] | None:
     """Return ``(D_1, .., D_k)`` if ``text`` is equivalent to ``GF(|D_1) & .. & GF(|D_k)``.
 

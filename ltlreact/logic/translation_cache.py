@@ -10,7 +10,10 @@ Spot adapter (:mod:`ltlreact.logic.spot_adapter`) asks this module before it
 translates and stores what it translated; this module never imports Spot.
 
 Where: ``$LTLREACT_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/ltlreact``, else
-``~/.cache/ltlreact``; the entries are under ``translations/`` there.
+``~/.cache/ltlreact``; the entries are under ``translations/`` there, and
+Spot's answers about formula texts (:func:`~ltlreact.logic.spot_adapter.atoms`,
+``canonical``, ...; with its version per installed files) under ``facts/``,
+so that a process whose every answer is cached never loads Spot.
 ``LTLREACT_NO_CACHE=1`` turns the cache off (nothing read, nothing written).
 
 How it stays correct:
@@ -47,7 +50,6 @@ True
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from collections.abc import Callable
@@ -56,10 +58,11 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from ltlreact.errors import LtlreactError
-from ltlreact.fileio import write_bytes_atomic
+from ltlreact.fileio import sha256_hex, write_bytes_atomic
 from ltlreact.logic.buchi import Buchi, BuchiEdge, Cube, Guard
 
-__all__ = ["FORMAT", "MAX_BYTES", "TranslationCache", "default_cache", "cache_root"]
+__all__ = ["FORMAT", "MAX_BYTES", "TranslationCache", "default_cache", "cache_root",
+           "module_fingerprint"]
 
 #: Version of the entry format; an entry of another format is a miss.
 FORMAT = 1
@@ -156,14 +159,17 @@ class TranslationCache:
 
     root: Path
     max_bytes: int = MAX_BYTES
+    #: the folder under ``root``: ``translations`` (automata, yes/no answers) or ``facts``
+    #: (Spot's answers about formula texts, and its version per installed files)
+    name: str = "translations"
 
     @property
     def folder(self) -> Path:
         """Return the folder that holds the entries."""
-        return self.root / "translations"
+        return self.root / self.name
 
     def _path(self, key: list[Any]) -> Path:
-        digest = hashlib.sha256(json.dumps(key, ensure_ascii=False).encode("utf-8")).hexdigest()
+        digest = sha256_hex(json.dumps(key, ensure_ascii=False).encode("utf-8"))
         return self.folder / f"{digest}.json"
 
     def load(self, key: list[Any], decode: Callable[[Any], T]) -> T | None:
@@ -244,6 +250,35 @@ class TranslationCache:
         """Store Spot's yes/no ``answer`` to ``question`` on ``texts``."""
         self.store(["answer", question, spot_version, *texts], bool(answer))
 
+    def load_fact(self, spot_version: str, question: str, text: str,
+                  decode: Callable[[Any], Any]) -> tuple[Any] | None:
+        """Return ``(answer,)`` of Spot to ``question`` on formula ``text``, or None.
+
+        ``decode`` reads the stored JSON data back (ValueError: a miss). The
+        answer sits in a 1-tuple because None is an answer too.
+
+        >>> import tempfile
+        >>> where = TranslationCache(Path(tempfile.mkdtemp()))
+        >>> where.store_fact("2.13", "atoms", "a U b", ["a", "b"])
+        >>> where.load_fact("2.13", "atoms", "a U b", frozenset) == (frozenset({"a", "b"}),)
+        True
+        >>> where.load_fact("2.13", "atoms", "a U c", frozenset) is None
+        True
+        """
+        return self.load(["fact", question, spot_version, text], lambda v: (decode(v),))
+
+    def store_fact(self, spot_version: str, question: str, text: str, value: Any) -> None:
+        """Store Spot's answer (JSON data ``value``) to ``question`` on formula ``text``."""
+        self.store(["fact", question, spot_version, text], value)
+
+    def load_spot_version(self, fingerprint: str) -> str | None:
+        """Return the Spot version last seen with the installed files' ``fingerprint``."""
+        return self.load(["spot-version", fingerprint], _version)
+
+    def store_spot_version(self, fingerprint: str, version: str) -> None:
+        """Note that the installed Spot files with ``fingerprint`` are Spot ``version``."""
+        self.store(["spot-version", fingerprint], version)
+
     def load_buchi(self, spot_version: str, options: str, text: str) -> Buchi | None:
         """Return the cached Büchi automaton of ``text``, or None."""
         return self.load(["buchi", options, spot_version, text], buchi_from_json)
@@ -253,7 +288,55 @@ class TranslationCache:
         self.store(["buchi", options, spot_version, text], buchi_to_json(b))
 
 
-def default_cache() -> TranslationCache | None:
-    """Return the cache the environment selects (read at each call), or None when off."""
+def _version(x: Any) -> str:
+    if not isinstance(x, str) or not x:
+        raise ValueError(f"{x!r} is not a version")
+    return x
+
+
+def module_fingerprint(names: tuple[str, ...]) -> str | None:
+    """Return a fingerprint of the installed files of the top-level modules ``names``.
+
+    Their paths, sizes and modification times (with nanoseconds), found
+    without importing them (:func:`importlib.util.find_spec`): installing or
+    rebuilding any of them changes it. None when one is not installed or
+    its files cannot be read.
+
+    >>> module_fingerprint(("json",)) == module_fingerprint(("json",))
+    True
+    >>> module_fingerprint(("no_such_module_here",)) is None
+    True
+    """
+    import importlib.util
+
+    parts: list[Any] = []
+    for name in names:
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            return None
+        if spec is None or spec.origin is None:
+            return None
+        files = [spec.origin]
+        for where in spec.submodule_search_locations or ():
+            try:
+                with os.scandir(where) as it:
+                    files += sorted(de.path for de in it if de.is_file())
+            except OSError:
+                return None
+        for f in files:
+            try:
+                st = os.stat(f)
+            except OSError:
+                return None
+            parts.append([f, st.st_size, st.st_mtime_ns])
+    return sha256_hex(json.dumps(parts).encode("utf-8"))
+
+
+def default_cache(name: str = "translations") -> TranslationCache | None:
+    """Return the cache folder ``name`` the environment selects (read at each call), or None.
+
+    None when the cache is off. Each folder is bounded on its own.
+    """
     root = cache_root()
-    return None if root is None else TranslationCache(root, _max_bytes())
+    return None if root is None else TranslationCache(root, _max_bytes(), name)

@@ -82,8 +82,9 @@ def _raw_queries(ctx: Collector, f: SpecFile, lim: Limits) -> list[_RawQuery]:
         return []
     parts = split_conjunction(text)
     try:
-        whole = sa.parse(text)
-        joined = sa.parse(" & ".join(f"({p})" for p in parts))
+        # canonical texts: process-independent, so a cached answer compares with a fresh one
+        whole = sa.canonical(text)
+        joined = sa.canonical(" & ".join(f"({p})" for p in parts))
     except FormulaSyntaxError as exc:
         ctx.err(("phi",), exc.message, exc.hint or "", cls=FormulaSyntaxError)
         return []

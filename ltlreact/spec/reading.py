@@ -12,10 +12,10 @@ its first bad byte.
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 from ltlreact.errors import Location, SpecError
+from ltlreact.fileio import sha256_hex
 from ltlreact.spec.limits import Limits
 
 __all__ = ["digest", "read_file", "undecodable_at"]
@@ -23,7 +23,7 @@ __all__ = ["digest", "read_file", "undecodable_at"]
 
 def digest(data: bytes) -> str:
     """Return the SHA-256 of ``data`` in hex (a spec's ``sha256``)."""
-    return hashlib.sha256(data).hexdigest()
+    return sha256_hex(data)
 
 
 def undecodable_at(data: bytes) -> tuple[int, int] | None:
