@@ -22,6 +22,8 @@ from ltlreact.planner.graphs import MapMemo, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 if TYPE_CHECKING:
+    from array import array
+
     import numpy as np
     import numpy.typing as npt
 
@@ -30,8 +32,9 @@ __all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds", "Expander",
            "advance", "pending_moves", "as_list", "kept", "first_least"]
 
 #: A column of the abstract graph: a list (the plain-Python search, which never imports
-#: numpy) or an int64 array (the compiled search).
-Column = Union[list[int], "npt.NDArray[np.int64]"]
+#: numpy), an ``array('q')`` (the C kernel, which does not either) or an int64 numpy
+#: array (the numba kernels).
+Column = Union[list[int], "array[int]", "npt.NDArray[np.int64]"]
 
 
 def as_list(col: Column) -> list[int]:
@@ -683,7 +686,8 @@ class AbstractGraph:
     acc: Column
     #: node -> moves already paid for but still ahead of the travellers
     pending: Column
-    #: node -> robot -> its key, or the key it travels to (rows: lists, or a 2-D array)
+    #: node -> robot -> its key, or the key it travels to (rows: lists, a 2-D array, or a
+    #: 2-D memoryview over the C kernel's flat column)
     tgts: Any
     #: the plain search's adjacency lists ``(target, cost, accepting)`` (the CSR columns
     #: above, by source), which its cycle search reads; None from the compiled search

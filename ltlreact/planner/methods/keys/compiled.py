@@ -1,19 +1,17 @@
-"""The key abstraction as flat arrays, and the calls of its compiled kernels.
+"""The calls of the numba kernels (:mod:`._kernels`) over the abstraction's flat tables.
 
-:func:`kernel_tables` lays out the abstraction for :mod:`._kernels` (per
-robot: positions and their options grouped by label; per Büchi state and
-joint letter: the hold relations, which depend on the hold bound only up to
-the relation's pre-period and then periodically); :func:`explore_compiled`
-and :func:`best_cycle_compiled` return what the reference
-(:mod:`.reference`) returns.
+:func:`kernel_tables` gives :func:`.tables.flat_tables` as numpy arrays;
+:func:`explore_compiled` and :func:`best_cycle_compiled` return what the
+reference (:mod:`.reference`) returns. The C kernel (:mod:`.native`) reads
+the same flat tables without numpy.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -28,13 +26,10 @@ from ltlreact.planner.methods.keys.abstraction import (
     Pos,
     StateLimit,
 )
+from ltlreact.planner.methods.keys.tables import FlatTables, flat_tables
 
-__all__ = ["KernelTables", "kernel_tables", "explore_compiled", "best_cycle_compiled"]
-
-_KEY_LIMIT = 2 ** 62
-_MAX_LETTERS = 1 << 16
-#: Plan tables a memo keeps (the oldest goes first).
-_MEMO_SIZE = 16
+__all__ = ["KernelTables", "kernel_tables", "as_kernel_tables", "explore_compiled",
+           "best_cycle_compiled"]
 
 
 def best_cycle_compiled(graph: AbstractGraph, rbs: Sequence[KeyRobot],
@@ -61,13 +56,13 @@ def best_cycle_compiled(graph: AbstractGraph, rbs: Sequence[KeyRobot],
 
 
 
-@dataclass
+@dataclass(frozen=True)
 class KernelTables:
-    """The abstraction as flat arrays (the explore kernel's input)."""
+    """The abstraction as numpy arrays (the numba explore kernel's input; :mod:`.tables`)."""
 
     radix: npt.NDArray[np.int64]      # positions per robot
     gbase: npt.NDArray[np.int64]      # robot -> first global position
-    pos_of: list[list[Pos]]           # robot -> local position id -> position
+    pos_of: tuple[tuple[Pos, ...], ...]   # robot -> local position id -> position
     grp_ptr: npt.NDArray[np.int64]    # global position -> its label groups
     grp_mask: npt.NDArray[np.int64]   # group -> label (bit mask)
     opt_ptr: npt.NDArray[np.int64]    # group -> its options
@@ -94,119 +89,32 @@ class KernelTables:
 
 def kernel_tables(ex: Expander, aps: Sequence[str], nq: int,
                   memo: dict[object, object] | None = None) -> KernelTables | None:
-    """Return the kernel's tables, or None when they would not fit (then: plain Python).
-
-    ``memo`` keeps the letter and hold-plan columns between calls: they depend
-    on the automaton, ``aps`` and the robots' key labels only.
-    """
-    rbs = ex.rbs
-    if len(aps) > 62:
+    """Return :func:`.tables.flat_tables` as numpy arrays, or None when they would not fit."""
+    ft = flat_tables(ex, aps, nq, memo)
+    if ft is None:
         return None
-    bit = {a: 1 << i for i, a in enumerate(aps)}
+    return as_kernel_tables(ft)
 
-    def mask(lab: frozenset[str]) -> int:
-        return sum(bit[a] for a in lab)
 
-    pos_of: list[list[Pos]] = []
-    for rb in rbs:
-        top: dict[int, int] = {}
-        for vs in rb.via:
-            for k2, h in vs:
-                top[k2] = max(top.get(k2, 0), h - 1)
-        ps: list[Pos] = list(range(len(rb.cells)))
-        ps += [(k2, r) for k2 in sorted(top) for r in range(1, top[k2] + 1)]
-        pos_of.append(ps)
-    radix = np.array([len(ps) for ps in pos_of], np.int64)
-    if math.prod(int(x) for x in radix) * max(nq, 1) >= _KEY_LIMIT:
-        return None
-    gbase = np.concatenate(([0], np.cumsum(radix)[:-1])).astype(np.int64)
-    grp_ptr, grp_mask, opt_ptr = [0], [], [0]
-    o_new, o_cost, o_rs, o_ready, pos_r, pos_b = [], [], [], [], [], []
-    pos_tgt: list[int] = []
-    pos_pend: list[int] = []
-    for i, ps in enumerate(pos_of):
-        lid = {p: j for j, p in enumerate(ps)}
-        for p in ps:
-            for lab, os in ex.options(i, p):
-                grp_mask.append(mask(lab))
-                for x, c, r, ready in os:
-                    o_new.append(lid[x])
-                    o_cost.append(c)
-                    o_rs.append(r)
-                    o_ready.append(lid[ready])
-                opt_ptr.append(len(o_new))
-            grp_ptr.append(len(grp_mask))
-            pos_r.append(0 if isinstance(p, int) else p[1])
-            pos_b.append(lid[p] if isinstance(p, int) else lid[(p[0], 1)])
-            pos_tgt.append(p if isinstance(p, int) else p[0])
-            pos_pend.append(0 if isinstance(p, int) else rbs[i].mu * p[1])
-    key = ("keys-plan-tables", ex.product.buchi, tuple(aps),
-           tuple(frozenset(mask(lab) for lab in rb.lab) for rb in rbs))
-    plans = cast("tuple[Any, ...] | None", memo.get(key) if memo is not None else None)
-    if plans is None:
-        plans = _plan_tables(ex, rbs, mask, aps, bit, nq)
-        if memo is not None:
-            memo[key] = plans
-            while len(memo) > _MEMO_SIZE:
-                del memo[next(iter(memo))]
-    if plans is None:
-        return None
+def as_kernel_tables(ft: FlatTables) -> KernelTables:
+    """Return the numba kernel's arrays of ``ft`` (copies; the (q, letter) cells 2-D)."""
+    pc = ft.plans
+    shape = (ft.nq, len(pc.letters))
 
-    def arr(xs: list[int]) -> npt.NDArray[np.int64]:
+    def arr(xs: Any) -> npt.NDArray[np.int64]:
         return np.array(xs, np.int64)
 
-    lets, step_ok, pl_row, pl_pre, pl_per, pe_ptr, pe_q2, pe_acc, pe_t, pe_long = plans
-    return KernelTables(radix, gbase, pos_of, arr(grp_ptr), arr(grp_mask), arr(opt_ptr),
-                        arr(o_new), arr(o_cost), arr(o_rs), arr(o_ready), arr(pos_r),
-                        arr(pos_b), arr(pos_tgt), arr(pos_pend), lets, step_ok, pl_row,
-                        pl_pre, pl_per, pe_ptr, pe_q2, pe_acc, pe_t, pe_long,
-                        arr([int(rb.leaves_start) for rb in rbs]))
+    def grid(xs: Any) -> npt.NDArray[np.int64]:
+        return arr(xs).reshape(shape)
 
-
-def _plan_tables(ex: Expander, rbs: Sequence[KeyRobot], mask: Callable[[frozenset[str]], int],
-                 aps: Sequence[str], bit: dict[str, int], nq: int) -> tuple[Any, ...] | None:
-    """Return the letter and hold-plan columns of :class:`KernelTables` (None: too many)."""
-    # every joint letter: one label per robot, united
-    letters = {0}
-    for rb in rbs:
-        labs = {mask(lab) for lab in rb.lab} | {0}
-        letters = {m | x for m in letters for x in labs}
-        if len(letters) > _MAX_LETTERS:
-            return None
-    lets = sorted(letters)
-    by_mask = {m: frozenset(a for a in aps if bit[a] & m) for m in lets}
-    holds = ex.holds
-    nl = len(lets)
-    step_ok = np.zeros((nq, nl), np.bool_)
-    pl_row = np.zeros((nq, nl), np.int64)
-    pl_pre = np.zeros((nq, nl), np.int64)
-    pl_per = np.ones((nq, nl), np.int64)
-    pe_ptr, pe_q2, pe_acc, pe_t, pe_long = [0], [], [], [], []
-    for q in range(nq):
-        for j, m in enumerate(lets):
-            letter = by_mask[m]
-            if not ex.product.step(q, letter):
-                continue
-            step_ok[q, j] = True
-            s, a = holds.seq(q, letter)
-            per = len(s) - a
-            # plan(rmax) depends on rmax only up to a, then through (rmax - a - 1) mod per
-            pl_row[q, j] = len(pe_ptr) - 1
-            pl_pre[q, j] = a
-            pl_per[q, j] = per
-            for r in range(1, a + per + 1):
-                for q2, acc, t, is_long in holds.plan(q, letter, r):
-                    pe_q2.append(q2)
-                    pe_acc.append(int(acc))
-                    pe_t.append(t)
-                    pe_long.append(int(is_long))
-                pe_ptr.append(len(pe_q2))
-
-    def arr(xs: list[int]) -> npt.NDArray[np.int64]:
-        return np.array(xs, np.int64)
-
-    return (arr(lets), step_ok, pl_row, pl_pre, pl_per, arr(pe_ptr), arr(pe_q2), arr(pe_acc),
-            arr(pe_t), arr(pe_long))
+    step_ok = np.frombuffer(pc.step_ok, np.uint8).astype(np.bool_).reshape(shape)
+    return KernelTables(arr(ft.radix), arr(ft.gbase), ft.pos_of, arr(ft.grp_ptr),
+                        arr(ft.grp_mask), arr(ft.opt_ptr), arr(ft.o_new), arr(ft.o_cost),
+                        arr(ft.o_rs), arr(ft.o_ready), arr(ft.pos_r), arr(ft.pos_b),
+                        arr(ft.pos_tgt), arr(ft.pos_pend), arr(pc.letters), step_ok,
+                        grid(pc.pl_row), grid(pc.pl_pre), grid(pc.pl_per), arr(pc.pe_ptr),
+                        arr(pc.pe_q2), arr(pc.pe_acc), arr(pc.pe_t), arr(pc.pe_long),
+                        arr(ft.left0))
 
 
 def explore_compiled(tb: KernelTables, starts: list[tuple[int, int]], nq: int, max_states: int,

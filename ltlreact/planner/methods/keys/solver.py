@@ -1,8 +1,9 @@
 """The ``keys`` method: an optimal-suffix lasso by the key abstraction.
 
 :func:`solve_keys` builds the abstraction (:mod:`.abstraction`), searches
-it (compiled: :mod:`.compiled`; or the reference: :mod:`.reference`) and
-realises the abstract lasso as real paths. Why it is exact:
+it (the C kernel: :mod:`.native`; numba: :mod:`.compiled`; or the
+reference: :mod:`.reference`) and realises the abstract lasso as real
+paths. Why it is exact:
 :mod:`ltlreact.planner.methods.keys`.
 """
 
@@ -45,19 +46,25 @@ class KeySolution:
     abstract_states: int
     abstract_edges: int
     prefix_optimal: bool
+    #: the search that ran: "c" (:mod:`.native`), "numba" (:mod:`.compiled`) or "python"
+    search: str = "python"
 
 
 
 def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_000_000,
                deadline: float | None = None, prefix_independent: bool = False,
-               compiled: bool = True, cache: PlannerCache | None = None,
+               compiled: bool = True, kernel: str | None = None,
+               cache: PlannerCache | None = None,
                tables: dict[object, object] | None = None) -> KeySolution:
     """Return an optimal-suffix lasso by the key abstraction; see the module docstring.
 
     Raise :class:`NotApplicable` when a precondition fails, :class:`NoPlan`
     when no accepting lasso exists and :class:`PlannerLimit` past
     ``max_states`` abstract states or ``deadline``. ``compiled=False`` runs
-    the plain-Python reference of the search (the same result, for tests).
+    the plain-Python reference of the search (the same result, for tests);
+    otherwise ``kernel`` picks the compiled search: ``"c"`` (the C extension,
+    :mod:`.native`) or ``"numba"`` (:mod:`.compiled`); None: C when it is
+    built, else numba. Tables too large for the kernels fall back to Python.
     ``cache`` keeps the robots' searches between calls (they do not depend on
     the start cells), ``tables`` the hold-plan tables of the automaton (those
     of :attr:`~ltlreact.planner.rounds.Automata.tables`).
@@ -71,14 +78,27 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     nq = buchi.num_states
     letter0 = frozenset().union(*(rb.lab[0] for rb in rbs))
     starts = [(q2, t) for q2, (_, t) in holds.long(buchi.init, letter0, 1).items()]
-    tb = None
-    if compiled:   # numpy and the kernels only here: the plain-Python search needs neither
-        from ltlreact.planner.methods.keys.compiled import explore_compiled, kernel_tables
+    search = "python"
+    flat = None
+    if compiled:   # the numba route only imports numpy: the others need neither
+        from ltlreact.planner.methods.keys import native
+        from ltlreact.planner.methods.keys.tables import flat_tables
 
-        tb = kernel_tables(ex, sorted(buchi.aps), nq, tables)
+        search = kernel or ("c" if native.CKEYS is not None else "numba")
+        if search not in ("c", "numba"):
+            raise ValueError(f"unknown keys kernel {kernel!r} (expected 'c' or 'numba')")
+        flat = flat_tables(ex, sorted(buchi.aps), nq, tables)
+        if flat is None:
+            search = "python"
     try:
-        graph = (explore_compiled(tb, starts, nq, max_states, deadline) if tb is not None
-                 else explore(ex, starts, n, max_states, deadline))
+        if search == "c" and flat is not None:
+            graph = native.explore_native(flat, starts, max_states, deadline)
+        elif search == "numba" and flat is not None:
+            from ltlreact.planner.methods.keys.compiled import as_kernel_tables, explore_compiled
+
+            graph = explore_compiled(as_kernel_tables(flat), starts, nq, max_states, deadline)
+        else:
+            graph = explore(ex, starts, n, max_states, deadline)
     except StateLimit:
         raise PlannerLimit(f"the key abstraction has more than {max_states} states",
                            hint="raise --max-states") from None
@@ -88,7 +108,9 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
     if deadline is not None and time.monotonic() > deadline:
         raise PlannerLimit("the key abstraction ran past the time limit",
                            hint="raise --time-limit")
-    if compiled:
+    if search == "c":
+        best = native.best_cycle_native(graph, rbs)
+    elif search == "numba":
         from ltlreact.planner.methods.keys.compiled import best_cycle_compiled
 
         best = best_cycle_compiled(graph, rbs)
@@ -112,7 +134,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
                                                                         strict=True))
     return KeySolution(prefix=tuple(tuple(p) for p in pre), suffix=tuple(tuple(s) for s in suf),
                        abstract_states=len(graph.d0), abstract_edges=len(graph.dst),
-                       prefix_optimal=pre_cost == 0 and n > 0)
+                       prefix_optimal=pre_cost == 0 and n > 0, search=search)
 
 
 def _pay(ex: Expander, graph: AbstractGraph, u: int, w: int, accepting: bool) -> Pay:

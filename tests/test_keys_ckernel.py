@@ -1,0 +1,296 @@
+"""The keys search's C kernel (``_ckeys``) against the plain-Python reference.
+
+The C kernel must return exactly the reference's abstract graph (the nodes
+in discovery order, d0, par0, the edges by source, pending moves and
+targets) and its cycle, and so the same lasso through ``solve_keys``; past
+``max_states`` and past a deadline it stops as the other routes do, and a
+malformed table is a ValueError naming the column, never a crash. The
+extension must be built wherever a C compiler is present.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import sys
+import time
+from array import array
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from test_fast_keys_compiled import _line, _mtstar_like_phi2, instances
+
+from ltlreact.errors import NoPlan, PlannerLimit
+from ltlreact.planner.cache import PlannerCache
+from ltlreact.planner.graphs import SearchTimeout
+from ltlreact.planner.methods.keys import native, solve_keys
+from ltlreact.planner.methods.keys.abstraction import (
+    AbstractGraph,
+    Expander,
+    Holds,
+    KeyRobot,
+    StateLimit,
+    Stepper,
+    as_list,
+)
+from ltlreact.planner.methods.keys.reference import best_cycle, explore
+from ltlreact.planner.methods.keys.tables import FlatTables, flat_tables
+from ltlreact.ts import RobotTS
+
+CACHE = PlannerCache()
+
+needs_c = pytest.mark.skipif(native.CKEYS is None, reason="the _ckeys extension is not built")
+
+
+def test_the_extension_is_built_where_a_c_compiler_is() -> None:
+    if not (shutil.which("cc") or shutil.which("gcc")):
+        pytest.skip("no C compiler on PATH: the install skips the optional _ckeys extension")
+    assert native.CKEYS is not None, (
+        "a C compiler is present but ltlreact.planner.methods.keys._ckeys did not import: "
+        "reinstall (pip install -e .) and read the build's warning")
+
+
+def _setup(robots: list[RobotTS], formula: str) -> tuple[Expander, list[KeyRobot], list[Any],
+                                                          FlatTables | None]:
+    """Return what solve_keys searches: the expander, key robots, starts and flat tables."""
+    buchi = CACHE.translate(formula)
+    group = [r for r in robots if r.propositions & buchi.aps] or robots[:1]
+    product = Stepper(buchi)
+    rbs = [KeyRobot(r, buchi.aps, [], None) for r in group]
+    ex = Expander(rbs, product, Holds(product))
+    letter0 = frozenset().union(*(rb.lab[0] for rb in rbs))
+    starts = [(q2, t) for q2, (_, t) in ex.holds.long(buchi.init, letter0, 1).items()]
+    return ex, rbs, starts, flat_tables(ex, sorted(buchi.aps), buchi.num_states)
+
+
+def _columns(g: AbstractGraph, n: int) -> tuple[Any, ...]:
+    tg = g.tgts if isinstance(g.tgts, list) else g.tgts.tolist()
+    return ([g.node(i) for i in range(len(g.d0))], list(g.d0), list(g.par0), g.init_hold,
+            as_list(g.ptr), as_list(g.dst), as_list(g.cost), as_list(g.acc),
+            as_list(g.pending), [tuple(t) for t in tg])
+
+
+def _ref_cycle(g: AbstractGraph, rbs: list[KeyRobot]) -> object:
+    tg = g.tgts if isinstance(g.tgts, list) else g.tgts.tolist()
+    return best_cycle(g.ptr, g.dst, g.cost, g.acc, g.d0, as_list(g.pending),
+                      [tuple(t) for t in tg], rbs, g.adj)
+
+
+def _both(robots: list[RobotTS], formula: str, max_states: int = 20_000) -> tuple[Any, Any]:
+    """Return (reference, C) graph columns and cycles, or the exception type both raise."""
+    ex, rbs, starts, ft = _setup(robots, formula)
+    assert ft is not None
+    out = []
+    for run in (lambda: explore(ex, starts, len(rbs), max_states, None),
+                lambda: native.explore_native(ft, starts, max_states, None)):
+        try:
+            g = run()
+        except StateLimit:
+            out.append(StateLimit)
+            continue
+        cyc = _ref_cycle(g, rbs) if g.adj is not None else native.best_cycle_native(g, rbs)
+        out.append((_columns(g, len(rbs)), cyc))
+    return out[0], out[1]
+
+
+@needs_c
+@settings(deadline=None, max_examples=200,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(instances())
+def test_c_graph_and_cycle_equal_the_reference(inst: tuple[list[RobotTS], str]) -> None:
+    robots, formula = inst
+    if not any(r.propositions & CACHE.translate(formula).aps for r in robots):
+        return
+    ref, got = _both(robots, formula)
+    event("limit" if ref is StateLimit else "no cycle" if ref[1] is None else "cycle")
+    assert got == ref
+
+
+@needs_c
+@pytest.mark.parametrize("robots", [1, 2, 3])
+def test_c_graph_and_cycle_equal_the_reference_on_mtstar_shapes(robots: int) -> None:
+    rs, formula = _mtstar_like_phi2(robots)
+    ref, got = _both(rs, formula, max_states=100_000)
+    assert ref is not StateLimit and ref[1] is not None
+    assert got == ref
+
+
+def _solve(robots: list[RobotTS], formula: str, **kw: Any) -> object:
+    buchi = CACHE.translate(formula)
+    group = [r for r in robots if r.propositions & buchi.aps]
+    try:
+        return solve_keys(group, buchi, max_states=20_000,
+                          prefix_independent=formula.startswith("FG("), **kw)
+    except (NoPlan, PlannerLimit) as exc:
+        return type(exc)
+
+
+@needs_c
+@settings(deadline=None, max_examples=100,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(instances())
+def test_solve_keys_on_the_c_kernel_gives_the_reference_lasso(
+        inst: tuple[list[RobotTS], str]) -> None:
+    robots, formula = inst
+    if not any(r.propositions & CACHE.translate(formula).aps for r in robots):
+        return
+    ref = _solve(robots, formula, compiled=False)
+    got = _solve(robots, formula, kernel="c")
+    if isinstance(got, type):
+        assert got == ref
+        return
+    assert not isinstance(ref, type)
+    assert got.search == "c" and ref.search == "python"   # type: ignore[attr-defined]
+    assert (got.prefix, got.suffix, got.abstract_states, got.abstract_edges,   # type: ignore[attr-defined]
+            got.prefix_optimal) == (ref.prefix, ref.suffix, ref.abstract_states,  # type: ignore[attr-defined]
+                                    ref.abstract_edges, ref.prefix_optimal)  # type: ignore[attr-defined]
+
+
+@needs_c
+def test_c_search_stops_at_max_states_and_the_deadline() -> None:
+    r = RobotTS.build("r", _line(30), start=0, stay_cost=0, labels={0: {"a"}, 29: {"b"}})
+    buchi = CACHE.translate("G F a & G F b")
+    assert solve_keys([r], buchi, kernel="c").suffix
+    with pytest.raises(PlannerLimit, match="more than 2 states"):
+        solve_keys([r], buchi, kernel="c", max_states=2)
+    with pytest.raises(PlannerLimit, match="time limit"):
+        solve_keys([r], buchi, kernel="c", deadline=time.monotonic() - 1)
+    with pytest.raises(NoPlan):
+        solve_keys([r], CACHE.translate("G F a & G !a"), kernel="c")
+
+
+@needs_c
+def test_the_c_deadline_is_read_on_the_monotonic_clock_during_the_search() -> None:
+    rs, formula = _mtstar_like_phi2(3)
+    ex, rbs, starts, ft = _setup(rs, formula)
+    assert ft is not None
+    g = native.explore_native(ft, starts, 10**6, time.monotonic() + 60)   # far: no effect
+    assert len(g.d0) > 256   # enough pops that the clock is read
+    with pytest.raises(SearchTimeout):   # passed already: stops at the first clock reading
+        native.explore_native(ft, starts, 10**6, time.monotonic() - 1e-3)
+    with pytest.raises(StateLimit):
+        native.explore_native(ft, starts, len(g.d0) - 1, None)
+    assert len(native.explore_native(ft, starts, len(g.d0), None).d0) == len(g.d0)
+
+
+# --- malformed tables: ValueError naming the column ----------------------------------------
+
+_EXPLORE_COLS = ("radix", "gbase", "grp_ptr", "grp_mask", "opt_ptr", "o_new", "o_cost", "o_rs",
+                 "o_ready", "pos_r", "pos_b", "pos_tgt", "pos_pend", "letters", "step_ok",
+                 "pl_row", "pl_pre", "pl_per", "pe_ptr", "pe_q2", "pe_acc", "pe_t", "pe_long",
+                 "left0", "init_q")
+
+
+def _explore_args(ft: FlatTables, starts: list[Any]) -> dict[str, Any]:
+    pc = ft.plans
+    cols = {name: getattr(pc if hasattr(pc, name) else ft, name) for name in _EXPLORE_COLS
+            if name != "init_q"}
+    out: dict[str, Any] = {k: (v if isinstance(v, bytes) else array("q", v))
+                           for k, v in cols.items()}
+    out["init_q"] = array("q", [q for q, _ in starts])
+    return out
+
+
+def _call_explore(args: dict[str, Any], nq: int) -> Any:
+    assert native.CKEYS is not None
+    return native.CKEYS.explore(*(args[k] for k in _EXPLORE_COLS), nq, 10**6, math.inf)
+
+
+def _mutants(args: dict[str, Any]) -> list[tuple[str, str, Any]]:
+    """Return (column, what, mutated column) for targeted breakages of valid tables."""
+    out: list[tuple[str, str, Any]] = []
+
+    def setat(col: str, i: int, value: int, what: str) -> None:
+        a = array("q", args[col])
+        a[i] = value
+        out.append((col, what, a))
+
+    out.append(("o_cost", "truncated", array("q", args["o_cost"][:-1])))
+    out.append(("pe_q2", "truncated", array("q", args["pe_q2"][:-1])))
+    out.append(("grp_ptr", "truncated", array("q", args["grp_ptr"][:-1])))
+    out.append(("step_ok", "truncated", args["step_ok"][:-1]))
+    setat("o_new", 0, 10**6, "out of range")
+    setat("o_ready", len(args["o_ready"]) - 1, -1, "out of range")
+    setat("pe_q2", 0, 99, "out of range")
+    setat("grp_ptr", 1, 10**6, "out of range")
+    setat("opt_ptr", len(args["opt_ptr"]) - 1, 10**6, "past its column")
+    setat("pe_ptr", 0, 1, "not starting at 0")
+    setat("o_cost", 0, -1, "negative")
+    setat("pos_b", 0, 10**9, "out of range")
+    setat("pe_acc", 0, 2, "not 0/1")
+    setat("init_q", 0, -1, "out of range")
+    setat("pl_per", 0, 0, "zero period")
+    setat("gbase", 0, 5, "not the running sum")
+    setat("letters", 0, 10**12, "unsorted")
+    out.append(("o_rs", "float elements", array("d", [0.0] * len(args["o_rs"]))))
+    out.append(("radix", "not a buffer", [1, 2, 3]))
+    return out
+
+
+@needs_c
+def test_malformed_explore_tables_raise_value_error_naming_the_column() -> None:
+    rs, formula = _mtstar_like_phi2(2)
+    _, _, starts, ft = _setup(rs, formula)
+    assert ft is not None
+    args = _explore_args(ft, starts)
+    assert _call_explore(args, ft.nq)[0] == 0   # the valid tables
+    for col, what, bad in _mutants(args):
+        broken = dict(args, **{col: bad})
+        if col == "pl_per" and not ft.plans.step_ok[0]:
+            continue   # the cell is not read: not malformed
+        with pytest.raises(ValueError, match=col) as info:
+            _call_explore(broken, ft.nq)
+        assert col in str(info.value), (col, what, info.value)
+    with pytest.raises(ValueError, match="nq"):
+        _call_explore(args, 0)
+
+
+@needs_c
+def test_malformed_cycle_tables_raise_value_error_naming_the_column() -> None:
+    rs, formula = _mtstar_like_phi2(2)
+    _, rbs, starts, ft = _setup(rs, formula)
+    assert ft is not None and native.CKEYS is not None
+    g = native.explore_native(ft, starts, 10**6, None)
+    n, kmax = len(rbs), max(len(rb.cells) for rb in rbs)
+    ok = dict(ptr=g.ptr, dst=g.dst, cost=g.cost, acc=g.acc, d0=array("q", g.d0),
+              pending=g.pending, tgts=array("q", [x for row in g.tgts.tolist() for x in row]),
+              fars=array("d", [1.0] * (n * kmax * kmax)))
+    order = ("ptr", "dst", "cost", "acc", "d0", "pending", "tgts", "fars")
+
+    def call(cols: dict[str, Any], nn: int = n, kk: int = kmax) -> Any:
+        assert native.CKEYS is not None
+        return native.CKEYS.cycle(*(cols[k] for k in order), nn, kk)
+
+    assert call(ok)[0] is True
+
+    def setat(col: str, i: int, value: Any) -> dict[str, Any]:
+        a = array(ok[col].typecode, ok[col])
+        a[i] = value
+        return dict(ok, **{col: a})
+
+    cases = [("dst", setat("dst", 3, len(g.d0))), ("dst", setat("dst", 0, -1)),
+             ("ptr", setat("ptr", 2, 0)), ("ptr", dict(ok, ptr=ok["ptr"][:-1])),
+             ("cost", dict(ok, cost=ok["cost"][:-1])), ("cost", setat("cost", 0, -5)),
+             ("acc", setat("acc", 0, 3)), ("tgts", setat("tgts", 0, kmax)),
+             ("tgts", dict(ok, tgts=ok["tgts"][:-1])), ("fars", setat("fars", 0, math.nan)),
+             ("fars", dict(ok, fars=ok["fars"][:-1])), ("d0", dict(ok, d0=ok["d0"][:-1])),
+             ("pending", setat("pending", 0, -1))]
+    for col, cols in cases:
+        with pytest.raises(ValueError, match=col):
+            call(cols)
+    with pytest.raises(ValueError, match="tgts"):
+        call(ok, nn=n + 1)
+
+
+@needs_c
+def test_the_c_kernel_loads_without_numpy_and_fast() -> None:
+    probe = ("import sys, time; t = time.perf_counter(); "
+             "import ltlreact.planner.methods.keys._ckeys; "
+             "print(time.perf_counter() - t, 'numpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True, timeout=120)
+    seconds, numpy_loaded = out.stdout.split()
+    assert numpy_loaded == "False"
+    assert float(seconds) < 0.5   # the package's parents included; the module itself ~1 ms
