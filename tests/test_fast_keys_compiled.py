@@ -1,7 +1,9 @@
-"""The ``keys`` method's compiled search against its plain-Python reference.
+"""The ``keys`` method's compiled searches against its plain-Python reference.
 
 ``solve_keys`` explores the abstract product and picks the cheapest cycle in
-numba kernels; ``compiled=False`` runs the plain-Python reference of both
+compiled kernels (the C extension, or numba: ``kernel=``; the C kernel's own
+checks are in test_keys_ckernel.py); ``compiled=False`` runs the plain-Python
+reference of both
 (the search as it was before the kernels, which the exact-engine comparison
 in test_planner_fast_keys.py covers). The two must agree on everything: the
 abstract graph's size and the lasso itself (same nodes in the same order,
@@ -12,6 +14,7 @@ propositions, so that travellers, timed holds and many-letter products occur.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -21,7 +24,7 @@ from hypothesis import strategies as st
 
 from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.methods.keys import solve_keys
+from ltlreact.planner.methods.keys import native, solve_keys
 from ltlreact.testing import ltl_formulas
 from ltlreact.ts import RobotTS
 
@@ -62,14 +65,23 @@ def instances(draw: st.DrawFn) -> tuple[list[RobotTS], str]:
     return robots, draw(FORMULAS)
 
 
-def _run(robots: list[RobotTS], formula: str, compiled: bool) -> object:
+def _run(robots: list[RobotTS], formula: str, compiled: bool, kernel: str | None = None,
+         ) -> object:
     buchi = CACHE.translate(formula)
     group = [r for r in robots if r.propositions & buchi.aps]
     try:
-        return solve_keys(group, buchi, max_states=20_000, compiled=compiled,
-                          prefix_independent=formula.startswith("FG("))
+        sol = solve_keys(group, buchi, max_states=20_000, compiled=compiled, kernel=kernel,
+                         prefix_independent=formula.startswith("FG("))
     except (NoPlan, PlannerLimit) as exc:
         return type(exc)
+    # the search that ran is named; the rest must be the same
+    assert sol.search == ("python" if not compiled else kernel), sol.search
+    return dataclasses.replace(sol, search="")
+
+
+KERNELS = [pytest.param("numba"),
+           pytest.param("c", marks=pytest.mark.skipif(native.CKEYS is None,
+                                                      reason="the _ckeys extension is not built"))]
 
 
 @settings(deadline=None, max_examples=300,
@@ -80,7 +92,7 @@ def test_compiled_search_equals_reference(inst: tuple[list[RobotTS], str]) -> No
     if not any(r.propositions & CACHE.translate(formula).aps for r in robots):
         return
     ref = _run(robots, formula, compiled=False)
-    got = _run(robots, formula, compiled=True)
+    got = _run(robots, formula, compiled=True, kernel="numba")
     event("no plan" if ref is NoPlan else "limit" if ref is PlannerLimit else "plan")
     assert got == ref
 
@@ -89,24 +101,28 @@ def _line(n: int) -> dict[int, list[tuple[int, int]]]:
     return {x: [(x + d, 1) for d in (-1, 1) if 0 <= x + d < n] for x in range(n)}
 
 
-def test_compiled_search_stops_at_max_states() -> None:
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_compiled_search_stops_at_max_states(kernel: str) -> None:
     r = RobotTS.build("r", _line(30), start=0, stay_cost=0, labels={0: {"a"}, 29: {"b"}})
     buchi = CACHE.translate("G F a & G F b")
-    assert solve_keys([r], buchi).suffix   # the plan exists
+    assert solve_keys([r], buchi, kernel=kernel).suffix   # the plan exists
     with pytest.raises(PlannerLimit, match="more than 2 states"):
-        solve_keys([r], buchi, max_states=2)
+        solve_keys([r], buchi, max_states=2, kernel=kernel)
 
 
-def test_compiled_search_stops_at_the_deadline() -> None:
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_compiled_search_stops_at_the_deadline(kernel: str) -> None:
     r = RobotTS.build("r", _line(30), start=0, stay_cost=0, labels={0: {"a"}, 29: {"b"}})
     with pytest.raises(PlannerLimit, match="time limit"):
-        solve_keys([r], CACHE.translate("G F a & G F b"), deadline=time.monotonic() - 1)
+        solve_keys([r], CACHE.translate("G F a & G F b"), deadline=time.monotonic() - 1,
+                   kernel=kernel)
 
 
-def test_compiled_search_reports_no_plan() -> None:
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_compiled_search_reports_no_plan(kernel: str) -> None:
     r = RobotTS.build("r", _line(3), start=0, stay_cost=0, labels={2: {"a"}})
     with pytest.raises(NoPlan):
-        solve_keys([r], CACHE.translate("G F a & G !a"))
+        solve_keys([r], CACHE.translate("G F a & G !a"), kernel=kernel)
 
 
 def _mtstar_like_phi2(robots: int) -> tuple[list[RobotTS], str]:
@@ -136,13 +152,19 @@ def test_plain_search_serves_mtstar_sizes_with_the_compiled_lasso(
 
     rs, formula = _mtstar_like_phi2(robots)
     monkeypatch.delitem(sys.modules, "ltlreact.planner.methods.keys._kernels", raising=False)
+    monkeypatch.setattr(keys, "USE_C", False)   # the routes of an install without the C kernel
     aps = frozenset().union(*(r.propositions for r in rs))
     assert not keys.use_compiled(rs, aps, 8)   # 7^3 x 8 = 2,744 pairs at most
     plain = plan(rs, formula, cache=PlannerCache())
     monkeypatch.setattr(keys, "REFERENCE_MAX", -1)
     compiled = plan(rs, formula, cache=PlannerCache())
-    assert plain.stats["method"] == compiled.stats["method"] == "keys"
-    assert plain.stats["abstract_states"] == compiled.stats["abstract_states"]
-    assert (plain.prefix, plain.suffix, plain.cost_prefix, plain.cost_suffix, plain.optimal) == (
-        compiled.prefix, compiled.suffix, compiled.cost_prefix, compiled.cost_suffix,
-        compiled.optimal)
+    runs = [plain, compiled]
+    if native.CKEYS is not None:
+        monkeypatch.setattr(keys, "USE_C", True)
+        runs.append(plan(rs, formula, cache=PlannerCache()))
+    assert [p.stats["search"] for p in runs] == ["python", "numba", "c"][:len(runs)]
+    for p in runs:
+        assert p.stats["method"] == "keys"
+        assert p.stats["abstract_states"] == plain.stats["abstract_states"]
+        assert (p.prefix, p.suffix, p.cost_prefix, p.cost_suffix, p.optimal) == (
+            plain.prefix, plain.suffix, plain.cost_prefix, plain.cost_suffix, plain.optimal)

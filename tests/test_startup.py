@@ -14,6 +14,7 @@ from ltlreact.cli.main import COMMANDS, _parser
 from ltlreact.errors import NoPlan
 from ltlreact.planner import PlannerCache, methods, plan
 from ltlreact.planner.methods import gf_cover
+from ltlreact.planner.methods.keys import native as keys_native
 from ltlreact.ts import RobotTS
 
 _PROBE = ("import sys; from ltlreact.cli.main import _parser; _parser(['plan', 'spec.yaml']); "
@@ -180,7 +181,8 @@ f = "GF g & G(g1 -> X(!g1 U u1)) & G(g2 -> X(!g2 U u2)) & G(g -> (g1 & g2))"
 p = plan([r1, r2], f)
 print(json.dumps({{"method": p.stats["method"], "cost": [p.cost_prefix, p.cost_suffix],
                   "lasso": repr((p.prefix, p.suffix)), "optimal": p.optimal,
-                  "numba": "numba" in sys.modules}}))
+                  "search": p.stats["search"], "numba": "numba" in sys.modules,
+                  "numpy": "numpy" in sys.modules}}))
 """
 
 
@@ -191,13 +193,23 @@ def _keys_plan(setup: str) -> dict[str, object]:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+_C_BUILT = keys_native.CKEYS is not None
+
+
 def test_a_small_keys_plan_loads_no_numba_and_matches_the_compiled_search() -> None:
-    small = _keys_plan("pass")
-    compiled = _keys_plan("keys.REFERENCE_MAX = -1")
-    assert small["method"] == compiled["method"] == "keys"
-    assert small["numba"] is False and compiled["numba"] is True
-    assert small["cost"] == compiled["cost"] and small["lasso"] == compiled["lasso"]
-    assert small["optimal"] == compiled["optimal"]
+    plain = _keys_plan("keys.USE_C = False")
+    compiled = _keys_plan("keys.USE_C = False; keys.REFERENCE_MAX = -1")
+    assert plain["method"] == compiled["method"] == "keys"
+    assert (plain["search"], compiled["search"]) == ("python", "numba")
+    assert plain["numba"] is False and compiled["numba"] is True
+    assert plain["cost"] == compiled["cost"] and plain["lasso"] == compiled["lasso"]
+    assert plain["optimal"] == compiled["optimal"]
+    if not _C_BUILT:
+        return
+    c = _keys_plan("pass")   # the default route with the C kernel: every size, no numpy
+    assert c["search"] == "c" and c["numba"] is False and c["numpy"] is False
+    assert (c["cost"], c["lasso"], c["optimal"]) == (plain["cost"], plain["lasso"],
+                                                     plain["optimal"])
 
 
 def test_keys_uses_the_compiled_search_past_its_bound_or_once_loaded(
@@ -213,6 +225,13 @@ def test_keys_uses_the_compiled_search_past_its_bound_or_once_loaded(
     assert keys.use_compiled([r], {"b"}, 4) is False           # no key cell but the start
     monkeypatch.setitem(sys.modules, "ltlreact.planner.methods.keys._kernels", sys)
     assert keys.use_compiled([r], {"a"}, 4) is True
+    # the C kernel, when built, runs at every size; without it (USE_C off) use_compiled decides
+    assert keys.search_route([r], {"a"}, 4) == ("c" if _C_BUILT else "numba")
+    monkeypatch.setattr(keys, "USE_C", False)
+    assert keys.search_route([r], {"a"}, 4) == "numba"
+    monkeypatch.delitem(sys.modules, "ltlreact.planner.methods.keys._kernels")
+    assert keys.search_route([r], {"a"}, 4) == "python"
+    assert keys.search_route([r, r, r], {"a"}, 4) == "numba"
 
 
 # --- MT*-like instances: `ltlreact plan` imports neither numpy nor numba --------------------
@@ -262,8 +281,10 @@ def test_mtstar_like_plans_import_neither_numpy_nor_numba(tmp_path: Path, robots
     loaded = json.loads(out.stderr.strip().splitlines()[-1])
     assert "ltlreact.planner.fast" in loaded["planner"]   # the probe saw the planner run
     assert loaded["heavy"] == []
+    if query == "phi2":   # the keys method: on the C kernel whenever it is built
+        assert ("ltlreact.planner.methods.keys._ckeys" in loaded["planner"]) == _C_BUILT
     (group,) = json.loads(out.stdout)
-    # the same plan as the numpy and numba routes (gf-cover on numpy, the compiled keys search)
+    # the same plan as the numpy and numba routes (gf-cover on numpy, keys on numba)
     forced = subprocess.run([sys.executable, "-c", _FORCED, str(spec)], capture_output=True,
                             text=True, timeout=300, check=False)
     assert forced.returncode == 0, forced.stderr[-3000:]
@@ -288,5 +309,6 @@ _RUN_AND_LIST = (
     "sys.exit(code)\n")
 _SAME = ("cost", "prefix", "suffix", "optimal", "gap", "lower_bound")
 _FORCED = ("import sys; import ltlreact.planner.methods.gf_cover as g; "
-           "import ltlreact.planner.methods.keys as k; g.USE_PLAIN = False; k.REFERENCE_MAX = -1; "
+           "import ltlreact.planner.methods.keys as k; g.USE_PLAIN = False; k.USE_C = False; "
+           "k.REFERENCE_MAX = -1; "
            "from ltlreact.cli.main import main; sys.exit(main(['plan', sys.argv[1], '--json']))")

@@ -37,16 +37,19 @@ it is then improved by entering the cycle at its cheapest real state. It is
 reported ``prefix_optimal`` only when 0.
 
 Modules: :mod:`.abstraction` (key robots, hold relations, the macro edges
-in Python), :mod:`.reference` (the plain-Python search),
-:mod:`.compiled` and :mod:`._kernels` (the same search as numba kernels
-over flat tables: the same graph, in the same node order, and the same
-cycle; tests/test_fast_keys_compiled.py checks that the lassos are
-identical), :mod:`.solver` (:func:`solve_keys`: search and realisation).
-A process that has not loaded the compiled kernels runs the plain-Python
-search on small instances (:data:`REFERENCE_MAX`: key-cell combinations times
-automaton states), which returns the same lasso (tests/test_fast_keys_compiled.py)
-without importing numba; larger ones load the compiled kernels from numba's
-cache (0.5-1 s once per process). What does not depend on the start cells is kept in the
+in Python), :mod:`.reference` (the plain-Python search), :mod:`.tables`
+(the abstraction as flat int64 columns, without numpy), :mod:`.native` and
+the C extension ``_ckeys`` (the same search in C over those columns),
+:mod:`.compiled` and :mod:`._kernels` (the same search as numba kernels):
+all give the same graph, in the same node order, and the same cycle
+(tests/test_keys_ckernel.py, tests/test_fast_keys_compiled.py);
+:mod:`.solver` (:func:`solve_keys`: search and realisation). The C kernel
+is built at install where a C compiler is present and loads in about a
+millisecond, so it runs at every size (:func:`search_route`); without it,
+small instances (:data:`REFERENCE_MAX`: key-cell combinations times
+automaton states) search in plain Python without importing numba and
+larger ones load the numba kernels from numba's cache (0.5-1 s once per
+process). What does not depend on the start cells is kept in the
 caller's :class:`~ltlreact.planner.cache.PlannerCache` for later calls: the
 robots' key searches and reach sets (per move structure and key cells) and
 the hold-plan tables (with the automata choice). An edge on which a robot
@@ -67,6 +70,7 @@ from collections.abc import Sequence
 
 from ltlreact.errors import NoPlan
 from ltlreact.planner.methods import Problem, lasso_costs, paths_plan
+from ltlreact.planner.methods.keys import native
 from ltlreact.planner.methods.keys.solver import KeySolution, solve_keys
 from ltlreact.planner.methods.product.product import explain_no_plan
 from ltlreact.planner.model import Plan
@@ -88,8 +92,11 @@ REDUCE_ROUNDS = True
 #: automaton of 27 states, 9,261 pairs, took 14 s plain against 2 s compiled).
 REFERENCE_MAX = 3_000
 _KERNELS = "ltlreact.planner.methods.keys._kernels"
+#: Test switch: False leaves the C kernel unused (the routes are then those of an install
+#: without it: plain Python up to :data:`REFERENCE_MAX`, numba past it).
+USE_C = True
 
-__all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD"]
+__all__ = ["KeySolution", "solve_keys", "KeysMethod", "METHOD", "search_route", "use_compiled"]
 
 
 class KeysMethod:
@@ -116,13 +123,14 @@ class KeysMethod:
                                  timeout=problem.limits.translate_timeout_s)
         best: tuple[tuple[int, int], KeySolution] | None = None
         for aut in choice.automata:
+            route = search_route(problem.robots, aut.aps, aut.num_states)
             try:
                 sol = solve_keys(problem.robots, aut, max_states=problem.limits.max_states,
                                  deadline=problem.deadline,
                                  prefix_independent=choice.prefix_independent,
                                  cache=problem.cache, tables=choice.tables,
-                                 compiled=use_compiled(problem.robots, aut.aps,
-                                                       aut.num_states))
+                                 compiled=route != "python",
+                                 kernel=None if route == "python" else route)
             except NoPlan:
                 continue
             pre_c, suf_c = lasso_costs(problem.robots, sol.prefix, sol.suffix)
@@ -139,16 +147,29 @@ class KeysMethod:
         lower = None if choice.one_round else float(math.ceil(cycle_cost / choice.rounds))
         stats = {"method": self.name, "abstract_states": sol.abstract_states,
                  "abstract_edges": sol.abstract_edges, "automaton": choice.route,
-                 "rounds_bound": choice.rounds}
+                 "rounds_bound": choice.rounds, "search": sol.search}
         return paths_plan(problem, sol.prefix, suffix, proven_prefix=sol.prefix_optimal,
                           stats=stats, t0=t0, suffix_lower_bound=lower,
                           unproven_note="suffix cost proven optimal; the prefix is the best "
                                         "entry found, proven lower bound 0")
 
 
+def search_route(robots: Sequence[RobotTS], aps: frozenset[str] | set[str],
+                 num_states: int) -> str:
+    """Return the search to run: ``"c"``, ``"numba"`` or ``"python"``.
+
+    The C kernel whenever it is built (and :data:`USE_C`): it loads in about
+    a millisecond and is the fastest at every size. Otherwise numba where
+    :func:`use_compiled` says so, else the plain-Python reference.
+    """
+    if USE_C and native.CKEYS is not None:
+        return "c"
+    return "numba" if use_compiled(robots, aps, num_states) else "python"
+
+
 def use_compiled(robots: Sequence[RobotTS], aps: frozenset[str] | set[str],
                  num_states: int) -> bool:
-    """Return whether to run the compiled search (see :data:`REFERENCE_MAX`).
+    """Return whether a process without the C kernel runs numba (see :data:`REFERENCE_MAX`).
 
     Always once the compiled kernels are loaded in this process; otherwise
     when the robots' key-cell combinations (labelled cells meeting ``aps``,
