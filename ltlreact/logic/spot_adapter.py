@@ -60,6 +60,8 @@ class _NotLoaded:
     """
 
     def __getattr__(self, name: str) -> Any:
+        if name.startswith("__"):   # introspection (doctest, inspect.unwrap) loads nothing
+            raise AttributeError(name)
         _load_spot()
         return getattr(globals()[self._name], name)
 
