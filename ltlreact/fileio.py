@@ -129,12 +129,17 @@ def write_atomic(path: str | Path, text: str) -> Path:
     return _write(Path(path), text.encode("utf-8"))
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` like :func:`write_atomic`; return the path."""
-    return _write(Path(path), data)
+def write_bytes_atomic(path: str | Path, data: bytes, *, durable: bool = True) -> Path:
+    """Write ``data`` to ``path`` like :func:`write_atomic`; return the path.
+
+    ``durable=False`` skips the flush to disk (about a millisecond a file): for
+    a cache whose reader checks every entry, where a file a crash leaves
+    empty or partial is a miss, never a wrong answer.
+    """
+    return _write(Path(path), data, durable=durable)
 
 
-def _write(p: Path, data: bytes) -> Path:
+def _write(p: Path, data: bytes, *, durable: bool = True) -> Path:
     import tempfile  # only where a file is written (its import is 3 ms of every start)
 
     tmp: str | None = None
@@ -144,7 +149,8 @@ def _write(p: Path, data: bytes) -> Path:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                os.fsync(fh.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, p)
     except BaseException as exc:

@@ -28,7 +28,8 @@ How it stays correct:
   same entry write the same bytes;
 * an entry that does not parse, has another format or another key, or whose
   automaton is malformed is ignored (a miss) and is overwritten by the next
-  store;
+  store; so entries are not flushed to disk one by one (a millisecond each):
+  one that a crash leaves empty or partial is such a miss;
 * the folder is bounded (:data:`MAX_BYTES`, ``$LTLREACT_CACHE_MAX_MB``): after
   a store that takes it past the bound, the least recently used entries (a
   hit refreshes an entry's modification time) are removed down to 3/4 of it;
@@ -70,6 +71,9 @@ FORMAT = 1
 MAX_BYTES = 64 << 20
 
 T = TypeVar("T")
+
+#: Per folder: its entries' bytes as this process last counted them (see ``evict``).
+_TOTALS: dict[Path, int] = {}
 
 
 def cache_root(env: dict[str, str] | None = None) -> Path | None:
@@ -199,13 +203,26 @@ class TranslationCache:
         if len(data) > self.max_bytes:
             return
         try:
-            write_bytes_atomic(self._path(key), data)
+            write_bytes_atomic(self._path(key), data, durable=False)   # a torn entry is a miss
         except (OSError, LtlreactError):
             return
-        self.evict()
+        # the folder's bytes as this process last counted them, plus what it stored since
+        # (an overwritten entry counts twice: the estimate only errs high, then is counted
+        # again); counting every entry at every store made a store O(entries)
+        seen = _TOTALS.get(self.folder)
+        if seen is None or seen + len(data) > self.max_bytes:
+            self.evict()
+        else:
+            _TOTALS[self.folder] = seen + len(data)
 
     def evict(self) -> None:
-        """Remove least recently used entries while the folder is over its bound (to 3/4)."""
+        """Remove least recently used entries while the folder is over its bound (to 3/4).
+
+        Run at a process's first store in the folder, and whenever its count
+        of the folder's bytes would pass the bound (entries that other
+        processes store meanwhile are counted at the next run).
+        """
+        _TOTALS.pop(self.folder, None)
         entries = []
         total = 0
         try:
@@ -221,16 +238,16 @@ class TranslationCache:
                     total += st.st_size
         except OSError:
             return
-        if total <= self.max_bytes:
-            return
-        for _, name, size in sorted(entries):
-            if total <= self.max_bytes * 3 // 4:
-                break
-            try:
-                os.unlink(self.folder / name)
-            except OSError:
-                pass
-            total -= size
+        if total > self.max_bytes:
+            for _, name, size in sorted(entries):
+                if total <= self.max_bytes * 3 // 4:
+                    break
+                try:
+                    os.unlink(self.folder / name)
+                except OSError:
+                    pass
+                total -= size
+        _TOTALS[self.folder] = total
 
     def load_answer(self, spot_version: str, question: str, texts: list[str]) -> bool | None:
         """Return the cached yes/no answer of Spot to ``question`` on ``texts``, or None.
