@@ -294,3 +294,52 @@ def test_the_c_kernel_loads_without_numpy_and_fast() -> None:
     seconds, numpy_loaded = out.stdout.split()
     assert numpy_loaded == "False"
     assert float(seconds) < 0.5   # the package's parents included; the module itself ~1 ms
+
+
+# --- the key robots' searches (KeyRobot._search) in C ---------------------------------------
+
+def _robot_tables(r: RobotTS, aps: frozenset[str], c_paths: bool,
+                  monkeypatch: pytest.MonkeyPatch) -> tuple[Any, ...]:
+    from ltlreact.planner.methods.keys import abstraction
+
+    monkeypatch.setattr(abstraction, "C_PATHS", c_paths)
+    rb = KeyRobot(r, aps, [], PlannerCache() if c_paths else None)
+    return rb.cells, rb.hops, rb.via, rb.paths, rb.far, dict(rb._found)
+
+
+@needs_c
+@settings(deadline=None, max_examples=150,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
+                                 HealthCheck.function_scoped_fixture])
+@given(inst=instances())
+def test_c_key_searches_equal_the_python_ones(inst: tuple[list[RobotTS], str],
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    robots, formula = inst
+    aps = CACHE.translate(formula).aps
+    for r in robots:
+        with monkeypatch.context() as m:
+            assert _robot_tables(r, aps, True, m) == _robot_tables(r, aps, False, m)
+
+
+@needs_c
+def test_c_key_searches_on_a_large_map_with_an_unlabelled_start(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    rs, formula = _mtstar_like_phi2(3)
+    aps = CACHE.translate(formula).aps
+    for r in rs:
+        assert not r.label(r.start)   # the start is left for good, and re-entered by searches
+        assert _robot_tables(r, aps, True, monkeypatch) == _robot_tables(r, aps, False,
+                                                                         monkeypatch)
+
+
+@needs_c
+def test_malformed_key_path_tables_raise_value_error() -> None:
+    assert native.CKEYS is not None
+    ptr, nbr, tgt, src = array("q", [0, 1, 2]), array("q", [1, 0]), bytes(2), array("q", [0])
+    assert native.CKEYS.key_paths(ptr, nbr, tgt, src)[0].tolist() == [0, 0]
+    for col, args in (("nbr", (ptr, array("q", [1, 2]), tgt, src)),
+                      ("nbr_ptr", (array("q", [0, 3, 2]), nbr, tgt, src)),
+                      ("is_target", (ptr, nbr, bytes(1), src)),
+                      ("sources", (ptr, nbr, tgt, array("q", [-1])))):
+        with pytest.raises(ValueError, match=col):
+            native.CKEYS.key_paths(*args)

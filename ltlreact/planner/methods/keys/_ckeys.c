@@ -1437,6 +1437,143 @@ done:
     return result;
 }
 
+/* ------------------------------------------------------------- key paths */
+
+/* grow a column to hold one more element */
+static inline int push64(i64 **a, size_t *cap, size_t *len, i64 x)
+{
+    if (*len == *cap && grow((void **)a, cap, *len + 1, sizeof(i64)) < 0)
+        return -1;
+    (*a)[(*len)++] = x;
+    return 0;
+}
+
+static PyObject *ckeys_key_paths(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *o_ptr, *o_nbr, *o_tgt, *o_src;
+    if (!PyArg_ParseTuple(args, "OOOO:key_paths", &o_ptr, &o_nbr, &o_tgt, &o_src))
+        return NULL;
+    Bufs bs;
+    bs.n = 0;
+    Col ptr = {NULL, 0}, nbr = {NULL, 0}, src = {NULL, 0};
+    Flags tgt = {NULL, NULL, 0};
+    PyObject *result = NULL;
+    i64 *par = NULL, *queue = NULL, *seen = NULL;
+    i64 *rptr = NULL, *rcell = NULL, *rhops = NULL, *pptr = NULL, *pcell = NULL;
+    size_t crp = 0, lrp = 0, crc = 0, lrc = 0, crh = 0, lrh = 0, cpp = 0, lpp = 0, cpc = 0,
+           lpc = 0;
+    if (get_col(&bs, o_ptr, "nbr_ptr", &ptr) < 0 || get_col(&bs, o_nbr, "nbr", &nbr) < 0 ||
+        get_flags(&bs, o_tgt, "is_target", &tgt) < 0 || get_col(&bs, o_src, "sources", &src) < 0)
+        goto done;
+    if (ptr.len < 1) {
+        bad_len("nbr_ptr", ptr.len, 1);
+        goto done;
+    }
+    const size_t nc = (size_t)ptr.len - 1;
+    if (check_ptr("nbr_ptr", &ptr, (Py_ssize_t)nc, nbr.len, "nbr", 0) < 0 ||
+        check_range("nbr", &nbr, 0, (i64)nc) < 0 || check_range("sources", &src, 0, (i64)nc) < 0)
+        goto done;
+    if (tgt.len != (Py_ssize_t)nc) {
+        bad_len("is_target", tgt.len, (Py_ssize_t)nc);
+        goto done;
+    }
+    par = alloc(nc, sizeof(i64));
+    queue = alloc(nc, sizeof(i64));
+    seen = alloc(nc, sizeof(i64));
+    if (!par || !queue || !seen)
+        goto done;
+    for (size_t x = 0; x < nc; x++)
+        seen[x] = -1;
+    if (push64(&rptr, &crp, &lrp, 0) < 0 || push64(&pptr, &cpp, &lpp, 0) < 0)
+        goto done;
+    for (Py_ssize_t k = 0; k < src.len; k++) {
+        /* breadth-first from c through non-target cells, a level at a time (FIFO order);
+         * par[x] = -2: not reached; each target once, with the path that found it */
+        i64 c = src.p[k];
+        for (size_t x = 0; x < nc; x++)
+            par[x] = -2;
+        size_t qh = 0, qt = 0;
+        for (i64 j = ptr.p[c]; j < ptr.p[c + 1]; j++) {
+            i64 v = nbr.p[j];
+            if (!flag(&tgt, v) && par[v] == -2) {
+                par[v] = c;
+                queue[qt++] = v;
+            }
+        }
+        i64 d = 1;
+        while (qh < qt) {
+            size_t end = qt;
+            for (; qh < end; qh++) {
+                i64 u = queue[qh];
+                for (i64 j = ptr.p[u]; j < ptr.p[u + 1]; j++) {
+                    i64 v = nbr.p[j];
+                    if (flag(&tgt, v)) {
+                        if (seen[v] == k)
+                            continue;
+                        seen[v] = k;
+                        /* the path v, u, par[u], .. up to c, stored from c */
+                        size_t start = lpc;
+                        if (push64(&pcell, &cpc, &lpc, v) < 0 || push64(&pcell, &cpc, &lpc, u) < 0)
+                            goto done;
+                        while (pcell[lpc - 1] != c) {
+                            if (lpc - start > nc + 1) {
+                                PyErr_SetString(PyExc_RuntimeError, "key_paths: a parent loop");
+                                goto done;
+                            }
+                            if (push64(&pcell, &cpc, &lpc, par[pcell[lpc - 1]]) < 0)
+                                goto done;
+                        }
+                        for (size_t a = start, b = lpc - 1; a < b; a++, b--) {
+                            i64 t = pcell[a];
+                            pcell[a] = pcell[b];
+                            pcell[b] = t;
+                        }
+                        if (push64(&pptr, &cpp, &lpp, (i64)lpc) < 0 ||
+                            push64(&rcell, &crc, &lrc, v) < 0 ||
+                            push64(&rhops, &crh, &lrh, d + 1) < 0)
+                            goto done;
+                    } else if (par[v] == -2) {
+                        par[v] = u;
+                        queue[qt++] = v;
+                    }
+                }
+            }
+            d++;
+        }
+        if (push64(&rptr, &crp, &lrp, (i64)lrc) < 0)
+            goto done;
+    }
+    {
+        PyObject *cols[5] = {mk_array(rptr, (Py_ssize_t)lrp), NULL, NULL, NULL, NULL};
+        if (cols[0] != NULL)
+            cols[1] = mk_array(rcell, (Py_ssize_t)lrc);
+        if (cols[1] != NULL)
+            cols[2] = mk_array(rhops, (Py_ssize_t)lrh);
+        if (cols[2] != NULL)
+            cols[3] = mk_array(pptr, (Py_ssize_t)lpp);
+        if (cols[3] != NULL)
+            cols[4] = mk_array(pcell, (Py_ssize_t)lpc);
+        if (cols[4] == NULL) {
+            for (int j = 0; j < 5; j++)
+                Py_XDECREF(cols[j]);
+            goto done;
+        }
+        result = Py_BuildValue("(NNNNN)", cols[0], cols[1], cols[2], cols[3], cols[4]);
+    }
+done:
+    PyMem_Free(par);
+    PyMem_Free(queue);
+    PyMem_Free(seen);
+    PyMem_Free(rptr);
+    PyMem_Free(rcell);
+    PyMem_Free(rhops);
+    PyMem_Free(pptr);
+    PyMem_Free(pcell);
+    bufs_release(&bs);
+    return result;
+}
+
 /* ------------------------------------------------------------- module */
 
 PyDoc_STRVAR(explore_doc,
@@ -1455,9 +1592,18 @@ PyDoc_STRVAR(cycle_doc,
 "The cheapest accepting cycle, as _kernels.cycle_kernel: (found, v, v .. a, v .. b\n"
 "reversed). tgts: n a node; fars: float64, n x kmax x kmax (robot i's key distances).");
 
+PyDoc_STRVAR(key_paths_doc,
+"key_paths(nbr_ptr, nbr, is_target, sources)\n"
+"--\n\n"
+"KeyRobot._search from every source: breadth-first through non-target cells (cells\n"
+"0 .. N-1, neighbours nbr[nbr_ptr[x]:nbr_ptr[x+1]] in move order). Return (res_ptr,\n"
+"res_cell, res_hops, path_ptr, path_cells): source k's results are res_ptr[k] ..\n"
+"res_ptr[k+1], result r's path (from the source) path_cells[path_ptr[r]:path_ptr[r+1]].");
+
 static PyMethodDef ckeys_methods[] = {
     {"explore", ckeys_explore, METH_VARARGS, explore_doc},
     {"cycle", ckeys_cycle, METH_VARARGS, cycle_doc},
+    {"key_paths", ckeys_key_paths, METH_VARARGS, key_paths_doc},
     {NULL, NULL, 0, NULL},
 };
 

@@ -4,7 +4,7 @@ from array import array
 
 from typing_extensions import Buffer
 
-__all__ = ["explore", "cycle", "ABI"]
+__all__ = ["explore", "cycle", "key_paths", "ABI"]
 
 ABI: int
 
@@ -20,3 +20,6 @@ def explore(radix: Buffer, gbase: Buffer, grp_ptr: Buffer, grp_mask: Buffer, opt
 def cycle(ptr: Buffer, dst: Buffer, cost: Buffer, acc: Buffer, d0: Buffer, pending: Buffer,
           tgts: Buffer, fars: Buffer, n: int, kmax: int, /,
           ) -> tuple[bool, int, array[int], array[int]]: ...
+
+def key_paths(nbr_ptr: Buffer, nbr: Buffer, is_target: Buffer, sources: Buffer, /,
+              ) -> tuple[array[int], array[int], array[int], array[int], array[int]]: ...

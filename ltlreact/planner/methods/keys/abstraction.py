@@ -72,6 +72,56 @@ def _search_memo(_: RobotTS) -> MapMemo:
     return MapMemo()
 
 
+#: Test switch: False runs :meth:`KeyRobot._search` in Python even where the C kernel is built.
+C_PATHS = True
+
+#: a robot's cells as ints: id of each cell, the cells by id, neighbours by id (CSR, in
+#: the order of the moves)
+IntGraph = tuple[dict[Node, int], list[Node], "array[int]", "array[int]"]
+
+
+def _int_graph(ts: RobotTS) -> IntGraph | None:
+    """Return ``ts``'s cells numbered in the order of its moves (None: a move leaves them)."""
+    from array import array
+
+    cells = list(ts.moves)
+    ids = {c: i for i, c in enumerate(cells)}
+    try:
+        nbr = array("q", [ids[v] for succ in ts.moves.values() for v, _ in succ])
+    except KeyError:
+        return None
+    ptr = array("q", [0]) * (len(cells) + 1)
+    total = 0
+    for i, succ in enumerate(ts.moves.values()):
+        total += len(succ)
+        ptr[i + 1] = total
+    return ids, cells, ptr, nbr
+
+
+def _c_searches(ts: RobotTS, targets: frozenset[Node], sources: list[Node],
+                cache: PlannerCache | None) -> list[list[tuple[Node, int, list[Node]]]] | None:
+    """Return :meth:`KeyRobot._search` of every source by the C kernel (None: not built)."""
+    from array import array
+
+    from ltlreact.planner.methods.keys import native  # it imports this module
+
+    ck = native.CKEYS
+    if ck is None:
+        return None
+    g = cache.graph(ts, _int_graph) if cache is not None else _int_graph(ts)
+    if g is None:
+        return None
+    ids, cells, ptr, nbr = g
+    is_target = bytearray(len(cells))
+    for t in targets:
+        is_target[ids[t]] = 1
+    rp, rc, rh, pp, pc = ck.key_paths(ptr, nbr, is_target, array("q", [ids[c] for c in sources]))
+    res_ptr, res_cell, res_hops, path_ptr = rp.tolist(), rc.tolist(), rh.tolist(), pp.tolist()
+    path = [cells[x] for x in pc.tolist()]
+    return [[(cells[res_cell[r]], res_hops[r], path[path_ptr[r]:path_ptr[r + 1]])
+             for r in range(res_ptr[k], res_ptr[k + 1])] for k in range(len(sources))]
+
+
 class StateLimit(Exception):
     """Internal: more than ``max_states`` abstract states."""
 
@@ -93,8 +143,8 @@ class KeyRobot:
         self.mu = next(iter(costs)) if costs else 1
         self.ts = ts
         reach = cache.reachable(ts) if cache is not None else reachable_nodes(ts)
-        cells = [ts.start] + sorted((n for n in reach if n != ts.start and ts.label(n) & aps),
-                                    key=repr)
+        cells = [ts.start] + sorted((n for n, lab in ts.labels.items()
+                                     if lab & aps and n != ts.start and n in reach), key=repr)
         self.cells: list[Node] = cells
         self.index = {c: i for i, c in enumerate(cells)}
         self.lab = [ts.label(c) & aps for c in cells]
@@ -114,6 +164,11 @@ class KeyRobot:
             self._found = ({} if cache is None
                            else cache.graph(ts, _search_memo).get(targets, dict))
             memo.append((ts.moves, targets, self._found))
+        missing = [c for c in cells if c not in self._found]
+        if missing and C_PATHS:   # every search at once in C, when the kernel is built
+            got = _c_searches(ts, targets, missing, cache)
+            if got is not None:
+                self._found.update(zip(missing, got, strict=True))
         self.hops: list[list[int]] = []
         self.via: list[list[tuple[int, int]]] = []
         self.paths: dict[tuple[int, int], list[Node]] = {}
