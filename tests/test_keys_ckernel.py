@@ -343,3 +343,35 @@ def test_malformed_key_path_tables_raise_value_error() -> None:
                       ("sources", (ptr, nbr, tgt, array("q", [-1])))):
         with pytest.raises(ValueError, match=col):
             native.CKEYS.key_paths(*args)
+
+
+def _options_columns(ex: Expander, ft: FlatTables) -> tuple[list[int], ...]:
+    """Return the option columns built from Expander.options at every position (the definition)."""
+    grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs, o_ready = [0], [], [0], [], [], [], []
+    aps = sorted(ex.product.buchi.aps)
+    for i, local in enumerate(ft.pos_of):
+        lid = {p: j for j, p in enumerate(local)}
+        for p in local:
+            for lab, os in ex.options(i, p):
+                grp_mask.append(sum(1 << aps.index(a) for a in lab))
+                for x, c, r, ready in os:
+                    o_new.append(lid[x])
+                    o_cost.append(c)
+                    o_rs.append(r)
+                    o_ready.append(lid[ready])
+                opt_ptr.append(len(o_new))
+            grp_ptr.append(len(grp_mask))
+    return grp_ptr, grp_mask, opt_ptr, o_new, o_cost, o_rs, o_ready
+
+
+@settings(deadline=None, max_examples=150,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(instances())
+def test_flat_option_columns_equal_the_expanders_options(inst: tuple[list[RobotTS], str],
+                                                         ) -> None:
+    robots, formula = inst
+    ex, _, _, ft = _setup(robots, formula)
+    assert ft is not None
+    got = tuple(getattr(ft, k).tolist() for k in ("grp_ptr", "grp_mask", "opt_ptr", "o_new",
+                                                 "o_cost", "o_rs", "o_ready"))
+    assert got == _options_columns(ex, ft)

@@ -117,26 +117,59 @@ def flat_tables(ex: Expander, aps: Sequence[str], nq: int,
     pos_pend: list[int] = []
     for i, local in enumerate(pos_of):
         lid = {p: j for j, p in enumerate(local)}
+        rb = rbs[i]
         for p in local:
-            for lab, os in ex.options(i, p):
-                grp_mask.append(mask(lab))
-                for x, c, r, ready in os:
-                    o_new.append(lid[x])
-                    o_cost.append(c)
-                    o_rs.append(r)
-                    o_ready.append(lid[ready])
-                opt_ptr.append(len(o_new))
-            grp_ptr.append(len(grp_mask))
             if isinstance(p, int):
+                for lab, os in ex.options(i, p):
+                    grp_mask.append(mask(lab))
+                    for x, c, r, ready in os:
+                        o_new.append(lid[x])
+                        o_cost.append(c)
+                        o_rs.append(r)
+                        o_ready.append(lid[ready])
+                    opt_ptr.append(len(o_new))
                 pos_r.append(0)
                 pos_b.append(lid[p])
                 pos_tgt.append(p)
                 pos_pend.append(0)
             else:
-                pos_r.append(p[1])
-                pos_b.append(lid[(p[0], 1)])
-                pos_tgt.append(p[0])
-                pos_pend.append(rbs[i].mu * p[1])
+                # a traveller: Expander.options(i, p) written out (KeyRobot.options grouped
+                # by label): (k2, r) moves on to (k2, r - 1), or at r = 1 arrives at k2
+                # (its label's group first) or stays ready at (k2, 1)
+                k2, hops = p
+                one = lid[(k2, 1)]
+                if hops > 1:
+                    grp_mask.append(0)
+                    o_new.append(lid[(k2, hops - 1)])
+                    o_cost.append(0)
+                    o_rs.append(hops - 1)
+                    o_ready.append(one)
+                else:
+                    m = mask(rb.lab[k2])
+                    if m:
+                        grp_mask.append(m)
+                        o_new.append(k2)
+                        o_cost.append(0)
+                        o_rs.append(0)
+                        o_ready.append(k2)
+                        opt_ptr.append(len(o_new))
+                        grp_mask.append(0)
+                    else:
+                        grp_mask.append(0)
+                        o_new.append(k2)
+                        o_cost.append(0)
+                        o_rs.append(0)
+                        o_ready.append(k2)
+                    o_new.append(one)
+                    o_cost.append(0)
+                    o_rs.append(1)
+                    o_ready.append(one)
+                opt_ptr.append(len(o_new))
+                pos_r.append(hops)
+                pos_b.append(one)
+                pos_tgt.append(k2)
+                pos_pend.append(rb.mu * hops)
+            grp_ptr.append(len(grp_mask))
     key = ("keys-plan-columns", ex.product.buchi, tuple(aps),
            tuple(frozenset(mask(lab) for lab in rb.lab) for rb in rbs))
     plans = cast("PlanColumns | None", memo.get(key) if memo is not None else None)
