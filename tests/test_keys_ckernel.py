@@ -375,3 +375,35 @@ def test_flat_option_columns_equal_the_expanders_options(inst: tuple[list[RobotT
     got = tuple(getattr(ft, k).tolist() for k in ("grp_ptr", "grp_mask", "opt_ptr", "o_new",
                                                  "o_cost", "o_rs", "o_ready"))
     assert got == _options_columns(ex, ft)
+
+
+@needs_c
+@settings(deadline=None, max_examples=100,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(instances())
+def test_c_start_trees_equal_bfs_tree(inst: tuple[list[RobotTS], str]) -> None:
+    from ltlreact.planner.graphs import bfs_tree
+    from ltlreact.planner.methods.keys.abstraction import StartTree, start_tree
+
+    for r in inst[0]:
+        want = bfs_tree(r)
+        got = start_tree(r, PlannerCache())
+        assert isinstance(got, StartTree)
+        for node in r.moves:
+            if node in want:
+                assert got[node] == want[node]
+            else:
+                with pytest.raises(KeyError):
+                    got[node]
+
+
+@needs_c
+def test_malformed_bfs_tables_raise_value_error() -> None:
+    assert native.CKEYS is not None
+    ptr, nbr = array("q", [0, 1, 1, 1]), array("q", [1])
+    dist, par = native.CKEYS.bfs(ptr, nbr, 0)
+    assert (dist.tolist(), par.tolist()) == ([0, 1, -1], [-1, 0, -1])
+    with pytest.raises(ValueError, match="source"):
+        native.CKEYS.bfs(ptr, nbr, 3)
+    with pytest.raises(ValueError, match="nbr"):
+        native.CKEYS.bfs(ptr, array("q", [7]), 0)

@@ -1574,6 +1574,72 @@ done:
     return result;
 }
 
+/* breadth-first tree from one source (graphs.bfs_tree): fewest moves and parent */
+static PyObject *ckeys_bfs(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *o_ptr, *o_nbr;
+    Py_ssize_t source;
+    if (!PyArg_ParseTuple(args, "OOn:bfs", &o_ptr, &o_nbr, &source))
+        return NULL;
+    Bufs bs;
+    bs.n = 0;
+    Col ptr = {NULL, 0}, nbr = {NULL, 0};
+    PyObject *result = NULL;
+    i64 *dist = NULL, *par = NULL, *queue = NULL;
+    if (get_col(&bs, o_ptr, "nbr_ptr", &ptr) < 0 || get_col(&bs, o_nbr, "nbr", &nbr) < 0)
+        goto done;
+    if (ptr.len < 1) {
+        bad_len("nbr_ptr", ptr.len, 1);
+        goto done;
+    }
+    const size_t nc = (size_t)ptr.len - 1;
+    if (check_ptr("nbr_ptr", &ptr, (Py_ssize_t)nc, nbr.len, "nbr", 0) < 0 ||
+        check_range("nbr", &nbr, 0, (i64)nc) < 0)
+        goto done;
+    if (source < 0 || (size_t)source >= nc) {
+        PyErr_Format(PyExc_ValueError, "source = %zd: out of range [0, %zd)", source,
+                     (Py_ssize_t)nc);
+        goto done;
+    }
+    dist = alloc(nc, sizeof(i64));
+    par = alloc(nc, sizeof(i64));
+    queue = alloc(nc, sizeof(i64));
+    if (!dist || !par || !queue)
+        goto done;
+    for (size_t x = 0; x < nc; x++)
+        dist[x] = par[x] = -1;
+    size_t qh = 0, qt = 0;
+    dist[source] = 0;
+    queue[qt++] = source;
+    while (qh < qt) {
+        i64 u = queue[qh++];
+        for (i64 j = ptr.p[u]; j < ptr.p[u + 1]; j++) {
+            i64 v = nbr.p[j];
+            if (dist[v] == -1) {
+                dist[v] = dist[u] + 1;
+                par[v] = u;
+                queue[qt++] = v;
+            }
+        }
+    }
+    {
+        PyObject *d = mk_array(dist, (Py_ssize_t)nc);
+        PyObject *p = d ? mk_array(par, (Py_ssize_t)nc) : NULL;
+        if (p == NULL) {
+            Py_XDECREF(d);
+            goto done;
+        }
+        result = Py_BuildValue("(NN)", d, p);
+    }
+done:
+    PyMem_Free(dist);
+    PyMem_Free(par);
+    PyMem_Free(queue);
+    bufs_release(&bs);
+    return result;
+}
+
 /* ------------------------------------------------------------- module */
 
 PyDoc_STRVAR(explore_doc,
@@ -1600,10 +1666,17 @@ PyDoc_STRVAR(key_paths_doc,
 "res_cell, res_hops, path_ptr, path_cells): source k's results are res_ptr[k] ..\n"
 "res_ptr[k+1], result r's path (from the source) path_cells[path_ptr[r]:path_ptr[r+1]].");
 
+PyDoc_STRVAR(bfs_doc,
+"bfs(nbr_ptr, nbr, source)\n"
+"--\n\n"
+"graphs.bfs_tree over cells 0 .. N-1 (FIFO, neighbours in move order): (dist, par)\n"
+"array('q') columns, -1 where not reached (par: also at the source).");
+
 static PyMethodDef ckeys_methods[] = {
     {"explore", ckeys_explore, METH_VARARGS, explore_doc},
     {"cycle", ckeys_cycle, METH_VARARGS, cycle_doc},
     {"key_paths", ckeys_key_paths, METH_VARARGS, key_paths_doc},
+    {"bfs", ckeys_bfs, METH_VARARGS, bfs_doc},
     {NULL, NULL, 0, NULL},
 };
 

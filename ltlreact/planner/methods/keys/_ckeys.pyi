@@ -4,7 +4,7 @@ from array import array
 
 from typing_extensions import Buffer
 
-__all__ = ["explore", "cycle", "key_paths", "ABI"]
+__all__ = ["explore", "cycle", "key_paths", "bfs", "ABI"]
 
 ABI: int
 
@@ -23,3 +23,5 @@ def cycle(ptr: Buffer, dst: Buffer, cost: Buffer, acc: Buffer, d0: Buffer, pendi
 
 def key_paths(nbr_ptr: Buffer, nbr: Buffer, is_target: Buffer, sources: Buffer, /,
               ) -> tuple[array[int], array[int], array[int], array[int], array[int]]: ...
+
+def bfs(nbr_ptr: Buffer, nbr: Buffer, source: int, /) -> tuple[array[int], array[int]]: ...

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any, Union
 from ltlreact.errors import NotApplicable
 from ltlreact.logic.buchi import Buchi, guard_holds
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.graphs import MapMemo, reachable_nodes
+from ltlreact.planner.graphs import MapMemo, bfs_tree, reachable_nodes
 from ltlreact.ts import Node, RobotTS
 
 if TYPE_CHECKING:
@@ -27,9 +27,9 @@ if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
 
-__all__ = ["Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds", "Expander",
-           "AbstractGraph", "Column", "Move", "Moves", "Group", "StateLimit", "ViaMemo", "Stepper",
-           "advance", "pending_moves", "as_list", "kept", "first_least"]
+__all__ = ["start_tree", "StartTree", "Pos", "Rel", "Opt", "Key", "Pay", "KeyRobot", "Holds",
+           "Expander", "AbstractGraph", "Column", "Move", "Moves", "Group", "StateLimit",
+           "ViaMemo", "Stepper", "advance", "pending_moves", "as_list", "kept", "first_least"]
 
 #: A column of the abstract graph: a list (the plain-Python search, which never imports
 #: numpy), an ``array('q')`` (the C kernel, which does not either) or an int64 numpy
@@ -120,6 +120,38 @@ def _c_searches(ts: RobotTS, targets: frozenset[Node], sources: list[Node],
     path = [cells[x] for x in pc.tolist()]
     return [[(cells[res_cell[r]], res_hops[r], path[path_ptr[r]:path_ptr[r + 1]])
              for r in range(res_ptr[k], res_ptr[k + 1])] for k in range(len(sources))]
+
+
+class StartTree:
+    """:func:`~ltlreact.planner.graphs.bfs_tree` of a robot, from the C kernel's columns."""
+
+    def __init__(self, g: IntGraph, dist: array[int], par: array[int]) -> None:
+        self._ids, self._cells = g[0], g[1]
+        self._dist, self._par = dist, par
+
+    def __getitem__(self, node: Node) -> tuple[int, Node | None]:
+        """Return ``(fewest moves from the start, parent)`` of ``node`` (KeyError: unreached)."""
+        i = self._ids[node]
+        d = self._dist[i]
+        if d < 0:
+            raise KeyError(node)
+        p = self._par[i]
+        return d, (None if p < 0 else self._cells[p])
+
+
+def start_tree(ts: RobotTS, cache: PlannerCache | None = None,
+               ) -> Mapping[Node, tuple[int, Node | None]] | StartTree:
+    """Return :func:`~ltlreact.planner.graphs.bfs_tree` of ``ts`` (by the C kernel when built)."""
+    from ltlreact.planner.methods.keys import native  # it imports this module
+
+    ck = native.CKEYS
+    g = None
+    if ck is not None and C_PATHS:
+        g = cache.graph(ts, _int_graph) if cache is not None else _int_graph(ts)
+    if g is None or ck is None:
+        return bfs_tree(ts)
+    dist, par = ck.bfs(g[2], g[3], g[0][ts.start])
+    return StartTree(g, dist, par)
 
 
 class StateLimit(Exception):

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from ltlreact.errors import NoPlan, PlannerLimit
 from ltlreact.logic.buchi import Buchi
 from ltlreact.planner.cache import PlannerCache
-from ltlreact.planner.graphs import SearchTimeout, bfs_tree
+from ltlreact.planner.graphs import SearchTimeout
 from ltlreact.planner.methods.keys.abstraction import (
     AbstractGraph,
     Expander,
@@ -29,6 +29,7 @@ from ltlreact.planner.methods.keys.abstraction import (
     ViaMemo,
     advance,
     as_list,
+    start_tree,
 )
 from ltlreact.planner.methods.keys.reference import best_cycle, explore
 from ltlreact.planner.methods.product.product import explain_no_plan
@@ -129,7 +130,7 @@ def solve_keys(robots: Sequence[RobotTS], buchi: Buchi, *, max_states: int = 2_0
         cur = w
     pre, suf = _realise(rbs, pre_steps, cyc_steps)
     if prefix_independent:
-        pre, suf = _enter_cheapest(rbs, pre, suf)
+        pre, suf = _enter_cheapest(rbs, pre, suf, cache)
     pre_cost = sum(_path_cost(rb, list(p) + [s[0]]) for rb, p, s in zip(rbs, pre, suf,
                                                                         strict=True))
     return KeySolution(prefix=tuple(tuple(p) for p in pre), suffix=tuple(tuple(s) for s in suf),
@@ -202,9 +203,10 @@ def _path_cost(rb: KeyRobot, path: list[Node]) -> int:
 
 
 def _enter_cheapest(rbs: Sequence[KeyRobot], pre: list[list[Node]], suf: list[list[Node]],
+                    cache: PlannerCache | None = None,
                     ) -> tuple[list[list[Node]], list[list[Node]]]:
     """Return the lasso re-entered at its cheapest cycle state (prefix-independent formulas)."""
-    dists = [bfs_tree(rb.ts) for rb in rbs]
+    dists = [start_tree(rb.ts, cache) for rb in rbs]
     length = len(suf[0])
     cur = sum(_path_cost(rb, list(p) + [s[0]]) for rb, p, s in zip(rbs, pre, suf, strict=True))
     best_i, best_c = -1, cur
