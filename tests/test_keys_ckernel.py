@@ -407,3 +407,113 @@ def test_malformed_bfs_tables_raise_value_error() -> None:
         native.CKEYS.bfs(ptr, nbr, 3)
     with pytest.raises(ValueError, match="nbr"):
         native.CKEYS.bfs(ptr, array("q", [7]), 0)
+
+
+@needs_c
+def test_the_c_kernel_leaks_nothing_on_any_path() -> None:
+    """Repeated calls (results, StateLimit, the deadline, malformed tables) keep memory flat.
+
+    tracemalloc traces PyMem allocations, so it sees both the kernel's own
+    buffers and any Python object left with a reference too many.
+    """
+    import gc
+    import tracemalloc
+
+    rs, formula = _mtstar_like_phi2(2)
+    ex, rbs, starts, ft = _setup(rs, formula)
+    assert ft is not None and native.CKEYS is not None
+    args = _explore_args(ft, starts)
+    broken = dict(args, o_new=array("q", [10**6]) * len(args["o_new"]))
+    g = native.explore_native(ft, starts, 10**6, None)
+    cyc = (array("q", g.ptr), g.dst, g.cost, g.acc, array("q", g.d0), g.pending,
+           array("q", [x for row in g.tgts.tolist() for x in row]))
+    kmax = max(len(rb.cells) for rb in rbs)
+    fars = array("d", [0.0]) * (len(rbs) * kmax * kmax)
+    ig = ex.rbs[0]
+    graph = abstraction_int_graph(ig.ts)
+
+    def round_() -> None:
+        native.best_cycle_native(native.explore_native(ft, starts, 10**6, None), rbs)
+        for limit, deadline in ((3, None), (10**6, time.monotonic() - 1)):
+            with pytest.raises((StateLimit, SearchTimeout)):
+                native.explore_native(ft, starts, limit, deadline)
+        with pytest.raises(ValueError):
+            _call_explore(broken, ft.nq)
+        with pytest.raises(ValueError):
+            native.CKEYS.cycle(*cyc[:-1], array("q", [-1]) * len(cyc[-1]), fars, len(rbs), kmax)  # type: ignore[union-attr]
+        native.CKEYS.key_paths(graph[2], graph[3], bytes(len(graph[1])), array("q", [0, 1]))  # type: ignore[union-attr]
+        native.CKEYS.bfs(graph[2], graph[3], 0)  # type: ignore[union-attr]
+
+    for _ in range(5):
+        round_()
+    gc.collect()
+    tracemalloc.start()
+    try:
+        for _ in range(3):
+            round_()
+        gc.collect()
+        before = tracemalloc.get_traced_memory()[0]
+        for _ in range(60):
+            round_()
+        gc.collect()
+        grown = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    assert grown < 64 * 1024, f"{grown} bytes more after 60 rounds"
+
+
+def abstraction_int_graph(ts: RobotTS) -> Any:
+    from ltlreact.planner.methods.keys.abstraction import _int_graph
+
+    got = _int_graph(ts)
+    assert got is not None
+    return got
+
+
+def _phi2_four_robots() -> tuple[list[RobotTS], str]:
+    """Return a 4-robot phi2 on the 9x9 map (41k abstract states: ~0.1 s in C)."""
+    from test_fast_keys_compiled import _moves
+
+    blocked = frozenset({(3, 3), (5, 5), (6, 6), (1, 7), (7, 1), (2, 2)})
+    moves = _moves(9, 9, blocked, 1)
+    gather, upload = ((2, 4), (4, 2), (4, 6), (6, 4)), ((0, 0), (8, 8))
+    robots = []
+    for i, start in enumerate(((0, 1), (8, 7), (8, 1), (1, 8))):
+        labels: dict[tuple[int, int], set[str]] = {}
+        for c in gather:
+            labels.setdefault(c, set()).update({"p2", f"g{i}"})
+        for c in upload:
+            labels.setdefault(c, set()).add(f"u{i}")
+        robots.append(RobotTS.build(f"r{i + 1}", moves, start=start, stay_cost=0,
+                                    labels=labels))
+    parts = ["G F p2", *(f"G(g{i} -> X(!g{i} U u{i}))" for i in range(4)),
+             "G(p2 -> (g0 & g1 & g2 & g3))"]
+    return robots, " & ".join(parts)
+
+
+@needs_c
+@pytest.mark.skipif(not hasattr(__import__("signal"), "setitimer"), reason="no setitimer")
+def test_ctrl_c_stops_a_long_c_search() -> None:
+    import signal
+
+    rs, formula = _phi2_four_robots()
+    _, _, starts, ft = _setup(rs, formula)
+    assert ft is not None
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        t0 = time.perf_counter()
+        full = native.explore_native(ft, starts, 10**7, None)
+        whole = time.perf_counter() - t0
+        assert len(full.d0) > 20_000
+        signal.setitimer(signal.ITIMER_REAL, whole / 10)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            native.explore_native(ft, starts, 10**7, None)
+        assert time.perf_counter() - t0 < 0.6 * whole   # stopped inside the search
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
