@@ -517,3 +517,32 @@ def test_ctrl_c_stops_a_long_c_search() -> None:
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+_MEMORY_PROBE = """
+import resource, sys
+sys.path.insert(0, {tests!r})
+from test_keys_ckernel import _phi2_four_robots, _setup
+from ltlreact.planner.methods.keys import native
+robots, formula = _phi2_four_robots()
+_, _, starts, ft = _setup(robots, "FG(" + formula + ")")   # 67k states, 10M edges: ~1 GB
+size = next(int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, ((size << 10) + (200 << 20), resource.RLIM_INFINITY))
+try:
+    native.explore_native(ft, starts, 10**8, None)
+except MemoryError:
+    print("MemoryError")
+print("alive", len([0] * 1000))
+"""
+
+
+@needs_c
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_running_out_of_memory_in_c_is_a_clean_memory_error() -> None:
+    from pathlib import Path
+
+    probe = _MEMORY_PROBE.format(tests=str(Path(__file__).parent))
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         timeout=300, check=False)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == ["MemoryError", "alive", "1000"]
