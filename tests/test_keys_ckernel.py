@@ -546,3 +546,15 @@ def test_running_out_of_memory_in_c_is_a_clean_memory_error() -> None:
                          timeout=300, check=False)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split() == ["MemoryError", "alive", "1000"]
+
+
+def test_moves_too_costly_for_the_kernels_plan_in_python() -> None:
+    r = RobotTS.build("r", {x: [(x + d, 2 ** 31) for d in (-1, 1) if 0 <= x + d < 4]
+                            for x in range(4)}, start=0, stay_cost=0,
+                      labels={0: {"a"}, 3: {"b"}})
+    buchi = CACHE.translate("G F a & G F b")
+    _, _, _, ft = _setup([r], "G F a & G F b")
+    assert ft is None   # past the C kernel's cost range: no tables
+    sol = solve_keys([r], buchi)
+    assert sol.search == "python"
+    assert sol.suffix == solve_keys([r], buchi, compiled=False).suffix

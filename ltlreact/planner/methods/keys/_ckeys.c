@@ -30,6 +30,8 @@ typedef int64_t i64;
 /* d0 and pending above this are refused (compared as float64, like numba) */
 #define EXACT_MAX ((i64)1 << 53)
 #define KEY_LIMIT ((i64)1 << 62)
+/* robots a search may hold: sums over robots of validated columns stay far from overflow */
+#define MAX_ROBOTS (1 << 16)
 #define SIGNAL_EVERY 4095
 #define MAX_BUFS 32
 
@@ -602,6 +604,10 @@ static int check_explore(Col *c, const Flags *step_ok, i64 nq, Py_ssize_t *P_out
                      (long long)nq);
         return -1;
     }
+    if (n > MAX_ROBOTS) {
+        PyErr_Format(PyExc_ValueError, "radix: %zd robots, at most %d", n, MAX_ROBOTS);
+        return -1;
+    }
     if (c[A_GBASE].len != n)
         return bad_len("gbase", c[A_GBASE].len, n);
     if (c[A_LEFT0].len != n)
@@ -644,7 +650,7 @@ static int check_explore(Col *c, const Flags *step_ok, i64 nq, Py_ssize_t *P_out
         check_range("o_rs", &c[A_O_RS], 0, KEY_LIMIT) < 0 ||
         check_range("pos_r", &c[A_POS_R], 0, KEY_LIMIT) < 0 ||
         check_range("pos_tgt", &c[A_POS_TGT], 0, KEY_LIMIT) < 0 ||
-        check_range("pos_pend", &c[A_POS_PEND], 0, EXACT_MAX >> 8) < 0)
+        check_range("pos_pend", &c[A_POS_PEND], 0, EXACT_MAX >> 17) < 0)
         return -1;
     /* every option's positions belong to its robot; travellers' positions too */
     for (Py_ssize_t i = 0; i < n; i++) {

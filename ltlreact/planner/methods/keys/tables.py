@@ -21,6 +21,9 @@ from ltlreact.planner.methods.keys.abstraction import Expander, KeyRobot, Pos
 __all__ = ["FlatTables", "flat_tables", "PlanColumns"]
 
 _KEY_LIMIT = 2 ** 62
+#: the C kernel's ranges (``COST_MAX``, ``EXACT_MAX >> 17`` in _ckeys.c): sums stay exact
+_COST_LIMIT = 2 ** 31
+_PEND_LIMIT = 2 ** 36
 _MAX_LETTERS = 1 << 16
 #: Plan tables a memo keeps (the oldest goes first).
 _MEMO_SIZE = 16
@@ -84,6 +87,9 @@ def _q(xs: Sequence[int]) -> array[int]:
 def flat_tables(ex: Expander, aps: Sequence[str], nq: int,
                 memo: dict[object, object] | None = None) -> FlatTables | None:
     """Return the kernels' tables, or None when they would not fit (then: plain Python).
+
+    They do not fit past 62 propositions, 2**62 position combinations times
+    automaton states, 65,536 joint letters, or move costs of 2**31 and more.
 
     ``memo`` keeps the letter and hold-plan columns between calls: they depend
     on the automaton, ``aps`` and the robots' key labels only.
@@ -170,6 +176,8 @@ def flat_tables(ex: Expander, aps: Sequence[str], nq: int,
                 pos_tgt.append(k2)
                 pos_pend.append(rb.mu * hops)
             grp_ptr.append(len(grp_mask))
+    if max(o_cost, default=0) >= _COST_LIMIT or max(pos_pend, default=0) >= _PEND_LIMIT:
+        return None   # past the kernels' checked ranges (moves of cost 2**31 and more)
     key = ("keys-plan-columns", ex.product.buchi, tuple(aps),
            tuple(frozenset(mask(lab) for lab in rb.lab) for rb in rbs))
     plans = cast("PlanColumns | None", memo.get(key) if memo is not None else None)
