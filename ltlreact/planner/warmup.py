@@ -53,8 +53,13 @@ def load_kernels() -> float:
     cache = PlannerCache()
     free = [RobotTS.build(f"k{i}", line, start=i, stay_cost=0,
                           labels={1: {"a"}, 4: {"b"}}) for i in range(2)]
-    fast.solve(free, cache.translate("G F a & G(b -> X(!b U a))"), methods=("keys",),
-               cache=cache)
+    keys_formula = cache.translate("G F a & G(b -> X(!b U a))")
+    fast.solve(free, keys_formula, methods=("keys",), cache=cache)
+    # where the C kernel is built, the portfolio's keys search runs there: the numba
+    # kernels (the fallback without a compiler, and tested against it) are loaded here
+    from ltlreact.planner.methods.keys import solve_keys
+
+    solve_keys(free, keys_formula, kernel="numba", cache=cache)
     _LOADED.append(time.perf_counter() - t0)
     return _LOADED[0]
 
