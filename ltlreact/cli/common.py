@@ -56,8 +56,9 @@ def imports_without_gc() -> Iterator[None]:
     Importing ltlreact's modules allocates tens of thousands of objects that
     live until the process ends (classes, functions, tables), and each burst
     made the collector walk them again: 5-15 ms of a ``ltlreact plan``
-    process. Afterwards they join the permanent generation (``gc.freeze``),
-    which no later collection walks, and the collector runs as before.
+    process. The collector is restored as it was; nothing is frozen
+    (``gc.freeze`` would be permanent for a process that calls
+    :func:`ltlreact.cli.main.main` in-process, such as a test runner).
     """
     was = gc.isenabled()
     gc.disable()
@@ -65,5 +66,4 @@ def imports_without_gc() -> Iterator[None]:
         yield
     finally:
         if was:
-            gc.freeze()
             gc.enable()
