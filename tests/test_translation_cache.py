@@ -134,19 +134,34 @@ def test_a_hit_over_max_states_is_translated_again(cache_dir: Path) -> None:
         sa.translate("GF a & GF b & GF c", max_states=1)
 
 
+def _on_disk(p: Path) -> int:
+    st = p.stat()
+    return max(st.st_size, st.st_blocks * 512)
+
+
 def test_the_folder_stays_within_its_bound_least_recently_used_first(tmp_path: Path) -> None:
-    where = tc.TranslationCache(tmp_path, max_bytes=4000)
+    bound = 10 * 4096   # entries are counted as whole blocks on disk
+    where = tc.TranslationCache(tmp_path, max_bytes=bound)
     b = sa.translate("G(a -> X(!a U b)) & GF a")
     size = len(json.dumps(tc.buchi_to_json(b)))
     texts = [f"f{i}" for i in range(40)]
     for i, t in enumerate(texts):
         where.store_buchi("v", "o", t, b)
         os.utime(where._path(["buchi", "o", "v", t]), (1000 + i, 1000 + i))
-        total = sum(p.stat().st_size for p in _entries(tmp_path))
-        assert total <= 4000
+        assert sum(_on_disk(p) for p in _entries(tmp_path)) <= bound
     kept = [t for t in texts if where.load_buchi("v", "o", t) is not None]
-    assert 0 < len(kept) < len(texts) and size < 4000
+    assert 0 < len(kept) < len(texts) and size < 4096
     assert kept == texts[len(texts) - len(kept):]   # the newest survive
+
+
+def test_small_answers_are_bounded_by_the_blocks_they_take(tmp_path: Path) -> None:
+    # 200-byte facts: counted by bytes, a 64 MB bound would let 300,000 files hold 1.2 GB
+    bound = 8 * 4096
+    where = tc.TranslationCache(tmp_path, max_bytes=bound, name="facts")
+    for i in range(30):
+        where.store_fact("v", "atoms", f"F p{i}", [f"p{i}"])
+        assert sum(_on_disk(p) for p in tmp_path.joinpath("facts").glob("*.json")) <= bound
+    assert 0 < len(list(tmp_path.joinpath("facts").glob("*.json"))) <= 8
 
 
 def test_an_entry_larger_than_the_bound_is_not_stored(tmp_path: Path) -> None:

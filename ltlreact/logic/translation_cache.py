@@ -30,7 +30,9 @@ How it stays correct:
   automaton is malformed is ignored (a miss) and is overwritten by the next
   store; so entries are not flushed to disk one by one (a millisecond each):
   one that a crash leaves empty or partial is such a miss;
-* the folder is bounded (:data:`MAX_BYTES`, ``$LTLREACT_CACHE_MAX_MB``): after
+* the folder is bounded (:data:`MAX_BYTES`, ``$LTLREACT_CACHE_MAX_MB``; counted as
+  the entries take on disk, whole blocks, since most answers are far smaller
+  than one): after
   a store that takes it past the bound, the least recently used entries (a
   hit refreshes an entry's modification time) are removed down to 3/4 of it;
 * any file-system failure (read-only home, full disk) makes the cache a
@@ -210,10 +212,11 @@ class TranslationCache:
         # (an overwritten entry counts twice: the estimate only errs high, then is counted
         # again); counting every entry at every store made a store O(entries)
         seen = _TOTALS.get(self.folder)
-        if seen is None or seen + len(data) > self.max_bytes:
+        used = _on_disk(len(data))
+        if seen is None or seen + used > self.max_bytes:
             self.evict()
         else:
-            _TOTALS[self.folder] = seen + len(data)
+            _TOTALS[self.folder] = seen + used
 
     def evict(self) -> None:
         """Remove least recently used entries while the folder is over its bound (to 3/4).
@@ -234,8 +237,10 @@ class TranslationCache:
                         st = de.stat()
                     except OSError:
                         continue
-                    entries.append((st.st_mtime, de.name, st.st_size))
-                    total += st.st_size
+                    # what the entry takes on disk: a 200-byte answer still holds a block
+                    size = max(st.st_size, getattr(st, "st_blocks", 0) * 512)
+                    entries.append((st.st_mtime, de.name, size))
+                    total += size
         except OSError:
             return
         if total > self.max_bytes:
@@ -303,6 +308,11 @@ class TranslationCache:
     def store_buchi(self, spot_version: str, options: str, text: str, b: Buchi) -> None:
         """Store the Büchi automaton ``b`` of ``text``."""
         self.store(["buchi", options, spot_version, text], buchi_to_json(b))
+
+
+def _on_disk(n: int) -> int:
+    """Return the bytes an entry of ``n`` bytes takes on disk (whole 4 KiB blocks)."""
+    return max(4096, -(-n // 4096) * 4096)
 
 
 def _version(x: Any) -> str:
