@@ -19,6 +19,7 @@ import sys
 import time
 
 import pytest
+from grid_helpers import box_moves
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -39,12 +40,6 @@ FORMULAS = st.one_of(
 )
 
 
-def _moves(w: int, h: int, blocked: frozenset[tuple[int, int]], cost: int) -> dict:
-    free = {(x, y) for x in range(w) for y in range(h)} - blocked
-    return {c: [((c[0] + dx, c[1] + dy), cost) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                if (c[0] + dx, c[1] + dy) in free] for c in sorted(free)}
-
-
 @st.composite
 def instances(draw: st.DrawFn) -> tuple[list[RobotTS], str]:
     n = draw(st.integers(1, 3))
@@ -60,7 +55,7 @@ def instances(draw: st.DrawFn) -> tuple[list[RobotTS], str]:
             for c in draw(st.sets(st.sampled_from(free), min_size=1, max_size=2)):
                 labels.setdefault(c, set()).add(p)
         robots.append(RobotTS.build(
-            f"r{i + 1}", _moves(w, h, blocked, draw(st.sampled_from((1, 1, 3)))),
+            f"r{i + 1}", box_moves(w, h, blocked, draw(st.sampled_from((1, 1, 3)))),
             start=draw(st.sampled_from(free)), stay_cost=0, labels=labels))
     return robots, draw(FORMULAS)
 
@@ -128,7 +123,7 @@ def test_compiled_search_reports_no_plan(kernel: str) -> None:
 def _mtstar_like_phi2(robots: int) -> tuple[list[RobotTS], str]:
     """Return MT*-shaped phi2 robots on a 9x9 map of our own (4 gather, 2 upload cells)."""
     blocked = frozenset({(3, 3), (5, 5), (6, 6), (1, 7), (7, 1), (2, 2)})
-    moves = _moves(9, 9, blocked, 1)
+    moves = box_moves(9, 9, blocked, 1)
     gather, upload = ((2, 4), (4, 2), (4, 6), (6, 4)), ((0, 0), (8, 8))
     out = []
     for i, start in enumerate(((0, 1), (8, 7), (8, 1))[:robots]):

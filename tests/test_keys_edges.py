@@ -16,6 +16,7 @@ from __future__ import annotations
 import gc
 from typing import Any
 
+from grid_helpers import box_moves
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -44,12 +45,6 @@ FORMULAS = st.one_of(
 )
 
 
-def _moves(w: int, h: int, blocked: frozenset[tuple[int, int]]) -> dict[Any, Any]:
-    free = {(x, y) for x in range(w) for y in range(h)} - blocked
-    return {c: [((c[0] + dx, c[1] + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                if (c[0] + dx, c[1] + dy) in free] for c in sorted(free)}
-
-
 @st.composite
 def instances(draw: st.DrawFn) -> tuple[list[RobotTS], str]:
     n = draw(st.integers(1, 3))
@@ -64,7 +59,7 @@ def instances(draw: st.DrawFn) -> tuple[list[RobotTS], str]:
         for p in draw(st.sets(st.sampled_from(PROPS), min_size=1)):
             for c in draw(st.sets(st.sampled_from(free), min_size=1, max_size=2)):
                 labels.setdefault(c, set()).add(p)
-        robots.append(RobotTS.build(f"r{i + 1}", _moves(w, h, blocked),
+        robots.append(RobotTS.build(f"r{i + 1}", box_moves(w, h, blocked),
                                     start=draw(st.sampled_from(free)), stay_cost=0,
                                     labels=labels))
     return robots, draw(FORMULAS)

@@ -13,6 +13,7 @@ import random
 import sys
 
 import pytest
+from grid_helpers import connected_grid, grid_moves
 
 from ltlreact.planner.cache import PlannerCache
 from ltlreact.planner.methods.gf_cover import plain, solver
@@ -26,19 +27,8 @@ def _robots(seed: int, n: int, stay: int = 0, cost: int = 1,
     """Return ``n`` robots on one random connected grid, with random labels, and conjuncts."""
     rng = random.Random(seed)
     w, h = rng.randint(3, 9), rng.randint(2, 8)
-    free = {(x, y) for x in range(w) for y in range(h)}
-    free -= set(rng.sample(sorted(free), k=len(free) // 5))
-    start0 = min(free)
-    part, todo = {start0}, [start0]
-    while todo:
-        x, y = todo.pop()
-        for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if c in free and c not in part:
-                part.add(c)
-                todo.append(c)
-    cells = sorted(part)
-    moves = {c: [((c[0] + dx, c[1] + dy), cost) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                 if (c[0] + dx, c[1] + dy) in part] for c in cells}
+    cells = connected_grid(rng, w, h, 5)
+    moves = grid_moves(cells, cost)
     k = rng.randint(1, 5)
     props = PROPS[:k]
     robots = []

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from grid_helpers import connected_grid, grid_moves
 
 from ltlreact.cli.main import COMMANDS, _parser
 from ltlreact.errors import NoPlan
@@ -105,20 +106,8 @@ def test_the_work_estimate_counts_elements_conjunct_sets_and_sources() -> None:
 def _grid_robots(seed: int, n: int, stay: int) -> list[RobotTS]:
     rng = random.Random(seed)
     w, h = rng.randint(4, 8), rng.randint(3, 7)
-    free = {(x, y) for x in range(w) for y in range(h)}
-    free -= set(rng.sample(sorted(free), k=len(free) // 6))
-    # keep the largest connected part, so every robot reaches every key
-    start0 = min(free)
-    part, todo = {start0}, [start0]
-    while todo:
-        x, y = todo.pop()
-        for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if c in free and c not in part:
-                part.add(c)
-                todo.append(c)
-    cells = sorted(part)
-    moves = {c: [((c[0] + dx, c[1] + dy), 1) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                 if (c[0] + dx, c[1] + dy) in part] for c in cells}
+    cells = connected_grid(rng, w, h, 6)
+    moves = grid_moves(cells)
     robots = []
     for i in range(n):
         labels: dict[tuple[int, int], set[str]] = {}
