@@ -15,6 +15,7 @@ CAV 2022; the Spot Python documentation (spot.lre.epita.fr).
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 from collections.abc import Callable, Iterable, Sequence
@@ -159,6 +160,7 @@ def _fact(question: str, encode: Callable[[Any], Any], decode: Callable[[Any], A
     """
 
     def wrap(fn: Callable[[str], T]) -> Callable[[str], T]:
+        @functools.wraps(fn)   # the doctests and docs read fn's; __wrapped__ is the live call
         def remembered(text: str) -> T:
             key = (question, text)
             if key in _facts:
@@ -177,10 +179,6 @@ def _fact(question: str, encode: Callable[[Any], Any], decode: Callable[[Any], A
                 disk.store_fact(version, question, text, encode(got))
             return got
 
-        remembered.__doc__ = fn.__doc__
-        remembered.__name__ = fn.__name__
-        remembered.__qualname__ = fn.__qualname__
-        remembered.__wrapped__ = fn  # type: ignore[attr-defined]
         return remembered
 
     return wrap
