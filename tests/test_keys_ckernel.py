@@ -472,10 +472,10 @@ def abstraction_int_graph(ts: RobotTS) -> Any:
 
 def _phi2_four_robots() -> tuple[list[RobotTS], str]:
     """Return a 4-robot phi2 on the 9x9 map (41k abstract states: ~0.1 s in C)."""
-    from test_fast_keys_compiled import _moves
+    from grid_helpers import box_moves
 
     blocked = frozenset({(3, 3), (5, 5), (6, 6), (1, 7), (7, 1), (2, 2)})
-    moves = _moves(9, 9, blocked, 1)
+    moves = box_moves(9, 9, blocked, 1)
     gather, upload = ((2, 4), (4, 2), (4, 6), (6, 4)), ((0, 0), (8, 8))
     robots = []
     for i, start in enumerate(((0, 1), (8, 7), (8, 1), (1, 8))):
